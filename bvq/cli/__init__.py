@@ -1,0 +1,35 @@
+"""The ``bvq`` command. Each subcommand lives in its own module here and is registered below."""
+
+from __future__ import annotations
+
+import click
+
+from bvq.errors import BvqError
+
+
+class _Group(click.Group):
+    """Turns a :class:`BvqError` into one line on stderr and exit status 2, never a traceback."""
+
+    def invoke(self, ctx: click.Context):
+        try:
+            return super().invoke(ctx)
+        except BvqError as e:
+            click.echo(f"bvq: error: {e}", err=True)
+            ctx.exit(2)
+
+
+@click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="bvq")
+def main() -> None:
+    """Train Q-learning Braitenberg vehicles and turn them into verified firmware."""
+
+
+def _register() -> None:
+    # One line per command module; keep the list sorted.
+    from bvq.cli import info_cmd
+
+    for mod in (info_cmd,):
+        main.add_command(mod.command)
+
+
+_register()

@@ -1,0 +1,90 @@
+"""Action sets (wheel PWM fractions) and the optional BV reflex layer on the output stage."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from bvq.errors import BvqError
+
+
+@dataclass(frozen=True)
+class Action:
+    name: str
+    left: float  #: PWM fraction of full scale, -1..1 (negative drives backwards)
+    right: float
+
+
+@dataclass(frozen=True)
+class ActionSet:
+    name: str
+    actions: tuple[Action, ...]
+    doc: str
+
+
+@dataclass(frozen=True)
+class Reflex:
+    """Crossed inhibitory BV reflex added after the action (the "Q-learning enhanced BV").
+
+    Each wheel's duty is reduced by ``gain`` (PWM fraction per metre) times the proximity
+    ``max(0, range_mm - d)`` seen by the opposite sensor: an obstacle on the left slows the
+    right wheel and the robot turns right, away from it.
+    """
+
+    gain: float  #: PWM fraction of full scale per metre of proximity
+    range_mm: int  #: proximity starts below this distance
+
+    def gain_q8(self, pwm_max: int) -> int:
+        """Integer gain in duty counts per mm, Q8 fixed point, for a target's PWM scale."""
+        return round_half_away(self.gain * pwm_max * 256 / 1000)
+
+
+def round_half_away(x: float) -> int:
+    """Round to nearest, halves away from zero (what C's ``lround`` does)."""
+    return int(x + 0.5) if x >= 0 else -int(-x + 0.5)
+
+
+ACTION_SETS: dict[str, ActionSet] = {
+    s.name: s
+    for s in (
+        ActionSet(
+            "paper",
+            (
+                Action("forward", 0.8, 0.8),
+                Action("slight_left", 0.5, 0.8),
+                Action("slight_right", 0.8, 0.5),
+                Action("sharp_left", 0.3, 0.8),
+            ),
+            "the paper's four primitives; its only sharp turn goes left",
+        ),
+        ActionSet(
+            "both-sharp",
+            (
+                Action("forward", 0.8, 0.8),
+                Action("slight_left", 0.5, 0.8),
+                Action("slight_right", 0.8, 0.5),
+                Action("sharp_left", 0.3, 0.8),
+                Action("sharp_right", 0.8, 0.3),
+            ),
+            "the paper's set plus the mirror sharp right turn",
+        ),
+        ActionSet(
+            "spin-reverse",
+            (
+                Action("forward", 0.8, 0.8),
+                Action("slight_left", 0.5, 0.8),
+                Action("slight_right", 0.8, 0.5),
+                Action("spin_left", -0.5, 0.5),
+                Action("spin_right", 0.5, -0.5),
+                Action("reverse", -0.5, -0.5),
+            ),
+            "forward, slight turns, turns on the spot and reverse (needs H-bridge direction pins)",
+        ),
+    )
+}
+
+
+def get_action_set(name: str) -> ActionSet:
+    try:
+        return ACTION_SETS[name]
+    except KeyError:
+        raise BvqError(f"unknown action set {name!r} (choose from {', '.join(ACTION_SETS)})") from None

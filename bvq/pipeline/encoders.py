@@ -1,0 +1,98 @@
+"""State encoders: how distances, bearing and flags become one state index (mixed radix).
+
+An encoder is data (a list of features), so the Python reference and the generated C are
+both produced from the same description. The first feature is the most significant digit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from bvq.errors import BvqError
+
+FEATURE_KINDS = ("dmin", "dleft", "dright", "bearing", "contact", "side")
+
+
+@dataclass(frozen=True)
+class Feature:
+    """One digit of the state.
+
+    kinds: ``dmin`` / ``dleft`` / ``dright`` bin a distance (mm) by ``edges``; ``bearing``
+    splits the circle into ``sectors`` (a power of two) centred on 0; ``contact`` is flag bit 0
+    (bumper or wheel stall); ``side`` is 1 when the right reading is nearer than the left.
+    """
+
+    kind: str
+    edges: tuple[int, ...] = ()
+    sectors: int = 0
+
+    @property
+    def size(self) -> int:
+        if self.kind in ("dmin", "dleft", "dright"):
+            return len(self.edges) + 1
+        if self.kind == "bearing":
+            return self.sectors
+        return 2
+
+
+@dataclass(frozen=True)
+class Encoder:
+    name: str
+    features: tuple[Feature, ...]
+    doc: str
+
+    @property
+    def n_states(self) -> int:
+        n = 1
+        for f in self.features:
+            n *= f.size
+        return n
+
+
+_DIST_EDGES = (100, 200, 300, 400)  # 0-50 cm in 10 cm intervals, clamped to 0..4
+
+ENCODERS: dict[str, Encoder] = {
+    e.name: e
+    for e in (
+        Encoder(
+            "paper",
+            (Feature("dmin", _DIST_EDGES), Feature("bearing", sectors=8)),
+            "min(dL, dR) in 10 cm bins over 0-50 cm x 8 bearing sectors of 45 deg: 40 states",
+        ),
+        Encoder(
+            "paper-contact",
+            (Feature("contact"), Feature("dmin", _DIST_EDGES), Feature("bearing", sectors=8)),
+            "the paper's 40 states plus a contact/stall bit: 80 states",
+        ),
+        Encoder(
+            "side-contact",
+            (
+                Feature("contact"),
+                Feature("side"),
+                Feature("dmin", _DIST_EDGES),
+                Feature("bearing", sectors=8),
+            ),
+            "contact bit, which side is nearer, min distance and bearing: 160 states",
+        ),
+    )
+}
+
+
+def validate(encoder: Encoder) -> None:
+    """Reject encoders the C generator could not emit exactly."""
+    for f in encoder.features:
+        if f.kind not in FEATURE_KINDS:
+            raise BvqError(f"encoder {encoder.name!r}: unknown feature kind {f.kind!r}")
+        if f.kind == "bearing" and (f.sectors < 2 or f.sectors > 256 or f.sectors & (f.sectors - 1)):
+            raise BvqError(f"encoder {encoder.name!r}: bearing sectors must be a power of two 2..256")
+        if f.kind.startswith("d") and (
+            not f.edges or list(f.edges) != sorted(set(f.edges)) or not 0 < f.edges[0] <= f.edges[-1] < 65536
+        ):
+            raise BvqError(f"encoder {encoder.name!r}: distance edges must rise strictly within 1..65535 mm")
+
+
+def get_encoder(name: str) -> Encoder:
+    try:
+        return ENCODERS[name]
+    except KeyError:
+        raise BvqError(f"unknown state encoder {name!r} (choose from {', '.join(ENCODERS)})") from None
