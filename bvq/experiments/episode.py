@@ -1,0 +1,81 @@
+"""One seeded episode of one controller in one world, and the metrics every report uses."""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+from bvq.controllers.base import Controller
+
+LOW_SPEED_MPS = 0.10  #: contacts slower than this count as "low-speed" (paper section 4.4)
+
+
+@dataclass
+class EpisodeResult:
+    success: bool
+    collisions: int
+    path_length_m: float
+    time_s: float
+    steps: int
+    curvature_var: float  #: variance of path curvature, (rad/m)^2, the paper's "rad/m^2"
+    impact_speeds: list[float]
+    decide_us: float  #: mean host time per controller decision
+    trajectory: list[tuple[float, float, float]] = field(default_factory=list)
+
+    @property
+    def low_speed_share(self) -> float:
+        """Share of contacts under 10 cm/s (1.0 for an episode without contacts)."""
+        if not self.impact_speeds:
+            return 1.0
+        return sum(1 for v in self.impact_speeds if v < LOW_SPEED_MPS) / len(self.impact_speeds)
+
+
+def curvature_variance(poses: list[tuple[float, float, float]], min_step_m: float = 0.01) -> float:
+    """Variance of heading change per metre, sampled every ``min_step_m`` of travel.
+
+    Resampling by distance keeps a robot turning on the spot from dividing by ~0.
+    """
+    if len(poses) < 2:
+        return 0.0
+    kappas = []
+    x0, y0, th0 = poses[0]
+    for x, y, th in poses[1:]:
+        ds = math.hypot(x - x0, y - y0)
+        if ds >= min_step_m:
+            dth = (th - th0 + math.pi) % (2 * math.pi) - math.pi
+            kappas.append(dth / ds)
+            x0, y0, th0 = x, y, th
+    if len(kappas) < 2:
+        return 0.0
+    m = sum(kappas) / len(kappas)
+    return sum((k - m) ** 2 for k in kappas) / (len(kappas) - 1)
+
+
+def run_episode(world, controller: Controller, seed: int, layout_seed: int | None = None,
+                record: bool = False) -> EpisodeResult:
+    """Reset ``world`` with the seeds, let ``controller`` drive until the goal or the step cap."""
+    sensing = world.reset(seed, layout_seed)
+    controller.reset(world)
+    poses = [world.pose]
+    spent = 0
+    max_steps = world.cfg.max_steps
+    clock = time.perf_counter_ns
+    while world.steps < max_steps and not world.reached:
+        t0 = clock()
+        left, right = controller.act(world, sensing)
+        spent += clock() - t0
+        world.step(left, right)
+        sensing = world.sense()
+        poses.append(world.pose)
+    return EpisodeResult(
+        success=bool(world.reached),
+        collisions=int(world.collisions),
+        path_length_m=float(world.path_length),
+        time_s=float(world.time_s),
+        steps=int(world.steps),
+        curvature_var=curvature_variance(poses),
+        impact_speeds=list(world.impact_speeds),
+        decide_us=spent / 1000.0 / max(1, world.steps),
+        trajectory=poses if record else [],
+    )

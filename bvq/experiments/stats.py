@@ -1,0 +1,80 @@
+"""Two-sample statistics for the reports: Welch's t-test, effect size, confidence intervals."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+from scipy import stats as sps
+
+
+@dataclass(frozen=True)
+class Welch:
+    """Welch's unequal-variance t-test of mean(a) - mean(b), two-tailed."""
+
+    mean_a: float
+    mean_b: float
+    t: float
+    df: float
+    p: float
+    diff_ci95: tuple[float, float]  #: 95% CI of mean(a) - mean(b) (Welch df)
+    hedges_g: float  #: standardized effect size, small-sample corrected
+
+    def summary(self) -> str:
+        lo, hi = self.diff_ci95
+        return (
+            f"t({self.df:.1f}) = {self.t:.2f}, p = {format_p(self.p)}, "
+            f"diff {self.mean_a - self.mean_b:+.3g} [95% CI {lo:+.3g}, {hi:+.3g}], g = {self.hedges_g:.2f}"
+        )
+
+
+def format_p(p: float) -> str:
+    if math.isnan(p):
+        return "n/a"
+    return f"{p:.3g}" if p >= 1e-4 else f"{p:.1e}"
+
+
+def welch(a: Sequence[float], b: Sequence[float]) -> Welch:
+    """Welch's t-test. Two constant samples give t = 0, p = 1 when equal and p = 0 when not."""
+    x, y = np.asarray(a, float), np.asarray(b, float)
+    nx, ny = len(x), len(y)
+    if nx < 2 or ny < 2:
+        raise ValueError("Welch's t-test needs at least two values per group")
+    mx, my = float(x.mean()), float(y.mean())
+    vx, vy = float(x.var(ddof=1)), float(y.var(ddof=1))
+    se2 = vx / nx + vy / ny
+    diff = mx - my
+    if se2 == 0.0:
+        p = 1.0 if diff == 0 else 0.0
+        t = 0.0 if diff == 0 else math.copysign(math.inf, diff)
+        return Welch(mx, my, t, float(nx + ny - 2), p, (diff, diff), 0.0)
+    res = sps.ttest_ind(x, y, equal_var=False)
+    df = se2**2 / ((vx / nx) ** 2 / (nx - 1) + (vy / ny) ** 2 / (ny - 1))
+    half = float(sps.t.ppf(0.975, df)) * math.sqrt(se2)
+    pooled = math.sqrt(((nx - 1) * vx + (ny - 1) * vy) / (nx + ny - 2))
+    g = (diff / pooled if pooled > 0 else 0.0) * (1 - 3 / (4 * (nx + ny) - 9))
+    return Welch(mx, my, float(res.statistic), float(df), float(res.pvalue), (diff - half, diff + half), g)
+
+
+def mean_ci95(a: Sequence[float]) -> tuple[float, float, float]:
+    """Mean and its t-based 95% confidence interval."""
+    x = np.asarray(a, float)
+    m = float(x.mean())
+    if len(x) < 2:
+        return m, m, m
+    half = float(sps.t.ppf(0.975, len(x) - 1)) * float(x.std(ddof=1)) / math.sqrt(len(x))
+    return m, m - half, m + half
+
+
+def wilson_ci95(successes: int, n: int) -> tuple[float, float]:
+    """Wilson score interval of a success rate (sane at 0% and 100%, unlike the normal one)."""
+    if n == 0:
+        return 0.0, 1.0
+    z = 1.959963984540054
+    phat = successes / n
+    denom = 1 + z * z / n
+    centre = (phat + z * z / (2 * n)) / denom
+    half = z * math.sqrt(phat * (1 - phat) / n + z * z / (4 * n * n)) / denom
+    return max(0.0, centre - half), min(1.0, centre + half)
