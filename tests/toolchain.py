@@ -1,0 +1,37 @@
+"""Tests that need a real compiler or emulator call :func:`require` first.
+
+In CI (``CI=true``) a missing tool FAILS the test: a green CI must mean the firmware really
+built and ran. On a developer's machine the test skips and says which tool is missing.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+
+import pytest
+
+
+def in_ci() -> bool:
+    return os.environ.get("CI", "").lower() in ("1", "true", "yes")
+
+
+def require(*tools: str) -> None:
+    """Fail (CI) or skip (elsewhere) unless every executable in ``tools`` is on PATH."""
+    missing = [t for t in tools if shutil.which(t) is None]
+    if not missing:
+        return
+    msg = f"needs {', '.join(missing)} (apt-get install as in .ci/run)"
+    if in_ci():
+        pytest.fail(msg)
+    pytest.skip(msg)
+
+
+def require_file(path: str, what: str) -> None:
+    """Like :func:`require` for a header or library, e.g. simavr's ``sim_avr.h``."""
+    if os.path.exists(path):
+        return
+    msg = f"needs {what} ({path}; apt-get install as in .ci/run)"
+    if in_ci():
+        pytest.fail(msg)
+    pytest.skip(msg)
