@@ -1,0 +1,149 @@
+"""``bvq monitor`` against a real pseudo-terminal: a writer thread plays a robot that sends
+frames and garbage and then vanishes and comes back; the monitor must read them all cleanly."""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+import random
+import threading
+import time
+import tty
+
+from click.testing import CliRunner
+from rich.console import Console
+
+from bvq.cli import main
+from bvq.telemetry import codec
+from bvq.telemetry.codec import StreamDecoder
+from bvq.telemetry.fields import TELEMETRY
+from bvq.telemetry.view import MonitorState, render
+
+
+def frame_values(seq: int, rng: random.Random) -> dict[str, int]:
+    adc_l, adc_r = rng.randint(60, 700), rng.randint(60, 700)
+    return {
+        "seq": seq & 0xFFFF, "time_ms": 20 * seq, "adc_l": adc_l, "adc_r": adc_r, "bearing": rng.randrange(65536),
+        "mm_l": 80000 // adc_l, "mm_r": 80000 // adc_r, "state": rng.randrange(40), "action": rng.choice([0, 0, 0, 1, 2, 3]),
+        "pwm_l": 204, "pwm_r": 204, "decide_cycles": rng.randint(300, 400), "flags": rng.choice([0, 0, 0, 1]),
+    }
+
+
+class FakeRobot(threading.Thread):
+    """Writes telemetry into pty masters; the monitor reads the slave through a stable symlink
+    (as /dev/serial/by-id/... stays put while a USB robot re-enumerates)."""
+
+    def __init__(self, link: str, phases: list[int], garbage_every: int = 25, seed: int = 0):
+        super().__init__(daemon=True)
+        self.link, self.phases, self.garbage_every = link, phases, garbage_every
+        self.rng = random.Random(seed)
+        self.sent = 0
+        self.garbage_chunks = 0
+        self._new_pty()
+
+    def _new_pty(self):
+        self.master, self.slave = os.openpty()
+        tty.setraw(self.slave)
+        tmp = self.link + ".new"
+        os.symlink(os.ttyname(self.slave), tmp)
+        os.replace(tmp, self.link)
+
+    def run(self):
+        seq = 60000  # cross the 16-bit wrap on the way
+        for k, n in enumerate(self.phases):
+            if k:
+                os.close(self.master)  # the robot goes away: the monitor's read fails (EIO)
+                os.close(self.slave)
+                time.sleep(0.3)
+                self._new_pty()
+            time.sleep(0.6)  # let the monitor (re)open the port
+            for i in range(n):
+                w = codec.encode(TELEMETRY, frame_values(seq, self.rng))
+                seq += 1
+                if i % self.garbage_every == 3:
+                    w = b"reset: bvq v1\r\n" + bytes(self.rng.randrange(1, 256) for _ in range(20)) + w
+                    self.garbage_chunks += 1
+                if i % 17 == 5:  # split a frame across two writes: a partial frame in the buffer
+                    os.write(self.master, w[:9])
+                    time.sleep(0.002)
+                    w = w[9:]
+                os.write(self.master, w)
+                self.sent += 1
+                time.sleep(0.002)
+        time.sleep(5)
+        os.close(self.master)
+        os.close(self.slave)
+
+
+def test_monitor_reads_500_frames_from_a_pty_with_garbage_and_a_reconnect(tmp_path):
+    link = str(tmp_path / "ttyBVQ")
+    robot = FakeRobot(link, [320, 320])
+    robot.start()
+    log = tmp_path / "log.csv"
+    r = CliRunner().invoke(
+        main, ["monitor", "--port", link, "--frames", "500", "--duration", "30", "--csv", str(log), "--no-live"]
+    )
+    assert r.exit_code == 0, r.output
+    line = next(ln for ln in r.output.splitlines() if ln.startswith("monitor: ") and "frames (" in ln)
+    assert "0 CRC errors" in line and "0 dropped" in line, line
+    assert "1 reconnects" in line, line
+    assert "(500 telemetry)" in line, line
+    rows = list(csv.DictReader(open(log)))
+    assert len(rows) == 500
+    assert [int(r["seq"]) for r in rows[:5]] == [60000, 60001, 60002, 60003, 60004]
+    assert not (tmp_path / ".log.csv.part").exists()
+
+
+def test_monitor_port_error_is_one_line(tmp_path):
+    r = CliRunner().invoke(main, ["monitor", "--port", str(tmp_path / "nope")])
+    assert r.exit_code == 2
+    assert r.output.strip().count("\n") == 0
+    assert "cannot open serial port" in r.output and "No such file" in r.output
+
+
+def test_monitor_duration_stops_a_quiet_port(tmp_path):
+    master, slave = os.openpty()
+    try:
+        t = time.monotonic()
+        r = CliRunner().invoke(main, ["monitor", "--port", os.ttyname(slave), "--duration", "0.5", "--no-live"])
+        assert r.exit_code == 0, r.output
+        assert 0.4 < time.monotonic() - t < 3
+        assert "monitor: 0 frames" in r.output
+    finally:
+        os.close(master)
+        os.close(slave)
+
+
+def test_view_renders_histograms_and_counters():
+    rng = random.Random(1)
+    d = StreamDecoder()
+    clock = iter(i * 0.02 for i in range(10_000))
+    ms = MonitorState(["forward", "slight_left", "slight_right", "sharp_turn"], clock=lambda: next(clock))
+    for s in range(200):
+        for p in d.feed(codec.encode(TELEMETRY, frame_values(s, rng))):
+            ms.add(p)
+    con = Console(file=io.StringIO(), width=110)
+    con.print(render(ms, d.stats, "/dev/ttyACM0", 115200, 60))
+    text = con.file.getvalue()
+    for word in ("forward", "sharp_turn", "CRC errors 0", "dropped 0", "states (top 10)", "frames/s", "/dev/ttyACM0"):
+        assert word in text, word
+    assert 45 < ms.rate() < 55
+
+
+def test_replay_plots_a_log(tmp_path):
+    from bvq.telemetry.csvlog import CsvLog
+
+    rng = random.Random(2)
+    log = CsvLog(tmp_path / "run.csv")
+    for s in range(300):
+        log.write(s * 0.02, frame_values(s, rng))
+    log.close()
+    out = tmp_path / "timeline.png"
+    r = CliRunner().invoke(main, ["monitor", "--replay", str(tmp_path / "run.csv"), "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    bad = tmp_path / "bad.csv"
+    bad.write_text("a,b\n1,2\n")
+    r = CliRunner().invoke(main, ["monitor", "--replay", str(bad), "-o", str(out)])
+    assert r.exit_code == 2 and "not a bvq telemetry log" in r.output
