@@ -1,0 +1,136 @@
+"""``bvq export``: render a policy into a firmware folder for one target, atomically.
+
+Targets: ``arduino-mega`` (sketch folder NAME/NAME.ino), ``stm32f103`` (bare-metal Makefile
+project), ``c-header`` (the portable core alone). The output folder is rendered whole into a
+temporary sibling and then moved into place, so a failure never leaves half a project.
+A marker file records that bvq wrote the folder; any other non-empty folder needs ``force``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from bvq.codegen import cemit, mega, render
+from bvq.codegen.core import CoreOptions, core_context
+from bvq.errors import BvqError
+from bvq.pipeline import policy as pf
+from bvq.pipeline.quantize import Quantized, quantize
+
+EXPORT_TARGETS = ("arduino-mega", "stm32f103", "c-header")
+MARKER = ".bvq-export"
+MARKER_TEXT = "written by `bvq export`; bvq may replace this folder on the next export\n"
+DEFAULT_NAME = "bvq_robot"
+DEFAULT_FQBN = "arduino:avr:mega:cpu=atmega2560"
+
+
+@dataclass(frozen=True)
+class ExportOptions:
+    name: str = DEFAULT_NAME
+    pins: mega.MotorPins = field(default_factory=mega.MotorPins)
+    core: CoreOptions = field(default_factory=CoreOptions)
+    fqbn: str = DEFAULT_FQBN
+    #: ADC/PWM of the pipeline a c-header export is built for
+    header_target: str = "arduino-mega"
+
+
+def pipeline_target(target: str, opts: ExportOptions) -> str:
+    if target not in EXPORT_TARGETS:
+        raise BvqError(f"unknown export target {target!r} (choose from {', '.join(EXPORT_TARGETS)})")
+    return opts.header_target if target == "c-header" else target
+
+
+def policy_sha(p: pf.Policy) -> str:
+    return json.loads(pf.dumps(p))["sha256"]
+
+
+def render_files(p: pf.Policy, target: str, opts: ExportOptions | None = None) -> tuple[dict[str, str], Quantized]:
+    """Every file of an export, as {relative path: text}, plus the quantization used."""
+    opts = opts or ExportOptions()
+    cemit.c_ident(opts.name, "--name")
+    pipe = p.pipeline(pipeline_target(target, opts))
+    qz = quantize(p.q)
+    ctx = core_context(pipe, qz, policy_sha(p), p.variant, opts.core)
+    core = {
+        "bvq_policy.h": render.render("bvq_policy.h.j2", ctx),
+        "bvq_policy.c": render.render("bvq_policy.c.j2", ctx),
+    }
+    if target == "c-header":
+        return core, qz
+    hooks = {
+        "bvq_hooks.h": render.render("bvq_hooks.h.j2", ctx),
+        "bvq_hooks.c": render.render("bvq_hooks.c.j2", ctx),
+    }
+    ctx = dict(ctx, name=opts.name, fqbn=opts.fqbn)
+    if target == "arduino-mega":
+        ctx["pins"] = mega.check_pins(opts.pins)
+        d = opts.name + "/"
+        files = {d + k: v for k, v in {**core, **hooks}.items()}
+        files[d + opts.name + ".ino"] = render.render("arduino/sketch.ino.j2", ctx)
+        files[d + "sketch.yaml"] = render.render("arduino/sketch.yaml.j2", ctx)
+        return files, qz
+    files = {"src/" + k: v for k, v in {**core, **hooks}.items()}
+    for tpl, out in (
+        ("stm32/main.c.j2", "src/main.c"),
+        ("stm32/board.h.j2", "src/board.h"),
+        ("stm32/startup.c.j2", "src/startup.c"),
+        ("stm32/stm32f103c8.ld.j2", "stm32f103c8.ld"),
+        ("stm32/Makefile.j2", "Makefile"),
+        ("stm32/README.md.j2", "README.md"),
+    ):
+        files[out] = render.render(tpl, ctx)
+    return files, qz
+
+
+def write_tree(out_dir: str | Path, files: dict[str, str], force: bool = False) -> Path:
+    """Write ``files`` as the whole content of ``out_dir``, atomically, with the marker."""
+    out = Path(out_dir)
+    if out.exists():
+        if not out.is_dir():
+            raise BvqError(f"{out}: exists and is not a folder")
+        if any(out.iterdir()) and not (out / MARKER).is_file() and not force:
+            raise BvqError(f"{out}: folder is not empty and was not written by bvq export (use --force to replace it)")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent))
+    try:
+        for rel, text in sorted(files.items()):
+            path = tmp / rel
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(text, encoding="utf-8", newline="\n")
+        (tmp / MARKER).write_text(MARKER_TEXT, encoding="utf-8")
+        os.chmod(tmp, 0o755)
+        old = None
+        if out.exists():
+            old = out.with_name(f".{out.name}.old-{os.getpid()}")
+            os.replace(out, old)
+        os.replace(tmp, out)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return out
+
+
+def export(p: pf.Policy, target: str, out_dir: str | Path, opts: ExportOptions | None = None, force: bool = False) -> tuple[Path, Quantized, dict[str, str]]:
+    files, qz = render_files(p, target, opts)
+    return write_tree(out_dir, files, force), qz, files
+
+
+def quantization_report(qz: Quantized) -> str:
+    """Lines for the user: scale, greedy agreement, states whose action changed."""
+    n = len(qz.q8)
+    lines = [
+        f"int8 scale {qz.scale:.6g}: q8 = round_half_away(q * scale), clipped to -127..127",
+        f"greedy-action agreement float vs int8: {n - len(qz.changed)}/{n} states ({100 * qz.agreement:.1f} %)",
+    ]
+    if qz.changed:
+        lines.append("changed states: " + " ".join(map(str, qz.changed)))
+    if qz.float_ties:
+        lines.append(f"{len(qz.float_ties)} states tie in float (lowest index wins in both): "
+                     + " ".join(map(str, qz.float_ties[:20])) + (" ..." if len(qz.float_ties) > 20 else ""))
+    return "\n".join(lines)
