@@ -1,0 +1,96 @@
+"""Energy per episode: integrates :class:`bvq.sim.power.PowerModel` over the 50 Hz ticks.
+
+The meter reads, after each ``world.step``, the PWM fraction each wheel was driven with
+(``world.wheel_duty``) and each wheel's actual angular speed (``world.wheel_omega``, rad/s,
+from the body's motion, so a robot pushing a wall has wheels near 0 rad/s and draws near
+stall current). Each tick is integrated at the midpoint of the wheel speeds at its start and
+end, with the tick's duty: the wheel speed follows a first-order lag inside the tick.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from bvq.sim.power import PAPER_BATTERY_LIFE_H, PowerModel, battery_life_h
+
+
+@dataclass(frozen=True)
+class EnergySummary:
+    energy_j: float
+    time_s: float
+    mean_power_w: float
+    peak_power_w: float
+    peak_current_a: float
+    battery_life_h: float
+
+
+class EnergyMeter:
+    """Accumulates one episode's electrical energy. ``start(world)`` after reset, then
+    ``update(world)`` after every step (or :meth:`add` with explicit numbers)."""
+
+    __slots__ = ("model", "energy_j", "time_s", "peak_power_w", "peak_current_a",
+                 "last_step_j", "_om_l", "_om_r")
+
+    def __init__(self, model: PowerModel) -> None:
+        self.model = model
+        self.reset()
+
+    @classmethod
+    def for_world(cls, world) -> "EnergyMeter":
+        """A meter whose motors are calibrated to the world's robot (top speed, wheel, mass)."""
+        return cls(PowerModel.for_robot(world.cfg.robot))
+
+    def reset(self, omega_l: float = 0.0, omega_r: float = 0.0) -> None:
+        self.energy_j = 0.0
+        self.time_s = 0.0
+        self.peak_power_w = 0.0
+        self.peak_current_a = 0.0
+        self.last_step_j = 0.0
+        self._om_l = omega_l
+        self._om_r = omega_r
+
+    def start(self, world) -> None:
+        """Zero the meter and take the wheel speeds the first tick starts from."""
+        om_l, om_r = world.wheel_omega
+        self.reset(om_l, om_r)
+
+    def add(self, duty_l: float, duty_r: float, omega_l: float, omega_r: float, dt: float) -> float:
+        """One tick of ``dt`` seconds ending with wheel speeds ``omega_*``; returns its joules."""
+        p, i = self.model.power(duty_l, duty_r, 0.5 * (self._om_l + omega_l), 0.5 * (self._om_r + omega_r))
+        self._om_l, self._om_r = omega_l, omega_r
+        e = p * dt
+        self.energy_j += e
+        self.time_s += dt
+        self.last_step_j = e
+        if p > self.peak_power_w:
+            self.peak_power_w = p
+        if i > self.peak_current_a:
+            self.peak_current_a = i
+        return e
+
+    def update(self, world) -> float:
+        """Integrate the tick ``world.step`` just ran; returns its joules."""
+        dl, dr = world.wheel_duty
+        om_l, om_r = world.wheel_omega
+        return self.add(dl, dr, om_l, om_r, world.cfg.dt_s)
+
+    @property
+    def mean_power_w(self) -> float:
+        return self.energy_j / self.time_s if self.time_s > 0.0 else 0.0
+
+    def summary(self) -> EnergySummary:
+        return EnergySummary(
+            energy_j=self.energy_j,
+            time_s=self.time_s,
+            mean_power_w=self.mean_power_w,
+            peak_power_w=self.peak_power_w,
+            peak_current_a=self.peak_current_a,
+            battery_life_h=battery_life_h(self.model.battery, self.mean_power_w),
+        )
+
+
+def battery_life_text(mean_power_w: float, model: PowerModel) -> str:
+    """E.g. "9.4 h (paper ~6 h)" for a report cell."""
+    h = model.battery_life_h(mean_power_w)
+    return ("inf" if math.isinf(h) else f"{h:.1f} h") + f" (paper ~{PAPER_BATTERY_LIFE_H:g} h)"
