@@ -55,7 +55,7 @@ def test_frame_roundtrip_and_sizes(m):
 def test_pack_refuses_bad_values():
     v = {f.name: 0 for f in TELEMETRY.fields}
     with pytest.raises(ValueError):
-        codec.pack(TELEMETRY, {**v, "state": 256})
+        codec.pack(TELEMETRY, {**v, "action": 256})
     with pytest.raises(ValueError):
         codec.pack(TELEMETRY, {**v, "pwm_l": -40000})
     with pytest.raises(ValueError):
