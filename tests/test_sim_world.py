@@ -1,0 +1,151 @@
+"""World: determinism, contacts, movers, sensing through the pipeline."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import pytest
+
+from bvq.errors import BvqError
+from bvq.pipeline import reference
+from bvq.pipeline.spec import build_pipeline
+from bvq.sim import World, load_config
+
+
+def _empty(cfg=None, **top):
+    cfg = cfg or load_config("static")
+    return replace(cfg, maze=replace(cfg.maze, density=0.0), **top)
+
+
+def _run(cfg, seed, steps=1500, layout_seed=None):
+    w = World(cfg)
+    w.reset(seed, layout_seed)
+    out = []
+    for i in range(steps):
+        t = w.step(0.8, 0.5 if (i // 100) % 2 else 0.8)
+        s = w.sense()
+        out.append((w.pose, s, t, w.movers))
+    return repr(out).encode(), w
+
+
+@pytest.mark.parametrize("scenario", ["static", "dynamic", "noisy"])
+def test_same_seed_same_trajectory_bytes(scenario):
+    cfg = load_config(scenario)
+    a, wa = _run(cfg, 7)
+    b, wb = _run(cfg, 7)
+    assert a == b
+    assert (wa.collisions, wa.impact_speeds, wa.path_length) == (wb.collisions, wb.impact_speeds, wb.path_length)
+    c, _ = _run(cfg, 8)
+    assert a != c
+
+
+def test_history_does_not_leak_between_episodes():
+    cfg = load_config("dynamic")
+    w = World(cfg)
+    w.reset(1)
+    for _ in range(300):
+        w.step(1.0, 0.2)
+    w.reset(4)
+    trace = [(w.step(0.8, 0.8), w.pose) for _ in range(500)]
+    fresh = World(cfg)
+    fresh.reset(4)
+    assert trace == [(fresh.step(0.8, 0.8), fresh.pose) for _ in range(500)]
+
+
+def test_layout_seed_fixes_layout_seed_varies_start():
+    w = World(load_config("static"))
+    w.reset(1, layout_seed=5)
+    rects, pose = w.layout.rects, w.pose
+    w.reset(2, layout_seed=5)
+    assert w.layout.rects == rects and w.pose != pose
+    w.reset(5)
+    assert w.layout.rects == rects
+
+
+@pytest.mark.parametrize("contact", ["slide", "stick"])
+def test_driving_into_a_wall_counts_one_event_and_goes_on(contact):
+    w = World(_empty(contact=contact))
+    w.reset(3)
+    w.body.angle = w._th = math.pi  # face the left wall
+    w._ctrl.angle = math.pi
+    for _ in range(400):
+        t = w.step(1.0, 1.0)
+    assert w.collisions == 1
+    assert len(w.impact_speeds) == 1 and 0.2 < w.impact_speeds[0] <= 0.3 + 1e-9
+    assert t.contact and w.sense().flags & reference.FLAG_CONTACT
+    x, _, _ = w.pose
+    assert x == pytest.approx(w.cfg.robot.body_radius_m, abs=0.003)  # held by the wall, no tunnelling
+    for _ in range(100):  # back off: contact ends, episode still running
+        t = w.step(-1.0, -1.0)
+    assert not t.contact and w.steps == 500
+
+
+def test_slide_glides_and_stick_stops_on_an_oblique_hit():
+    ys = {}
+    for contact in ("slide", "stick"):
+        w = World(_empty(contact=contact))
+        w.reset(3)
+        w.body.angle = w._th = w._ctrl.angle = 0.8 * math.pi
+        y0 = None
+        for _ in range(300):
+            t = w.step(1.0, 1.0)
+            if t.contact and y0 is None:
+                y0 = w.pose[1]
+        ys[contact] = w.pose[1] - y0
+    assert ys["slide"] > 0.3 and abs(ys["stick"]) < 0.05
+
+
+def test_dynamic_discs_move_at_speed_and_stay_in_the_arena():
+    cfg = load_config("dynamic")
+    w = World(cfg)
+    w.reset(11)
+    assert len(w.movers) == 3
+    start = [(x, y) for x, y, *_ in w.movers]
+    size = w.layout.size
+    for _ in range(3000):
+        w.step(0.0, 0.0)
+        for x, y, vx, vy, r in w.movers:
+            assert r == pytest.approx(0.075)
+            assert -0.01 < x - r and x + r < size[0] + 0.01 and -0.01 < y - r and y + r < size[1] + 0.01
+            assert math.hypot(vx, vy) == pytest.approx(0.2, rel=0.05)
+    assert w.mover_bounces > 0  # 60 s of motion includes elastic bounces
+    end = [(x, y) for x, y, *_ in w.movers]
+    assert all(math.dist(a, b) > 0.05 for a, b in zip(start, end))
+
+
+def test_noise_off_readings_are_exact_pipeline_codes():
+    from bvq.pipeline import sharp
+
+    w = World(load_config("static"))
+    w.reset(2)
+    p = w.pipeline
+    for i in range(400):
+        w.step(0.8, 0.6)
+        s = w.sense()
+        for code, rng, mm in ((s.adc_left, s.range_left_m, s.mm_left), (s.adc_right, s.range_right_m, s.mm_right)):
+            v = sharp.V_FLOOR if rng >= w.cfg.sensor.max_range_m else sharp.voltage(rng * 100.0)
+            assert code == p.target.adc_code(v)
+            assert mm == reference.adc_to_mm(p, code)
+
+
+def test_sensors_hold_between_updates_at_the_datasheet_period():
+    w = World(load_config("static"))
+    w.reset(0)
+    samples = 0
+    n = 5000
+    for _ in range(n):
+        before = w._next_l
+        w.step(0.3, -0.3)
+        samples += w._next_l != before
+    period = n * w.cfg.dt_s / samples
+    assert period == pytest.approx(0.0383, rel=0.03)
+
+
+def test_pipeline_target_must_match_config():
+    with pytest.raises(BvqError, match="sensor.target"):
+        World(load_config("static"), build_pipeline(target="stm32f103"))
+    cfg = load_config("static")
+    w = World(replace(cfg, sensor=replace(cfg.sensor, target="stm32f103")), build_pipeline(target="stm32f103"))
+    s = w.reset(0)
+    assert 0 <= s.adc_left <= 4095
