@@ -1,0 +1,97 @@
+"""``bvq evaluate``: a policy's Q-BV against the classical BV on the same unseen layouts."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+
+from bvq.errors import BvqError
+
+
+def default_policy_path() -> Path:
+    return Path(__file__).resolve().parent.parent / "data" / "default_policy.json"
+
+
+def evaluate_policy(policy_path, scenario, trials, quantized, seed, toml, on_trial=None):
+    """Run both controllers; returns ``(summaries, tests, policy)``."""
+    from bvq.controllers.classical_bv import ClassicalBV
+    from bvq.controllers.qbv import QBV
+    from bvq.learn import evaluate as ev
+    from bvq.pipeline import policy as pf
+    from bvq.sim.config import load_config
+    from bvq.sim.world import World
+
+    policy = pf.load(policy_path)
+    cfg = load_config(scenario, toml)
+    qbv = QBV.from_policy(policy, quantized=quantized, target=cfg.sensor.target)
+    bv = ClassicalBV()
+    world = World(cfg, pipeline=qbv.pipeline)
+    runs = ev.run_trials(world, [qbv, bv], seed, trials, on_trial)
+    sums = [ev.summarize(c.name, runs[c.name], c.memory_bytes()) for c in (qbv, bv)]
+    tests = ev.compare(runs[qbv.name], runs[bv.name])
+    return sums, tests, policy
+
+
+def _fmt_ci(m) -> str:
+    return "n/a" if m is None else f"{m[0]:.2f} [{m[1]:.2f}, {m[2]:.2f}]"
+
+
+@click.command("evaluate")
+@click.option("--policy", "policy_path", type=click.Path(dir_okay=False), default=None,
+              help="policy file [default: the packaged bvq/data/default_policy.json]")
+@click.option("--scenario", default="static", show_default=True, help="static, dynamic or noisy")
+@click.option("--trials", type=click.IntRange(min=2, max=100_000), default=100, show_default=True)
+@click.option("--quantized", is_flag=True, help="decide with the int8 table (what the robot runs)")
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
+              help="evaluation seed: picks the block of unseen layouts")
+@click.option("--config", "toml", type=click.Path(dir_okay=False), default=None, help="TOML overrides of the scenario")
+@click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None, help="also write the numbers as JSON")
+def command(policy_path, scenario, trials, quantized, seed, toml, json_path):
+    """Compare Q-BV and classical BV over seeded layouts never used in training."""
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from bvq import atomic
+    from bvq.experiments.stats import format_p
+    from bvq.pipeline import policy as pf
+    from bvq.sim.config import load_config
+
+    path = Path(policy_path) if policy_path else default_policy_path()
+    pf.load(path)
+    load_config(scenario, toml)
+    if json_path and not Path(json_path).resolve().parent.is_dir():
+        raise BvqError(f"{json_path}: its folder does not exist")
+    with Progress(TextColumn("[bold]evaluating"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                  console=Console(stderr=True)) as bar:
+        task = bar.add_task("eval", total=trials)
+        sums, tests, policy = evaluate_policy(path, scenario, trials, quantized, seed, toml,
+                                              lambda i: bar.update(task, completed=i + 1))
+    click.echo(f"policy {path} (variant {policy.variant}), scenario {scenario}, {trials} unseen layouts "
+               f"(evaluation seed {seed})")
+    for s in sums:
+        lo, hi = s.success_ci
+        click.echo(
+            f"{s.name:16s} success {100 * s.success_rate:5.1f}% [{100 * lo:.1f}, {100 * hi:.1f}]  "
+            f"collisions/ep {_fmt_ci(s.collisions)}  path {_fmt_ci(s.path_m)} m  "
+            f"time {_fmt_ci(s.time_s)} s  memory {s.memory_bytes} B"
+        )
+    for key, label in (("collisions", "collisions/episode"), ("path_m", "path length"), ("time_s", "completion time")):
+        w = tests[key]
+        click.echo(f"Welch {label:18s} " + ("n/a (fewer than 2 successes)" if w is None else
+                                             f"t({w.df:.1f}) = {w.t:.2f}, p = {format_p(w.p)}"))
+    if json_path:
+        data = {
+            "policy": str(path), "variant": policy.variant, "scenario": scenario, "trials": trials,
+            "quantized": quantized, "seed": seed,
+            "controllers": [
+                {"name": s.name, "success_rate": s.success_rate, "success_ci95": list(s.success_ci),
+                 "collisions": list(s.collisions), "path_m": list(s.path_m),
+                 "time_s": None if s.time_s is None else list(s.time_s), "memory_bytes": s.memory_bytes}
+                for s in sums
+            ],
+            "welch": {k: None if w is None else {"t": w.t, "df": w.df, "p": w.p, "hedges_g": w.hedges_g}
+                      for k, w in tests.items()},
+        }
+        atomic.write_text(json_path, json.dumps(data, indent=1, sort_keys=True) + "\n")

@@ -1,0 +1,148 @@
+"""``bvq train``: tabular Q-learning in the simulator, written as a versioned policy file.
+
+Everything is checked before the first episode (variant, scenario, TOML, output paths) and
+every output (policy, CSV log, PNG) is rendered in memory first and then written atomically,
+so a failure never leaves a half-written file behind.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from bvq.errors import BvqError
+
+
+def _progress(episodes: int, label: str):
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+    return Progress(
+        TextColumn(f"[bold]{label}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("{task.fields[info]}"),
+        TimeElapsedColumn(),
+        TimeRemainingColumn(),
+        console=Console(stderr=True),
+        transient=False,
+    )
+
+
+def train_policy(scenario: str, episodes: int, seed: int, variant_name: str | None,
+                 toml: str | None, stop_at_plateau: bool, on_episode=None):
+    """Train and return ``(policy, result, variant)``; raises BvqError on bad input."""
+    from bvq.learn import qlearn
+    from bvq.learn.variants import get_variant, training_configs
+    from bvq.pipeline.policy import Policy
+    from bvq.sim.config import config_to_dict, load_config
+    from bvq.sim.world import World
+
+    variant = get_variant(variant_name)
+    cfg = load_config(scenario, toml)
+    tcfg = variant.train_config(episodes, stop_at_plateau)
+    pipe = variant.pipeline(cfg.sensor.target)
+    worlds = [World(c, pipeline=pipe) for c in training_configs(variant, cfg)]
+    result = qlearn.train(worlds, pipe, tcfg, seed, on_episode=on_episode)
+    training = {
+        "seed": seed,
+        "episodes": episodes,
+        "scenario": scenario,
+        "decision_ticks": tcfg.decision_ticks,
+        "target": cfg.sensor.target,
+        "train_config": {k: getattr(tcfg, k) for k in sorted(tcfg.__dataclass_fields__)},
+        "variant": variant.describe(),
+        "result": result.summary(tcfg.window),
+    }
+    policy = Policy(
+        q=[[float(v) for v in row] for row in result.q],
+        encoder=variant.encoder,
+        actions=variant.actions,
+        reflex=variant.reflex,
+        variant=variant.name,
+        config={"scenario": scenario, "sim": config_to_dict(cfg)},
+        training=training,
+    )
+    return policy, result, variant
+
+
+@click.command("train")
+@click.option("--scenario", default="static", show_default=True, help="static, dynamic or noisy")
+@click.option("--episodes", type=click.IntRange(min=1), default=5000, show_default=True)
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True)
+@click.option("-o", "--output", type=click.Path(dir_okay=False), required=True, help="policy file to write")
+@click.option("--variant", default=None, help="training variant (default: see `bvq train --list-variants`)")
+@click.option("--config", "toml", type=click.Path(dir_okay=False), default=None, help="TOML overrides of the scenario")
+@click.option("--log", "log_path", type=click.Path(dir_okay=False), default=None, help="per-episode CSV log")
+@click.option("--plot", "plot_path", type=click.Path(dir_okay=False), default=None,
+              help="training-curve PNG [default: next to the policy, <name>.curves.png]")
+@click.option("--no-plot", is_flag=True, help="do not write the PNG")
+@click.option("--stop-at-plateau", is_flag=True, help="stop at the detected reward plateau instead of running all episodes")
+@click.option("--list-variants", is_flag=True, is_eager=True, expose_value=False,
+              callback=lambda ctx, _p, v: _list_variants(ctx) if v else None, help="list variants and exit")
+def command(scenario, episodes, seed, output, variant, toml, log_path, plot_path, no_plot, stop_at_plateau):
+    """Train a Q-table (the paper's Q-learning) and write a versioned policy file."""
+    from bvq.learn import curves, trainlog
+    from bvq.learn.variants import get_variant
+    from bvq.pipeline import policy as pf
+    from bvq.sim.config import load_config
+
+    out = Path(output)
+    get_variant(variant)
+    load_config(scenario, toml)
+    if out.exists() and out.is_dir():
+        raise BvqError(f"{out}: is a directory")
+    if plot_path is None and not no_plot:
+        plot_path = str(out.with_name(out.stem + ".curves.png"))
+    for p in (out, log_path, plot_path):
+        if p is not None and not Path(p).resolve().parent.is_dir():
+            raise BvqError(f"{p}: its folder does not exist")
+
+    with _progress(episodes, "training") as bar:
+        task = bar.add_task("train", total=episodes, info="")
+        stats = {"succ": 0, "n": 0}
+
+        def on_episode(ep, row):
+            stats["n"] += 1
+            stats["succ"] += row[5]
+            if ep % 25 == 24 or ep == episodes - 1:
+                bar.update(task, completed=ep + 1,
+                           info=f"eps {row[6]:.2f} success {100 * stats['succ'] / stats['n']:.0f}%")
+                stats["succ"] = stats["n"] = 0
+
+        policy, result, v = train_policy(scenario, episodes, seed, variant, toml, stop_at_plateau, on_episode)
+        bar.update(task, completed=episodes if not result.stopped_at_plateau else result.episodes_run)
+
+    text = pf.dumps(policy)
+    log_text = trainlog.to_csv(result.log) if log_path else None
+    png = None
+    if plot_path:
+        title = (f"bvq train --scenario {scenario} --episodes {episodes} --seed {seed} --variant {v.name}")
+        png = curves.render_png(result.log, title, policy.training["train_config"]["window"], result.plateau_episode)
+    from bvq import atomic
+
+    atomic.write_text(out, text)
+    if log_text is not None:
+        atomic.write_text(log_path, log_text)
+    if png is not None:
+        atomic.write_bytes(plot_path, png)
+    s = result.summary()
+    pl = result.plateau_episode
+    click.echo(
+        f"variant {v.name}: {result.episodes_run} episodes, last {s['last_window']}: success "
+        f"{100 * s['success_rate']:.1f}%, collisions {s['collisions_mean']:.2f}/episode, reward "
+        f"{s['reward_mean']:.2f}; plateau " + (f"at episode {pl}" if pl is not None else "not reached")
+        + (" (stopped there)" if result.stopped_at_plateau else "")
+    )
+    click.echo(f"wrote {out}" + (f", {log_path}" if log_path else "") + (f", {plot_path}" if png else ""))
+
+
+def _list_variants(ctx: click.Context) -> None:
+    from bvq.learn.variants import DEFAULT_VARIANT, VARIANTS
+
+    for v in VARIANTS.values():
+        p = v.pipeline()
+        mark = " (default)" if v.name == DEFAULT_VARIANT else ""
+        click.echo(f"{v.name}{mark}: {p.n_states}x{p.n_actions} = {v.table_bytes()} B int8 table. {v.doc}")
+    ctx.exit(0)

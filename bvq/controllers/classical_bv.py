@@ -1,0 +1,59 @@
+"""Classical Braitenberg vehicle: crossed inhibitory wiring plus a goal-seeking bias, fixed gains.
+
+It reads the same two distances as the Q-BV (``Sensing.mm_left`` / ``mm_right``: simulated
+Sharp voltage -> ADC -> the pipeline's LUT) and the same uint16 goal bearing, so the two are
+compared on equal sensing. Each tick::
+
+    p_L = clamp((R - mm_left) / R, 0, 1)          proximity, 0 beyond R, 1 at contact
+    p_R = clamp((R - mm_right) / R, 0, 1)
+    g   = clamp(bearing / 90 deg, -1, 1)           goal to the left is positive
+    w   = 1 - max(p_L, p_R)                        the goal bias fades near obstacles
+    left  = BASE - K_INH * p_R - K_GOAL * w * g    crossed: the right sensor inhibits the left
+    right = BASE - K_INH * p_L + K_GOAL * w * g    wheel, and the left sensor the right wheel
+
+An obstacle on the left slows the right wheel, so the vehicle turns right, away from it
+(Braitenberg's vehicle 3b, "explorer"). The gains are fixed constants, hand-tuned once on
+*training* layouts (never on the evaluation range) and documented in ``docs/training.md``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from bvq.controllers.base import Controller
+
+
+@dataclass(frozen=True)
+class BVGains:
+    base: float = 0.8  #: forward PWM fraction with nothing in range (the paper's "forward")
+    k_inh: float = 1.0  #: crossed inhibition at full proximity (PWM fraction)
+    k_goal: float = 0.3  #: goal-seeking turn at 90 deg or more off the goal (PWM fraction)
+    range_mm: int = 400  #: proximity starts below this distance
+
+
+class ClassicalBV(Controller):
+    name = "classical BV"
+    knows = "two IR ranges + goal bearing"
+
+    def __init__(self, gains: BVGains = BVGains()):
+        self.gains = gains
+        self._r = float(gains.range_mm)
+
+    def act(self, world, sensing) -> tuple[float, float]:
+        g = self.gains
+        r = self._r
+        p_l = min(1.0, max(0.0, (r - sensing.mm_left) / r))
+        p_r = min(1.0, max(0.0, (r - sensing.mm_right) / r))
+        b = sensing.bearing
+        if b >= 32768:
+            b -= 65536
+        goal = min(1.0, max(-1.0, b / 16384.0))  # 16384 = 90 deg
+        w = 1.0 - max(p_l, p_r)
+        turn = g.k_goal * w * goal
+        left = g.base - g.k_inh * p_r - turn
+        right = g.base - g.k_inh * p_l + turn
+        return min(1.0, max(-1.0, left)), min(1.0, max(-1.0, right))
+
+    def memory_bytes(self) -> int:
+        # four fixed gains as int16 fixed point, two proximities and the bearing term
+        return 4 * 2 + 3 * 2

@@ -1,0 +1,70 @@
+"""Q-BV against the classical BV on the same seeded, unseen layouts, with honest statistics.
+
+Trial ``i`` of evaluation seed ``S`` uses layout and world seed ``layouts.eval_layout(S, i)``
+(never a training layout). Both controllers drive the identical world (same maze, start,
+goal, noise draws). Collisions per episode are compared with a two-tailed Welch t-test; path
+length over all trials; completion time over the successful trials only (a failed trial has
+no completion time, only the step cap).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+from bvq.experiments.episode import EpisodeResult, run_episode
+from bvq.experiments.stats import Welch, mean_ci95, welch, wilson_ci95
+from bvq.learn import layouts
+
+
+@dataclass
+class Summary:
+    name: str
+    trials: int
+    successes: int
+    success_ci: tuple[float, float]
+    collisions: tuple[float, float, float]  #: mean, CI low, CI high
+    path_m: tuple[float, float, float]
+    time_s: tuple[float, float, float] | None  #: successful trials only
+    memory_bytes: int
+
+    @property
+    def success_rate(self) -> float:
+        return self.successes / self.trials if self.trials else 0.0
+
+
+def run_trials(world, controllers: Sequence, eval_seed: int, trials: int,
+               on_trial: Callable[[int], None] | None = None) -> dict[str, list[EpisodeResult]]:
+    out: dict[str, list[EpisodeResult]] = {c.name: [] for c in controllers}
+    for i in range(trials):
+        seed = layouts.eval_layout(eval_seed, i)
+        for c in controllers:
+            out[c.name].append(run_episode(world, c, seed=seed, layout_seed=seed))
+        if on_trial is not None:
+            on_trial(i)
+    return out
+
+
+def summarize(name: str, results: list[EpisodeResult], memory_bytes: int) -> Summary:
+    n = len(results)
+    k = sum(r.success for r in results)
+    times = [r.time_s for r in results if r.success]
+    return Summary(
+        name=name, trials=n, successes=k, success_ci=wilson_ci95(k, n),
+        collisions=mean_ci95([r.collisions for r in results]),
+        path_m=mean_ci95([r.path_length_m for r in results]),
+        time_s=mean_ci95(times) if times else None,
+        memory_bytes=memory_bytes,
+    )
+
+
+def compare(a: list[EpisodeResult], b: list[EpisodeResult]) -> dict[str, Welch | None]:
+    """Welch tests of a against b: collisions, path length, completion time (successes only)."""
+    out: dict[str, Welch | None] = {
+        "collisions": welch([r.collisions for r in a], [r.collisions for r in b]),
+        "path_m": welch([r.path_length_m for r in a], [r.path_length_m for r in b]),
+    }
+    ta = [r.time_s for r in a if r.success]
+    tb = [r.time_s for r in b if r.success]
+    out["time_s"] = welch(ta, tb) if len(ta) >= 2 and len(tb) >= 2 else None
+    return out

@@ -1,0 +1,22 @@
+"""The per-episode training log as CSV (one header line, one row per episode, no wall clock)."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+from typing import Iterable, Sequence
+
+from bvq import atomic
+from bvq.learn.qlearn import LOG_FIELDS
+
+
+def to_csv(rows: Iterable[Sequence]) -> str:
+    out = io.StringIO()
+    out.write(",".join(LOG_FIELDS) + "\n")
+    for row in rows:
+        out.write(",".join(repr(v) if isinstance(v, float) else str(v) for v in row) + "\n")
+    return out.getvalue()
+
+
+def write_csv(path: str | Path, rows: Iterable[Sequence]) -> None:
+    atomic.write_text(path, to_csv(rows))

@@ -1,0 +1,138 @@
+"""Named training set-ups ("variants"): the paper's literal one and what makes learning work.
+
+A variant fixes the decision pipeline (state encoder, action set, optional BV reflex: all
+names from :mod:`bvq.pipeline`, so the firmware is generated from the same data), the
+learning parameters that differ from the paper's (:class:`bvq.learn.qlearn.TrainConfig`),
+simulator overrides that apply *during training only* (evaluation always runs the scenario's
+own world) and an optional curriculum over maze densities. ``docs/training.md`` reports every
+variant's measured numbers and the command that produced them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any
+
+from bvq.errors import BvqError
+from bvq.learn.qlearn import TrainConfig
+from bvq.pipeline.actions import Reflex
+from bvq.pipeline.spec import Pipeline, build_pipeline
+
+#: int8 table plus LUT and tables must stay under 1 kB: the table itself gets at most this.
+MAX_TABLE_BYTES = 800
+
+
+@dataclass(frozen=True)
+class Variant:
+    name: str
+    doc: str
+    encoder: str = "paper"
+    actions: str = "paper"
+    reflex: Reflex | None = None
+    train: dict[str, Any] = field(default_factory=dict)  #: TrainConfig fields that differ
+    sim: dict[str, Any] = field(default_factory=dict)  #: SimConfig overrides (TOML-shaped), training only
+    curriculum: tuple[float, ...] = ()  #: maze densities, one stage each; () = the scenario's only
+
+    def pipeline(self, target: str = "arduino-mega") -> Pipeline:
+        return build_pipeline(self.encoder, self.actions, self.reflex, target)
+
+    def train_config(self, episodes: int, stop_at_plateau: bool = False) -> TrainConfig:
+        return TrainConfig(episodes=episodes, stop_at_plateau=stop_at_plateau, **self.train)
+
+    def table_bytes(self) -> int:
+        p = self.pipeline()
+        return p.n_states * p.n_actions
+
+    def describe(self) -> dict[str, Any]:
+        """What the policy file records about the variant."""
+        return {
+            "name": self.name,
+            "doc": self.doc,
+            "train": dict(sorted(self.train.items())),
+            "sim": self.sim,
+            "curriculum": list(self.curriculum),
+        }
+
+
+_REFLEX = Reflex(gain=2.0, range_mm=300)
+
+VARIANTS: dict[str, Variant] = {
+    v.name: v
+    for v in (
+        Variant(
+            "paper",
+            "The paper's literal set-up: 40 states (min distance x 8 bearing sectors), its 4 actions "
+            "(one sharp turn, to the left), a decision every 20 ms tick, +10/-5/-0.1 rewards, no "
+            "shaping, trained on one maze layout.",
+        ),
+        Variant(
+            "paper-stick",
+            "The paper's set-up trained with sticking contacts (friction 1): what the first quick "
+            "trial used. Evaluated, like every variant, in the scenario's own (sliding) world.",
+            sim={"contact": "stick"},
+        ),
+        Variant(
+            "contact",
+            "paper + a contact/stall bit in the state (80 states): the robot can tell it is touching.",
+            encoder="paper-contact",
+        ),
+        Variant(
+            "both-sharp",
+            "paper + a sharp right turn (5 actions), so escaping to either side is one action.",
+            actions="both-sharp",
+        ),
+        Variant(
+            "period",
+            "paper with a decision every 10 ticks (0.2 s): gamma = 0.9 then looks ~2 s ahead instead "
+            "of 0.2 s, and one action moves the robot far enough to change the state.",
+            train={"decision_ticks": 10},
+        ),
+        Variant(
+            "shaped",
+            "paper + potential-based shaping F = gamma*Phi(s') - Phi(s), Phi = -10/m * distance to "
+            "goal (Ng et al. 1999: leaves the optimal policy unchanged).",
+            train={"shaping": 10.0},
+        ),
+        Variant(
+            "many-layouts",
+            "paper trained on a new random layout every episode instead of one maze.",
+            train={"layouts": "many"},
+        ),
+        Variant(
+            "hybrid",
+            "paper + the crossed inhibitory BV reflex after the action (the paper's 'Q-learning "
+            "enhanced BV'): the learned action sets the drive, the reflex still steers off walls.",
+            reflex=_REFLEX,
+        ),
+        Variant(
+            "curriculum",
+            "paper trained over maze densities 10% -> 25% -> 40% (equal thirds of the episodes).",
+            curriculum=(0.1, 0.25, 0.4),
+        ),
+    )
+}
+
+#: What ``bvq train`` trains without ``--variant`` (see docs/training.md for why).
+DEFAULT_VARIANT = "paper"
+
+
+def get_variant(name: str | None) -> Variant:
+    name = DEFAULT_VARIANT if name is None else name
+    try:
+        v = VARIANTS[name]
+    except KeyError:
+        raise BvqError(f"unknown variant {name!r} (choose from {', '.join(VARIANTS)})") from None
+    if v.table_bytes() > MAX_TABLE_BYTES:  # pragma: no cover - guarded by a test over the registry
+        raise BvqError(f"variant {name!r}: int8 table of {v.table_bytes()} bytes exceeds {MAX_TABLE_BYTES}")
+    return v
+
+
+def training_configs(variant: Variant, base) -> list:
+    """The SimConfig of each curriculum stage (or the one training world), overrides applied."""
+    from bvq.sim.config import apply_overrides
+
+    cfg = apply_overrides(base, variant.sim) if variant.sim else base
+    if not variant.curriculum:
+        return [cfg]
+    return [dataclasses.replace(cfg, maze=dataclasses.replace(cfg.maze, density=d)) for d in variant.curriculum]
