@@ -149,3 +149,18 @@ def test_pipeline_target_must_match_config():
     w = World(replace(cfg, sensor=replace(cfg.sensor, target="stm32f103")), build_pipeline(target="stm32f103"))
     s = w.reset(0)
     assert 0 <= s.adc_left <= 4095
+
+
+def test_wheel_views_follow_the_body():
+    w = World(_empty())
+    w.reset(3)
+    assert w.wheel_omega == (0.0, 0.0) and w.wheel_duty == (0.0, 0.0)
+    for _ in range(100):
+        w.step(0.8, 0.8)
+    om_l, om_r = w.wheel_omega
+    assert w.wheel_duty == (0.8, 0.8)
+    assert om_l == pytest.approx(0.8 * 0.3 / 0.06, rel=1e-3) and om_r == pytest.approx(om_l, rel=1e-6)
+    w.body.angle = w._th = w._ctrl.angle = math.pi  # now push the left wall
+    for _ in range(400):
+        w.step(1.0, 1.0)
+    assert max(map(abs, w.wheel_omega)) < 0.05 and w.wheel_speeds[0] == pytest.approx(0.3)

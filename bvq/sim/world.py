@@ -202,6 +202,7 @@ class World:
         self.path_length = 0.0
         self.reached = False
         self._vl = self._vr = 0.0
+        self._duty_l = self._duty_r = 0.0
         self._x, self._y, self._th = sx, sy, sth
         self._new = 0
         self._active = 0
@@ -415,6 +416,7 @@ class World:
         """Advance one tick with wheel PWM fractions ``left``, ``right`` (clamped to [-1, 1])."""
         left = -1.0 if left < -1.0 else 1.0 if left > 1.0 else left
         right = -1.0 if right < -1.0 else 1.0 if right > 1.0 else right
+        self._duty_l, self._duty_r = left, right
         a, vmax = self._alpha, self._vmax
         vl = self._vl = self._vl + (left * vmax - self._vl) * a
         vr = self._vr = self._vr + (right * vmax - self._vr) * a
@@ -478,8 +480,23 @@ class World:
 
     @property
     def wheel_speeds(self) -> tuple[float, float]:
-        """Commanded-and-filtered wheel rim speeds (m/s): the motor model's state."""
+        """Commanded-and-filtered wheel rim speeds (m/s): the motor model's state (what the
+        wheels would do on a free floor; against a wall the chassis lags behind)."""
         return self._vl, self._vr
+
+    @property
+    def wheel_duty(self) -> tuple[float, float]:
+        """PWM fractions (left, right) the last tick was driven with, after clamping to [-1, 1]."""
+        return self._duty_l, self._duty_r
+
+    @property
+    def wheel_omega(self) -> tuple[float, float]:
+        """Each wheel's angular speed (rad/s) from the chassis' actual motion after the last tick
+        (rolling without slip): near 0 while the robot pushes against a wall."""
+        v, w = self.velocity
+        half = 0.5 * self._wb * w
+        inv = 1.0 / self.cfg.robot.wheel_radius_m
+        return (v - half) * inv, (v + half) * inv
 
     @property
     def movers(self) -> list[tuple[float, float, float, float, float]]:
