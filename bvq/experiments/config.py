@@ -1,0 +1,164 @@
+"""The experiment plan (``experiments/paper.toml``): which controllers, scenarios and trials.
+
+Everything a run does is decided here and passed on explicitly; a ``[quick]`` table holds
+overrides for the smoke run (``bvq experiment --quick``). Unknown keys fail with one line.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, field, fields, replace
+from pathlib import Path
+from typing import Any
+
+from bvq.errors import BvqError
+
+#: every controller name the registry knows (bvq.experiments.registry)
+CONTROLLERS = ("classical_bv", "qbv_float", "qbv_int8", "wall_follow", "astar", "potential_fields", "dwa")
+
+
+@dataclass(frozen=True)
+class Training:
+    variant: str = "paper"  #: bvq.learn.variants name
+    episodes: int = 5000
+    seed: int = 0  #: training seed; the single training layout is layouts.train_layout(seed)
+    scenario: str = "static"
+    policy: str = ""  #: a policy file to use instead of training ("" = train here)
+    log: str = ""  #: its training log CSV (for Table 1), when ``policy`` is given
+
+
+@dataclass(frozen=True)
+class NoiseSweep:
+    levels_pct: tuple[float, ...] = (0.0, 2.0, 4.0, 6.0, 8.0, 10.0)
+    controllers: tuple[str, ...] = ("classical_bv", "qbv_int8", "wall_follow")
+    scenario: str = "static"
+    trials: int = 0  #: 0 = the plan's ``trials``
+
+
+@dataclass(frozen=True)
+class Generalization:
+    unseen_layouts: int = 5
+    trials_per_layout: int = 20
+    seen_trials: int = 100
+    controllers: tuple[str, ...] = ("qbv_int8", "classical_bv")
+    eval_seed: int = 7  #: evaluation-layout seed of the unseen layouts (disjoint from training)
+
+
+@dataclass(frozen=True)
+class Figures:
+    dynamic_trials: tuple[int, ...] = (0, 1)  #: trial indices drawn in Fig. 2
+    dynamic_controllers: tuple[str, ...] = ("qbv_int8", "classical_bv", "dwa")
+    corridor_trials: tuple[int, ...] = (0, 1, 2)  #: trial indices drawn in Fig. 4
+    corridor_controllers: tuple[str, ...] = ("qbv_int8", "potential_fields")
+
+
+@dataclass(frozen=True)
+class Plan:
+    trials: int = 100
+    eval_seed: int = 1  #: trial i uses layout and world seed layouts.eval_layout(eval_seed, i)
+    controllers: tuple[str, ...] = CONTROLLERS
+    scenarios: tuple[str, ...] = ("static", "dynamic", "noisy", "corridor")
+    target: str = "arduino-mega"
+    training: Training = field(default_factory=Training)
+    noise_sweep: NoiseSweep = field(default_factory=NoiseSweep)
+    generalization: Generalization = field(default_factory=Generalization)
+    figures: Figures = field(default_factory=Figures)
+
+    @property
+    def sweep_trials(self) -> int:
+        return self.noise_sweep.trials or self.trials
+
+
+_NESTED = {"training": Training, "noise_sweep": NoiseSweep, "generalization": Generalization, "figures": Figures}
+
+
+def _coerce(key: str, default: Any, val: Any) -> Any:
+    if isinstance(default, bool):
+        ok = isinstance(val, bool)
+    elif isinstance(default, int):
+        ok = isinstance(val, int) and not isinstance(val, bool)
+    elif isinstance(default, float):
+        ok = isinstance(val, (int, float)) and not isinstance(val, bool)
+        val = float(val) if ok else val
+    elif isinstance(default, str):
+        ok = isinstance(val, str)
+    elif isinstance(default, tuple):
+        ok = isinstance(val, list)
+        if ok:
+            kind = type(default[0]) if default else None
+            if kind is float:
+                ok = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in val)
+                val = [float(v) for v in val] if ok else val
+            elif kind is not None:
+                ok = all(isinstance(v, kind) and not isinstance(v, bool) for v in val)
+            val = tuple(val)
+    else:  # pragma: no cover
+        ok = False
+    if not ok:
+        raise BvqError(f"experiment config: {key} has the wrong type ({type(val).__name__} {val!r})")
+    return val
+
+
+def _apply(obj: Any, data: dict, prefix: str) -> Any:
+    names = {f.name for f in fields(obj)}
+    changes = {}
+    for k, v in data.items():
+        key = prefix + k
+        if k not in names:
+            raise BvqError(f"experiment config: {key} is not a known setting (known: {', '.join(sorted(names))})")
+        cur = getattr(obj, k)
+        if k in _NESTED and prefix == "":
+            if not isinstance(v, dict):
+                raise BvqError(f"experiment config: {key} must be a [table]")
+            changes[k] = _apply(cur, v, key + ".")
+        else:
+            changes[k] = _coerce(key, cur, v)
+    return replace(obj, **changes)
+
+
+def validate(plan: Plan) -> Plan:
+    for key, names in (("controllers", plan.controllers), ("noise_sweep.controllers", plan.noise_sweep.controllers),
+                       ("generalization.controllers", plan.generalization.controllers),
+                       ("figures.dynamic_controllers", plan.figures.dynamic_controllers),
+                       ("figures.corridor_controllers", plan.figures.corridor_controllers)):
+        for n in names:
+            if n not in CONTROLLERS:
+                raise BvqError(f"experiment config: {key}: unknown controller {n!r} (choose from {', '.join(CONTROLLERS)})")
+    if plan.trials < 2:
+        raise BvqError("experiment config: trials must be at least 2 (the t-tests need two values per group)")
+    if plan.training.episodes < 1:
+        raise BvqError("experiment config: training.episodes must be at least 1")
+    if plan.generalization.unseen_layouts < 1 or plan.generalization.trials_per_layout < 1:
+        raise BvqError("experiment config: generalization needs at least one unseen layout and trial")
+    for i in plan.figures.dynamic_trials + plan.figures.corridor_trials:
+        if not 0 <= i < plan.trials:
+            raise BvqError(f"experiment config: figure trial {i} is outside 0..{plan.trials - 1}")
+    return plan
+
+
+def load_plan(path: str | Path | None, quick: bool = False) -> Plan:
+    """The plan from a TOML file (or the built-in defaults), with ``[quick]`` applied if asked."""
+    data: dict = {}
+    if path is not None:
+        try:
+            with open(path, "rb") as fh:
+                data = tomllib.load(fh)
+        except OSError as e:
+            raise BvqError(f"experiment config: cannot read {path}: {e.strerror}") from None
+        except tomllib.TOMLDecodeError as e:
+            raise BvqError(f"experiment config: {path} is not valid TOML: {e}") from None
+    quick_data = data.pop("quick", {})
+    plan = _apply(Plan(), data, "")
+    if quick:
+        plan = _apply(plan, quick_data or QUICK, "")
+    return validate(plan)
+
+
+#: the smoke run's overrides when the file has no [quick] table
+QUICK: dict = {
+    "trials": 3,
+    "training": {"episodes": 60},
+    "noise_sweep": {"levels_pct": [0.0, 10.0]},
+    "generalization": {"unseen_layouts": 2, "trials_per_layout": 2, "seen_trials": 2},
+    "figures": {"dynamic_trials": [0], "corridor_trials": [0]},
+}

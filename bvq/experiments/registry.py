@@ -1,0 +1,50 @@
+"""Controller names used in experiment plans, and how to build each one."""
+
+from __future__ import annotations
+
+from bvq.controllers.base import Controller
+from bvq.errors import BvqError
+
+#: display names for reports
+LABELS = {
+    "classical_bv": "Classical BV",
+    "qbv_float": "Q-BV (float)",
+    "qbv_int8": "Q-BV (int8)",
+    "wall_follow": "Wall following",
+    "astar": "A*",
+    "potential_fields": "Potential fields",
+    "dwa": "DWA",
+}
+
+NEEDS_POLICY = ("qbv_float", "qbv_int8")
+
+
+def make_controller(name: str, policy=None, target: str = "arduino-mega") -> Controller:
+    """A fresh controller; the Q-BVs need the trained :class:`~bvq.pipeline.policy.Policy`."""
+    if name == "classical_bv":
+        from bvq.controllers.classical_bv import ClassicalBV
+
+        return ClassicalBV()
+    if name in NEEDS_POLICY:
+        if policy is None:
+            raise BvqError(f"controller {name} needs a trained policy")
+        from bvq.controllers.qbv import QBV
+
+        return QBV.from_policy(policy, quantized=(name == "qbv_int8"), target=target)
+    if name == "wall_follow":
+        from bvq.controllers.wall_follow import WallFollowController
+
+        return WallFollowController()
+    if name == "astar":
+        from bvq.controllers.astar import AStarController
+
+        return AStarController()
+    if name == "potential_fields":
+        from bvq.controllers.potential_fields import PotentialFieldController
+
+        return PotentialFieldController()
+    if name == "dwa":
+        from bvq.controllers.dwa import DWAController
+
+        return DWAController()
+    raise BvqError(f"unknown controller {name!r} (choose from {', '.join(LABELS)})")

@@ -1,0 +1,153 @@
+"""One unit of work each: a trial (controller × world × seeds) or a training run.
+
+Specs are plain JSON-able dicts so any ``concurrent.futures`` executor (a process pool here, a
+cluster later) can ship them. Each spec has a cache key: the SHA-256 of its canonical JSON,
+where the world is given by its fully resolved simulator config, not the scenario's name; so
+"static" and "noise sweep at 0 %" are the same trial and run once. Results are JSON too.
+
+Host timing (µs per decision) is returned apart from the metrics (``"timing"``): it is the one
+output that differs between two runs of the same spec.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from typing import Any
+
+CODE_VERSION = 1  #: bump when a change alters trial outcomes, to invalidate old caches
+
+
+def canonical(obj: Any) -> str:
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"))
+
+
+def key_of(spec: dict) -> str:
+    return hashlib.sha256(canonical({"v": CODE_VERSION, **spec}).encode()).hexdigest()
+
+
+def sim_dict(scenario: str, overrides: dict | None = None) -> dict:
+    """The resolved simulator config of a scenario with TOML-shaped overrides, as a dict."""
+    import bvq.sim.corridor  # noqa: F401  (registers the "corridor" kind and scenario)
+    from bvq.sim.config import apply_overrides, config_to_dict, load_config
+
+    cfg = load_config(scenario)
+    if overrides:
+        cfg = apply_overrides(cfg, overrides)
+    return config_to_dict(cfg)
+
+
+def trial_spec(controller: str, sim: dict, seed: int, layout_seed: int, policy_sha: str | None,
+               target: str, record: bool = False) -> dict:
+    return {
+        "kind": "trial",
+        "controller": controller,
+        "sim": sim,
+        "seed": int(seed),
+        "layout_seed": int(layout_seed),
+        "policy": policy_sha,
+        "target": target,
+        "record": bool(record),
+    }
+
+
+def training_spec(variant: str, scenario: str, episodes: int, seed: int) -> dict:
+    return {"kind": "training", "variant": variant, "scenario": scenario, "episodes": int(episodes),
+            "seed": int(seed)}
+
+
+# --------------------------------------------------------------------------- workers
+
+_POLICIES: dict[str, Any] = {}  #: per-process cache: policy sha -> Policy
+
+
+def _policy(sha: str, text: str | None):
+    if sha not in _POLICIES:
+        from bvq.pipeline.policy import loads
+
+        _POLICIES[sha] = loads(text, where=f"policy {sha[:12]}")
+    return _POLICIES[sha]
+
+
+class _Recorder:
+    """Wraps a controller to record the movers each tick (for the trajectory figures)."""
+
+    def __init__(self, inner):
+        self.inner = inner
+        self.movers: list = []
+
+    def __getattr__(self, k):
+        return getattr(self.inner, k)
+
+    def reset(self, world):
+        self.movers = [[(round(m[0], 4), round(m[1], 4), round(m[4], 4)) for m in world.movers]]
+        self.inner.reset(world)
+
+    def act(self, world, sensing):
+        out = self.inner.act(world, sensing)
+        self.movers.append([(round(m[0], 4), round(m[1], 4), round(m[4], 4)) for m in world.movers])
+        return out
+
+    def memory_bytes(self):
+        return self.inner.memory_bytes()
+
+
+def run_trial(spec: dict, policy_text: str | None = None) -> dict:
+    """Run one trial spec; returns ``{"metrics": ..., "timing": ..., ["trajectory": ...]}``."""
+    import bvq.sim.corridor  # noqa: F401
+    from bvq.experiments.episode import run_episode
+    from bvq.experiments.registry import make_controller
+    from bvq.pipeline.spec import build_pipeline
+    from bvq.sim.config import config_from_dict
+    from bvq.sim.world import World
+
+    cfg = config_from_dict(spec["sim"])
+    policy = _policy(spec["policy"], policy_text) if spec.get("policy") else None
+    ctrl = make_controller(spec["controller"], policy, spec["target"])
+    pipe = policy.pipeline(spec["target"]) if policy is not None else build_pipeline(target=spec["target"])
+    world = World(cfg, pipeline=pipe)
+    rec = _Recorder(ctrl) if spec["record"] else None
+    res = run_episode(world, rec or ctrl, spec["seed"], spec["layout_seed"], record=spec["record"])
+    out = {
+        "metrics": {
+            "success": bool(res.success),
+            "collisions": int(res.collisions),
+            "path_length_m": round(float(res.path_length_m), 6),
+            "time_s": round(float(res.time_s), 6),
+            "steps": int(res.steps),
+            "curvature_var": round(float(res.curvature_var), 6),
+            "impact_speeds": [round(float(v), 6) for v in res.impact_speeds],
+            "low_speed_share": round(float(res.low_speed_share), 6),
+            "memory_bytes": int(ctrl.memory_bytes()),
+        },
+        "timing": {"decide_us": float(res.decide_us)},
+    }
+    if spec["record"]:
+        lay = world.layout
+        out["trajectory"] = {
+            "poses": [(round(x, 4), round(y, 4)) for x, y, _ in res.trajectory],
+            "movers": rec.movers,
+            "rects": [list(r) for r in lay.rects],
+            "size": list(lay.size),
+            "goal": list(world.goal[:2]),
+            "goal_radius": float(cfg.maze.goal_radius_m),
+        }
+    return out
+
+
+def run_training(spec: dict) -> dict:
+    """Train the Q-BV; returns the policy file text and the per-episode CSV log."""
+    from bvq.cli.train_cmd import train_policy
+    from bvq.learn import trainlog
+    from bvq.pipeline.policy import dumps
+
+    policy, result, _ = train_policy(spec["scenario"], spec["episodes"], spec["seed"], spec["variant"],
+                                     None, False)
+    return {"policy": dumps(policy), "log": trainlog.to_csv(result.log)}
+
+
+def run(spec: dict, policy_text: str | None = None) -> dict:
+    """Executor entry point: dispatch on the spec's kind."""
+    if spec["kind"] == "training":
+        return run_training(spec)
+    return run_trial(spec, policy_text)
