@@ -7,6 +7,7 @@ import time
 from dataclasses import dataclass, field
 
 from bvq.controllers.base import Controller
+from bvq.experiments.energy import EnergyMeter
 
 LOW_SPEED_MPS = 0.10  #: contacts slower than this count as "low-speed" (paper section 4.4)
 
@@ -22,6 +23,10 @@ class EpisodeResult:
     impact_speeds: list[float]
     decide_us: float  #: mean host time per controller decision
     trajectory: list[tuple[float, float, float]] = field(default_factory=list)
+    energy_j: float = 0.0  #: electrical energy from the pack (bvq.sim.power, docs/energy.md)
+    mean_power_w: float = 0.0
+    peak_power_w: float = 0.0  #: highest 20 ms-average power
+    peak_current_a: float = 0.0  #: highest |armature current| of either motor
 
     @property
     def low_speed_share(self) -> float:
@@ -57,6 +62,9 @@ def run_episode(world, controller: Controller, seed: int, layout_seed: int | Non
     """Reset ``world`` with the seeds, let ``controller`` drive until the goal or the step cap."""
     sensing = world.reset(seed, layout_seed)
     controller.reset(world)
+    meter = EnergyMeter.for_world(world)
+    meter.start(world)
+    update_energy = meter.update
     poses = [world.pose]
     spent = 0
     max_steps = world.cfg.max_steps
@@ -66,6 +74,7 @@ def run_episode(world, controller: Controller, seed: int, layout_seed: int | Non
         left, right = controller.act(world, sensing)
         spent += clock() - t0
         world.step(left, right)
+        update_energy(world, left, right)
         sensing = world.sense()
         poses.append(world.pose)
     return EpisodeResult(
@@ -78,4 +87,8 @@ def run_episode(world, controller: Controller, seed: int, layout_seed: int | Non
         impact_speeds=list(world.impact_speeds),
         decide_us=spent / 1000.0 / max(1, world.steps),
         trajectory=poses if record else [],
+        energy_j=meter.energy_j,
+        mean_power_w=meter.mean_power_w,
+        peak_power_w=meter.peak_power_w,
+        peak_current_a=meter.peak_current_a,
     )
