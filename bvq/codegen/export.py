@@ -20,6 +20,7 @@ from bvq.codegen.core import CoreOptions, core_context
 from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
 from bvq.pipeline.quantize import Quantized, quantize
+from bvq.telemetry.cgen import TelemetryOptions
 
 EXPORT_TARGETS = ("arduino-mega", "stm32f103", "c-header")
 MARKER = ".bvq-export"
@@ -36,6 +37,8 @@ class ExportOptions:
     fqbn: str = DEFAULT_FQBN
     #: ADC/PWM of the pipeline a c-header export is built for
     header_target: str = "arduino-mega"
+    #: serial telemetry + HIL (docs/telemetry.md); None builds without Serial
+    telemetry: TelemetryOptions | None = field(default_factory=TelemetryOptions)
 
 
 def pipeline_target(target: str, opts: ExportOptions) -> str:
@@ -65,11 +68,14 @@ def render_files(p: pf.Policy, target: str, opts: ExportOptions | None = None) -
         "bvq_hooks.h": render.render("bvq_hooks.h.j2", ctx),
         "bvq_hooks.c": render.render("bvq_hooks.c.j2", ctx),
     }
-    ctx = dict(ctx, name=opts.name, fqbn=opts.fqbn)
+    ctx = dict(ctx, name=opts.name, fqbn=opts.fqbn, telemetry=opts.telemetry is not None)
     if target == "arduino-mega":
         ctx["pins"] = mega.check_pins(opts.pins)
         d = opts.name + "/"
-        files = {d + k: v for k, v in {**core, **hooks}.items()}
+        link = opts.telemetry.files() if opts.telemetry else {}
+        files = {d + k: v for k, v in {**core, **hooks, **link}.items()}
+        if link:
+            files[d + "bvq_port_serial.cpp"] = render.render("arduino/bvq_port_serial.cpp.j2", ctx)
         files[d + opts.name + ".ino"] = render.render("arduino/sketch.ino.j2", ctx)
         files[d + "sketch.yaml"] = render.render("arduino/sketch.yaml.j2", ctx)
         return files, qz

@@ -7,6 +7,7 @@ True
 
 from __future__ import annotations
 
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import jinja2
@@ -23,15 +24,19 @@ def _c_ident(name: str) -> str:
     return name
 
 
-def render_telemetry_header() -> str:
-    """The C99 header (encoder, decoder, CRC, COBS) for the current protocol version."""
-    env = jinja2.Environment(
+def _env() -> jinja2.Environment:
+    return jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(TEMPLATE_DIR)),
         undefined=jinja2.StrictUndefined,
         keep_trailing_newline=True,
         trim_blocks=True,
         lstrip_blocks=True,
     )
+
+
+def render_telemetry_header() -> str:
+    """The C99 header (encoder, decoder, CRC, COBS) for the current protocol version."""
+    env = _env()
     for m in fields.MESSAGES:
         _c_ident(m.name)
         for f in m.fields:
@@ -49,3 +54,40 @@ def render_telemetry_header() -> str:
         crc_init=f"0x{crc.INIT:04X}",
         crc_check=f"0x{crc.CHECK:04X}",
     )
+
+
+DEFAULT_BAUD = 115200
+DEFAULT_HIL_TIMEOUT_MS = 100
+
+
+def render_link_files(telemetry_every: int = 1, hil_timeout_ms: int = DEFAULT_HIL_TIMEOUT_MS,
+                      baud: int = DEFAULT_BAUD) -> dict[str, str]:
+    """``bvq_telemetry.h``, ``bvq_link.h`` and ``bvq_link.c`` for a firmware export.
+
+    ``telemetry_every``: one frame per that many 50 Hz ticks (1 = 50 Hz; a 35-byte frame at
+    50 Hz is 1750 B/s, 15 % of 115200 baud). ``hil_timeout_ms``: motors stop when the HIL host
+    goes quiet that long.
+    """
+    if not (1 <= telemetry_every <= 255):
+        raise ValueError("telemetry_every must be 1..255 ticks")
+    if not (10 <= hil_timeout_ms <= 65535):
+        raise ValueError("hil_timeout_ms must be 10..65535")
+    ctx = {"telemetry_every": telemetry_every, "hil_timeout_ms": hil_timeout_ms, "baud": baud}
+    env = _env()
+    return {
+        "bvq_telemetry.h": render_telemetry_header(),
+        "bvq_link.h": env.get_template("bvq_link.h.j2").render(ctx),
+        "bvq_link.c": env.get_template("bvq_link.c.j2").render(ctx),
+    }
+
+
+@dataclass(frozen=True)
+class TelemetryOptions:
+    """What a firmware export sends: one frame per ``telemetry_every`` ticks at ``baud``."""
+
+    telemetry_every: int = 1
+    hil_timeout_ms: int = DEFAULT_HIL_TIMEOUT_MS
+    baud: int = DEFAULT_BAUD
+
+    def files(self) -> dict[str, str]:
+        return render_link_files(**asdict(self))

@@ -1,0 +1,130 @@
+/*
+ * simavr_pty.c -- run an ATmega2560 sketch ELF in libsimavr with UART0 on a pseudo-terminal
+ * (simavr's uart_pty), for `bvq monitor` and `bvq hil` to talk to as if it were a board.
+ *
+ * simavr_pty ELF SECONDS LOG MV_LEFT MV_RIGHT REALTIME [ADDR...]
+ *   Prints "pty /dev/pts/N" on stdout once the UART is connected, then runs SECONDS of
+ *   simulated time (0: until SIGTERM/SIGINT). Sharp voltages MV_LEFT/MV_RIGHT sit on
+ *   ADC0/ADC1. REALTIME 1 paces simulated time to the wall clock (HIL timeouts then mean
+ *   what they say); 0 runs as fast as simavr can.
+ *   LOG gets one text line per GPIOR0 write ("m VALUE CYCLE": the sketch marks 1/4 tick
+ *   start/end, 2/3 decide) and per change of a watched data byte ("w ADDR VALUE CYCLE").
+ * uart_pty_stop() is never called: it hangs on exit in simavr 1.6; the process just ends.
+ */
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <simavr/sim_avr.h>
+#include <simavr/sim_elf.h>
+#include <simavr/avr_adc.h>
+#include <simavr/parts/uart_pty.h>
+
+#define GPIOR0_ADDR 0x3E
+#define F_CPU 16000000ULL
+
+static avr_t *avr;
+static FILE *logf;
+static uart_pty_t pty;
+static volatile sig_atomic_t stop;
+static unsigned watch[16], n_watch;
+static uint8_t last[16];
+
+static void on_signal(int s)
+{
+  (void)s;
+  stop = 1;
+}
+
+static void fail(const char *why)
+{
+  fprintf(stderr, "simavr_pty: %s\n", why);
+  exit(3);
+}
+
+static void wr_gpior0(struct avr_t *a, avr_io_addr_t addr, uint8_t v, void *p)
+{
+  (void)addr; (void)p;
+  a->data[GPIOR0_ADDR] = v;
+  fprintf(logf, "m %u %llu\n", v, (unsigned long long)a->cycle);
+}
+
+static double wall(void)
+{
+  struct timespec t;
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
+}
+
+int main(int argc, char **argv)
+{
+  elf_firmware_t f;
+  double seconds, t0;
+  int realtime, i, s;
+  avr_cycle_count_t end, next_pace = 0;
+
+  if (argc < 7)
+    fail("usage: ELF SECONDS LOG MV_LEFT MV_RIGHT REALTIME [ADDR...]");
+  seconds = atof(argv[2]);
+  realtime = atoi(argv[6]);
+  for (i = 7; i < argc && n_watch < 16; i++)
+    watch[n_watch++] = (unsigned)strtoul(argv[i], NULL, 0);
+  logf = fopen(argv[3], "w");
+  if (!logf)
+    fail("cannot open LOG");
+  memset(&f, 0, sizeof f);
+  if (elf_read_firmware(argv[1], &f))
+    fail("cannot read ELF");
+  avr = avr_make_mcu_by_name("atmega2560");
+  if (!avr)
+    fail("no atmega2560 core in libsimavr");
+  avr_init(avr);
+  avr_load_firmware(avr, &f);
+  avr->frequency = (uint32_t)F_CPU;
+  avr->vcc = avr->avcc = avr->aref = 5000;
+  avr->log = 0;
+  avr_register_io_write(avr, GPIOR0_ADDR, wr_gpior0, NULL);
+  avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0), (uint32_t)atoi(argv[4]));
+  avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC1), (uint32_t)atoi(argv[5]));
+
+  uart_pty_init(avr, &pty);
+  uart_pty_connect(&pty, '0');
+  printf("pty %s\n", pty.port[0].slavename);
+  fflush(stdout);
+
+  signal(SIGTERM, on_signal);
+  signal(SIGINT, on_signal);
+  end = seconds > 0 ? (avr_cycle_count_t)(seconds * (double)F_CPU) : 0;
+  t0 = wall();
+  for (i = 0; i < (int)n_watch; i++)
+    last[i] = avr->data[watch[i]];
+  while (!stop) {
+    s = avr_run(avr);
+    if (s == cpu_Done || s == cpu_Crashed)
+      break;
+    for (i = 0; i < (int)n_watch; i++) {
+      uint8_t v = avr->data[watch[i]];
+      if (v != last[i]) {
+        last[i] = v;
+        fprintf(logf, "w %u %u %llu\n", watch[i], v, (unsigned long long)avr->cycle);
+      }
+    }
+    if (end && avr->cycle >= end)
+      break;
+    if (realtime && avr->cycle >= next_pace) {
+      double ahead = (double)avr->cycle / (double)F_CPU - (wall() - t0);
+      next_pace = avr->cycle + F_CPU / 2000; /* every 0.5 ms of sim time */
+      if (ahead > 0.0005) {
+        struct timespec d = {0, (long)(ahead * 1e9)};
+        nanosleep(&d, NULL);
+      }
+    }
+  }
+  fprintf(logf, "e %d %llu\n", avr->state, (unsigned long long)avr->cycle);
+  fclose(logf);
+  fflush(stdout);
+  _exit(avr->state == cpu_Crashed ? 4 : 0);
+}
