@@ -4,24 +4,14 @@ from types import SimpleNamespace
 
 import pytest
 
-from bvq.experiments.energy import EnergyMeter, wheel_omega
+from bvq.experiments.energy import EnergyMeter
 from bvq.sim.power import DEFAULT_MODEL
 
 DT = 0.02
 
 
-ROBOT = SimpleNamespace(wheelbase_m=0.15, wheel_radius_m=0.06)
-
-
-def fake_world(omega=(0.0, 0.0)):
-    """A world whose body moves as wheels at ``omega`` (rad/s) would move it."""
-    rim_l, rim_r = omega[0] * ROBOT.wheel_radius_m, omega[1] * ROBOT.wheel_radius_m
-    vel = ((rim_l + rim_r) / 2, (rim_r - rim_l) / ROBOT.wheelbase_m)
-    return SimpleNamespace(velocity=vel, cfg=SimpleNamespace(dt_s=DT, robot=ROBOT))
-
-
-def test_wheel_speeds_from_body_motion():
-    assert wheel_omega(fake_world((1.5, 4.0))) == pytest.approx((1.5, 4.0))
+def fake_world(duty=(0.0, 0.0), omega=(0.0, 0.0)):
+    return SimpleNamespace(wheel_duty=duty, wheel_omega=omega, cfg=SimpleNamespace(dt_s=DT))
 
 
 def test_energy_is_the_sum_of_the_ticks():
@@ -41,7 +31,7 @@ def test_energy_is_the_sum_of_the_ticks():
 def test_idle_robot_draws_the_electronics_only():
     m = EnergyMeter(DEFAULT_MODEL)
     for _ in range(50):
-        m.update(fake_world(), 0.0, 0.0)
+        m.update(fake_world())
     assert m.energy_j == pytest.approx(DEFAULT_MODEL.p_const_w * 1.0)
     assert m.peak_current_a == 0.0
     s = m.summary()
@@ -50,10 +40,10 @@ def test_idle_robot_draws_the_electronics_only():
 
 def test_stalled_robot_draws_more_than_a_free_one():
     free, stalled = EnergyMeter(DEFAULT_MODEL), EnergyMeter(DEFAULT_MODEL)
-    free.start(fake_world((4.0, 4.0)))
+    free.start(fake_world(omega=(4.0, 4.0)))
     for _ in range(100):
-        free.update(fake_world((4.0, 4.0)), 0.8, 0.8)  # cruising at the forward action
-        stalled.update(fake_world((0.0, 0.0)), 0.8, 0.8)  # nose against a wall
+        free.update(fake_world((0.8, 0.8), (4.0, 4.0)))  # cruising at the forward action
+        stalled.update(fake_world((0.8, 0.8), (0.0, 0.0)))  # nose against a wall
     assert stalled.mean_power_w > 2.0 * free.mean_power_w
     assert stalled.peak_current_a == pytest.approx(DEFAULT_MODEL.stall_current(0.8))
     assert stalled.peak_power_w >= stalled.mean_power_w
@@ -64,7 +54,7 @@ def test_peak_tracks_the_acceleration_transient():
     om = 0.0
     for _ in range(50):  # first-order wheel, tau 0.1 s, towards 4 rad/s
         om += (4.0 - om) * DT / 0.1
-        m.update(fake_world((om, om)), 0.8, 0.8)
+        m.update(fake_world((0.8, 0.8), (om, om)))
     # the first tick is close to stall (mid-tick speed 0.4 rad/s), so it sets the peak
     assert m.peak_current_a == pytest.approx(DEFAULT_MODEL.motor_current(0.8, 0.4), rel=1e-9)
     assert m.peak_power_w > m.mean_power_w

@@ -18,7 +18,7 @@ def test_pushing_a_wall_costs_more_than_driving_free():
     free, stalled = [], []
     for k in range(1500):
         tick = world.step(0.8, 0.8)
-        e = meter.update(world, 0.8, 0.8)
+        e = meter.update(world)
         if k < 50:
             continue  # accelerating
         (stalled if tick.contact and abs(world.velocity[0]) < 0.02 else free).append(e)

@@ -1,12 +1,11 @@
 """Energy per episode: integrates :class:`bvq.sim.power.PowerModel` over the 50 Hz ticks.
 
-After each ``world.step(left, right)`` the meter takes the PWM fractions the caller just
-commanded (clamped to [-1, 1] as the world clamps them) and each wheel's *actual* angular
-speed, worked out from the body's motion after the tick's contacts (:func:`wheel_omega`:
-rolling without slip, ``omega = (v -/+ yaw * wheelbase / 2) / r``). A robot pushing a wall
-therefore has its wheels near 0 rad/s and draws near stall current, although the world's
-velocity-controlled drive keeps its commanded wheel speed. Each tick is integrated at the
-midpoint of the wheel speeds at its start and end, with the tick's duty.
+After each ``world.step`` the meter reads the PWM fractions the tick was driven with
+(``world.wheel_duty``, clamped) and each wheel's *actual* angular speed (``world.wheel_omega``,
+rad/s, from the chassis motion after the tick's contacts, rolling without slip). A robot
+pushing a wall therefore has its wheels near 0 rad/s and draws near stall current, although
+the world's velocity-controlled drive keeps its commanded wheel speed. Each tick is
+integrated at the midpoint of the wheel speeds at its start and end, with the tick's duty.
 """
 
 from __future__ import annotations
@@ -32,14 +31,6 @@ class EnergySummary:
 def model_for_robot(robot) -> PowerModel:
     """The default parts, calibrated to a (frozen, hashable) RobotConfig; cached."""
     return PowerModel.for_robot(robot)
-
-
-def wheel_omega(world) -> tuple[float, float]:
-    """(left, right) wheel angular speed in rad/s from the body's forward speed and yaw rate."""
-    v, yaw = world.velocity
-    r = world.cfg.robot
-    half = 0.5 * yaw * r.wheelbase_m
-    return (v - half) / r.wheel_radius_m, (v + half) / r.wheel_radius_m
 
 
 class EnergyMeter:
@@ -69,7 +60,7 @@ class EnergyMeter:
 
     def start(self, world) -> None:
         """Zero the meter and take the wheel speeds the first tick starts from."""
-        om_l, om_r = wheel_omega(world)
+        om_l, om_r = world.wheel_omega
         self.reset(om_l, om_r)
 
     def add(self, duty_l: float, duty_r: float, omega_l: float, omega_r: float, dt: float) -> float:
@@ -86,12 +77,11 @@ class EnergyMeter:
             self.peak_current_a = i
         return e
 
-    def update(self, world, left: float, right: float) -> float:
-        """Integrate the tick ``world.step(left, right)`` just ran; returns its joules."""
-        left = -1.0 if left < -1.0 else 1.0 if left > 1.0 else left
-        right = -1.0 if right < -1.0 else 1.0 if right > 1.0 else right
-        om_l, om_r = wheel_omega(world)
-        return self.add(left, right, om_l, om_r, world.cfg.dt_s)
+    def update(self, world) -> float:
+        """Integrate the tick ``world.step`` just ran; returns its joules."""
+        dl, dr = world.wheel_duty
+        om_l, om_r = world.wheel_omega
+        return self.add(dl, dr, om_l, om_r, world.cfg.dt_s)
 
     @property
     def mean_power_w(self) -> float:

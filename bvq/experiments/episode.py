@@ -74,7 +74,7 @@ def run_episode(world, controller: Controller, seed: int, layout_seed: int | Non
         left, right = controller.act(world, sensing)
         spent += clock() - t0
         world.step(left, right)
-        update_energy(world, left, right)
+        update_energy(world)
         sensing = world.sense()
         poses.append(world.pose)
     return EpisodeResult(
