@@ -366,6 +366,21 @@ class World:
             space.on_collision(CT_MOVER, CT_STATIC, begin=mover_wall)
             space.on_collision(CT_MOVER, CT_MOVER, begin=mover_mover)
 
+    def place(self, x: float, y: float, theta: float) -> Sensing:
+        """Teleport the robot (at rest) and take a fresh reading of both sensors: for tests,
+        calibration sweeps and scripted starts. Counters and clocks are left alone."""
+        for b in (self.body, self._ctrl):
+            b.position = (x, y)
+            b.angle = theta
+            b.velocity = (0.0, 0.0)
+            b.angular_velocity = 0.0
+        self._vl = self._vr = 0.0
+        self._x, self._y, self._th = x, y, theta
+        self.space.reindex_shapes_for_body(self.body)
+        self._adc_l, self._rng_l = self._sample(0)
+        self._adc_r, self._rng_r = self._sample(1)
+        return self.sense()
+
     # ------------------------------------------------------------------ sensing
 
     def _sample(self, side: int) -> tuple[int, float]:
