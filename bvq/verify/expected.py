@@ -1,0 +1,113 @@
+"""Reference outputs over millions of inputs, computed by ``reference.py`` itself, cleverly.
+
+``reference.decide`` costs microseconds per call: 17 million calls would take minutes. But
+each stage of the pipeline depends on few inputs, so we call the reference functions once per
+distinct input of that stage and combine the results with array indexing:
+
+- ``adc_to_mm`` once per ADC code;
+- ``distance_bin`` once per distance (mm) per distance feature;
+- ``bearing_bin`` once per bearing angle (65,536) per bearing feature;
+- ``argmax`` once per state row of the int8 table;
+- ``duty`` once per (action, mm): its left output depends only on the right distance and its
+  right output only on the left one (the crossed reflex), so ``duty(a, m, m)`` gives both.
+
+Only the mixed-radix glue of ``encode`` (min, ``<``, flag bit, ``s * size + digit``) is
+repeated here in numpy. :func:`self_check` compares this shortcut with ``reference.decide``
+call by call on random and boundary inputs; ``bvq verify`` runs it every time.
+"""
+
+from __future__ import annotations
+
+import random
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from bvq.pipeline import reference as ref
+from bvq.pipeline.spec import Pipeline
+
+FIELDS = ("mm_left", "mm_right", "state", "action", "duty_left", "duty_right")
+#: the harnesses' output record: u16 mm_l, u16 mm_r, u16 state, u8 action, i16 duty_l, i16 duty_r
+RECORD = np.dtype([("mm_left", "<u2"), ("mm_right", "<u2"), ("state", "<u2"), ("action", "u1"),
+                   ("duty_left", "<i2"), ("duty_right", "<i2")])
+
+
+@dataclass
+class Shortcut:
+    p: Pipeline
+    q8: Sequence[Sequence[int]]
+
+    def __post_init__(self) -> None:
+        p = self.p
+        self.mm = np.array([ref.adc_to_mm(p, c) for c in range(p.target.adc_max + 1)], dtype=np.int64)
+        top = int(self.mm.max()) + 1
+        self.dbins = {}
+        self.bbins = {}
+        for k, f in enumerate(p.encoder.features):
+            if f.kind in ("dmin", "dleft", "dright"):
+                self.dbins[k] = np.array([ref.distance_bin(f.edges, m) for m in range(top)], dtype=np.int64)
+            elif f.kind == "bearing":
+                self.bbins[k] = np.array([ref.bearing_bin(f.sectors, b) for b in range(65536)], dtype=np.int64)
+        self.best = np.array([ref.argmax(row) for row in self.q8], dtype=np.int64)
+        dl = np.zeros((p.n_actions, top), dtype=np.int64)
+        dr = np.zeros((p.n_actions, top), dtype=np.int64)
+        for a in range(p.n_actions):
+            for m in range(top):
+                dl[a, m], dr[a, m] = ref.duty(p, a, m, m)
+        self.duty_l_by_mm_r, self.duty_r_by_mm_l = dl, dr
+
+    def decide(self, adc_l, adc_r, bearing, flags) -> dict[str, np.ndarray]:
+        """Vectorised :func:`reference.decide` over equal-length integer arrays."""
+        adc_l, adc_r, bearing, flags = (np.asarray(x, dtype=np.int64) for x in (adc_l, adc_r, bearing, flags))
+        mm_l, mm_r = self.mm[adc_l], self.mm[adc_r]
+        state = np.zeros(np.broadcast(mm_l, mm_r, bearing, flags).shape, dtype=np.int64)
+        for k, f in enumerate(self.p.encoder.features):
+            if f.kind == "dmin":
+                digit = self.dbins[k][np.minimum(mm_l, mm_r)]
+            elif f.kind == "dleft":
+                digit = self.dbins[k][mm_l]
+            elif f.kind == "dright":
+                digit = self.dbins[k][mm_r]
+            elif f.kind == "bearing":
+                digit = self.bbins[k][bearing]
+            elif f.kind == "contact":
+                digit = flags & ref.FLAG_CONTACT
+            else:  # side
+                digit = (mm_r < mm_l).astype(np.int64)
+            state = state * f.size + digit
+        action = self.best[state]
+        return {
+            "mm_left": mm_l,
+            "mm_right": mm_r,
+            "state": state,
+            "action": action,
+            "duty_left": self.duty_l_by_mm_r[action, mm_r],
+            "duty_right": self.duty_r_by_mm_l[action, mm_l],
+        }
+
+
+def self_check(sc: Shortcut, vectors: Sequence[tuple[int, int, int, int]]) -> int:
+    """Mismatches between the shortcut and ``reference.decide`` called once per vector."""
+    v = np.array(vectors, dtype=np.int64).reshape(-1, 4)
+    got = sc.decide(v[:, 0], v[:, 1], v[:, 2], v[:, 3])
+    bad = 0
+    for i, (l, r, b, f) in enumerate(v.tolist()):
+        want = ref.decide(sc.p, sc.q8, l, r, b, f)
+        if tuple(int(got[k][i]) for k in FIELDS) != tuple(want):
+            bad += 1
+    return bad
+
+
+def random_vectors(p: Pipeline, n: int, seed: int) -> list[tuple[int, int, int, int]]:
+    rng = random.Random(seed)
+    hi = p.target.adc_max
+    return [(rng.randint(0, hi), rng.randint(0, hi), rng.randint(0, 65535), rng.randint(0, 3)) for _ in range(n)]
+
+
+def compare(want: dict[str, np.ndarray], got: np.ndarray) -> np.ndarray:
+    """Boolean mask of records where any field differs."""
+    bad = np.zeros(len(got), dtype=bool)
+    for k in FIELDS:
+        bad |= np.asarray(want[k]).reshape(-1) != got[k].astype(np.int64)
+    return bad

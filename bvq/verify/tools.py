@@ -1,0 +1,91 @@
+"""Finding and running the cross toolchains; a missing tool is a clear, skippable condition."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+from pathlib import Path
+from typing import Sequence
+
+from bvq.errors import BvqError
+
+HARNESS_DIR = Path(__file__).resolve().parent / "harness"
+
+#: tool name -> what needs it (for messages)
+TOOLS = {
+    "gcc": "host verification",
+    "avr-gcc": "AVR builds",
+    "arm-none-eabi-gcc": "STM32 / Cortex-M3 builds",
+    "qemu-system-arm": "running the Cortex-M3 harness",
+    "arduino-builder": "building the Mega sketch",
+}
+
+
+def which(tool: str) -> str | None:
+    return shutil.which(tool)
+
+
+def have_libsimavr() -> bool:
+    return any(Path(d, "simavr", "sim_avr.h").is_file() for d in ("/usr/include", "/usr/local/include"))
+
+
+def missing(*tools: str) -> list[str]:
+    """Names of the given tools (``libsimavr`` for the headers) that are not installed."""
+    out = []
+    for t in tools:
+        if t == "libsimavr":
+            if not have_libsimavr():
+                out.append("libsimavr-dev")
+        elif which(t) is None:
+            out.append(t)
+    return out
+
+
+def run(cmd: Sequence[str], cwd: str | os.PathLike | None = None, timeout: float = 600, what: str = "") -> subprocess.CompletedProcess:
+    """Run a build or harness step; a failure becomes one BvqError with the tool's last words."""
+    try:
+        r = subprocess.run(list(map(str, cmd)), cwd=cwd, capture_output=True, timeout=timeout)
+    except FileNotFoundError:
+        raise BvqError(f"{what or cmd[0]}: {cmd[0]} is not installed") from None
+    except subprocess.TimeoutExpired:
+        raise BvqError(f"{what or cmd[0]}: timed out after {timeout:.0f} s") from None
+    if r.returncode != 0:
+        tail = (r.stderr or r.stdout).decode(errors="replace").strip().splitlines()[-12:]
+        raise BvqError(f"{what or cmd[0]} failed (exit {r.returncode}): " + " | ".join(tail))
+    return r
+
+
+C_WARN = ["-std=c99", "-Wall", "-Wextra", "-Werror"]
+AVR_CFLAGS = ["-mmcu=atmega2560", "-DF_CPU=16000000UL", "-Os"] + C_WARN
+ARM_CFLAGS = ["-mcpu=cortex-m3", "-mthumb", "-Os"] + C_WARN
+
+
+def build_host_vectors(core_dir: Path, out: Path) -> Path:
+    run(["gcc", "-O2", *C_WARN, "-I", core_dir, "-o", out, HARNESS_DIR / "vectors_main.c", core_dir / "bvq_policy.c"],
+        what="host gcc build")
+    return out
+
+
+def build_avr_core(core_dir: Path, out: Path) -> Path:
+    run(["avr-gcc", *AVR_CFLAGS, "-I", core_dir, "-o", out, HARNESS_DIR / "avr_main.c", core_dir / "bvq_policy.c"],
+        what="avr-gcc build")
+    return out
+
+
+def build_simavr_runner(out: Path) -> Path:
+    run(["gcc", "-O2", "-o", out, HARNESS_DIR / "simavr_runner.c", "-lsimavr"], what="simavr runner build")
+    return out
+
+
+def build_arm_vectors(core_dir: Path, out: Path) -> Path:
+    run(["arm-none-eabi-gcc", *ARM_CFLAGS, "-DBVQ_NO_GRID", "--specs=rdimon.specs", "-nostartfiles",
+         "-T", HARNESS_DIR / "arm_qemu.ld", "-I", core_dir, "-o", out,
+         HARNESS_DIR / "arm_start.c", HARNESS_DIR / "vectors_main.c", core_dir / "bvq_policy.c"],
+        what="arm-none-eabi-gcc build")
+    return out
+
+
+def qemu_cmd(elf: Path, extra: Sequence[str] = ()) -> list[str]:
+    return ["qemu-system-arm", "-M", "stm32vldiscovery", "-nographic", "-monitor", "none", "-serial", "null",
+            "-semihosting-config", "enable=on,target=native", *extra, "-kernel", str(elf)]
