@@ -14,8 +14,11 @@ distances on every tick (as :mod:`bvq.sim.env` and the robot do). Its reward is:
       + goal                         if the goal was reached
       + gamma * Phi(s') - Phi(s)     potential-based shaping (Ng et al. 1999), Phi = -k * d_goal,
                                      Phi(terminal) = 0; k = 0 switches it off
+      - c * E                        energy cost: E = electrical joules drawn from the pack during
+                                     the decision's ticks (bvq.experiments.energy); c = 0: off
 
-(the logged episode reward leaves the shaping term out, so variants compare on the same scale)
+(the logged episode reward leaves the shaping and energy terms out, so variants compare on the
+same scale)
 and the update is ``Q[s,a] += alpha * (r + gamma * max Q[s'] - Q[s,a])`` (no bootstrap on
 reaching the goal; a step-cap truncation does bootstrap). Exploration is epsilon-greedy with
 epsilon falling linearly from ``eps_start`` at the first episode to ``eps_end`` at the last
@@ -63,6 +66,7 @@ class TrainConfig:
     stop_at_plateau: bool = False
     decision_ticks: int = 1  #: control ticks (20 ms) per decision
     shaping: float = 0.0  #: k in Phi = -k * distance to goal [reward per metre]
+    energy_cost: float = 0.0  #: c: reward per joule of electrical energy (docs/energy.md)
     layouts: str = "single"  #: "single": the paper's one training maze; "many": a new one each episode
 
     def __post_init__(self):
@@ -138,6 +142,12 @@ def train(
     alpha, gamma = cfg.alpha, cfg.gamma
     r_goal, r_coll, r_step = cfg.goal_reward, cfg.collision_reward, cfg.step_reward
     k_shape = cfg.shaping
+    e_cost = cfg.energy_cost
+    meters = None
+    if e_cost:
+        from bvq.experiments.energy import EnergyMeter
+
+        meters = [EnergyMeter.for_world(w) for w in worlds]
     ticks = cfg.decision_ticks
     pwm = float(pipeline.target.pwm_max)
     encode, duty = reference.encode, reference.duty
@@ -161,6 +171,9 @@ def train(
         mm_l, mm_r = sens.mm_left, sens.mm_right
         s = encode(pipeline, mm_l, mm_r, sens.bearing, sens.flags)
         phi = -k_shape * goal_distance(world) if k_shape else 0.0
+        meter = meters[stage] if meters else None
+        if meter is not None:
+            meter.start(world)
         visited = [False] * n_s
         total = 0.0
         dq_sum = 0.0
@@ -182,6 +195,7 @@ def train(
             if fixed is not None:
                 left, right = fixed[a]
             r = r_step
+            e0 = meter.energy_j if meter is not None else 0.0
             for t in range(ticks):
                 if fixed is None:  # the reflex acts on every tick's distances, as on the robot
                     if t:
@@ -189,6 +203,8 @@ def train(
                     dl, dr = duty(pipeline, a, sens.mm_left, sens.mm_right)
                     left, right = dl / pwm, dr / pwm
                 tick = step(left, right)
+                if meter is not None:
+                    meter.update(world)
                 if tick.new_collisions:
                     r += r_coll * tick.new_collisions
                 if tick.reached:
@@ -202,11 +218,15 @@ def train(
             if reached:
                 r += r_goal
                 total += r
+                if meter is not None:
+                    r -= e_cost * (meter.energy_j - e0)
                 if k_shape:
                     r -= phi  # gamma * Phi(terminal) - Phi(s), Phi(terminal) = 0
                 target = r
             else:
                 total += r
+                if meter is not None:
+                    r -= e_cost * (meter.energy_j - e0)
                 if k_shape:
                     phi2 = -k_shape * goal_distance(world)
                     r += gamma * phi2 - phi

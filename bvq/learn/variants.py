@@ -106,6 +106,13 @@ VARIANTS: dict[str, Variant] = {
             reflex=_REFLEX,
         ),
         Variant(
+            "energy",
+            "paper + an energy cost of 4 reward per joule drawn from the pack each tick (bvq.sim.power: "
+            "Pololu LP 6V gearmotors, TB6612FNG, Mega + 2 Sharps): cruising at the forward action costs "
+            "about 0.1 per tick more, pushing a wall about 0.25 (docs/energy.md).",
+            train={"energy_cost": 4.0},
+        ),
+        Variant(
             "curriculum",
             "paper trained over maze densities 10% -> 25% -> 40% (equal thirds of the episodes).",
             curriculum=(0.1, 0.25, 0.4),
