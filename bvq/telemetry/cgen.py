@@ -57,7 +57,7 @@ def render_telemetry_header() -> str:
 
 
 DEFAULT_BAUD = 115200
-DEFAULT_HIL_TIMEOUT_MS = 100
+DEFAULT_HIL_TIMEOUT_MS = 90  # + up to 2 ms of millis() steps: motors off within 100 ms
 
 
 def render_link_files(telemetry_every: int = 1, hil_timeout_ms: int = DEFAULT_HIL_TIMEOUT_MS,

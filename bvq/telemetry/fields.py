@@ -127,7 +127,7 @@ TELEMETRY = Message(
 HIL_ENTER = Message(
     "hil_enter", 0x10, "host->robot",
     "Enter HIL mode: the robot stops reading its ADC and decides on HIL_INPUT frames only.",
-    (Field("timeout_ms", "u16", "stop the motors if no HIL_INPUT arrives for this long (0 = firmware default, 100)"),),
+    (Field("timeout_ms", "u16", "stop the motors if no HIL_INPUT arrives for this long (0 = firmware default, 90)"),),
 )
 
 HIL_EXIT = Message(

@@ -1,0 +1,131 @@
+"""The board as a :class:`~bvq.controllers.base.Controller`, and the HIL-vs-Python contract.
+
+Each tick sends one HIL_INPUT (the held ADC codes, the goal bearing, the contact flag: exactly
+what :class:`~bvq.controllers.qbv.QBV` feeds ``reference.decide``) and waits for the HIL_DECISION
+with the same sequence number; its duty drives the simulated wheels.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+from bvq.controllers.base import Controller
+from bvq.controllers.qbv import QBV
+from bvq.errors import BvqError
+from bvq.telemetry import codec
+from bvq.telemetry.fields import HIL_DECISION, HIL_ENTER, HIL_EXIT, HIL_INPUT
+
+
+class Step(NamedTuple):
+    """One tick's decision, as both sides report it."""
+
+    mm_left: int
+    mm_right: int
+    state: int
+    action: int
+    duty_left: int
+    duty_right: int
+
+
+class HilController(Controller):
+    knows = "the board's own bvq_decide(), fed the simulator's ADC codes and bearing over serial"
+
+    def __init__(self, link, pwm_max: int, reply_timeout_s: float = 1.0, retries: int = 3, name: str = "Q-BV (HIL)"):
+        self.link = link
+        self.pwm = float(pwm_max)
+        self.reply_timeout_s = reply_timeout_s
+        self.retries = retries
+        self.name = name
+        self.decoder = codec.StreamDecoder()
+        self.steps: list[Step] = []
+        self.cycles: list[int] = []
+        self.round_trip_s: list[float] = []
+        self.resends = 0
+        self._seq = 0
+
+    def reset(self, world) -> None:
+        self.steps.clear()
+        self.cycles.clear()
+        self.round_trip_s.clear()
+        self._seq = 0
+        self.link.write(codec.encode(HIL_ENTER, {"timeout_ms": 0}))
+
+    def memory_bytes(self) -> int:
+        return 0  # the table lives on the board
+
+    def close(self) -> None:
+        self.link.write(codec.encode(HIL_EXIT, {}))
+
+    def act(self, world, sensing) -> tuple[float, float]:
+        seq = self._seq
+        self._seq = (seq + 1) & 0xFFFF
+        frame = codec.encode(HIL_INPUT, {
+            "seq": seq, "adc_l": sensing.adc_left, "adc_r": sensing.adc_right,
+            "bearing": sensing.bearing, "flags": sensing.flags,
+        })
+        t0 = time.monotonic()
+        for attempt in range(self.retries + 1):
+            if attempt:
+                self.resends += 1
+                # the board may have reset (DTR on open) or missed HIL_ENTER: say it again
+                self.link.write(codec.encode(HIL_ENTER, {"timeout_ms": 0}))
+            self.link.write(frame)
+            v = self._wait(seq, time.monotonic() + self.reply_timeout_s)
+            if v is not None:
+                break
+        else:
+            raise BvqError(f"no HIL_DECISION from the board for tick {seq} after {self.retries + 1} tries "
+                           f"({self.reply_timeout_s:.1f} s each): is HIL firmware running at this baud?")
+        self.round_trip_s.append(time.monotonic() - t0)
+        self.steps.append(Step(v["mm_l"], v["mm_r"], v["state"], v["action"], v["pwm_l"], v["pwm_r"]))
+        self.cycles.append(v["decide_cycles"])
+        return v["pwm_l"] / self.pwm, v["pwm_r"] / self.pwm
+
+    def _wait(self, seq: int, deadline: float):
+        while time.monotonic() < deadline:
+            for p in self.decoder.feed(self.link.read()):
+                if p.message is HIL_DECISION and p.values["seq"] == seq:
+                    return p.values
+        return None
+
+
+class RecordingQBV(QBV):
+    """The pure-Python controller, keeping every tick's decision for the comparison."""
+
+    def reset(self, world) -> None:
+        super().reset(world)
+        self.steps: list[Step] = []
+
+    def act(self, world, sensing):
+        out = super().act(world, sensing)
+        d = self.last
+        self.steps.append(Step(d.mm_left, d.mm_right, d.state, d.action, d.duty_left, d.duty_right))
+        return out
+
+
+@dataclass
+class Comparison:
+    ticks: int
+    python_ticks: int
+    first_mismatch: int | None  #: tick index, or None
+    detail: str = ""
+    trajectory_equal: bool = False
+    python_result: object = None
+    hil_result: object = None
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def identical(self) -> bool:
+        return self.first_mismatch is None and self.ticks == self.python_ticks and self.trajectory_equal
+
+
+def compare_runs(py_steps, hil_steps, py_traj, hil_traj) -> tuple[int | None, str, bool]:
+    for i, (a, b) in enumerate(zip(py_steps, hil_steps)):
+        if a != b:
+            return i, f"tick {i}: python {a} vs board {b}", False
+    n = min(len(py_steps), len(hil_steps))
+    if len(py_steps) != len(hil_steps):
+        return n, f"python ran {len(py_steps)} ticks, HIL {len(hil_steps)}", False
+    return None, "", list(py_traj) == list(hil_traj)

@@ -1,0 +1,111 @@
+"""The generated Mega firmware in simavr with UART0 on a real pty (simavr's uart_pty):
+`bvq monitor` reads its telemetry, the 50 Hz loop's jitter is measured with telemetry on,
+a HIL episode matches the pure-Python run tick for tick, and the motors stop when the HIL
+host goes quiet."""
+
+from __future__ import annotations
+
+import random
+import re
+import time
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from bvq.cli import main
+from bvq.codegen import mega
+from bvq.codegen.export import ExportOptions, export
+from bvq.pipeline import policy as pf
+from bvq.pipeline import reference
+from toolchain import require, require_file
+
+pytestmark = pytest.mark.toolchain
+
+
+def _policy() -> pf.Policy:
+    rng = random.Random(7)
+    return pf.Policy(q=[[rng.uniform(-1, 1) + (2.0 if a == 0 else 0.0) for a in range(4)] for _ in range(40)])
+
+
+@pytest.fixture(scope="module")
+def board(tmp_path_factory):
+    require("avr-gcc", "arduino-builder", "gcc")
+    require_file("/usr/include/simavr/parts/uart_pty.h", "simavr's uart_pty (libsimavr-dev)")
+    from bvq.hil.build import build_simavr_pty, build_sketch
+
+    d = tmp_path_factory.mktemp("hil")
+    pol = _policy()
+    pf.save(pol, d / "policy.json")
+    export(pol, "arduino-mega", d / "fw")
+    elf = build_sketch(d / "fw" / "bvq_robot", d / "cache")
+    return {"dir": d, "policy": pol, "elf": elf, "harness": build_simavr_pty(d / "cache")}
+
+
+def test_monitor_reads_500_frames_from_simavr(board, tmp_path):
+    from bvq.hil.simavr import SimavrBoard, read_log, tick_jitter
+    from bvq.telemetry.csvlog import read_log as read_csv
+
+    log = tmp_path / "marks.txt"
+    with SimavrBoard(board["harness"], board["elf"], log, mv=(900, 1400)) as b:
+        r = CliRunner().invoke(main, ["monitor", "--port", b.port, "--frames", "500", "--duration", "60",
+                                      "--csv", str(tmp_path / "t.csv"), "--no-live"])
+    assert r.exit_code == 0, r.output
+    line = next(ln for ln in r.output.splitlines() if "frames (" in ln)
+    assert "(500 telemetry)" in line and " 0 CRC errors" in line and " 0 dropped" in line, line
+    rows = read_csv(tmp_path / "t.csv")
+    pipe = board["policy"].pipeline("arduino-mega")
+    q8 = __import__("bvq.pipeline.quantize", fromlist=["quantize"]).quantize(board["policy"].q).q8
+    for i in range(len(rows["seq"])):  # the board's decisions are the reference's
+        d = reference.decide(pipe, q8, int(rows["adc_l"][i]), int(rows["adc_r"][i]), int(rows["bearing"][i]),
+                             int(rows["flags"][i]) & 1)
+        assert (d.mm_left, d.mm_right, d.state, d.action, d.duty_left, d.duty_right) == (
+            rows["mm_l"][i], rows["mm_r"][i], rows["state"][i], rows["action"][i], rows["pwm_l"][i], rows["pwm_r"][i])
+    j = tick_jitter(read_log(log)[0])
+    print(f"\n50 Hz loop with telemetry on, simavr: {j}")
+    assert j["ticks"] >= 500
+    assert abs(j["mean_period_us"] - 20000) < 1
+    assert max(-j["min_dev_us"], j["max_dev_us"]) < 50  # measured about 9 us
+
+
+def test_hil_episode_matches_python_tick_for_tick(board):
+    from bvq.hil.simavr import SimavrBoard
+
+    with SimavrBoard(board["harness"], board["elf"], board["dir"] / "hil_marks.txt") as b:
+        r = CliRunner().invoke(main, ["hil", "--port", b.port, "--policy", str(board["dir"] / "policy.json"),
+                                      "--scenario", "static", "--seed", "3", "--max-steps", "300"])
+    assert r.exit_code == 0, r.output
+    print("\n" + r.output)
+    assert "identical to the pure-Python run: 300/300 ticks" in r.output
+
+
+def test_motors_stop_within_100ms_when_host_goes_quiet(board, tmp_path):
+    from bvq.hil.controller import HilController
+    from bvq.hil.simavr import F_CPU, SimavrBoard, read_log
+    from bvq.sim.world import Sensing
+    from bvq.telemetry.link import Link
+
+    pins = mega.MotorPins()
+    ports = {mega.port_bit(p)[0] for p in (pins.in1_left, pins.in2_left, pins.in1_right, pins.in2_right)}
+    assert len(ports) == 1
+    port = ports.pop()
+    mask = sum(1 << mega.port_bit(p)[1] for p in (pins.in1_left, pins.in2_left, pins.in1_right, pins.in2_right))
+    log = tmp_path / "m.txt"
+    with SimavrBoard(board["harness"], board["elf"], log, realtime=True, watch=(port,)) as b:
+        link = Link(b.port, 115200)
+        hil = HilController(link, 255)
+        hil.reset(None)
+        s = Sensing(300, 300, 0, 0, 0, 0, 0.0, 0.0, False)
+        for _ in range(20):
+            hil.act(None, s)
+        time.sleep(0.6)  # the host goes quiet (simavr paced to the wall clock)
+        link.close()
+    marks, writes = read_log(log)
+    last_decide = [c for v, c in marks if v == 3][-1]
+    driven = [(c, v & mask) for a, v, c in writes if a == port and c <= last_decide]
+    assert driven and driven[-1][1] != 0  # the wheels were turning at the last decision
+    off = [c for a, v, c in writes if a == port and c > last_decide and v & mask == 0]
+    assert off, "motors never stopped"
+    ms = (off[0] - last_decide) * 1000 / F_CPU
+    print(f"\nmotors off {ms:.1f} ms after the last HIL decision")
+    assert 80 <= ms <= 100
