@@ -164,3 +164,33 @@ def test_wheel_views_follow_the_body():
     for _ in range(400):
         w.step(1.0, 1.0)
     assert max(map(abs, w.wheel_omega)) < 0.05 and w.wheel_speeds[0] == pytest.approx(0.3)
+
+
+@pytest.mark.parametrize("scenario", ["static", "dynamic", "noisy"])
+def test_cffi_fast_path_is_byte_identical_to_the_public_api(scenario):
+    cfg = load_config(scenario)
+    traces = []
+    for fast in (True, False):
+        w = World(cfg, fast=fast)
+        w.reset(3)
+        traces.append(repr([(w.step(0.8, 0.5 if (i // 90) % 2 else 0.8), w.pose, w.sense(), w.movers) for i in range(2000)]))
+    assert traces[0] == traces[1]
+
+
+def test_inlined_adc_equals_target_adc_code():
+    import random
+
+    from bvq.pipeline import sharp
+
+    for target in ("arduino-mega", "stm32f103"):
+        cfg = load_config("static")
+        w = World(replace(cfg, sensor=replace(cfg.sensor, target=target)), build_pipeline(target=target))
+        w.reset(0)
+        t = w.pipeline.target
+        rnd = random.Random(1)
+        for _ in range(20000):
+            cm = rnd.uniform(0.0, 200.0)
+            v = sharp.voltage(cm)
+            code = int(v * 1000.0 * w._adc_pow / w._adc_vref)
+            code = 0 if code < 0 else min(code, w._adc_max)
+            assert code == t.adc_code(v)

@@ -15,6 +15,24 @@ from typing import NamedTuple
 import numpy as np
 import pymunk
 
+try:  # pymunk's cffi bindings: the per-tick calls skip the Python wrappers (same C functions)
+    from pymunk._chipmunk import ffi as _ffi
+    from pymunk._chipmunk import lib as _lib
+
+    _HAVE_CFFI = all(
+        hasattr(_lib, f)
+        for f in (
+            "cpSpaceStep",
+            "cpSpaceSegmentQueryFirst",
+            "cpBodySetVelocity",
+            "cpBodySetAngularVelocity",
+            "cpBodyGetPosition",
+            "cpBodyGetAngle",
+        )
+    )
+except ImportError:  # pragma: no cover - other pymunk builds fall back to the public API
+    _HAVE_CFFI = False
+
 from bvq.errors import BvqError
 from bvq.pipeline import reference, sharp
 from bvq.pipeline.spec import Pipeline, build_pipeline
@@ -60,8 +78,11 @@ class Tick(NamedTuple):
 class World:
     """A seeded, deterministic simulation of one robot in one layout."""
 
-    def __init__(self, cfg: SimConfig, pipeline: Pipeline | None = None, record: bool = False):
+    def __init__(self, cfg: SimConfig, pipeline: Pipeline | None = None, record: bool = False, fast: bool = True):
+        """``fast`` calls pymunk's C functions directly on the per-tick path (same functions the
+        public wrappers call; the trajectory is byte-identical either way, see the tests)."""
         self.cfg = validate(cfg)
+        self.fast = bool(fast and _HAVE_CFFI)
         if pipeline is None:
             pipeline = build_pipeline(target=cfg.sensor.target)
         elif pipeline.target.name != cfg.sensor.target:
@@ -86,6 +107,8 @@ class World:
         self._period, self._jitter = s.update_period_s, s.update_jitter_s
         self._range = s.max_range_m
         self._adc = pipeline.target.adc_code
+        tgt = pipeline.target
+        self._adc_pow, self._adc_vref, self._adc_max = 1 << tgt.adc_bits, tgt.vref_mv, tgt.adc_max
         self._v_none = sharp.V_FLOOR
         # sensor geometry in the body frame: ray start (behind the face, inside the body), direction
         self._back = r.body_radius_m  # rays start this far behind the sensor face
@@ -193,6 +216,9 @@ class World:
         gear.max_force = traction * r.wheelbase_m / 2.0
         space.add(body, shape, ctrl, pivot, gear)
         self.body, self.shape, self._ctrl = body, shape, ctrl
+        if self.fast:
+            self._cp_space, self._cp_body, self._cp_ctrl = space._space, body._body, ctrl._body
+            self._qinfo = _ffi.new("cpSegmentQueryInfo *")
 
         # episode state
         self.steps = 0
@@ -390,20 +416,34 @@ class World:
         c, s = math.cos(th), math.sin(th)
         ax = x + c * fx - s * fy
         ay = y + s * fx + c * fy
-        wx, wy = c * dx - s * dy, s * dx + c * dy
         L = self._ray_len
-        hit = self.space.segment_query_first((ax, ay), (ax + wx * L, ay + wy * L), 0.0, RAY_FILTER)
-        if hit is None:
-            return self._adc(self._v_none), self._range
-        d = hit.alpha * L - self._back
-        if d < 0.0:
-            d = 0.0
-        true_d = d
-        if self._sigma:
-            d *= 1.0 + self._sigma * self._normal()
+        bx = ax + (c * dx - s * dy) * L
+        by = ay + (s * dx + c * dy) * L
+        if self.fast:
+            info = self._qinfo
+            if _lib.cpSpaceSegmentQueryFirst(self._cp_space, (ax, ay), (bx, by), 0.0, RAY_FILTER, info) == _ffi.NULL:
+                alpha = -1.0
+            else:
+                alpha = info.alpha
+        else:
+            hit = self.space.segment_query_first((ax, ay), (bx, by), 0.0, RAY_FILTER)
+            alpha = -1.0 if hit is None else hit.alpha
+        if alpha < 0.0:
+            volts = self._v_none
+            true_d = self._range
+        else:
+            d = alpha * L - self._back
             if d < 0.0:
                 d = 0.0
-        return self._adc(sharp.voltage(d * 100.0)), true_d
+            true_d = d
+            if self._sigma:
+                d *= 1.0 + self._sigma * self._normal()
+                if d < 0.0:
+                    d = 0.0
+            volts = sharp.voltage(d * 100.0)
+        # Target.adc_code, inlined with the same float operations in the same order
+        code = int(volts * 1000.0 * self._adc_pow / self._adc_vref)
+        return (0 if code < 0 else self._adc_max if code > self._adc_max else code), true_d
 
     def bearing(self) -> int:
         """Goal direction relative to the heading as a uint16 binary angle."""
@@ -437,16 +477,26 @@ class World:
         vr = self._vr = self._vr + (right * vmax - self._vr) * a
         v = 0.5 * (vl + vr)
         th = self._th
-        body = self.body
-        ctrl = self._ctrl
-        ctrl.velocity = (v * math.cos(th), v * math.sin(th))
-        ctrl.angular_velocity = (vr - vl) / self._wb
         self._new = 0
-        self.space.step(self._dt)
+        if self.fast:
+            # No objects are added or removed during a step, so pymunk's post-step bookkeeping
+            # around cpSpaceStep has nothing to do and is skipped.
+            cp = self._cp_ctrl
+            _lib.cpBodySetVelocity(cp, (v * math.cos(th), v * math.sin(th)))
+            _lib.cpBodySetAngularVelocity(cp, (vr - vl) / self._wb)
+            _lib.cpSpaceStep(self._cp_space, self._dt)
+            pos = _lib.cpBodyGetPosition(self._cp_body)
+            x, y = pos.x, pos.y
+            th = self._th = _lib.cpBodyGetAngle(self._cp_body)
+        else:
+            ctrl = self._ctrl
+            ctrl.velocity = (v * math.cos(th), v * math.sin(th))
+            ctrl.angular_velocity = (vr - vl) / self._wb
+            self.space.step(self._dt)
+            x, y = self.body.position
+            th = self._th = self.body.angle
         self.steps += 1
         t = self.time_s = self.steps * self._dt
-        x, y = body.position
-        th = self._th = body.angle
         self.path_length += math.hypot(x - self._x, y - self._y)
         self._x, self._y = x, y
         if self.record:

@@ -1,0 +1,192 @@
+"""Simulator speed: steps/s with the Q-BV controller in the loop, and against IR-SIM.
+
+    python benchmarks/bench_sim.py [--steps 200000] [--scenario static] [--no-irsim]
+
+Q-BV controller = a random int8 Q-table (fixed seed) decided through the integer pipeline on
+every 20 ms tick: ``world.sense()`` -> ``reference.encode`` -> argmax (lowest index on ties) ->
+PWM duty -> ``world.step``. Episodes are reset (new seed, same layout) at the goal or at
+``max_steps``, as training does; reset time is included. One process, one core.
+
+IR-SIM (``pip install ir-sim``) runs the same layout (walls, rectangles, start, goal) with a
+differential-drive circle robot of the same radius carrying a 2-beam 2D lidar (30 deg apart,
+1.5 m), also at dt = 20 ms, driven by the same kind of controller (random table on a binned
+min-range and goal bearing). Its figure is steps/s of ``env.step``; we print our ratio to it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import platform
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
+
+from bvq.pipeline import reference  # noqa: E402
+from bvq.sim import World, load_config  # noqa: E402
+
+
+def random_q(n_states: int, n_actions: int, seed: int = 0) -> list[list[int]]:
+    rng = np.random.default_rng(seed)
+    return rng.integers(-128, 128, size=(n_states, n_actions)).tolist()
+
+
+def run_qbv(scenario: str, steps: int, layout_seed: int = 0) -> dict:
+    world = World(load_config(scenario))
+    p = world.pipeline
+    q = random_q(p.n_states, p.n_actions)
+    pwm = float(p.target.pwm_max)
+    encode, argmax, duty = reference.encode, reference.argmax, reference.duty
+    max_steps = world.cfg.max_steps
+    episodes = 0
+    done = 0
+    t0 = time.perf_counter()
+    while done < steps:
+        s = world.reset(episodes, layout_seed)
+        episodes += 1
+        step, sense = world.step, world.sense
+        for _ in range(max_steps):
+            a = argmax(q[encode(p, s.mm_left, s.mm_right, s.bearing, s.flags)])
+            dl, dr = duty(p, a, s.mm_left, s.mm_right)
+            tick = step(dl / pwm, dr / pwm)
+            s = sense()
+            done += 1
+            if tick.reached or done >= steps:
+                break
+    dt = time.perf_counter() - t0
+    return {"steps": done, "seconds": dt, "steps_per_s": done / dt, "episodes": episodes}
+
+
+def run_raw(scenario: str, steps: int) -> dict:
+    """World.step alone with constant wheel commands (the simulator's own ceiling)."""
+    world = World(load_config(scenario))
+    world.reset(0)
+    t0 = time.perf_counter()
+    step = world.step
+    for i in range(steps):
+        step(0.8, 0.5)
+    dt = time.perf_counter() - t0
+    return {"steps": steps, "seconds": dt, "steps_per_s": steps / dt}
+
+
+def _irsim_yaml(world: World) -> str:
+    lay, cfg = world.layout, world.cfg
+    w, h = lay.size
+    sx, sy, sth = lay.start
+    gx, gy = lay.goal
+    lines = [
+        "world:",
+        f"  height: {h}",
+        f"  width: {w}",
+        f"  step_time: {cfg.dt_s}",
+        f"  sample_time: {cfg.dt_s}",
+        "  offset: [0, 0]",
+        "  collision_mode: 'stop'",
+        "  control_mode: 'auto'",
+        "robot:",
+        "  - kinematics: {name: 'diff'}",
+        f"    shape: {{name: 'circle', radius: {cfg.robot.body_radius_m}}}",
+        f"    state: [{sx}, {sy}, {sth}]",
+        f"    goal: [{gx}, {gy}, 0]",
+        f"    vel_max: [{cfg.robot.max_speed_mps}, 4.0]",
+        "    sensors:",
+        "      - name: 'lidar2d'",
+        "        range_min: 0",
+        f"        range_max: {cfg.sensor.max_range_m}",
+        f"        angle_range: {math.radians(2 * cfg.robot.sensor_angle_deg)}",
+        "        number: 2",
+        "obstacle:",
+        f"  - shape: {{name: 'linestring', vertices: [[0, 0], [{w}, 0], [{w}, {h}], [0, {h}], [0, 0]]}}",
+        "    state: [0, 0, 0]",
+    ]
+    for x0, y0, x1, y1 in lay.rects:
+        lines += [
+            f"  - shape: {{name: 'rectangle', length: {x1 - x0}, width: {y1 - y0}}}",
+            f"    state: [{(x0 + x1) / 2}, {(y0 + y1) / 2}, 0]",
+        ]
+    return "\n".join(lines) + "\n"
+
+
+def run_irsim(world: World, steps: int) -> dict:
+    import logging
+
+    import irsim
+
+    logging.disable(logging.WARNING)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "bvq_world.yaml")
+        with open(path, "w") as fh:
+            fh.write(_irsim_yaml(world))
+        env = irsim.make(path, display=False, disable_all_plot=True, log_level="ERROR")
+    q = random_q(40, 4)
+    acts = [(0.8, 0.8), (0.5, 0.8), (0.8, 0.5), (0.3, 0.8)]
+    vmax, wb = world.cfg.robot.max_speed_mps, world.cfg.robot.wheelbase_m
+    gx, gy = world.layout.goal
+    t0 = time.perf_counter()
+    done = 0
+    while done < steps:
+        env.reset()
+        for _ in range(world.cfg.max_steps):
+            scan = env.get_lidar_scan()
+            d = min(scan["ranges"]) if scan and len(scan["ranges"]) else 1.5
+            st = env.robot.state
+            x, y, th = float(st[0, 0]), float(st[1, 0]), float(st[2, 0])
+            rel = math.atan2(gy - y, gx - x) - th
+            b = int(math.floor(rel * 65536 / (2 * math.pi) + 0.5)) & 0xFFFF
+            s = min(4, int(d * 10)) * 8 + reference.bearing_bin(8, b)
+            a = reference.argmax(q[s])
+            l, r = acts[a]
+            v = 0.5 * (l + r) * vmax
+            w = (r - l) * vmax / wb
+            env.step(np.array([[v], [w]]))
+            done += 1
+            if env.done() or done >= steps:
+                break
+    dt = time.perf_counter() - t0
+    return {"steps": done, "seconds": dt, "steps_per_s": done / dt, "version": irsim.__version__}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--steps", type=int, default=200_000)
+    ap.add_argument("--irsim-steps", type=int, default=5_000)
+    ap.add_argument("--scenario", default="static")
+    ap.add_argument("--no-irsim", action="store_true")
+    args = ap.parse_args(argv)
+
+    print(f"python {platform.python_version()} on {platform.machine()}, {os.cpu_count()} cpus; one process")
+    raw = run_raw(args.scenario, args.steps)
+    print(f"world.step alone        [{args.scenario}]: {raw['steps_per_s']:10,.0f} steps/s")
+    res = {}
+    for sc in dict.fromkeys([args.scenario, "static", "dynamic", "noisy"]):
+        res[sc] = run_qbv(sc, args.steps)
+        r = res[sc]
+        print(
+            f"Q-BV controller in loop [{sc}]: {r['steps_per_s']:10,.0f} steps/s "
+            f"({r['steps']:,} steps, {r['episodes']} episodes, {r['seconds']:.2f} s)"
+        )
+    ours = res[args.scenario]["steps_per_s"]
+    cfg = load_config(args.scenario)
+    worst = cfg.max_steps * 5000 / min(r["steps_per_s"] for r in res.values())
+    print(f"5,000 episodes at the {cfg.max_steps}-step cap (worst case): {worst:.0f} s of simulation")
+    if args.no_irsim:
+        return 0
+    try:
+        w = World(cfg)
+        w.reset(0, 0)
+        ir = run_irsim(w, args.irsim_steps)
+    except Exception as e:  # noqa: BLE001 - report and carry on: IR-SIM is optional
+        print(f"IR-SIM: could not run ({type(e).__name__}: {e}); no ratio")
+        return 0
+    print(f"IR-SIM {ir['version']} 2-beam lidar, same layout: {ir['steps_per_s']:10,.0f} steps/s ({ir['steps']:,} steps)")
+    print(f"ratio bvq / IR-SIM: {ours / ir['steps_per_s']:.1f}x")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
