@@ -55,12 +55,16 @@ def command(policy_path, scenario, trials, quantized, seed, toml, json_path):
 
     from bvq import atomic
     from bvq.experiments.stats import format_p
+    from bvq.learn import layouts
     from bvq.pipeline import policy as pf
     from bvq.sim.config import load_config
+    from bvq.sim.world import World
 
     path = Path(policy_path) if policy_path else default_policy_path()
-    pf.load(path)
-    load_config(scenario, toml)
+    policy = pf.load(path)
+    cfg = load_config(scenario, toml)
+    probe = World(cfg, pipeline=policy.pipeline(cfg.sensor.target))  # an impossible maze fails here, in one line
+    probe.reset(layouts.eval_layout(seed, 0))
     if json_path and not Path(json_path).resolve().parent.is_dir():
         raise BvqError(f"{json_path}: its folder does not exist")
     with Progress(TextColumn("[bold]evaluating"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
@@ -77,7 +81,12 @@ def command(policy_path, scenario, trials, quantized, seed, toml, json_path):
             f"collisions/ep {_fmt_ci(s.collisions)}  path {_fmt_ci(s.path_m)} m  "
             f"time {_fmt_ci(s.time_s)} s  memory {s.memory_bytes} B"
         )
-    for key, label in (("collisions", "collisions/episode"), ("path_m", "path length"), ("time_s", "completion time")):
+        click.echo(
+            f"{'':16s} energy/ep {_fmt_ci(s.energy_j)} J  mean {s.mean_power_w:.3f} W  peak {s.peak_power_w:.2f} W  "
+            f"peak motor {s.peak_current_a:.3f} A  battery {s.battery_life_h:.1f} h (paper ~6 h)"
+        )
+    for key, label in (("collisions", "collisions/episode"), ("path_m", "path length"), ("energy_j", "energy/episode"),
+                       ("time_s", "completion time")):
         w = tests[key]
         click.echo(f"Welch {label:18s} " + ("n/a (fewer than 2 successes)" if w is None else
                                              f"t({w.df:.1f}) = {w.t:.2f}, p = {format_p(w.p)}"))
@@ -88,7 +97,9 @@ def command(policy_path, scenario, trials, quantized, seed, toml, json_path):
             "controllers": [
                 {"name": s.name, "success_rate": s.success_rate, "success_ci95": list(s.success_ci),
                  "collisions": list(s.collisions), "path_m": list(s.path_m),
-                 "time_s": None if s.time_s is None else list(s.time_s), "memory_bytes": s.memory_bytes}
+                 "time_s": None if s.time_s is None else list(s.time_s), "memory_bytes": s.memory_bytes,
+                 "energy_j": list(s.energy_j), "mean_power_w": s.mean_power_w, "peak_power_w": s.peak_power_w,
+                 "peak_current_a": s.peak_current_a, "battery_life_h": s.battery_life_h}
                 for s in sums
             ],
             "welch": {k: None if w is None else {"t": w.t, "df": w.df, "p": w.p, "hedges_g": w.hedges_g}

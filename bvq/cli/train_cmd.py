@@ -30,13 +30,16 @@ def _progress(episodes: int, label: str):
     )
 
 
-def train_policy(scenario: str, episodes: int, seed: int, variant_name: str | None,
-                 toml: str | None, stop_at_plateau: bool, on_episode=None):
-    """Train and return ``(policy, result, variant)``; raises BvqError on bad input."""
-    from bvq.learn import qlearn
+def prepare(scenario: str, episodes: int, seed: int, variant_name: str | None, toml: str | None,
+            stop_at_plateau: bool = False):
+    """Resolve and check everything training needs, before any episode runs.
+
+    Each training world is reset once on the first training layout, so an impossible maze
+    fails here with one line instead of in the middle of a progress bar.
+    """
+    from bvq.learn import layouts
     from bvq.learn.variants import get_variant, training_configs
-    from bvq.pipeline.policy import Policy
-    from bvq.sim.config import config_to_dict, load_config
+    from bvq.sim.config import load_config
     from bvq.sim.world import World
 
     variant = get_variant(variant_name)
@@ -44,6 +47,19 @@ def train_policy(scenario: str, episodes: int, seed: int, variant_name: str | No
     tcfg = variant.train_config(episodes, stop_at_plateau)
     pipe = variant.pipeline(cfg.sensor.target)
     worlds = [World(c, pipeline=pipe) for c in training_configs(variant, cfg)]
+    for w in worlds:
+        w.reset(0, layouts.train_layout(seed))
+    return variant, cfg, tcfg, pipe, worlds
+
+
+def train_policy(scenario: str, episodes: int, seed: int, variant_name: str | None,
+                 toml: str | None, stop_at_plateau: bool = False, on_episode=None, prepared=None):
+    """Train and return ``(policy, result, variant)``; raises BvqError on bad input."""
+    from bvq.learn import qlearn
+    from bvq.pipeline.policy import Policy
+    from bvq.sim.config import config_to_dict
+
+    variant, cfg, tcfg, pipe, worlds = prepared or prepare(scenario, episodes, seed, variant_name, toml, stop_at_plateau)
     result = qlearn.train(worlds, pipe, tcfg, seed, on_episode=on_episode)
     training = {
         "seed": seed,
@@ -84,13 +100,9 @@ def train_policy(scenario: str, episodes: int, seed: int, variant_name: str | No
 def command(scenario, episodes, seed, output, variant, toml, log_path, plot_path, no_plot, stop_at_plateau):
     """Train a Q-table (the paper's Q-learning) and write a versioned policy file."""
     from bvq.learn import curves, trainlog
-    from bvq.learn.variants import get_variant
     from bvq.pipeline import policy as pf
-    from bvq.sim.config import load_config
 
     out = Path(output)
-    get_variant(variant)
-    load_config(scenario, toml)
     if out.exists() and out.is_dir():
         raise BvqError(f"{out}: is a directory")
     if plot_path is None and not no_plot:
@@ -98,6 +110,7 @@ def command(scenario, episodes, seed, output, variant, toml, log_path, plot_path
     for p in (out, log_path, plot_path):
         if p is not None and not Path(p).resolve().parent.is_dir():
             raise BvqError(f"{p}: its folder does not exist")
+    prepared = prepare(scenario, episodes, seed, variant, toml, stop_at_plateau)
 
     with _progress(episodes, "training") as bar:
         task = bar.add_task("train", total=episodes, info="")
@@ -111,7 +124,7 @@ def command(scenario, episodes, seed, output, variant, toml, log_path, plot_path
                            info=f"eps {row[6]:.2f} success {100 * stats['succ'] / stats['n']:.0f}%")
                 stats["succ"] = stats["n"] = 0
 
-        policy, result, v = train_policy(scenario, episodes, seed, variant, toml, stop_at_plateau, on_episode)
+        policy, result, v = train_policy(scenario, episodes, seed, variant, toml, stop_at_plateau, on_episode, prepared)
         bar.update(task, completed=episodes if not result.stopped_at_plateau else result.episodes_run)
 
     text = pf.dumps(policy)
