@@ -1,0 +1,153 @@
+"""The whole firmware: build the Mega sketch and the STM32 project, run the sketch in simavr.
+
+The simavr run feeds Sharp voltages on ADC0/ADC1, lets the sketch run its 50 Hz loop, and after
+every tick reads the sketch's ``bvq_now`` record and the timer/port registers. A tick passes
+when the reference decides the same for the ADC codes the sketch read and the bearing the
+dead-reckoning twin predicts, and the OCRnx compare registers, COM bits and direction pins
+drive exactly those duties (or nothing at all during a sensor fault). GPIOR0 markers give the
+cycles of ``bvq_decide()`` and of the whole tick.
+"""
+
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Sequence
+
+from elftools.elf.elffile import ELFFile
+
+from bvq.codegen import mega
+from bvq.codegen.core import FAULT_TICKS, RAIL_SHIFT, CoreOptions, dr_gain
+from bvq.codegen.export import ExportOptions, export
+from bvq.errors import BvqError
+from bvq.pipeline import deadreckon
+from bvq.pipeline import policy as pf
+from bvq.pipeline import reference as ref
+from bvq.pipeline import sharp
+from bvq.pipeline.quantize import quantize
+from bvq.verify import tools
+
+ARDUINO_HW = "/usr/share/arduino/hardware"
+#: Debian's arduino-builder keeps the ctags recipe in its own platform.txt
+BUILDER_SHARE = "/usr/share/arduino-builder"
+AVR_RAM_BASE = 0x800000
+#: bvq_tick_t on AVR: packed, 23 bytes
+TICK_FMT = "<IHHHBBHHHBhh"
+
+
+def build_sketch(sketch_dir: Path, build_dir: Path, fqbn: str = "arduino:avr:mega:cpu=atmega2560") -> Path:
+    """Compile an exported sketch folder with arduino-builder against Debian's AVR core."""
+    build_dir.mkdir(parents=True, exist_ok=True)
+    ino = sketch_dir / f"{sketch_dir.name}.ino"
+    tools.run(["arduino-builder", "-compile", "-hardware", ARDUINO_HW, "-hardware", BUILDER_SHARE,
+               "-tools", BUILDER_SHARE, "-fqbn", fqbn, "-build-path", build_dir,
+               "-prefs", "compiler.cpp.extra_flags=-DDECIMAL_DIG=__DECIMAL_DIG__", ino],
+              what="arduino-builder", timeout=300)
+    elf = build_dir / f"{ino.name}.elf"
+    if not elf.is_file():
+        raise BvqError(f"arduino-builder produced no {elf.name}")
+    return elf
+
+
+def build_stm32(project_dir: Path, name: str) -> Path:
+    tools.run(["make", "-C", project_dir], what="STM32 make", timeout=300)
+    return project_dir / f"{name}.elf"
+
+
+def symbol(elf: Path, name: str) -> tuple[int, int]:
+    """(address, size) of a symbol; LTO may add a ``.lto_priv.N`` suffix."""
+    with open(elf, "rb") as fh:
+        st = ELFFile(fh).get_section_by_name(".symtab")
+        for s in st.iter_symbols():
+            if s.name == name or s.name.startswith(name + "."):
+                return s["st_value"], s["st_size"]
+    raise BvqError(f"{elf.name}: no symbol {name}")
+
+
+@dataclass
+class TickResult:
+    mv: tuple[int, int]
+    adc: tuple[int, int]
+    bearing: int
+    fault: int
+    decision: tuple
+    duty_applied: tuple[int, int]
+    pins_ok: bool
+    decision_ok: bool
+    bearing_ok: bool
+    tick_cycles: int
+    decide_cycles: int
+
+
+def sharp_mv(cm: float) -> int:
+    return int(round(sharp.voltage(cm) * 1000))
+
+
+#: default scenario: (left cm or mV, right, ticks); "mV" entries are raw voltages for faults
+SCENARIO: tuple[tuple[int, int, int], ...] = tuple(
+    [(sharp_mv(l), sharp_mv(r), 3) for l, r in ((80, 80), (45, 30), (25, 60), (12, 14), (35, 8), (18, 18), (50, 9))]
+    + [(0, sharp_mv(30), FAULT_TICKS + 1), (sharp_mv(30), sharp_mv(30), 2), (5000, sharp_mv(40), FAULT_TICKS + 1),
+       (sharp_mv(20), sharp_mv(70), 3)]
+)
+
+
+def run_sketch(policy: pf.Policy, work: Path, pins: mega.MotorPins = mega.MotorPins(),
+               scenario: Sequence[tuple[int, int, int]] = SCENARIO, core: CoreOptions = CoreOptions()) -> tuple[list[TickResult], Path]:
+    """Export, build and run the Mega sketch in simavr; check every tick against the reference."""
+    out = work / "mega-export"
+    opts = ExportOptions(name="bvq_sim", pins=pins, core=core)
+    export(policy, "arduino-mega", out, opts, force=True)
+    elf = build_sketch(out / opts.name, work / "mega-build")
+    runner = tools.build_simavr_runner(work / "simavr_runner")
+    now_addr, now_size = symbol(elf, "bvq_now")
+    if now_size != struct.calcsize(TICK_FMT):
+        raise BvqError(f"bvq_now is {now_size} bytes, expected {struct.calcsize(TICK_FMT)}")
+    regs_l, regs_r = mega.pwm_registers(pins.pwm_left), mega.pwm_registers(pins.pwm_right)
+    addrs = [regs_l["tccra"], regs_l["ocr"], regs_l["port"], regs_r["tccra"], regs_r["ocr"], regs_r["port"]]
+    dir_pins = [pins.in1_left, pins.in2_left, pins.in1_right, pins.in2_right] + ([pins.stby] if pins.stby >= 0 else [])
+    addrs += [mega.port_bit(x)[0] for x in dir_pins]
+    steps = b"".join(struct.pack("<HHH", l, r, n) for l, r, n in scenario)
+    (work / "steps.bin").write_bytes(steps)
+    tools.run([runner, "sketch", elf, work / "steps.bin", work / "ticks.bin", hex(now_addr - AVR_RAM_BASE), str(now_size),
+               *map(hex, addrs)], what="simavr sketch run", timeout=600)
+    raw = (work / "ticks.bin").read_bytes()
+    rec = now_size + len(addrs) + 12
+    p = policy.pipeline("arduino-mega")
+    q8 = quantize(policy.q).q8
+    gain = dr_gain(p, core)
+    heading, guard = 0, 0
+    rail = p.target.adc_max >> RAIL_SHIFT
+    results = []
+    for i in range(0, len(raw) - rec + 1, rec):
+        now = struct.unpack(TICK_FMT, raw[i : i + now_size])
+        regs = raw[i + now_size : i + now_size + len(addrs)]
+        tick_cyc, dec_cyc, mv_l, mv_r = struct.unpack("<IIHH", raw[i + now_size + len(addrs) : i + rec])
+        _, adc_l, adc_r, bearing, flags, fault, *dec = now
+        want_bearing = deadreckon.bearing_to_goal(core.goal_heading, heading)
+        at_rail = any(a <= rail or a >= p.target.adc_max - rail for a in (adc_l, adc_r))
+        guard = min(guard + 1, FAULT_TICKS) if at_rail else 0
+        want_fault = int(guard >= FAULT_TICKS)
+        want = ref.decide(p, q8, adc_l, adc_r, bearing, flags)
+        applied = (0, 0) if fault else (want.duty_left, want.duty_right)
+
+        def eff(tccra, ocr, port, r):
+            if tccra & (1 << r["com_bit"]):
+                return ocr
+            return 255 if port & (1 << r["bit"]) else 0
+
+        pwm = (eff(regs[0], regs[1], regs[2], regs_l), eff(regs[3], regs[4], regs[5], regs_r))
+        bits = [bool(regs[6 + k] & (1 << mega.port_bit(x)[1])) for k, x in enumerate(dir_pins)]
+        if fault:
+            pins_ok = pwm == (0, 0) and not any(bits)
+        else:
+            pins_ok = pwm == (abs(applied[0]), abs(applied[1])) and bits[0] == (applied[0] >= 0) and bits[1] == (applied[0] < 0) \
+                and bits[2] == (applied[1] >= 0) and bits[3] == (applied[1] < 0) and (len(bits) < 5 or bits[4])
+        results.append(TickResult((mv_l, mv_r), (adc_l, adc_r), bearing, fault, tuple(dec), applied, pins_ok,
+                                  tuple(dec) == tuple(want) and fault == want_fault, bearing == want_bearing,
+                                  tick_cyc, dec_cyc))
+        if not fault:
+            heading = deadreckon.heading_step(gain, heading, want.duty_left, want.duty_right)
+    if not results:
+        raise BvqError("the sketch ran no tick in simavr")
+    return results, elf
