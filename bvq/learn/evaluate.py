@@ -27,6 +27,17 @@ class Summary:
     path_m: tuple[float, float, float]
     time_s: tuple[float, float, float] | None  #: successful trials only
     memory_bytes: int
+    energy_j: tuple[float, float, float] = (0.0, 0.0, 0.0)  #: per episode, mean and CI (docs/energy.md)
+    mean_power_w: float = 0.0  #: total energy / total time over all trials
+    peak_power_w: float = 0.0  #: highest 20 ms power in any trial
+    peak_current_a: float = 0.0  #: highest motor current in any trial
+
+    @property
+    def battery_life_h(self) -> float:
+        """Hours on the model's 2000 mAh pack at this mean power (the paper says ~6 h)."""
+        from bvq.sim.power import DEFAULT_MODEL
+
+        return DEFAULT_MODEL.battery_life_h(self.mean_power_w)
 
     @property
     def success_rate(self) -> float:
@@ -55,14 +66,19 @@ def summarize(name: str, results: list[EpisodeResult], memory_bytes: int) -> Sum
         path_m=mean_ci95([r.path_length_m for r in results]),
         time_s=mean_ci95(times) if times else None,
         memory_bytes=memory_bytes,
+        energy_j=mean_ci95([r.energy_j for r in results]),
+        mean_power_w=sum(r.energy_j for r in results) / max(1e-12, sum(r.time_s for r in results)),
+        peak_power_w=max((r.peak_power_w for r in results), default=0.0),
+        peak_current_a=max((r.peak_current_a for r in results), default=0.0),
     )
 
 
 def compare(a: list[EpisodeResult], b: list[EpisodeResult]) -> dict[str, Welch | None]:
-    """Welch tests of a against b: collisions, path length, completion time (successes only)."""
+    """Welch tests of a against b: collisions, path length, energy, completion time (successes only)."""
     out: dict[str, Welch | None] = {
         "collisions": welch([r.collisions for r in a], [r.collisions for r in b]),
         "path_m": welch([r.path_length_m for r in a], [r.path_length_m for r in b]),
+        "energy_j": welch([r.energy_j for r in a], [r.energy_j for r in b]),
     }
     ta = [r.time_s for r in a if r.success]
     tb = [r.time_s for r in b if r.success]
