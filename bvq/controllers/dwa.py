@@ -20,8 +20,9 @@ What it knows: the static map (for cost-to-go and the boxes within ``window_m``)
 pose and velocity, the goal, and the positions and velocities of the moving obstacles within
 ``window_m``: far more than the IR-only controllers.
 
-Defaults: 7 speeds × 15 turn rates = 105 arcs, 8 prediction steps over 1.6 s, decisions every
-tick (50 Hz). Memory counts the cost-to-go grid (uint16 per cell), the arcs being scored
+Defaults: 5 speeds × 15 turn rates = 75 arcs, 8 prediction steps over 1.6 s, a new decision
+every 2 ticks (25 Hz; the command is held in between). Tuned on training-range layouts: 7 × 15
+arcs at 50 Hz cost 3.5× the time for the same success and collisions. Memory counts the cost-to-go grid (uint16 per cell), the arcs being scored
 (float32 x, y per step) and the local obstacle list.
 """
 
@@ -69,11 +70,11 @@ class DWAController(Controller):
     name = "dwa"
     knows = "static map + exact pose/velocity + goal + moving obstacles' positions and velocities"
 
-    def __init__(self, nv: int = 7, nw: int = 15, horizon_s: float = 1.6, steps: int = 8,
+    def __init__(self, nv: int = 5, nw: int = 15, horizon_s: float = 1.6, steps: int = 8,
                  acc_mps2: float = 1.0, acc_rps2: float = 8.0, brake_mps2: float = 0.8,
                  window_m: float = 1.5, res_m: float = 0.05, w_goal: float = 1.0,
                  w_head: float = 0.3, w_clear: float = 0.25, w_vel: float = 0.1,
-                 clear_cap_m: float = 0.25, period_ticks: int = 1):
+                 clear_cap_m: float = 0.25, period_ticks: int = 2):
         self.nv, self.nw = nv, nw
         self.horizon_s, self.steps = horizon_s, steps
         self.acc_mps2, self.acc_rps2, self.brake_mps2 = acc_mps2, acc_rps2, brake_mps2
@@ -133,9 +134,9 @@ class DWAController(Controller):
         ok = (gap > 0.0) & (v <= np.sqrt(2 * self.brake_mps2 * np.maximum(gap, 0.0)) + 1e-9)
         if not ok.any():
             # turn on the spot toward the side with more room
-            gl = clearance(*rollout(x, y, th, np.array([0.05]), np.array([1.0]), 0.5, 4)[::2], rects, movers, p.radius_m)
-            gr = clearance(*rollout(x, y, th, np.array([0.05]), np.array([-1.0]), 0.5, 4)[::2], rects, movers, p.radius_m)
-            return 0.0, (0.6 if gl[0] >= gr[0] else -0.6) * self.w_max
+            sx, sy, _, st = rollout(x, y, th, np.array([0.05, 0.05]), np.array([1.0, -1.0]), 0.5, 4)
+            g = clearance(sx, sy, st, rects, movers, p.radius_m)
+            return 0.0, (0.6 if g[0] >= g[1] else -0.6) * self.w_max
         c_now, _ = self._lookup(np.array([x]), np.array([y]))
         c_end, down = self._lookup(xs[:, -1], ys[:, -1])
         progress = (c_now[0] - c_end) / (p.v_max * self.horizon_s)

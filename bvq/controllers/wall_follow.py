@@ -34,10 +34,11 @@ class WallFollowController(Controller):
 
     def __init__(self, hit_m: float = 0.22, ref_m: float = 0.20, clear_m: float = 0.40,
                  front_m: float = 0.14, lost_m: float = 0.45, kp: float = 6.0, kd: float = 0.4,
-                 cruise: float = 0.8, min_follow_s: float = 1.0, max_follow_s: float = 25.0):
+                 cruise: float = 0.8, min_follow_s: float = 1.0, max_follow_s: float = 25.0,
+                 lost_s: float = 4.0):
         self.hit_m, self.ref_m, self.clear_m, self.front_m, self.lost_m = hit_m, ref_m, clear_m, front_m, lost_m
         self.kp, self.kd, self.cruise = kp, kd, cruise
-        self.min_follow_s, self.max_follow_s = min_follow_s, max_follow_s
+        self.min_follow_s, self.max_follow_s, self.lost_s = min_follow_s, max_follow_s, lost_s
 
     def reset(self, world) -> None:
         self.p = robot_params(world)
@@ -46,6 +47,7 @@ class WallFollowController(Controller):
         self.side = 1.0  # +1: wall on the left, -1: wall on the right
         self.t_follow = 0.0
         self.prev_err = 0.0
+        self.t_lost = 0.0
 
     def act(self, world, sensing) -> tuple[float, float]:
         rl, rr = sensing.mm_left / 1000.0, sensing.mm_right / 1000.0  # what the ADC + LUT say
@@ -76,8 +78,14 @@ class WallFollowController(Controller):
             # blocked ahead: turn on the spot away from the wall
             return vw_to_pwm(0.0, -self.side * 0.7 * w_max, self.p)
         if wall > self.lost_m:
-            # lost the wall: arc toward it
-            return vw_to_pwm(0.5 * v_max, self.side * 0.45 * w_max, self.p)
+            # lost the wall (convex corner): arc toward it on a ~0.25 m radius; give up after
+            # ``lost_s`` and seek the goal again
+            self.t_lost += self.dt
+            if self.t_lost > self.lost_s:
+                self.mode = "go"
+                self.t_lost = 0.0
+            return vw_to_pwm(0.6 * v_max, self.side * 0.6 * v_max / 0.25, self.p)
+        self.t_lost = 0.0
         err = wall - self.ref_m  # >0: too far, turn toward the wall
         derr = (err - self.prev_err) / self.dt
         self.prev_err = err

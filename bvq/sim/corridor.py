@@ -4,7 +4,8 @@ Shelves are long axis-aligned rectangles running along x from the left wall, so 
 a dead end on the left and opens into one cross aisle along the right wall. Aisle widths are
 drawn uniformly from ``[aisle_min_m, aisle_max_m]``; the shelves share what is left of the
 arena's height (at least ``clearance_m`` deep each); the cross aisle's width is drawn from the
-same range. The robot starts at the closed end of a random aisle, heading along it; the goal
+same range. Each aisle holds 0–2 pallets (0.3–0.5 m long, 0.15–0.3 m deep) standing against one side, so
+the free width varies along an aisle. The robot starts at the closed end of a random aisle, heading along it; the goal
 is at the open end of the same aisle or of a neighbouring one (then the route turns round a
 shelf end). Importing this module registers the kind and the ``"corridor"`` scenario.
 """
@@ -47,6 +48,18 @@ def corridor_layout(maze: MazeConfig, robot: RobotConfig, rng: np.random.Generat
             if i < n - 1:
                 rects.append((0.0, y, x_end, y + shelf))
                 y += shelf
+        # pallets: 0-2 boxes per aisle standing against one side, leaving at least
+        # aisle_min_m - pallet free (more than the robot needs)
+        y = 0.0
+        for k, w in enumerate(widths):
+            for _p in range(int(rng.integers(0, 3))):
+                side = int(rng.integers(2))
+                depth = float(rng.uniform(0.15, min(0.3, w - maze.clearance_m - 0.3)))
+                length = float(rng.uniform(0.3, 0.5))
+                px = float(rng.uniform(0.9, x_end - length - 0.3))
+                py0 = y if side == 0 else y + w - depth
+                rects.append((px, py0, px + length, py0 + depth))
+            y += w + shelf
         i = int(rng.integers(n))
         j = i + int(rng.choice([-1, 0, 1]))
         j = min(max(j, 0), n - 1)

@@ -1,0 +1,120 @@
+"""``bvq experiment``'s engine: plan -> jobs -> (cached, parallel) results -> tables, figures, report."""
+
+from __future__ import annotations
+
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Callable
+
+from bvq import atomic
+from bvq.experiments import figures, report
+from bvq.experiments import plan as planmod
+from bvq.experiments import trials as tr
+from bvq.experiments.config import Plan
+from bvq.experiments.registry import make_controller
+from bvq.experiments.runner import Cache, run_all
+
+OUTPUTS = ("report.md", "trials.csv", "timing.csv", "summary.csv", "claims.csv", "failures.csv", "table1.csv",
+           "table2.csv", "table2_timing.csv", "noise_sweep.csv", "generalization.csv", "training_log.csv",
+           "fig1_training.png", "fig2_dynamic.png", "fig3_noise.png", "fig4_corridor.png", "policy.json")
+
+
+def run_experiment(plan: Plan, out: str | Path, executor=None, workers: int | None = None,
+                   on_progress: Callable[[int, int], None] | None = None,
+                   command: str = "bvq experiment") -> dict:
+    """Run (or resume) the plan, write every output into ``out``; returns run counts and time."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    jobs = planmod.build(plan)
+    cache = Cache(out / "cache")
+    own = executor is None
+    if own:
+        executor = ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1)
+    try:
+        results, trained, stats = run_all(jobs.trainings, (j.spec for j in jobs.jobs), cache, executor,
+                                          on_progress, jobs.policy_texts)
+    finally:
+        if own:
+            executor.shutdown(wait=True, cancel_futures=True)
+    elapsed = time.perf_counter() - t0
+    policy_text = trained[jobs.policy]["policy"] if jobs.policy in trained else jobs.policy_texts[jobs.policy]
+    log_text = trained[jobs.policy]["log"] if jobs.policy in trained else jobs.log_text
+    write_outputs(plan, jobs, results, policy_text, log_text, out, elapsed,
+                  {"ran": stats.ran, "cached": stats.cached}, command)
+    return {"ran": stats.ran, "cached": stats.cached, "elapsed_s": elapsed, "jobs": len(jobs.jobs)}
+
+
+def write_outputs(plan, jobs, results, policy_text, log_text, out: Path, elapsed, counts, command) -> None:
+    from bvq.pipeline.policy import loads
+
+    key = tr.key_of
+    main = [j for j in jobs.jobs if j.tag[0] in ("main", "sweep", "gen")]
+    def cols(tag):  # group, condition, controller, layout (generalization only), trial
+        return [str(tag[0]), str(tag[1]), str(tag[2]), str(tag[3]) if len(tag) == 5 else "", tag[-1]]
+
+    norm, norm_t = [], []
+    for j in main:
+        res = results[key(j.spec)]
+        m = res["metrics"]
+        norm.append(cols(j.tag) + [j.spec["seed"], j.spec["layout_seed"], m["success"], m["collisions"],
+                                   m["path_length_m"], m["time_s"], m["steps"], m["curvature_var"],
+                                   len(m["impact_speeds"]), sum(1 for v in m["impact_speeds"] if v < 0.10),
+                                   m["memory_bytes"]])
+        norm_t.append(cols(j.tag) + [res["timing"]["decide_us"]])
+    tag_cols = ["group", "condition", "controller", "layout", "trial"]
+    files: dict[str, bytes | str] = {}
+    files["trials.csv"] = report._csv(norm, tag_cols + ["seed", "layout_seed", "success", "collisions", "path_length_m",
+                                                        "time_s", "steps", "curvature_var", "contacts",
+                                                        "low_speed_contacts", "memory_bytes"])
+    files["timing.csv"] = report._csv(norm_t, tag_cols + ["decide_us"])
+    groups = report.group(main, results, key)
+    files["summary.csv"] = report._csv(report.summary_rows(groups, "main"),
+                                       ["scenario", "controller", "n", *report.SUMMARY_HEADER])
+    claims = report.claim_rows(groups)
+    files["claims.csv"] = report._csv(claims, report.CLAIM_HEADER)
+    fails = report.failure_rows(groups)
+    files["failures.csv"] = report._csv(fails, report.FAILURE_HEADER)
+    t1 = report.table1_rows(log_text) if log_text else []
+    files["table1.csv"] = report._csv(t1, report.TABLE1_HEADER)
+    t2_scen = "static" if "static" in plan.scenarios else plan.scenarios[0]
+    t2, t2t = report.table2_rows(groups, t2_scen, plan.controllers)
+    files["table2.csv"] = report._csv(t2, report.TABLE2_HEADER)
+    files["table2_timing.csv"] = report._csv(t2t, report.TABLE2_TIMING_HEADER)
+    sweep = report.sweep_table(groups)
+    files["noise_sweep.csv"] = report._csv(sweep, report.SWEEP_HEADER)
+    gen = report.gen_table(jobs.jobs, results, key)
+    files["generalization.csv"] = report._csv(gen, report.GEN_HEADER)
+    files["policy.json"] = policy_text
+    if log_text:
+        files["training_log.csv"] = log_text
+    # figures
+    cmd = command
+    if log_text:
+        log_rows, _ = report.parse_log(log_text)
+        files["fig1_training.png"] = figures.training_png(
+            log_rows, f"Fig. 1 Q-BV training ({plan.training.variant}, {len(log_rows)} episodes); {cmd}")
+    for fig, name, draw in (("fig2", "fig2_dynamic.png", figures.dynamic_png),
+                            ("fig4", "fig4_corridor.png", figures.corridor_png)):
+        panels: dict[int, dict] = {}
+        for j in jobs.jobs:
+            if j.tag[0] == fig:
+                res = results[key(j.spec)]
+                tj = dict(res["trajectory"], success=res["metrics"]["success"],
+                          collisions=res["metrics"]["collisions"], curvature_var=res["metrics"]["curvature_var"])
+                panels.setdefault(j.tag[2], {})[j.tag[1]] = tj
+        if panels:
+            files[name] = draw(sorted(panels.items()), cmd)
+    if sweep:
+        files["fig3_noise.png"] = figures.noise_png(sweep, cmd)
+    policy = loads(policy_text)
+    knows = {c: make_controller(c, policy, plan.target).knows for c in plan.controllers}
+    files["report.md"] = report.markdown(plan, groups, t1, t2, t2t, claims, fails, sweep, gen, knows, elapsed,
+                                         counts)
+    for name, data in files.items():
+        if isinstance(data, str):
+            atomic.write_text(out / name, data)
+        else:
+            atomic.write_bytes(out / name, data)
