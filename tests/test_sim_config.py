@@ -77,3 +77,18 @@ def test_config_dict_round_trips_through_json():
         c = load_config(name)
         d = json.loads(json.dumps(config_to_dict(c)))
         assert config_from_dict(d) == c
+
+
+def test_every_config_field_is_documented():
+    import dataclasses
+    from pathlib import Path
+
+    from bvq.sim.config import DynamicConfig, MazeConfig, RobotConfig, SensorConfig, SimConfig
+
+    doc = (Path(__file__).parent.parent / "docs" / "simulation.md").read_text()
+    for cls in (RobotConfig, SensorConfig, MazeConfig, DynamicConfig, SimConfig):
+        for f in dataclasses.fields(cls):
+            if f.name in ("robot", "sensor", "maze", "dynamic"):
+                assert f"[{f.name}]" in doc
+                continue
+            assert f"`{f.name}`" in doc, f"{cls.__name__}.{f.name} missing from docs/simulation.md"
