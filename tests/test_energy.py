@@ -58,3 +58,16 @@ def test_peak_tracks_the_acceleration_transient():
     # the first tick is close to stall (mid-tick speed 0.4 rad/s), so it sets the peak
     assert m.peak_current_a == pytest.approx(DEFAULT_MODEL.motor_current(0.8, 0.4), rel=1e-9)
     assert m.peak_power_w > m.mean_power_w
+
+
+def test_motor_energy_and_high_load_time():
+    m = EnergyMeter(DEFAULT_MODEL)
+    for _ in range(10):
+        m.update(fake_world((0.8, 0.8), (4.0, 4.0)))  # cruising: low current
+    assert m.high_load_s == 0.0
+    for _ in range(5):
+        m.update(fake_world((0.8, 0.8), (0.0, 0.0)))  # stalled: 0.254 A > 0.5 * 0.318 A
+    # the first stalled tick is integrated at the mid speed 2 rad/s (0.14 A): four ticks count
+    assert m.high_load_s == pytest.approx(4 * DT)
+    assert m.motor_energy_j == pytest.approx(m.energy_j - DEFAULT_MODEL.p_const_w * 15 * DT)
+    assert m.summary().motor_energy_j == pytest.approx(m.motor_energy_j)

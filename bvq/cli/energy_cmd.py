@@ -13,8 +13,8 @@ from bvq.errors import BvqError
 
 ALL_CONTROLLERS = ("classical_bv", "qbv_int8", "wall_follow", "potential_fields", "dwa", "astar")
 SCENARIOS = ("static", "dynamic", "noisy")
-METRICS = ("energy_j", "mean_power_w", "peak_power_w", "peak_current_a", "collisions", "success",
-           "path_length_m", "time_s")
+METRICS = ("energy_j", "motor_energy_j", "mean_power_w", "peak_power_w", "peak_current_a", "high_load_s",
+           "collisions", "success", "path_length_m", "time_s")
 
 
 @click.group("energy")
@@ -122,8 +122,8 @@ def report_cmd(controllers, scenarios, trials, eval_seed, policy_path, jobs, plo
     cells = [(LABELS[c], c, s, policy_path) for c in ctrls for s in scens]
     res = _run_grid(cells, trials, eval_seed, jobs)
     click.echo(f"{trials} unseen layouts per cell (evaluation seed {eval_seed}); policy {policy_path}")
-    click.echo(f"{'controller':18s} {'scenario':8s} {'energy J':>18s} {'J/m':>6s} {'mean W':>7s} {'peak W':>7s} "
-               f"{'peak A':>7s} {'life h':>7s} {'succ':>5s} {'coll':>5s}")
+    click.echo(f"{'controller':18s} {'scenario':8s} {'energy J':>18s} {'motor J':>7s} {'J/m':>6s} {'mean W':>7s} "
+               f"{'peak W':>7s} {'peak A':>7s} {'hi-load':>7s} {'life h':>7s} {'succ':>5s} {'coll':>5s}")
     table = []
     for lab, _, sc, _ in cells:
         rows = res[(lab, sc)]
@@ -134,12 +134,16 @@ def report_cmd(controllers, scenarios, trials, eval_seed, policy_path, jobs, plo
         p_peak = max(r["peak_power_w"] for r in rows)
         i_peak = max(r["peak_current_a"] for r in rows)
         life = DEFAULT_MODEL.battery_life_h(p_mean)
+        motor_j = sum(r["motor_energy_j"] for r in rows) / len(rows)
+        high_s = sum(r["high_load_s"] for r in rows) / len(rows)
         succ = sum(r["success"] for r in rows) / len(rows)
         coll = sum(r["collisions"] for r in rows) / len(rows)
-        click.echo(f"{lab:18s} {sc:8s} {e[0]:7.1f} [{e[1]:5.1f},{e[2]:5.1f}] {j_per_m:6.2f} {p_mean:7.3f} "
-                   f"{p_peak:7.3f} {i_peak:7.3f} {life:7.1f} {100 * succ:4.0f}% {coll:5.2f}")
+        click.echo(f"{lab:18s} {sc:8s} {e[0]:7.1f} [{e[1]:5.1f},{e[2]:5.1f}] {motor_j:7.2f} {j_per_m:6.2f} "
+                   f"{p_mean:7.3f} {p_peak:7.3f} {i_peak:7.3f} {high_s:6.2f}s {life:7.1f} {100 * succ:4.0f}% "
+                   f"{coll:5.2f}")
         table.append({"controller": lab, "scenario": sc, "energy_j": list(e), "j_per_m": j_per_m,
                       "mean_power_w": p_mean, "peak_power_w": p_peak, "peak_current_a": i_peak,
+                      "motor_energy_j": motor_j, "high_load_s": high_s,
                       "battery_life_h": life, "success_rate": succ, "collisions": coll})
     click.echo(f"battery life: {DEFAULT_MODEL.battery.name}, {DEFAULT_MODEL.battery.usable_wh:.2f} Wh usable, "
                f"at the cell's mean power; paper: ~{PAPER_BATTERY_LIFE_H:g} h")
@@ -213,7 +217,8 @@ def compare_cmd(pol_a, pol_b, scenarios, trials, eval_seed, quantized, jobs, jso
         for key, label in (("collisions", "collisions/episode"), ("success", "success"),
                            ("path_length_m", "path length m"), ("energy_j", "energy J"),
                            ("mean_power_w", "mean power W"), ("peak_power_w", "peak power W"),
-                           ("peak_current_a", "peak current A"), ("time_s", "episode time s")):
+                           ("peak_current_a", "peak current A"), ("motor_energy_j", "motor energy J"),
+                           ("high_load_s", "high-load time s"), ("time_s", "episode time s")):
             xa, xb = [r[key] for r in a], [r[key] for r in b]
             w = welch(xa, xb)
             click.echo(f"  {label:20s} A {w.mean_a:8.3f}  B {w.mean_b:8.3f}  "

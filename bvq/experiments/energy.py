@@ -24,6 +24,8 @@ class EnergySummary:
     mean_power_w: float
     peak_power_w: float
     peak_current_a: float
+    high_load_s: float
+    motor_energy_j: float
     battery_life_h: float
 
 
@@ -37,11 +39,15 @@ class EnergyMeter:
     """Accumulates one episode's electrical energy. ``start(world)`` after reset, then
     ``update(world)`` after every step (or :meth:`add` with explicit numbers)."""
 
-    __slots__ = ("model", "energy_j", "time_s", "peak_power_w", "peak_current_a",
-                 "last_step_j", "_om_l", "_om_r")
+    __slots__ = ("model", "energy_j", "time_s", "peak_power_w", "peak_current_a", "high_load_s",
+                 "high_current_a", "last_step_j", "_om_l", "_om_r")
+
+    #: a motor above this share of its full-duty stall current counts as "high load"
+    HIGH_LOAD_SHARE = 0.5
 
     def __init__(self, model: PowerModel) -> None:
         self.model = model
+        self.high_current_a = self.HIGH_LOAD_SHARE * model.stall_current(1.0)
         self.reset()
 
     @classmethod
@@ -54,6 +60,7 @@ class EnergyMeter:
         self.time_s = 0.0
         self.peak_power_w = 0.0
         self.peak_current_a = 0.0
+        self.high_load_s = 0.0
         self.last_step_j = 0.0
         self._om_l = omega_l
         self._om_r = omega_r
@@ -75,6 +82,8 @@ class EnergyMeter:
             self.peak_power_w = p
         if i > self.peak_current_a:
             self.peak_current_a = i
+        if i > self.high_current_a:
+            self.high_load_s += dt
         return e
 
     def update(self, world) -> float:
@@ -82,6 +91,11 @@ class EnergyMeter:
         dl, dr = world.wheel_duty
         om_l, om_r = world.wheel_omega
         return self.add(dl, dr, om_l, om_r, world.cfg.dt_s)
+
+    @property
+    def motor_energy_j(self) -> float:
+        """What the wheels cost beyond the constant electronics draw."""
+        return self.energy_j - self.model.p_const_w * self.time_s
 
     @property
     def mean_power_w(self) -> float:
@@ -94,6 +108,8 @@ class EnergyMeter:
             mean_power_w=self.mean_power_w,
             peak_power_w=self.peak_power_w,
             peak_current_a=self.peak_current_a,
+            high_load_s=self.high_load_s,
+            motor_energy_j=self.motor_energy_j,
             battery_life_h=battery_life_h(self.model.battery, self.mean_power_w),
         )
 

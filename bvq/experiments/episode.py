@@ -27,6 +27,8 @@ class EpisodeResult:
     mean_power_w: float = 0.0
     peak_power_w: float = 0.0  #: highest 20 ms-average power
     peak_current_a: float = 0.0  #: highest |armature current| of either motor
+    motor_energy_j: float = 0.0  #: the part of energy_j the wheels cost beyond the electronics
+    high_load_s: float = 0.0  #: time a motor drew over half its stall current
 
     @property
     def low_speed_share(self) -> float:
@@ -91,4 +93,6 @@ def run_episode(world, controller: Controller, seed: int, layout_seed: int | Non
         mean_power_w=meter.mean_power_w,
         peak_power_w=meter.peak_power_w,
         peak_current_a=meter.peak_current_a,
+        motor_energy_j=meter.motor_energy_j,
+        high_load_s=meter.high_load_s,
     )
