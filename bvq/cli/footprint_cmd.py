@@ -1,0 +1,26 @@
+"""``bvq verify-footprint``: controller flash/RAM by symbol from the built ELF, 1 kB budget."""
+
+from __future__ import annotations
+
+import click
+
+from bvq.codegen.defaults import resolve_policy
+from bvq.errors import BvqError
+from bvq.pipeline import policy as pf
+from bvq.verify import footprint
+
+
+@click.command("verify-footprint")
+@click.option("--policy", "policy_path", type=click.Path(dir_okay=False), default=None,
+              help="policy JSON (default: the shipped one)")
+@click.option("--target", type=click.Choice(["arduino-mega", "stm32f103"]), default="arduino-mega", show_default=True)
+def command(policy_path, target) -> None:
+    """Build the firmware and read symbol sizes with pyelftools; exit 1 if over budget or a table is in RAM."""
+    policy = pf.load(resolve_policy(policy_path))
+    fp = footprint.measure(policy, target)
+    click.echo(footprint.report(fp))
+    problems = fp.problems()
+    for p in problems:
+        click.echo(f"FAIL: {p}", err=True)
+    if problems:
+        raise SystemExit(1)

@@ -1,0 +1,145 @@
+"""``bvq verify-footprint``: what the controller costs in flash and RAM, read from the ELF.
+
+Controller bytes are the symbols the generated code owns: the Q-table ``bvq_q``, the LUT
+``bvq_lut``, the other tables (``bvq_duties``) and the controller state (``bvq_now``, the
+rail guard, the dead-reckoning heading, the loop deadline). A symbol is in flash or RAM by
+its address. The decision code is reported beside them, not counted in the 1 kB budget (the
+paper's "<1 kB" is the table memory). Without a compiler the sizes are computed from the
+pipeline and labelled "not measured".
+"""
+
+from __future__ import annotations
+
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from elftools.elf.constants import SH_FLAGS
+from elftools.elf.elffile import ELFFile
+
+from bvq.codegen.export import ExportOptions, export
+from bvq.pipeline import policy as pf
+from bvq.verify import firmware, tools
+
+LIMIT = 1024
+TABLES = {"bvq_q": "Q-table", "bvq_lut": "LUT", "bvq_duties": "other tables"}
+STATE = ("bvq_now", "bvq_guard", "bvq_heading", "bvq_next_us", "bvq_cycles_decide", "bvq_cycles_tick", "bvq_due")
+
+
+@dataclass
+class Item:
+    symbol: str
+    kind: str  #: Q-table | LUT | other tables | controller state | code
+    size: int
+    where: str  #: flash | RAM
+
+
+@dataclass
+class Footprint:
+    target: str
+    measured: bool
+    items: list[Item] = field(default_factory=list)
+    flash_total: int | None = None
+    ram_total: int | None = None
+    elf: str = ""
+
+    @property
+    def controller(self) -> int:
+        return sum(i.size for i in self.items if i.kind != "code")
+
+    def problems(self) -> list[str]:
+        out = []
+        if self.controller > LIMIT:
+            out.append(f"controller uses {self.controller} B, over the {LIMIT} B budget")
+        if self.target == "arduino-mega":
+            out += [f"{i.symbol} ({i.kind}) is in RAM: tables must stay in flash (PROGMEM)"
+                    for i in self.items if i.kind not in ("controller state", "code") and i.where == "RAM"]
+        return out
+
+
+def _base(name: str) -> str:
+    """Strip C++ mangling of file statics (``_ZL11bvq_heading``) and LTO suffixes."""
+    if name.startswith("_ZL"):
+        digits = "".join(c for c in name[3:] if c.isdigit())
+        name = name[3 + len(digits):][: int(digits)] if digits else name
+    return name.split(".", 1)[0]
+
+
+def read_elf(elf: Path, target: str) -> Footprint:
+    fp = Footprint(target, True, elf=str(elf))
+    with open(elf, "rb") as fh:
+        ef = ELFFile(fh)
+        ram_lo = 0x800000 if target == "arduino-mega" else 0x20000000
+        flash = ram = 0
+        for sec in ef.iter_sections():
+            if not sec["sh_flags"] & SH_FLAGS.SHF_ALLOC or sec["sh_size"] == 0:
+                continue
+            in_ram = sec["sh_addr"] >= ram_lo
+            if sec["sh_type"] != "SHT_NOBITS":
+                flash += sec["sh_size"]  # code, tables, and the .data image
+            if in_ram:
+                ram += sec["sh_size"]
+        fp.flash_total, fp.ram_total = flash, ram
+        seen = set()
+        for s in ef.get_section_by_name(".symtab").iter_symbols():
+            base = _base(s.name)
+            if not base.startswith("bvq_") or s["st_size"] == 0 or (base, s["st_value"]) in seen:
+                continue
+            seen.add((base, s["st_value"]))
+            where = "RAM" if s["st_value"] >= ram_lo else "flash"
+            if s["st_info"]["type"] == "STT_FUNC":
+                if base.startswith(("bvq_decide", "bvq_adc_to_mm", "bvq_mm", "bvq_heading_step", "bvq_guard_update")):
+                    fp.items.append(Item(base, "code", s["st_size"], where))
+            elif base in TABLES:
+                fp.items.append(Item(base, TABLES[base], s["st_size"], where))
+            elif base in STATE:
+                fp.items.append(Item(base, "controller state", s["st_size"], where))
+    return fp
+
+
+def computed(policy: pf.Policy, target: str) -> Footprint:
+    """Sizes from the pipeline alone, when no compiler is at hand."""
+    p = policy.pipeline(target)
+    fp = Footprint(target, False)
+    fp.items = [
+        Item("bvq_q", "Q-table", p.n_states * p.n_actions, "flash"),
+        Item("bvq_lut", "LUT", 2 * len(p.lut), "flash"),
+        Item("bvq_duties", "other tables", 4 * p.n_actions, "flash"),
+    ]
+    tick = 23 if target == "arduino-mega" else 24  # bvq_tick_t: packed on AVR, aligned on ARM
+    fp.items.append(Item("bvq_now", "controller state", tick, "RAM"))
+    fp.items += [Item("bvq_guard", "controller state", 1, "RAM"), Item("bvq_heading", "controller state", 2, "RAM")]
+    fp.items.append(Item("bvq_next_us", "controller state", 4, "RAM") if target == "arduino-mega"
+                    else Item("bvq_cycles_*, bvq_due", "controller state", 9, "RAM"))
+    return fp
+
+
+def measure(policy: pf.Policy, target: str, work: Path | None = None, opts: ExportOptions | None = None) -> Footprint:
+    need = ("arduino-builder", "avr-gcc") if target == "arduino-mega" else ("arm-none-eabi-gcc", "make")
+    if tools.missing(*need):
+        return computed(policy, target)
+    with tempfile.TemporaryDirectory(prefix="bvq-fp-") as tmp:
+        w = Path(work or tmp)
+        opts = opts or ExportOptions()
+        out = w / f"export-{target}"
+        export(policy, target, out, opts, force=True)
+        if target == "arduino-mega":
+            elf = firmware.build_sketch(out / opts.name, w / "build-mega")
+        else:
+            elf = firmware.build_stm32(out, opts.name)
+        return read_elf(elf, target)
+
+
+def report(fp: Footprint) -> str:
+    tag = "measured from " + Path(fp.elf).name if fp.measured else "computed, NOT MEASURED (no compiler)"
+    lines = [f"footprint {fp.target} ({tag})", f"  {'symbol':<20} {'kind':<17} {'where':<6} {'bytes':>6}"]
+    for i in sorted(fp.items, key=lambda x: (x.kind == "code", x.kind, x.symbol)):
+        lines.append(f"  {i.symbol:<20} {i.kind:<17} {i.where:<6} {i.size:>6}")
+    fl = sum(i.size for i in fp.items if i.kind != "code" and i.where == "flash")
+    rm = sum(i.size for i in fp.items if i.kind != "code" and i.where == "RAM")
+    lines.append(f"  controller: {fp.controller} B ({fl} flash + {rm} RAM) of the {LIMIT} B budget")
+    code = sum(i.size for i in fp.items if i.kind == "code")
+    if fp.measured:
+        lines.append(f"  decision code outside the budget: {code} B flash (functions not inlined by the build)")
+        lines.append(f"  whole firmware: {fp.flash_total} B flash, {fp.ram_total} B RAM (static)")
+    return "\n".join(lines)
