@@ -109,3 +109,13 @@ def test_motors_stop_within_100ms_when_host_goes_quiet(board, tmp_path):
     ms = (off[0] - last_decide) * 1000 / F_CPU
     print(f"\nmotors off {ms:.1f} ms after the last HIL decision")
     assert 80 <= ms <= 100
+
+
+def test_sketch_without_telemetry_still_builds(board, tmp_path):
+    from bvq.hil.build import build_sketch
+
+    export(board["policy"], "arduino-mega", tmp_path / "fw", ExportOptions(telemetry=None))
+    files = {p.name for p in (tmp_path / "fw" / "bvq_robot").iterdir()}
+    assert "bvq_link.c" not in files and "bvq_telemetry.h" not in files
+    assert "Serial" not in (tmp_path / "fw" / "bvq_robot" / "bvq_robot.ino").read_text()
+    assert build_sketch(tmp_path / "fw" / "bvq_robot", tmp_path / "cache").is_file()
