@@ -239,7 +239,32 @@ def check_arm(sc: Shortcut, core: Path, work: Path, n_random: int, seed: int) ->
     (work / "vout.bin").unlink(missing_ok=True)
     tools.run(tools.qemu_cmd(elf), cwd=work, what="qemu-system-arm run", timeout=900)
     got = np.fromfile(work / "vout.bin", dtype=RECORD)
-    return _row_from(sc, v, got, "arm-none-eabi-gcc -Os, qemu cortex-m3", f"{len(v) - n_random} boundary + {n_random} random")
+    row = _row_from(sc, v, got, "arm-none-eabi-gcc -Os, qemu cortex-m3", f"{len(v) - n_random} boundary + {n_random} random")
+    n, per = arm_instructions(elf, sc, work)
+    row.extra = {"decide_instructions_mean": per, "latency_vectors": n}
+    row.note += f"; bvq_decide {per:.1f} instructions (mean of {n} calls, qemu -singlestep exec trace)"
+    return row
+
+
+#: functions whose executed instructions make up one bvq_decide() call on the Cortex-M3
+DECIDE_FUNCS = ("bvq_decide", "bvq_mm", "bvq_adc_to_mm")
+
+
+def arm_instructions(elf: Path, sc: Shortcut, work: Path, n: int = 200, seed: int = 7) -> tuple[int, float]:
+    """Instructions per bvq_decide(): qemu runs one instruction per block (-singlestep) and logs
+    each with its symbol (-d exec,nochain); we count the lines inside the decide functions."""
+    v = mixed_vectors(sc.p, sc, n, seed)[-n:]
+    (work / "vin.bin").write_bytes(vector_file(v))
+    log = work / "qemu-exec.log"
+    tools.run(tools.qemu_cmd(elf, ["-singlestep", "-d", "exec,nochain", "-D", str(log)]), cwd=work,
+              what="qemu instruction trace", timeout=600)
+    count = 0
+    with open(log, errors="replace") as fh:
+        for line in fh:
+            if line.startswith("Trace") and line.rstrip().rsplit(" ", 1)[-1] in DECIDE_FUNCS:
+                count += 1
+    log.unlink()
+    return n, count / n
 
 
 def skipped(check: str, target: str, need: Iterable[str]) -> Row:
