@@ -7,6 +7,10 @@ every 20 ms tick: ``world.sense()`` -> ``reference.encode`` -> argmax (lowest in
 PWM duty -> ``world.step``. Episodes are reset (new seed, same layout) at the goal or at
 ``max_steps``, as training does; reset time is included. One process, one core.
 
+Rates are steps per second of this process's CPU time (``time.process_time``), which is what
+one core delivers even when other jobs share the machine; the wall-clock rate and the load
+average are printed alongside so a loaded run is visible as such.
+
 IR-SIM (``pip install ir-sim``) runs the same layout (walls, rectangles, start, goal) with a
 differential-drive circle robot of the same radius carrying a 2-beam 2D lidar (30 deg apart,
 1.5 m), also at dt = 20 ms, driven by the same kind of controller (random table on a binned
@@ -45,7 +49,7 @@ def run_qbv(scenario: str, steps: int, layout_seed: int = 0) -> dict:
     max_steps = world.cfg.max_steps
     episodes = 0
     done = 0
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     while done < steps:
         s = world.reset(episodes, layout_seed)
         episodes += 1
@@ -58,20 +62,20 @@ def run_qbv(scenario: str, steps: int, layout_seed: int = 0) -> dict:
             done += 1
             if tick.reached or done >= steps:
                 break
-    dt = time.perf_counter() - t0
-    return {"steps": done, "seconds": dt, "steps_per_s": done / dt, "episodes": episodes}
+    dt, cpu = time.perf_counter() - t0, time.process_time() - c0
+    return {"steps": done, "seconds": dt, "cpu_s": cpu, "steps_per_s": done / cpu, "wall_steps_per_s": done / dt, "episodes": episodes}
 
 
 def run_raw(scenario: str, steps: int) -> dict:
     """World.step alone with constant wheel commands (the simulator's own ceiling)."""
     world = World(load_config(scenario))
     world.reset(0)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     step = world.step
     for i in range(steps):
         step(0.8, 0.5)
-    dt = time.perf_counter() - t0
-    return {"steps": steps, "seconds": dt, "steps_per_s": steps / dt}
+    dt, cpu = time.perf_counter() - t0, time.process_time() - c0
+    return {"steps": steps, "seconds": dt, "cpu_s": cpu, "steps_per_s": steps / cpu, "wall_steps_per_s": steps / dt}
 
 
 def _irsim_yaml(world: World) -> str:
@@ -127,7 +131,7 @@ def run_irsim(world: World, steps: int) -> dict:
     acts = [(0.8, 0.8), (0.5, 0.8), (0.8, 0.5), (0.3, 0.8)]
     vmax, wb = world.cfg.robot.max_speed_mps, world.cfg.robot.wheelbase_m
     gx, gy = world.layout.goal
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     done = 0
     while done < steps:
         env.reset()
@@ -147,8 +151,8 @@ def run_irsim(world: World, steps: int) -> dict:
             done += 1
             if env.done() or done >= steps:
                 break
-    dt = time.perf_counter() - t0
-    return {"steps": done, "seconds": dt, "steps_per_s": done / dt, "version": irsim.__version__}
+    dt, cpu = time.perf_counter() - t0, time.process_time() - c0
+    return {"steps": done, "seconds": dt, "cpu_s": cpu, "steps_per_s": done / cpu, "wall_steps_per_s": done / dt, "version": irsim.__version__}
 
 
 def main(argv=None) -> int:
@@ -159,21 +163,29 @@ def main(argv=None) -> int:
     ap.add_argument("--no-irsim", action="store_true")
     args = ap.parse_args(argv)
 
-    print(f"python {platform.python_version()} on {platform.machine()}, {os.cpu_count()} cpus; one process")
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(
+        f"python {platform.python_version()} on {platform.machine()}, {os.cpu_count()} cpus, "
+        f"load average {load:.1f}; one process; rates per CPU second (wall-clock rate in brackets)"
+    )
     raw = run_raw(args.scenario, args.steps)
-    print(f"world.step alone        [{args.scenario}]: {raw['steps_per_s']:10,.0f} steps/s")
+    print(f"world.step alone        [{args.scenario}]: {raw['steps_per_s']:10,.0f} steps/s [{raw['wall_steps_per_s']:,.0f}]")
     res = {}
     for sc in dict.fromkeys([args.scenario, "static", "dynamic", "noisy"]):
         res[sc] = run_qbv(sc, args.steps)
         r = res[sc]
         print(
-            f"Q-BV controller in loop [{sc}]: {r['steps_per_s']:10,.0f} steps/s "
-            f"({r['steps']:,} steps, {r['episodes']} episodes, {r['seconds']:.2f} s)"
+            f"Q-BV controller in loop [{sc}]: {r['steps_per_s']:10,.0f} steps/s [{r['wall_steps_per_s']:,.0f}] "
+            f"({r['steps']:,} steps, {r['episodes']} episodes, {r['cpu_s']:.2f} s CPU)"
         )
     ours = res[args.scenario]["steps_per_s"]
     cfg = load_config(args.scenario)
     worst = cfg.max_steps * 5000 / min(r["steps_per_s"] for r in res.values())
-    print(f"5,000 episodes at the {cfg.max_steps}-step cap (worst case): {worst:.0f} s of simulation")
+    worst_wall = cfg.max_steps * 5000 / min(r["wall_steps_per_s"] for r in res.values())
+    print(
+        f"5,000 episodes at the {cfg.max_steps}-step cap (worst case): {worst:.0f} s CPU "
+        f"[{worst_wall:.0f} s wall at this load] of simulation and control"
+    )
     if args.no_irsim:
         return 0
     try:
@@ -183,7 +195,10 @@ def main(argv=None) -> int:
     except Exception as e:  # noqa: BLE001 - report and carry on: IR-SIM is optional
         print(f"IR-SIM: could not run ({type(e).__name__}: {e}); no ratio")
         return 0
-    print(f"IR-SIM {ir['version']} 2-beam lidar, same layout: {ir['steps_per_s']:10,.0f} steps/s ({ir['steps']:,} steps)")
+    print(
+        f"IR-SIM {ir['version']} 2-beam lidar, same layout: {ir['steps_per_s']:10,.0f} steps/s "
+        f"[{ir['wall_steps_per_s']:,.0f}] ({ir['steps']:,} steps)"
+    )
     print(f"ratio bvq / IR-SIM: {ours / ir['steps_per_s']:.1f}x")
     return 0
 

@@ -75,6 +75,10 @@ class Tick(NamedTuple):
     contact: bool  #: the body touches something after this tick
 
 
+#: Tick(0, reached, contact) for the common no-new-contact case, indexed [reached][contact]
+_QUIET_TICKS = ((Tick(0, False, False), Tick(0, False, True)), (Tick(0, True, False), Tick(0, True, True)))
+
+
 class World:
     """A seeded, deterministic simulation of one robot in one layout."""
 
@@ -510,12 +514,13 @@ class World:
             self._adc_r, self._rng_r = self._sample(1)
             self._next_r += self._period + (2.0 * self._uniform() - 1.0) * self._jitter
         new = self._new
-        if new:
-            self.collisions += new
         reached = (x - self._gx) ** 2 + (y - self._gy) ** 2 <= self._goal_r2
         if reached:
             self.reached = True
-        return Tick(new, reached, self._active > 0)
+        if new:
+            self.collisions += new
+            return Tick(new, reached, self._active > 0)
+        return _QUIET_TICKS[reached][self._active > 0]  # shared immutable tuples: no allocation
 
     def _move_movers(self) -> None:
         bounced = self._bounced
