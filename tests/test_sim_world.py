@@ -194,3 +194,26 @@ def test_inlined_adc_equals_target_adc_code():
             code = int(v * 1000.0 * w._adc_pow / w._adc_vref)
             code = 0 if code < 0 else min(code, w._adc_max)
             assert code == t.adc_code(v)
+
+
+def test_no_tunnelling_under_random_driving_and_crowding_movers():
+    import random
+
+    cfg = load_config("dynamic")
+    cfg = replace(cfg, dynamic=replace(cfg.dynamic, count=8))
+    w = World(cfg)
+    rnd = random.Random(0)
+    r = cfg.robot.body_radius_m
+    for ep in range(4):
+        w.reset(ep)
+        W, H = w.layout.size
+        for i in range(1000):
+            if i % 25 == 0:
+                cmd = rnd.uniform(-1, 1), rnd.uniform(-1, 1)
+            w.step(*cmd)
+            x, y, _ = w.pose
+            assert r - 0.006 < x < W - r + 0.006 and r - 0.006 < y < H - r + 0.006
+            for x0, y0, x1, y1 in w.layout.rects:
+                assert math.hypot(max(x0 - x, 0, x - x1), max(y0 - y, 0, y - y1)) > r - 0.006
+            for mx, my, *_ in w.movers:
+                assert 0.07 < mx < W - 0.07 and 0.07 < my < H - 0.07
