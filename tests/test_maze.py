@@ -107,7 +107,14 @@ def test_maze_properties_over_configs(seed, density, arena, cell, extra, frac):
     try:
         layout = generate_layout(maze, robot, np.random.default_rng(seed))
     except BvqError as e:  # only the documented impossible cases
-        assert "start and goal need 2 free cells" in str(e) or "fewer than 2 cells" in str(e)
+        msg = str(e)
+        if "no solvable" in msg:
+            # The search runs on cell centres grid_res_m apart: a gap narrower than one
+            # diameter plus one grid cell may hold no centre where the robot fits. With at
+            # least that much margin every gap (and the outer ring) is passable.
+            assert extra < maze.grid_res_m
+        else:
+            assert "start and goal need 2 free cells" in msg or "fewer than 2 cells" in msg
         return
     _check(layout, maze, robot)
     assert maze_mod.is_solvable(layout, robot.body_radius_m)
