@@ -1,0 +1,55 @@
+"""``generated/``: the export of the shipped default policy for every target, kept in git.
+
+Rerun after the default policy changes::
+
+    python -m bvq.codegen.generated            # uses bvq/data/default_policy.json
+    python -m bvq.codegen.generated POLICY.json
+
+``tests/test_codegen_generated.py`` regenerates in memory and compares byte for byte.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from bvq.codegen.defaults import resolve_policy
+from bvq.codegen.export import EXPORT_TARGETS, MARKER, ExportOptions, render_files, write_tree
+from bvq.pipeline import policy as pf
+
+GENERATED = Path(__file__).resolve().parents[2] / "generated"
+
+
+def expected_files(policy: pf.Policy) -> dict[str, str]:
+    """{path under generated/: text} for every target, default options."""
+    out = {}
+    for target in EXPORT_TARGETS:
+        files, _ = render_files(policy, target, ExportOptions())
+        out.update({f"{target}/{k}": v for k, v in files.items()})
+    return out
+
+
+def regenerate_generated(policy_path: str | Path | None = None, root: str | Path = GENERATED) -> list[Path]:
+    """Write ``root/<target>/`` for every target from the policy; returns the folders written."""
+    policy = pf.load(resolve_policy(str(policy_path) if policy_path else None))
+    root = Path(root)
+    done = []
+    for target in EXPORT_TARGETS:
+        files, _ = render_files(policy, target, ExportOptions())
+        done.append(write_tree(root / target, files, force=True))
+    return done
+
+
+def differences(policy: pf.Policy, root: str | Path = GENERATED) -> list[str]:
+    """Paths that differ between ``root`` and a fresh render (missing, changed or extra)."""
+    root = Path(root)
+    want = expected_files(policy)
+    have = {str(p.relative_to(root)): p for t in EXPORT_TARGETS if (root / t).is_dir()
+            for p in (root / t).rglob("*") if p.is_file() and p.name != MARKER}
+    diff = [k for k in want if k not in have or have[k].read_bytes() != want[k].encode()]
+    return sorted(diff + [k for k in have if k not in want])
+
+
+if __name__ == "__main__":
+    for d in regenerate_generated(sys.argv[1] if len(sys.argv) > 1 else None):
+        print(f"wrote {d}")

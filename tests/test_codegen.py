@@ -1,0 +1,120 @@
+"""Code generation: C helpers, identifiers, export folder rules, every pipeline variant compiles."""
+
+import doctest
+import random
+
+import pytest
+
+from bvq.codegen import cemit, export as ex, mega
+from bvq.codegen.core import state_label
+from bvq.errors import BvqError
+from bvq.pipeline.actions import ACTION_SETS, Reflex
+from bvq.pipeline.encoders import ENCODERS
+from bvq.pipeline.policy import Policy
+from toolchain import require
+
+VARIANTS = [(e, a, r) for e in ENCODERS for a in ACTION_SETS for r in (None, Reflex(2.0, 300))]
+
+
+def random_policy(encoder="paper", actions="paper", reflex=None, seed=0):
+    """A seeded random Q-table: exercises the generator, claims nothing about behaviour."""
+    rng = random.Random(seed)
+    n_a = len(ACTION_SETS[actions].actions)
+    q = [[rng.uniform(-5, 5) for _ in range(n_a)] for _ in range(ENCODERS[encoder].n_states)]
+    q[0] = [1.0] * n_a  # a float tie: lowest index must win in C too
+    return Policy(q=q, encoder=encoder, actions=actions, reflex=reflex, variant=f"random-{seed}")
+
+
+def test_cemit_doctests():
+    assert doctest.testmod(cemit).failed == 0
+
+
+@pytest.mark.parametrize("bad", ["", "1abc", "a-b", "int", "while", "__x", "_Foo", "é"])
+def test_names_must_be_c_identifiers(bad):
+    with pytest.raises(BvqError):
+        ex.render_files(random_policy(), "c-header", ex.ExportOptions(name=bad))
+
+
+def test_pins_validated():
+    for pins in (mega.MotorPins(pwm_left=22), mega.MotorPins(in1_left=5), mega.MotorPins(stby=54),
+                 mega.MotorPins(pwm_right=99)):
+        with pytest.raises(BvqError):
+            ex.render_files(random_policy(), "arduino-mega", ex.ExportOptions(pins=pins))
+
+
+def test_export_layouts():
+    mega_files, qz = ex.render_files(random_policy(), "arduino-mega")
+    assert {"bvq_robot/bvq_robot.ino", "bvq_robot/sketch.yaml", "bvq_robot/bvq_policy.h",
+            "bvq_robot/bvq_policy.c"} <= set(mega_files)
+    assert "default_fqbn: arduino:avr:mega:cpu=atmega2560" in mega_files["bvq_robot/sketch.yaml"]
+    stm = ex.render_files(random_policy(), "stm32f103")[0]
+    assert {"Makefile", "README.md", "stm32f103c8.ld", "src/main.c", "src/startup.c", "src/bvq_policy.c"} <= set(stm)
+    assert set(ex.render_files(random_policy(), "c-header")[0]) == {"bvq_policy.h", "bvq_policy.c"}
+    h = mega_files["bvq_robot/bvq_policy.h"]
+    assert f"q * {qz.scale:.9g}" in h  # the int8 scale is recorded
+    c = mega_files["bvq_robot/bvq_policy.c"]
+    assert "float" not in c and "double" not in c
+    ours = [v for k, v in {**mega_files, **stm}.items() if "bvq_link" not in k and "telemetry" not in k and "port_serial" not in k]
+    assert max(len(line) for text in ours for line in text.splitlines()) <= 72  # readable on a phone
+
+
+def test_export_is_deterministic():
+    a = ex.render_files(random_policy(seed=3), "stm32f103")[0]
+    b = ex.render_files(random_policy(seed=3), "stm32f103")[0]
+    assert a == b
+
+
+def test_export_refuses_foreign_folder(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "mine.txt").write_text("precious")
+    with pytest.raises(BvqError, match="--force"):
+        ex.export(random_policy(), "c-header", out)
+    assert (out / "mine.txt").read_text() == "precious"
+    ex.export(random_policy(), "c-header", out, force=True)
+    assert not (out / "mine.txt").exists() and (out / ex.MARKER).is_file()
+    ex.export(random_policy(seed=1), "c-header", out)  # our own folder: no --force needed
+    assert sorted(p.name for p in out.iterdir()) == sorted([ex.MARKER, "bvq_policy.c", "bvq_policy.h"])
+
+
+def test_export_atomic_on_failure(tmp_path, monkeypatch):
+    out = tmp_path / "out"
+    ex.export(random_policy(), "c-header", out)
+    before = (out / "bvq_policy.c").read_text()
+
+    def boom(*a, **k):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(ex.os, "replace", boom)
+    with pytest.raises(OSError):
+        ex.export(random_policy(seed=5), "c-header", out)
+    assert (out / "bvq_policy.c").read_text() == before
+    assert [p.name for p in tmp_path.iterdir()] == ["out"]  # no temp folder left behind
+
+
+def test_state_labels():
+    p = random_policy("side-contact").pipeline()
+    assert state_label(p, 0) == "c0 s0 d0 b0" and state_label(p, 159) == "c1 s1 d4 b7"
+
+
+@pytest.mark.toolchain
+@pytest.mark.parametrize("cc,flags", [
+    ("gcc", []),
+    ("avr-gcc", ["-mmcu=atmega2560", "-Os"]),
+    ("arm-none-eabi-gcc", ["-mcpu=cortex-m3", "-mthumb", "-Os"]),
+])
+def test_core_compiles_warning_free_every_variant(tmp_path, cc, flags):
+    require(cc)
+    import subprocess
+
+    for i, (e, a, r) in enumerate(VARIANTS):
+        for target in ("arduino-mega", "stm32f103"):
+            d = tmp_path / f"{i}-{target}"
+            files, _ = ex.render_files(random_policy(e, a, r, seed=i), "c-header", ex.ExportOptions(header_target=target))
+            d.mkdir()
+            for k, v in files.items():
+                (d / k).write_text(v)
+            cmd = [cc, *flags, "-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-c", str(d / "bvq_policy.c"),
+                   "-o", str(d / "x.o")]
+            r_ = subprocess.run(cmd, capture_output=True, text=True)
+            assert r_.returncode == 0, (e, a, r, target, r_.stderr)

@@ -1,0 +1,103 @@
+"""bvq verify: the array shortcut is reference.decide; the C matches it; a planted bug is caught."""
+
+import random
+import subprocess
+
+import numpy as np
+import pytest
+
+from bvq.pipeline import deadreckon
+from bvq.pipeline.actions import Reflex
+from bvq.pipeline.quantize import quantize
+from bvq.verify import bitexact, tools
+from bvq.verify.expected import Shortcut, random_vectors, self_check
+from test_codegen import VARIANTS, random_policy
+from toolchain import require, require_file
+
+SMALL = bitexact.Sizes(full_grid_10bit=False, random_12bit=20_000, random_avr=2_000, random_arm=2_000, self_check=2_000)
+
+
+@pytest.mark.parametrize("target", ["arduino-mega", "stm32f103"])
+@pytest.mark.parametrize("variant", VARIANTS, ids=lambda v: f"{v[0]}-{v[1]}-{'reflex' if v[2] else 'plain'}")
+def test_shortcut_is_reference_decide(variant, target):
+    pol = random_policy(*variant, seed=11)
+    sc = Shortcut(pol.pipeline(target), quantize(pol.q).q8)
+    v = random_vectors(sc.p, 1500, seed=2)
+    b = bitexact.boundary_vectors(sc.p, sc.mm)
+    v += [tuple(x) for x in b[:: max(1, len(b) // 1500)].tolist()]
+    assert self_check(sc, v) == 0
+
+
+def test_boundaries_cover_every_edge():
+    p = random_policy(reflex=Reflex(2.0, 300)).pipeline()
+    sc = Shortcut(p, quantize(random_policy().q).q8)
+    codes = set(bitexact.boundary_codes(p, sc.mm))
+    for c in range(p.target.adc_max):
+        for e in (100, 200, 300, 400):
+            if (sc.mm[c] >= e) != (sc.mm[c + 1] >= e):
+                assert {c, c + 1} <= codes
+    assert len(bitexact.bearing_edges(p)) == 17
+
+
+def test_heading_step_wraps_and_floors():
+    g = 419
+    assert deadreckon.heading_step(g, 0, 204, 128) == (-((76 * g + 255) // 256)) & 0xFFFF
+    assert deadreckon.heading_step(g, 65535, 0, 1) == (65535 + (g >> 8)) & 0xFFFF
+    assert deadreckon.bearing_to_goal(0, 100) == 65436
+
+
+def _need_host():
+    require("gcc")
+
+
+@pytest.mark.toolchain
+def test_host_c_matches_on_sampled_domain_all_variants(tmp_path):
+    _need_host()
+    for i, v in enumerate(VARIANTS):
+        pol = random_policy(*v, seed=i)
+        for target in ("arduino-mega", "stm32f103"):
+            sc = Shortcut(pol.pipeline(target), quantize(pol.q).q8)
+            w = tmp_path / f"{i}-{target}"
+            core = bitexact._core(pol, target, w)
+            row = bitexact.check_host_sampled(sc, core, w, 5_000, i)
+            assert row.status == "ok" and row.mismatches == 0 and row.vectors > 5_000, (v, target, row)
+
+
+@pytest.mark.toolchain
+def test_planted_bug_is_caught(tmp_path):
+    """Ties to the highest index instead of the lowest: verify must see it."""
+    _need_host()
+    pol = random_policy(seed=4)
+    sc = Shortcut(pol.pipeline("arduino-mega"), quantize(pol.q).q8)
+    core = bitexact._core(pol, "arduino-mega", tmp_path)
+    c = (core / "bvq_policy.c").read_text()
+    assert "if (v > top) {" in c
+    (core / "bvq_policy.c").write_text(c.replace("if (v > top) {", "if (v >= top) {"))
+    row = bitexact.check_host_sampled(sc, core, tmp_path, 2_000, 0)
+    assert row.status == "FAIL" and row.mismatches > 0 and "first mismatch" in row.note
+
+
+@pytest.mark.toolchain
+def test_full_verify_path_paper_policy(tmp_path):
+    """The real `bvq verify` path: whole 10-bit domain on host gcc, >= 10^6 12-bit vectors, simavr
+    and qemu with >= 10,000 vectors each."""
+    require("gcc", "avr-gcc", "arm-none-eabi-gcc", "qemu-system-arm")
+    require_file("/usr/include/simavr/sim_avr.h", "libsimavr-dev")
+    rows = bitexact.verify(random_policy(seed=9), bitexact.Sizes(), tmp_path)
+    by = {r.check: r for r in rows}
+    assert all(r.status == "ok" and r.mismatches == 0 for r in rows), bitexact.table(rows)
+    assert by["host gcc, whole domain"].vectors >= 1024 * 1024 * 8
+    assert by["host gcc, boundaries + random"].vectors >= 1_000_000
+    avr = by["avr-gcc -Os, simavr atmega2560"]
+    assert avr.vectors >= 10_000 and avr.extra["decide_cycles_max"] <= 20 * 16  # required: <= 20 us
+    arm = by["arm-none-eabi-gcc -Os, qemu cortex-m3"]
+    assert arm.vectors >= 10_000 and 20 < arm.extra["decide_instructions_mean"] < 400
+
+
+@pytest.mark.toolchain
+def test_variants_on_avr_and_arm(tmp_path):
+    require("gcc", "avr-gcc", "arm-none-eabi-gcc", "qemu-system-arm")
+    require_file("/usr/include/simavr/sim_avr.h", "libsimavr-dev")
+    for i, v in enumerate([VARIANTS[-1], VARIANTS[7]]):
+        rows = bitexact.verify(random_policy(*v, seed=20 + i), SMALL, tmp_path / str(i))
+        assert all(r.status == "ok" for r in rows), bitexact.table(rows)
