@@ -35,3 +35,31 @@ def test_rewards_and_episode_end():
     assert info["collisions"] == total_coll
     assert trunc != term
     assert info["steps"] <= env.cfg.max_steps
+
+
+def test_works_without_gymnasium():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; sys.modules['gymnasium'] = None\n"
+        "from bvq.sim.env import BvqEnv\n"
+        "e = BvqEnv()\n"
+        "o, i = e.reset(seed=1)\n"
+        "o2, r, te, tr, info = e.step(e.action_space.sample())\n"
+        "assert e.observation_space.contains(o2) and e.unwrapped is e\n"
+        "a = e.reset(seed=5)[0]; b = e.reset(seed=5)[0]; assert a == b\n"
+        "print('ok', type(e).__mro__[1].__module__)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.startswith("ok bvq.sim.env")
+
+
+def test_same_seed_same_episode():
+    def run():
+        env = BvqEnv(load_config("dynamic"), decision_ticks=3)
+        env.reset(seed=11)
+        return [env.step(i % 4)[:4] for i in range(300)]
+
+    assert run() == run()

@@ -217,3 +217,17 @@ def test_no_tunnelling_under_random_driving_and_crowding_movers():
                 assert math.hypot(max(x0 - x, 0, x - x1), max(y0 - y, 0, y - y1)) > r - 0.006
             for mx, my, *_ in w.movers:
                 assert 0.07 < mx < W - 0.07 and 0.07 < my < H - 0.07
+
+
+def test_trajectory_recording_is_optional_and_matches_pose():
+    w = World(load_config("static"), record=True)
+    w.reset(0)
+    poses = []
+    for _ in range(50):
+        w.step(0.8, 0.7)
+        poses.append(w.pose[:2])
+    assert len(w.trajectory) == 51 and [t[:2] for t in w.trajectory[1:]] == poses
+    quiet = World(load_config("static"))
+    quiet.reset(0)
+    quiet.step(0.8, 0.7)
+    assert quiet.trajectory == []
