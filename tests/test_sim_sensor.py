@@ -94,3 +94,19 @@ def test_beams_are_plus_minus_15_degrees():
     face_x = x - r * math.cos(math.radians(15))
     expect = face_x / math.cos(math.radians(15))
     assert s.range_left_m == pytest.approx(expect, abs=1e-9) and s.range_right_m == pytest.approx(expect, abs=1e-9)
+
+
+def test_off_axis_mount_measures_from_the_sensor_face():
+    cfg = load_config("static")
+    cfg = replace(
+        cfg,
+        robot=replace(cfg.robot, sensor_angle_deg=0.0, sensor_mount_deg=40.0, sensor_inset_m=0.01),
+        maze=replace(cfg.maze, density=0.0),
+    )
+    w = World(cfg)
+    w.reset(0)
+    x = 1.0
+    s = w.place(x, 2.0, math.pi)  # facing the left wall, beams parallel to the heading
+    face = cfg.robot.body_radius_m - 0.01
+    expect = x - face * math.cos(math.radians(40))
+    assert s.range_left_m == pytest.approx(expect, abs=1e-9) and s.range_right_m == pytest.approx(expect, abs=1e-9)

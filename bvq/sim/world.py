@@ -114,8 +114,9 @@ class World:
         tgt = pipeline.target
         self._adc_pow, self._adc_vref, self._adc_max = 1 << tgt.adc_bits, tgt.vref_mv, tgt.adc_max
         self._v_none = sharp.V_FLOOR
-        # sensor geometry in the body frame: ray start (behind the face, inside the body), direction
-        self._back = r.body_radius_m  # rays start this far behind the sensor face
+        # Sensor geometry in the body frame. Each ray starts where the beam line passes closest
+        # to the body centre (inside the body, behind the sensor face by ``back``), so an
+        # obstacle touching the rim is still hit; distances are measured from the face.
         self._rays = []
         for sign in (1.0, -1.0):  # left (+, CCW), right
             m = math.radians(sign * r.sensor_mount_deg)
@@ -123,8 +124,8 @@ class World:
             face = r.body_radius_m - r.sensor_inset_m
             fx, fy = face * math.cos(m), face * math.sin(m)
             dx, dy = math.cos(a), math.sin(a)
-            self._rays.append((fx - dx * self._back, fy - dy * self._back, dx, dy))
-        self._ray_len = self._range + self._back
+            back = max(0.0, fx * dx + fy * dy)
+            self._rays.append((fx - dx * back, fy - dy * back, dx, dy, back, self._range + back))
         self._mover_r = d.diameter_m / 2.0
         self.layout: Layout | None = None
 
@@ -415,12 +416,11 @@ class World:
 
     def _sample(self, side: int) -> tuple[int, float]:
         """One fresh reading of a sensor: (ADC code, true distance in m)."""
-        fx, fy, dx, dy = self._rays[side]
+        fx, fy, dx, dy, back, L = self._rays[side]
         x, y, th = self._x, self._y, self._th
         c, s = math.cos(th), math.sin(th)
         ax = x + c * fx - s * fy
         ay = y + s * fx + c * fy
-        L = self._ray_len
         bx = ax + (c * dx - s * dy) * L
         by = ay + (s * dx + c * dy) * L
         if self.fast:
@@ -436,7 +436,7 @@ class World:
             volts = self._v_none
             true_d = self._range
         else:
-            d = alpha * L - self._back
+            d = alpha * L - back
             if d < 0.0:
                 d = 0.0
             true_d = d
