@@ -59,7 +59,7 @@ def test_host_c_matches_on_sampled_domain_all_variants(tmp_path):
             sc = Shortcut(pol.pipeline(target), quantize(pol.q).q8)
             w = tmp_path / f"{i}-{target}"
             core = bitexact._core(pol, target, w)
-            row = bitexact.check_host_sampled(sc, core, w, 5_000, i)
+            row = bitexact.check_host_sampled(sc, core, w, 5_000, i, cross=False)
             assert row.status == "ok" and row.mismatches == 0 and row.vectors > 5_000, (v, target, row)
 
 
@@ -73,7 +73,7 @@ def test_planted_bug_is_caught(tmp_path):
     c = (core / "bvq_policy.c").read_text()
     assert "if (v > top) {" in c
     (core / "bvq_policy.c").write_text(c.replace("if (v > top) {", "if (v >= top) {"))
-    row = bitexact.check_host_sampled(sc, core, tmp_path, 2_000, 0)
+    row = bitexact.check_host_sampled(sc, core, tmp_path, 2_000, 0, cross=False)
     assert row.status == "FAIL" and row.mismatches > 0 and "first mismatch" in row.note
 
 

@@ -12,7 +12,9 @@ Checks, each a row of the summary:
 5. arm-none-eabi-gcc for the Cortex-M3, run in qemu-system-arm: the same kind of set.
 
 "Boundaries" are the ADC codes where any stage changes its output (a LUT knot, a distance-bin
-edge, the reflex range, the rails), with their neighbours, crossed with the sector edges.
+edge, the reflex range, the rails), with their neighbours, crossed with the sector edges: the
+full cross product on the host, and on the emulators every boundary code on each side against
+a rotating partner (:func:`edge_vectors`), which meets every edge at a hundredth of the cost.
 """
 
 from __future__ import annotations
@@ -101,10 +103,23 @@ def boundary_vectors(p: Pipeline, mm: np.ndarray) -> np.ndarray:
     return grid.astype(np.int64)
 
 
-def mixed_vectors(p: Pipeline, sc: Shortcut, n_random: int, seed: int) -> np.ndarray:
-    """Every boundary combination followed by ``n_random`` seeded random vectors."""
+def edge_vectors(p: Pipeline, mm: np.ndarray) -> np.ndarray:
+    """Each boundary code on each side, against a rotating partner boundary code, at every
+    sector edge and flag value: every edge is met, in ~1/100 of the full cross product."""
+    codes = boundary_codes(p, mm)
+    out = []
+    for i, c in enumerate(codes):
+        for j, b in enumerate(bearing_edges(p)):
+            partner = codes[(i * 7 + j * 13 + 1) % len(codes)]
+            for f in flag_values(p):
+                out += [(c, partner, b, f), (partner, c, b, f)]
+    return np.array(out, dtype=np.int64)
+
+
+def mixed_vectors(p: Pipeline, sc: Shortcut, n_random: int, seed: int, cross: bool = True) -> np.ndarray:
+    """Boundary vectors (full cross product, or :func:`edge_vectors`) then seeded random ones."""
     rng = np.random.default_rng(seed)
-    b = boundary_vectors(p, sc.mm)
+    b = boundary_vectors(p, sc.mm) if cross else edge_vectors(p, sc.mm)
     r = np.stack([rng.integers(0, p.target.adc_max + 1, n_random), rng.integers(0, p.target.adc_max + 1, n_random),
                   rng.integers(0, 65536, n_random), rng.integers(0, 256, n_random)], axis=1)
     return np.concatenate([b, r]).astype(np.int64)
@@ -203,19 +218,19 @@ def _row_from(sc: Shortcut, v: np.ndarray, got: np.ndarray, check: str, note: st
     return Row(check, f"{sc.p.target.name} ({sc.p.target.adc_bits}-bit)", len(v), bad, "ok" if bad == 0 else "FAIL", note)
 
 
-def check_host_sampled(sc: Shortcut, core: Path, work: Path, n_random: int, seed: int) -> Row:
+def check_host_sampled(sc: Shortcut, core: Path, work: Path, n_random: int, seed: int, cross: bool = True) -> Row:
     exe = tools.build_host_vectors(core, work / f"vectors-host{sc.p.target.adc_bits}")
-    v = mixed_vectors(sc.p, sc, n_random, seed)
+    v = mixed_vectors(sc.p, sc, n_random, seed, cross)
     row = run_vectors_host(sc, exe, v, work, f"host{sc.p.target.adc_bits}")
     row.check = "host gcc, boundaries + random"
-    row.note = f"{len(v) - n_random} boundary + {n_random} random vectors" + row.note.split("host12", 1)[-1].split(f"host{sc.p.target.adc_bits}", 1)[-1]
+    row.note = f"{len(v) - n_random} boundary + {n_random} random vectors" + row.note.split(f"host{sc.p.target.adc_bits}", 1)[-1]
     return row
 
 
 def check_avr(sc: Shortcut, core: Path, work: Path, n_random: int, seed: int) -> Row:
     elf = tools.build_avr_core(core, work / "avr_core.elf")
     runner = tools.build_simavr_runner(work / "simavr_runner")
-    v = mixed_vectors(sc.p, sc, n_random, seed)
+    v = mixed_vectors(sc.p, sc, n_random, seed, cross=False)
     rec = np.zeros(len(v), dtype=[("c", "u1"), ("l", "<u2"), ("r", "<u2"), ("b", "<u2"), ("f", "u1")])
     rec["c"], rec["l"], rec["r"], rec["b"], rec["f"] = 1, v[:, 0], v[:, 1], v[:, 2], v[:, 3]
     (work / "avr.in").write_bytes(rec.tobytes() + b"\0")
@@ -234,7 +249,7 @@ def check_avr(sc: Shortcut, core: Path, work: Path, n_random: int, seed: int) ->
 
 def check_arm(sc: Shortcut, core: Path, work: Path, n_random: int, seed: int) -> Row:
     elf = tools.build_arm_vectors(core, work / "arm_vectors.elf")
-    v = mixed_vectors(sc.p, sc, n_random, seed)
+    v = mixed_vectors(sc.p, sc, n_random, seed, cross=False)
     (work / "vin.bin").write_bytes(vector_file(v))
     (work / "vout.bin").unlink(missing_ok=True)
     tools.run(tools.qemu_cmd(elf), cwd=work, what="qemu-system-arm run", timeout=900)
