@@ -155,12 +155,33 @@ def run_irsim(world: World, steps: int) -> dict:
     return {"steps": done, "seconds": dt, "cpu_s": cpu, "steps_per_s": done / cpu, "wall_steps_per_s": done / dt, "version": irsim.__version__}
 
 
+def run_train(scenario: str, episodes: int) -> None:
+    """Wall and CPU time of the real trainer (``bvq train``'s code path, no files written)."""
+    from bvq.cli.train_cmd import train_policy
+
+    t0, c0 = time.perf_counter(), time.process_time()
+    policy, result, variant = train_policy(scenario, episodes, 0, None, None)
+    dt, cpu = time.perf_counter() - t0, time.process_time() - c0
+    ticks = sum(row[4] for row in result.log)  # LOG_FIELDS "steps"
+    print(
+        f"bvq train --scenario {scenario} --episodes {episodes} --seed 0 (variant {variant.name}): "
+        f"{dt:.0f} s wall, {cpu:.0f} s CPU, {ticks:,} ticks ({ticks / cpu:,.0f} ticks per CPU s)"
+    )
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=200_000)
     ap.add_argument("--irsim-steps", type=int, default=5_000)
     ap.add_argument("--scenario", default="static")
     ap.add_argument("--no-irsim", action="store_true")
+    ap.add_argument(
+        "--train",
+        type=int,
+        default=0,
+        metavar="EPISODES",
+        help="also time `bvq train` (default variant, seed 0) for this many episodes, e.g. 5000",
+    )
     args = ap.parse_args(argv)
 
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
@@ -186,6 +207,8 @@ def main(argv=None) -> int:
         f"5,000 episodes at the {cfg.max_steps}-step cap (worst case): {worst:.0f} s CPU "
         f"[{worst_wall:.0f} s wall at this load] of simulation and control"
     )
+    if args.train:
+        run_train(args.scenario, args.train)
     if args.no_irsim:
         return 0
     try:
