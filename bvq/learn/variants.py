@@ -113,6 +113,12 @@ VARIANTS: dict[str, Variant] = {
             train={"energy_cost": 4.0},
         ),
         Variant(
+            "energy-period",
+            "period + the energy cost, scaled to the longer decision: 0.4 reward per joule, so a cruising "
+            "decision (0.2 s, ~0.25 J) again costs about one more step reward (docs/energy.md).",
+            train={"decision_ticks": 10, "energy_cost": 0.4},
+        ),
+        Variant(
             "curriculum",
             "paper trained over maze densities 10% -> 25% -> 40% (equal thirds of the episodes).",
             curriculum=(0.1, 0.25, 0.4),
