@@ -64,6 +64,7 @@ def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str, opts
         "features": features,
         "reflex": bool(p.reflex_gain_q8),
         "reflex_gain_q8": p.reflex_gain_q8,
+        "reflex_mul": reflex_mul(p),
         "reflex_range_mm": p.reflex_range_mm,
         "lut_shift": p.lut_shift,
         "rail": rail,
@@ -80,6 +81,16 @@ def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str, opts
         "comment": cemit.c_comment,
         "state_bytes": None,
     }
+
+
+def reflex_mul(p: Pipeline) -> str:
+    """The cheapest C product that is exact for every proximity 0..range_mm."""
+    g, top = p.reflex_gain_q8, p.reflex_range_mm
+    if 0 <= g and g * top <= 0xFFFF:
+        return "u16"
+    if 0 <= g <= 0xFFFF:
+        return "u32"
+    return "s32"
 
 
 def state_label(p: Pipeline, s: int) -> str:

@@ -1,0 +1,112 @@
+"""The whole firmware: the Mega sketch builds and drives the right registers in simavr, the STM32
+project builds with its Makefile, the footprint is read from the ELF, the CLI ties it together."""
+
+import json
+
+import pytest
+from click.testing import CliRunner
+
+from bvq.cli import main
+from bvq.codegen import mega
+from bvq.codegen.export import ExportOptions, export
+from bvq.pipeline.actions import Reflex
+from bvq.pipeline.policy import save
+from bvq.verify import firmware, footprint
+from test_codegen import random_policy
+from toolchain import require, require_file
+
+
+def _need_sketch():
+    require("arduino-builder", "avr-gcc", "gcc")
+    require_file("/usr/share/arduino/hardware/arduino/avr/platform.txt", "arduino-core-avr")
+    require_file("/usr/include/simavr/sim_avr.h", "libsimavr-dev")
+
+
+@pytest.mark.toolchain
+@pytest.mark.parametrize("variant,pins", [
+    (("paper", "paper", None), mega.MotorPins()),
+    # L298N-style wiring on timer 5 pins, no standby; reverse-capable actions and the reflex
+    (("side-contact", "spin-reverse", Reflex(3.0, 350)), mega.MotorPins(44, 45, 30, 31, 32, 33, -1)),
+])
+def test_sketch_in_simavr_drives_what_reference_decides(tmp_path, variant, pins):
+    _need_sketch()
+    ticks, elf = firmware.run_sketch(random_policy(*variant, seed=5), tmp_path, pins)
+    assert len(ticks) == sum(n for _, _, n in firmware.SCENARIO)
+    for t in ticks:
+        assert t.decision_ok and t.bearing_ok and t.pins_ok, t
+    assert sum(t.fault for t in ticks) >= 4  # both rails tripped the guard and stopped the motors
+    assert any(t.bearing != 0 for t in ticks)  # dead reckoning turned
+    # latency (required: decide <= 20 us, tick <= 300 us at 16 MHz); the minimum is the
+    # uninterrupted cost, the maximum may include a timer-0 interrupt
+    if variant[0] == "paper" and variant[2] is None:  # the requirement is for the paper pipeline
+        assert min(t.decide_cycles for t in ticks) <= 20 * 16
+    assert sorted(t.tick_cycles for t in ticks)[len(ticks) // 2] <= 300 * 16
+
+
+@pytest.mark.toolchain
+def test_stm32_project_builds_with_its_makefile(tmp_path):
+    require("arm-none-eabi-gcc", "make")
+    out = tmp_path / "stm"
+    export(random_policy("paper-contact", "both-sharp", Reflex(1.0, 250)), "stm32f103", out)
+    elf = firmware.build_stm32(out, "bvq_robot")
+    assert elf.is_file() and (out / "bvq_robot.bin").stat().st_size > 500
+    fp = footprint.read_elf(elf, "stm32f103")
+    assert not fp.problems()
+    kinds = {i.symbol: i for i in fp.items}
+    assert kinds["bvq_q"].size == 80 * 5 and kinds["bvq_q"].where == "flash"
+
+
+@pytest.mark.toolchain
+def test_footprint_mega_measured_and_budget(tmp_path):
+    require("arduino-builder", "avr-gcc")
+    pol = random_policy()
+    fp = footprint.measure(pol, "arduino-mega", tmp_path)
+    assert fp.measured and not fp.problems()
+    by = {i.symbol: i for i in fp.items}
+    assert by["bvq_q"].size == 160 and by["bvq_q"].where == "flash"
+    assert by["bvq_lut"].size == 130 and by["bvq_lut"].where == "flash"
+    assert by["bvq_now"].where == "RAM"
+    assert fp.controller < 1024 and fp.flash_total > fp.controller
+    # the computed (no compiler) sizes agree with the measured ones
+    comp = {i.symbol: i.size for i in footprint.computed(pol, "arduino-mega").items}
+    assert all(comp[k] == by[k].size for k in comp)
+
+
+def test_footprint_flags_tables_in_ram_and_overbudget():
+    fp = footprint.Footprint("arduino-mega", True, [footprint.Item("bvq_q", "Q-table", 1200, "RAM")])
+    probs = fp.problems()
+    assert any("budget" in p for p in probs) and any("PROGMEM" in p for p in probs)
+
+
+def test_footprint_without_compiler_says_not_measured(monkeypatch):
+    monkeypatch.setattr(footprint.tools, "missing", lambda *t: list(t))
+    fp = footprint.measure(random_policy(), "arduino-mega")
+    assert not fp.measured and "NOT MEASURED" in footprint.report(fp)
+
+
+def test_cli_export_and_refusal(tmp_path):
+    pol = tmp_path / "p.json"
+    save(random_policy(seed=2), pol)
+    r = CliRunner().invoke(main, ["export", "--target", "c-header", "--policy", str(pol), "-o", str(tmp_path / "o")])
+    assert r.exit_code == 0, r.output
+    assert "agreement" in r.output and (tmp_path / "o" / "bvq_policy.h").is_file()
+    (tmp_path / "x").mkdir()
+    (tmp_path / "x" / "keep").write_text("")
+    r = CliRunner().invoke(main, ["export", "--target", "arduino-mega", "--policy", str(pol), "-o", str(tmp_path / "x")])
+    assert r.exit_code == 2 and "--force" in r.output
+    r = CliRunner().invoke(main, ["export", "--target", "arduino-mega", "--policy", str(pol), "-o", str(tmp_path / "y"),
+                                  "--name", "my-robot"])
+    assert r.exit_code == 2 and "C identifier" in r.output
+    r = CliRunner().invoke(main, ["export", "--target", "arduino-mega", "--policy", str(pol), "-o", str(tmp_path / "y"),
+                                  "--pwm-left", "22"])
+    assert r.exit_code == 2 and "not a PWM pin" in r.output
+
+
+@pytest.mark.toolchain
+def test_cli_verify_footprint(tmp_path):
+    require("arduino-builder", "avr-gcc")
+    pol = tmp_path / "p.json"
+    save(random_policy(seed=2), pol)
+    r = CliRunner().invoke(main, ["verify-footprint", "--policy", str(pol), "--target", "arduino-mega"])
+    assert r.exit_code == 0, r.output
+    assert "Q-table" in r.output and "measured from" in r.output
