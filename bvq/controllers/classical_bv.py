@@ -12,8 +12,11 @@ compared on equal sensing. Each tick::
     right = BASE - K_INH * p_L + K_GOAL * w * g    wheel, and the left sensor the right wheel
 
 An obstacle on the left slows the right wheel, so the vehicle turns right, away from it
-(Braitenberg's vehicle 3b, "explorer"). The gains are fixed constants, hand-tuned once on
-*training* layouts (never on the evaluation range) and documented in ``docs/training.md``.
+(Braitenberg's vehicle 3b, "explorer"). The gains are fixed constants, tuned once by grid
+search on *training* layouts 0..39 (never on the evaluation range): 78 gain sets, ranked by
+success rate, then by collisions per episode. A first guess (k_inh 1.0, k_goal 0.3, range
+400 mm) reached 100% there with 1.6 contacts per episode; the chosen gains 0.58 (see
+``docs/training.md``). The baseline is made as strong as we could, not left weak.
 """
 
 from __future__ import annotations
@@ -26,9 +29,9 @@ from bvq.controllers.base import Controller
 @dataclass(frozen=True)
 class BVGains:
     base: float = 0.8  #: forward PWM fraction with nothing in range (the paper's "forward")
-    k_inh: float = 1.0  #: crossed inhibition at full proximity (PWM fraction)
-    k_goal: float = 0.3  #: goal-seeking turn at 90 deg or more off the goal (PWM fraction)
-    range_mm: int = 400  #: proximity starts below this distance
+    k_inh: float = 1.8  #: crossed inhibition at full proximity (PWM fraction)
+    k_goal: float = 0.1  #: goal-seeking turn at 90 deg or more off the goal (PWM fraction)
+    range_mm: int = 600  #: proximity starts below this distance
 
 
 class ClassicalBV(Controller):

@@ -79,6 +79,19 @@ ACTION_SETS: dict[str, ActionSet] = {
             ),
             "forward, slight turns, turns on the spot and reverse (needs H-bridge direction pins)",
         ),
+        ActionSet(
+            "veer-slow",
+            (
+                Action("forward", 0.8, 0.8),
+                Action("slow", 0.4, 0.4),
+                Action("veer_left", 0.7, 0.9),
+                Action("veer_right", 0.9, 0.7),
+                Action("slight_left", 0.5, 0.8),
+                Action("slight_right", 0.8, 0.5),
+            ),
+            "for a BV reflex underneath: forward, half speed, gentle veers (the classical BV's goal "
+            "bias) and the paper's slight turns, both ways",
+        ),
     )
 }
 
