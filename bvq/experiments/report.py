@@ -293,7 +293,7 @@ def markdown(plan, groups, t1, t2, t2_timing, claims, fails, sweep_rows, gen_row
     a("")
     a("## All scenarios\n")
     a("| scenario | controller | success [95% CI] | collisions/ep [95% CI] | path m | time s (successful) | "
-      "curvature var | contacts | low-speed share | memory B |")
+      "curvature var mean (median) | contacts | low-speed share | memory B |")
     a("|---|---|---|---|---|---|---|---|---|---|")
     for tag, g in groups.items():
         if tag[0] != "main":
@@ -304,7 +304,8 @@ def markdown(plan, groups, t1, t2, t2_timing, claims, fails, sweep_rows, gen_row
         low = sum(1 for v in imp if v < 0.10) / len(imp) if imp else math.nan
         a(f"| {tag[1]} | {LABELS[tag[2]]} | {_pct(g.successes / g.n)} [{_pct(s_lo)}, {_pct(s_hi)}] | "
           f"{col[0]:.2f} [{col[1]:.2f}, {col[2]:.2f}] | {_num(_mci(g.values('path_length_m'))[0])} | "
-          f"{_num(_mci(g.values('time_s', True))[0], 1)} | {_num(_mci(g.values('curvature_var'))[0])} | "
+          f"{_num(_mci(g.values('time_s', True))[0], 1)} | {_num(_mci(g.values('curvature_var'))[0])} "
+          f"({_num(float(np.median(g.values('curvature_var'))))}) | "
           f"{len(imp)} | {_pct(low)} | {max(int(m['memory_bytes']) for m in g.metrics)} |")
     a("")
     a("## The paper's claims, tested (two-tailed Welch t-tests)\n")
