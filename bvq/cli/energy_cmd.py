@@ -89,6 +89,21 @@ def _mean_ci(xs):
     return mean_ci95(xs)
 
 
+def _label(controller: str, policy_path: str | None) -> str:
+    from bvq.experiments.registry import LABELS, NEEDS_POLICY
+
+    if controller in NEEDS_POLICY and policy_path:
+        return f"{LABELS[controller]}, {_load_policy(policy_path).variant} variant"
+    return LABELS[controller]
+
+
+def _argv() -> list[str]:
+    import sys
+
+    args = sys.argv[1:]
+    return args[args.index("report") + 1:] if "report" in args else args
+
+
 def _default_policy() -> str | None:
     p = Path(__file__).resolve().parent.parent / "data" / "default_policy.json"
     return str(p) if p.is_file() else None
@@ -100,12 +115,13 @@ def _default_policy() -> str | None:
 @click.option("--trials", type=click.IntRange(min=2), default=30, show_default=True)
 @click.option("--seed", "eval_seed", type=click.IntRange(min=0), default=0, show_default=True,
               help="evaluation seed (unseen layouts, as bvq evaluate)")
-@click.option("--policy", "policy_path", type=click.Path(dir_okay=False, exists=True), default=None,
-              help="policy file for qbv_int8 [default: the packaged default policy]")
+@click.option("--policy", "policy_paths", type=click.Path(dir_okay=False, exists=True), multiple=True,
+              help="policy file for the Q-BV controllers; repeat for one Q-BV per policy "
+                   "[default: the packaged default policy]")
 @click.option("--jobs", type=click.IntRange(min=1), default=1, show_default=True)
 @click.option("--plot", "plot_path", type=click.Path(dir_okay=False), default=None, help="write the bar chart PNG")
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None)
-def report_cmd(controllers, scenarios, trials, eval_seed, policy_path, jobs, plot_path, json_path):
+def report_cmd(controllers, scenarios, trials, eval_seed, policy_paths, jobs, plot_path, json_path):
     """Energy per episode, mean/peak power, peak current and battery life, by controller and scenario."""
     from bvq.experiments.registry import LABELS, NEEDS_POLICY
     from bvq.sim.power import DEFAULT_MODEL, PAPER_BATTERY_LIFE_H
@@ -115,14 +131,17 @@ def report_cmd(controllers, scenarios, trials, eval_seed, policy_path, jobs, plo
     for c in ctrls:
         if c not in LABELS:
             raise BvqError(f"unknown controller {c!r} (choose from {', '.join(LABELS)})")
-    if any(c in NEEDS_POLICY for c in ctrls):
-        policy_path = policy_path or _default_policy()
-        if policy_path is None:
+    policies = list(policy_paths)
+    if any(c in NEEDS_POLICY for c in ctrls) and not policies:
+        if _default_policy() is None:
             raise BvqError("qbv controllers need --policy (no packaged default policy found)")
-    cells = [(LABELS[c], c, s, policy_path) for c in ctrls for s in scens]
+        policies = [_default_policy()]
+    rows_of = [(c, p) for c in ctrls for p in (policies if c in NEEDS_POLICY else [None])]
+    labels = [_label(c, p) for c, p in rows_of]
+    cells = [(lab, c, s, p) for lab, (c, p) in zip(labels, rows_of) for s in scens]
     res = _run_grid(cells, trials, eval_seed, jobs)
-    click.echo(f"{trials} unseen layouts per cell (evaluation seed {eval_seed}); policy {policy_path}")
-    click.echo(f"{'controller':18s} {'scenario':8s} {'energy J':>18s} {'motor J':>7s} {'J/m':>6s} {'mean W':>7s} "
+    click.echo(f"{trials} unseen layouts per cell (evaluation seed {eval_seed}); policies {', '.join(policies) or '-'}")
+    click.echo(f"{'controller':28s} {'scenario':8s} {'energy J':>18s} {'motor J':>7s} {'J/m':>6s} {'mean W':>7s} "
                f"{'peak W':>7s} {'peak A':>7s} {'hi-load':>7s} {'life h':>7s} {'succ':>5s} {'coll':>5s}")
     table = []
     for lab, _, sc, _ in cells:
@@ -138,7 +157,7 @@ def report_cmd(controllers, scenarios, trials, eval_seed, policy_path, jobs, plo
         high_s = sum(r["high_load_s"] for r in rows) / len(rows)
         succ = sum(r["success"] for r in rows) / len(rows)
         coll = sum(r["collisions"] for r in rows) / len(rows)
-        click.echo(f"{lab:18s} {sc:8s} {e[0]:7.1f} [{e[1]:5.1f},{e[2]:5.1f}] {motor_j:7.2f} {j_per_m:6.2f} "
+        click.echo(f"{lab:28s} {sc:8s} {e[0]:7.1f} [{e[1]:5.1f},{e[2]:5.1f}] {motor_j:7.2f} {j_per_m:6.2f} "
                    f"{p_mean:7.3f} {p_peak:7.3f} {i_peak:7.3f} {high_s:6.2f}s {life:7.1f} {100 * succ:4.0f}% "
                    f"{coll:5.2f}")
         table.append({"controller": lab, "scenario": sc, "energy_j": list(e), "j_per_m": j_per_m,
@@ -148,43 +167,61 @@ def report_cmd(controllers, scenarios, trials, eval_seed, policy_path, jobs, plo
     click.echo(f"battery life: {DEFAULT_MODEL.battery.name}, {DEFAULT_MODEL.battery.usable_wh:.2f} Wh usable, "
                f"at the cell's mean power; paper: ~{PAPER_BATTERY_LIFE_H:g} h")
     if json_path:
-        Path(json_path).write_text(json.dumps({"trials": trials, "seed": eval_seed, "policy": policy_path,
+        Path(json_path).write_text(json.dumps({"trials": trials, "seed": eval_seed, "policies": policies,
                                                "cells": table}, indent=1) + "\n")
     if plot_path:
-        _plot(table, scens, [LABELS[c] for c in ctrls], trials, eval_seed, plot_path)
+        _plot(table, scens, labels, trials, eval_seed, plot_path,
+              "bvq energy report " + " ".join(_argv()))
         click.echo(f"wrote {plot_path}")
 
 
-def _plot(table, scens, labels, trials, eval_seed, path):
+def _plot(table, scens, labels, trials, eval_seed, path, command_line):
+    """Two panels: energy per episode split into electronics and motors; mean power against the
+    power the paper's ~6 h would need from this pack."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from bvq.sim.power import DEFAULT_MODEL
+    from bvq.sim.power import DEFAULT_MODEL, PAPER_BATTERY_LIFE_H
 
-    fig, ax = plt.subplots(figsize=(8.5, 4.2), dpi=120)
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.4), dpi=120, gridspec_kw={"width_ratios": [3, 2]})
     w = 0.8 / len(labels)
     by = {(r["controller"], r["scenario"]): r for r in table}
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for k, lab in enumerate(labels):
-        xs, ms, lo, hi = [], [], [], []
-        for j, sc in enumerate(scens):
-            r = by[(lab, sc)]
-            m, a, b = r["energy_j"]
-            xs.append(j + (k - (len(labels) - 1) / 2) * w)
-            ms.append(m)
-            lo.append(m - a)
-            hi.append(b - m)
-        ax.bar(xs, ms, w, yerr=[lo, hi], capsize=2, label=lab)
-    floor = DEFAULT_MODEL.p_const_w
+        xs = [j + (k - (len(labels) - 1) / 2) * w for j in range(len(scens))]
+        rows = [by[(lab, sc)] for sc in scens]
+        tot = [r["energy_j"][0] for r in rows]
+        mot = [r["motor_energy_j"] for r in rows]
+        err = [[r["energy_j"][0] - r["energy_j"][1] for r in rows], [r["energy_j"][2] - r["energy_j"][0] for r in rows]]
+        c = colors[k % len(colors)]
+        ax.bar(xs, [t - m for t, m in zip(tot, mot)], w, color=c, alpha=0.45)
+        ax.bar(xs, mot, w, bottom=[t - m for t, m in zip(tot, mot)], color=c, yerr=err, capsize=2, label=lab)
+        bx.bar(xs, [r["mean_power_w"] for r in rows], w, color=c)
     ax.set_xticks(range(len(scens)), scens)
     ax.set_ylabel("electrical energy per episode (J)")
-    ax.set_title(f"Energy per episode, mean and 95% CI over {trials} unseen layouts "
-                 f"(electronics alone: {floor:.2f} W)", fontsize=9)
-    ax.legend(fontsize=7, ncol=3)
-    fig.text(0.01, 0.01, f"bvq energy report --trials {trials} --seed {eval_seed} --plot {Path(path).name}",
+    ax.set_title("Energy per episode (pale: electronics, solid: motors; 95% CI of the total)", fontsize=9)
+    ax.legend(fontsize=7, ncol=2, loc="upper right")
+    need = DEFAULT_MODEL.battery.usable_wh / PAPER_BATTERY_LIFE_H
+    bx.axhline(need, color="k", ls="--", lw=1)
+    bx.text(len(scens) - 0.5, need, f"paper's ~{PAPER_BATTERY_LIFE_H:g} h", ha="right", va="bottom", fontsize=7)
+    bx.axhline(DEFAULT_MODEL.p_const_w, color="0.5", ls=":", lw=1)
+    bx.text(-0.45, DEFAULT_MODEL.p_const_w, "electronics alone", ha="left", va="bottom", fontsize=7,
+            color="0.3", bbox={"facecolor": "white", "edgecolor": "none", "pad": 1})
+    bx.set_xticks(range(len(scens)), scens)
+    bx.set_ylabel("mean electrical power (W)")
+    top = max(need, max(r["mean_power_w"] for r in table)) * 1.1
+    bx.set_ylim(0.0, top)
+    tw = bx.twinx()
+    tw.set_ylim(0.0, top)
+    hours = [h for h in (4, 5, 6, 8, 10, 12, 16, 24) if DEFAULT_MODEL.battery.usable_wh / h < top]
+    tw.set_yticks([DEFAULT_MODEL.battery.usable_wh / h for h in hours], [f"{h} h" for h in hours])
+    tw.set_ylabel(f"battery life, {DEFAULT_MODEL.battery.name}, 80% usable", fontsize=8)
+    bx.set_title("Mean power and battery life", fontsize=9)
+    fig.text(0.01, 0.01, command_line + f"   ({trials} unseen layouts per bar, evaluation seed {eval_seed})",
              fontsize=6, color="0.4")
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.03, 1, 1))
     fig.savefig(path)
     plt.close(fig)
 
