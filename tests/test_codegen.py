@@ -51,7 +51,7 @@ def test_export_layouts():
     assert {"Makefile", "README.md", "stm32f103c8.ld", "src/main.c", "src/startup.c", "src/bvq_policy.c"} <= set(stm)
     assert set(ex.render_files(random_policy(), "c-header")[0]) == {"bvq_policy.h", "bvq_policy.c"}
     h = mega_files["bvq_robot/bvq_policy.h"]
-    assert f"q * {qz.scale:.9g}" in h  # the int8 scale is recorded
+    assert qz.rule in h  # the int8 rule is recorded
     c = mega_files["bvq_robot/bvq_policy.c"]
     assert "float" not in c and "double" not in c
     ours = [v for k, v in {**mega_files, **stm}.items() if "bvq_link" not in k and "telemetry" not in k and "port_serial" not in k]

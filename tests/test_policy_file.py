@@ -62,12 +62,19 @@ def test_missing_file():
         pf.load("/nonexistent/p.json")
 
 
-def test_quantize_scale_rounding_and_agreement():
-    q = [[1.0, -2.0, 0.5, 0.0], [0.0, 0.0, 0.0, 0.0], [0.30, 0.301, 0.0, 0.0]]
+def test_quantize_per_row_advantages():
+    q = [[1.0, -2.0, 0.5, 0.0], [0.0, 0.0, 0.0, 0.0], [-1.300, -1.299, -1.35, -1.40]]
     r = quantize(q)
-    assert r.scale == pytest.approx(63.5)
-    assert r.q8[0] == (64, -127, 32, 0)
-    assert 1 in r.float_ties
-    # 0.30 vs 0.301 both become 19: argmax moves from 1 to 0, and is reported
-    assert r.q8[2][:2] == (19, 19) and r.changed == (2,)
-    assert quantize([[0.0] * 4]).scale == 1.0
+    assert r.scales[0] == pytest.approx(127 / 3) and r.offsets[0] == 1.0
+    assert r.q8[0] == (0, -127, -21, -42)  # -0.5 * 42.33 = -21.17, -1 * 42.33 = -42.33
+    assert r.q8[1] == (0, 0, 0, 0) and r.scales[1] == 1.0 and 1 in r.float_ties
+    # a row far from 0 with a gap of 0.001 keeps its argmax (a global scale would tie it)
+    assert r.q8[2] == (-1, 0, -64, -127) and r.changed == ()
+    assert r.agreement == 1.0
+
+
+def test_quantize_reports_a_changed_argmax():
+    # gap 1e-4 of a spread of 1.0 is under half an int8 step: both round to 0, lowest index wins
+    r = quantize([[0.0, 1e-4, -1.0, -1.0]])
+    assert r.q8[0][:2] == (0, 0) and r.changed == (0,)
+    assert r.agreement == 0.0

@@ -58,7 +58,7 @@ def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str, opts
         "policy_sha": policy_sha,
         "encoder": p.encoder,
         "actions": p.actions,
-        "scale": f"{qz.scale:.9g}",
+        "quant_rule": qz.rule,
         "agreement": f"{100 * qz.agreement:.1f}",
         "changed": list(qz.changed),
         "features": features,

@@ -131,7 +131,7 @@ def quantization_report(qz: Quantized) -> str:
     """Lines for the user: scale, greedy agreement, states whose action changed."""
     n = len(qz.q8)
     lines = [
-        f"int8 scale {qz.scale:.6g}: q8 = round_half_away(q * scale), clipped to -127..127",
+        f"int8, per-state scale {min(qz.scales):.4g}..{max(qz.scales):.4g}: {qz.rule}",
         f"greedy-action agreement float vs int8: {n - len(qz.changed)}/{n} states ({100 * qz.agreement:.1f} %)",
     ]
     if qz.changed:

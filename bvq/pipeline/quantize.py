@@ -1,9 +1,17 @@
-"""Float Q-table -> int8 with one symmetric scale.
+"""Float Q-table -> int8, one scale and offset per state (row).
 
-``scale = 127 / max|Q|`` (1 for an all-zero table); each value is ``round_half_away(Q * scale)``
-clipped to [-127, 127] (-128 is never used, so negation is safe). Only the greedy action
-matters on the robot, so we report every state whose argmax changes, except where the float
-row was itself tied at the top (the int8 row then ties too, or picks one of the tied actions).
+The robot only ever takes the argmax of a row, and the argmax is unchanged by subtracting a
+row's maximum and multiplying by a positive number. So each row is stored as its *advantage*
+over the best action, stretched to the full int8 range::
+
+    q8[s][a] = round_half_away((Q[s][a] - max_a Q[s]) * scale[s]),  scale[s] = 127 / (max - min)
+
+(scale 1 for a flat row). Values lie in -127..0, the best action is exactly 0, and two actions
+tie only when their float gap is under half a step of that row's own spread. A single global
+scale loses this: trained rows sit far from 0 and differ by hundredths, so most collapse to
+ties. ``Q ~= q8 / scale[s] + offset[s]`` restores the values (the per-row numbers are recorded
+in the generated header). We report every state whose argmax changes, except where the float
+row was itself tied at the top.
 """
 
 from __future__ import annotations
@@ -14,13 +22,18 @@ from typing import Sequence
 from bvq.pipeline.actions import round_half_away
 from bvq.pipeline.reference import argmax
 
+RULE = "q8 = round((q - rowmax) * 127 / (rowmax - rowmin))"  #: halves away from 0; -127..0
+
 
 @dataclass(frozen=True)
 class Quantized:
     q8: tuple[tuple[int, ...], ...]
-    scale: float
+    scales: tuple[float, ...]  #: per state: int8 steps per unit of Q
+    offsets: tuple[float, ...]  #: per state: the row maximum that was subtracted
     changed: tuple[int, ...]  #: states whose greedy action differs (float ties excluded)
     float_ties: tuple[int, ...]  #: states whose float row ties at the top
+
+    rule = RULE
 
     @property
     def agreement(self) -> float:
@@ -28,14 +41,16 @@ class Quantized:
 
 
 def quantize(q: Sequence[Sequence[float]]) -> Quantized:
-    peak = max((abs(v) for row in q for v in row), default=0.0)
-    scale = 127.0 / peak if peak > 0 else 1.0
-    q8 = tuple(tuple(max(-127, min(127, round_half_away(v * scale))) for v in row) for row in q)
-    changed, ties = [], []
-    for s, (row, row8) in enumerate(zip(q, q8)):
-        top = max(row)
+    rows, scales, offsets, changed, ties = [], [], [], [], []
+    for s, row in enumerate(q):
+        top, low = max(row), min(row)
+        scale = 127.0 / (top - low) if top > low else 1.0
+        row8 = tuple(max(-127, min(0, round_half_away((v - top) * scale))) for v in row)
+        rows.append(row8)
+        scales.append(scale)
+        offsets.append(float(top))
         if sum(1 for v in row if v == top) > 1:
             ties.append(s)
         elif argmax(row) != argmax(row8):
             changed.append(s)
-    return Quantized(q8, scale, tuple(changed), tuple(ties))
+    return Quantized(tuple(rows), tuple(scales), tuple(offsets), tuple(changed), tuple(ties))
