@@ -28,7 +28,6 @@ def key_of(spec: dict) -> str:
 
 def sim_dict(scenario: str, overrides: dict | None = None) -> dict:
     """The resolved simulator config of a scenario with TOML-shaped overrides, as a dict."""
-    import bvq.sim.corridor  # noqa: F401  (registers the "corridor" kind and scenario)
     from bvq.sim.config import apply_overrides, config_to_dict, load_config
 
     cfg = load_config(scenario)
@@ -94,7 +93,6 @@ class _Recorder:
 
 def run_trial(spec: dict, policy_text: str | None = None) -> dict:
     """Run one trial spec; returns ``{"metrics": ..., "timing": ..., ["trajectory": ...]}``."""
-    import bvq.sim.corridor  # noqa: F401
     from bvq.experiments.episode import run_episode
     from bvq.experiments.registry import make_controller
     from bvq.pipeline.spec import build_pipeline

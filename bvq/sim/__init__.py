@@ -22,6 +22,8 @@ from bvq.sim.env import BvqEnv, RewardConfig
 from bvq.sim.maze import Layout, generate_layout, register_layout_kind
 from bvq.sim.world import Sensing, Tick, World
 
+from bvq.sim import corridor  # noqa: E402,F401  (registers the "corridor" layout and scenario)
+
 __all__ = [
     "SCENARIOS",
     "BvqEnv",
