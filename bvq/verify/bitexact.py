@@ -282,6 +282,49 @@ def arm_instructions(elf: Path, sc: Shortcut, work: Path, n: int = 200, seed: in
     return n, count / n
 
 
+def check_aux(policy: pf.Policy, target: str, core: Path, work: Path, seed: int) -> Row:
+    """Dead reckoning over every duty pair (at 8 headings) and the rail guard on a random walk,
+    C against ``pipeline/deadreckon.py`` and the guard rule."""
+    from bvq.codegen.core import FAULT_TICKS, RAIL_SHIFT, CoreOptions, dr_gain
+    from bvq.pipeline import deadreckon
+
+    p = policy.pipeline(target)
+    exe = work / f"aux-{target}"
+    tools.run(["gcc", "-O2", *tools.C_WARN, "-I", core, "-o", exe, tools.HARNESS_DIR / "aux_main.c", core / "bvq_policy.c"],
+              what="host gcc build (aux)")
+    gain, top = dr_gain(p, CoreOptions()), p.target.pwm_max
+    duty = np.arange(-top, top + 1, max(1, (2 * top + 1) // 512))
+    dl, dr, hd = (a.reshape(-1) for a in np.meshgrid(duty, duty, np.arange(0, 65536, 8192) + 5, indexing="ij"))
+    rec = np.zeros(len(dl), dtype=[("h", "<u2"), ("l", "<i2"), ("r", "<i2")])
+    rec["h"], rec["l"], rec["r"] = hd, dl, dr
+    (work / "aux-h.in").write_bytes(b"H" + struct.pack("<I", len(rec)) + rec.tobytes())
+    tools.run([exe, work / "aux-h.in", work / "aux-h.out"], what="aux harness")
+    got = np.fromfile(work / "aux-h.out", dtype="<u2").astype(np.int64)
+    want = np.array([deadreckon.heading_step(gain, int(h), int(a), int(b)) for h, a, b in zip(hd, dl, dr)])
+    bad = int((got != want).sum()) if len(got) == len(want) else len(want)
+    # the guard: random walk that dwells at and near both rails
+    rng = np.random.default_rng(seed)
+    rail, mx = p.target.adc_max >> RAIL_SHIFT, p.target.adc_max
+    choices = np.array([0, rail, rail + 1, mx // 2, mx - rail - 1, mx - rail, mx])
+    walk = choices[rng.integers(0, len(choices), (20_000, 2))]
+    walk = np.repeat(walk, rng.integers(1, 6, len(walk)), axis=0)
+    g_in = np.zeros(len(walk), dtype=[("l", "<u2"), ("r", "<u2")])
+    g_in["l"], g_in["r"] = walk[:, 0], walk[:, 1]
+    (work / "aux-g.in").write_bytes(b"G" + struct.pack("<I", len(g_in)) + g_in.tobytes())
+    tools.run([exe, work / "aux-g.in", work / "aux-g.out"], what="aux harness")
+    g_got = np.fromfile(work / "aux-g.out", dtype="u1")
+    count, g_want = 0, []
+    for l, r in walk.tolist():
+        at = any(a <= rail or a >= mx - rail for a in (l, r))
+        count = min(count + 1, FAULT_TICKS) if at else 0
+        g_want.append(int(count >= FAULT_TICKS))
+    bad_g = int((g_got != np.array(g_want)).sum()) if len(g_got) == len(g_want) else len(g_want)
+    n = len(want) + len(g_want)
+    return Row("host gcc, dead reckoning + rail guard", f"{p.target.name} ({p.target.adc_bits}-bit)", n, bad + bad_g,
+               "ok" if bad + bad_g == 0 else "FAIL",
+               f"{len(want)} heading steps (duty pairs x 8 headings) + {len(g_want)}-tick guard walk")
+
+
 def skipped(check: str, target: str, need: Iterable[str]) -> Row:
     return Row(check, target, status="skipped", note="not installed: " + ", ".join(need))
 
@@ -306,6 +349,8 @@ def verify(policy: pf.Policy, sizes: Sizes = Sizes(), work: Path | None = None) 
             else:
                 rows.append(check_host_sampled(sc10, core10, work, sizes.random_12bit, sizes.seed))
             rows.append(check_host_sampled(sc12, core12, work, sizes.random_12bit, sizes.seed))
+            rows.append(check_aux(policy, "arduino-mega", core10, work, sizes.seed))
+            rows.append(check_aux(policy, "stm32f103", core12, work, sizes.seed))
         if m := tools.missing("avr-gcc", "gcc", "libsimavr"):
             rows.append(skipped("avr-gcc, simavr", "arduino-mega", m))
         else:
