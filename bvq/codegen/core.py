@@ -50,7 +50,8 @@ def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str, opts
                 "bits": f.sectors.bit_length() - 1 if f.kind == "bearing" else 0,
             }
         )
-    labels = [state_label(p, s) for s in range(p.n_states)]
+    # each row records how to read it back: q ~= q8 / scale + offset (per-state quantization)
+    labels = [f"{state_label(p, s)}: /{sc:.4g} {off:+.4g}" for s, (sc, off) in enumerate(zip(qz.scales, qz.offsets))]
     rail = t.adc_max >> RAIL_SHIFT
     return {
         "target": t,
