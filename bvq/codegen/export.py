@@ -79,7 +79,11 @@ def render_files(p: pf.Policy, target: str, opts: ExportOptions | None = None) -
         files[d + opts.name + ".ino"] = render.render("arduino/sketch.ino.j2", ctx)
         files[d + "sketch.yaml"] = render.render("arduino/sketch.yaml.j2", ctx)
         return files, qz
-    files = {"src/" + k: v for k, v in {**core, **hooks}.items()}
+    link = opts.telemetry.files() if opts.telemetry else {}
+    if link:
+        link["bvq_port_usart1.h"] = render.render("stm32/bvq_port_usart1.h.j2", ctx)
+        link["bvq_port_usart1.c"] = render.render("stm32/bvq_port_usart1.c.j2", ctx)
+    files = {"src/" + k: v for k, v in {**core, **hooks, **link}.items()}
     for tpl, out in (
         ("stm32/main.c.j2", "src/main.c"),
         ("stm32/board.h.j2", "src/board.h"),
