@@ -1,5 +1,6 @@
 """Build the generated Mega sketch (arduino-builder, as DESIGN.md says) and the simavr pty
-harness, into a cache folder keyed by content so repeated runs do not rebuild."""
+harness, into a cache folder keyed by content so repeated runs do not rebuild; and the STM32
+project's QEMU image with its own Makefile (``make emu``)."""
 
 from __future__ import annotations
 
@@ -64,3 +65,15 @@ def build_simavr_pty(build_root: str | Path) -> Path:
           "-lsimavr", "-lsimavrparts", "-lutil", "-lpthread"], "building the simavr pty harness")
     tmp.replace(out)
     return out
+
+
+def build_stm32_emu(project_dir: str | Path) -> Path:
+    """``make -C project_dir emu``: the QEMU stm32vldiscovery image (``-DBVQ_EMULATOR``)."""
+    project_dir = Path(project_dir)
+    if not (project_dir / "Makefile").is_file():
+        raise BvqError(f"{project_dir}: no Makefile (not an STM32 project from bvq export)")
+    _run(["make", "-C", str(project_dir), "emu"], "building the STM32 emulator image")
+    elfs = sorted(project_dir.glob("*-qemu.elf"))
+    if len(elfs) != 1:
+        raise BvqError(f"{project_dir}: make emu left {len(elfs)} *-qemu.elf files")
+    return elfs[0]
