@@ -53,7 +53,7 @@ def test_qbv_int8_and_reflex_between_decisions():
     p = build_pipeline(reflex=Reflex(2.0, 300))
     q = [[0.0, 1.0, 0.5, 0.25] for _ in range(40)]
     ctl = QBV(p, q, decision_ticks=2, quantized=True)
-    assert ctl.q[0] == [0, 127, 64, 32] and ctl.memory_bytes() < 1024
+    assert ctl.q[0] == [-127, 0, -64, -95] and ctl.memory_bytes() < 1024  # per-row advantages
     ctl.reset(None)
     ctl.act(None, _sense())
     near = _sense(mm_l=100, mm_r=800)
