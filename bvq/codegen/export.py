@@ -12,7 +12,7 @@ import json
 import os
 import shutil
 import tempfile
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from bvq.codegen import cemit, mega, render
@@ -81,6 +81,7 @@ def render_files(p: pf.Policy, target: str, opts: ExportOptions | None = None) -
         return files, qz
     link = opts.telemetry.files() if opts.telemetry else {}
     if link:
+        ctx.update(asdict(opts.telemetry))  # rate, timeout, baud for the README
         link["bvq_port_usart1.h"] = render.render("stm32/bvq_port_usart1.h.j2", ctx)
         link["bvq_port_usart1.c"] = render.render("stm32/bvq_port_usart1.c.j2", ctx)
     files = {"src/" + k: v for k, v in {**core, **hooks, **link}.items()}
