@@ -12,8 +12,9 @@ distances on every tick (as :mod:`bvq.sim.env` and the robot do). Its reward is:
     r = step                         once per decision (the paper's "-0.1 per timestep")
       + collision * new contacts     during the decision's ticks
       + goal                         if the goal was reached
-      + gamma * Phi(s') - Phi(s)     potential-based shaping (Ng et al. 1999), Phi = -k * d_goal,
-                                     Phi(terminal) = 0; k = 0 switches it off
+      + g * Phi(s') - Phi(s)         potential-based shaping, Phi = -k * d_goal, Phi(terminal) = 0,
+                                     k = 0 switches it off; g = gamma (shaping_kind "ng", Ng et
+                                     al. 1999) or g = 1 (shaping_kind "progress": k * metres gained)
       - c * E                        energy cost: E = electrical joules drawn from the pack during
                                      the decision's ticks (bvq.experiments.energy); c = 0: off
 
@@ -23,6 +24,9 @@ and the update is ``Q[s,a] += alpha * (r + gamma * max Q[s'] - Q[s,a])`` (no boo
 reaching the goal; a step-cap truncation does bootstrap). Exploration is epsilon-greedy with
 epsilon falling linearly from ``eps_start`` at the first episode to ``eps_end`` at the last
 (or at ``eps_decay_episodes``).
+
+With ``average_last = N`` the returned table is the mean of the tables after each of the last N
+episodes (iterate averaging); the log still shows the live table.
 
 All randomness comes from one ``numpy.random.Generator`` seeded with the training seed: it
 draws each episode's world seed, the layout (for many-layout variants) and, per episode, one
@@ -66,8 +70,10 @@ class TrainConfig:
     stop_at_plateau: bool = False
     decision_ticks: int = 1  #: control ticks (20 ms) per decision
     shaping: float = 0.0  #: k in Phi = -k * distance to goal [reward per metre]
+    shaping_kind: str = "ng"  #: "ng": gamma*Phi(s') - Phi(s); "progress": Phi(s') - Phi(s)
     energy_cost: float = 0.0  #: c: reward per joule of electrical energy (docs/energy.md)
     layouts: str = "single"  #: "single": the paper's one training maze; "many": a new one each episode
+    average_last: int = 0  #: >0: the result is the mean of the tables after each of the last N episodes
 
     def __post_init__(self):
         if self.episodes < 1:
@@ -80,6 +86,8 @@ class TrainConfig:
             raise BvqError("decision_ticks must be at least 1")
         if self.layouts not in ("single", "many"):
             raise BvqError(f"layouts must be 'single' or 'many', not {self.layouts!r}")
+        if self.shaping_kind not in ("ng", "progress"):
+            raise BvqError(f"shaping_kind must be 'ng' or 'progress', not {self.shaping_kind!r}")
         if self.window < 2:
             raise BvqError("window must be at least 2 episodes")
 
@@ -142,6 +150,7 @@ def train(
     alpha, gamma = cfg.alpha, cfg.gamma
     r_goal, r_coll, r_step = cfg.goal_reward, cfg.collision_reward, cfg.step_reward
     k_shape = cfg.shaping
+    g_shape = gamma if cfg.shaping_kind == "ng" else 1.0
     e_cost = cfg.energy_cost
     meters = None
     if e_cost:
@@ -155,6 +164,10 @@ def train(
     fixed = None if pipeline.reflex_gain_q8 else [(l / pwm, r / pwm) for l, r in pipeline.duties]
     single_layout = layouts.train_layout(seed)
     n_stages = len(worlds)
+
+    avg_from = cfg.episodes - cfg.average_last if cfg.average_last > 0 else cfg.episodes
+    acc = [[0.0] * n_a for _ in range(n_s)] if cfg.average_last > 0 else None
+    n_acc = 0
 
     for ep in range(cfg.episodes):
         stage = min(n_stages - 1, ep * n_stages // cfg.episodes)
@@ -229,7 +242,7 @@ def train(
                     r -= e_cost * (meter.energy_j - e0)
                 if k_shape:
                     phi2 = -k_shape * goal_distance(world)
-                    r += gamma * phi2 - phi
+                    r += g_shape * phi2 - phi
                     phi = phi2
                 row2 = q[s2]
                 best2 = row2[0]
@@ -246,6 +259,11 @@ def train(
                 break
         visited[s] = True
 
+        if ep >= avg_from:
+            for ra, rq in zip(acc, q):
+                for j in range(n_a):
+                    ra[j] += rq[j]
+            n_acc += 1
         stab = stability.update(ep, q, visited)
         q_mean = sum(max(rw) for rw in q) / n_s
         entry = (
@@ -262,4 +280,8 @@ def train(
         if result.stopped_at_plateau:
             break
     result.plateau_episode = plateau.episode
+    if n_acc:
+        # Tail (Polyak) averaging: the snapshot at the last episode is one noisy draw of a table
+        # still moving with alpha = 0.1 and epsilon = 0.1; the mean over the tail is steadier.
+        result.q = [[v / n_acc for v in row] for row in acc]
     return result

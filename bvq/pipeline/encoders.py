@@ -50,6 +50,7 @@ class Encoder:
 
 
 _DIST_EDGES = (100, 200, 300, 400)  # 0-50 cm in 10 cm intervals, clamped to 0..4
+_WIDE_EDGES = (150, 300, 450, 600)  # 0-60 cm in 15 cm intervals, clamped to 0..4
 
 ENCODERS: dict[str, Encoder] = {
     e.name: e
@@ -73,6 +74,17 @@ ENCODERS: dict[str, Encoder] = {
                 Feature("bearing", sectors=8),
             ),
             "contact bit, which side is nearer, min distance and bearing: 160 states",
+        ),
+        Encoder(
+            "wide",
+            (Feature("dmin", _WIDE_EDGES), Feature("bearing", sectors=8)),
+            "min(dL, dR) in 15 cm bins over 0-60 cm (a 60 cm BV reflex's range) x 8 bearing "
+            "sectors: 40 states",
+        ),
+        Encoder(
+            "wide-contact",
+            (Feature("contact"), Feature("dmin", _WIDE_EDGES), Feature("bearing", sectors=8)),
+            "the wide encoder plus the contact/stall bit: 80 states",
         ),
     )
 }
