@@ -92,6 +92,17 @@ ACTION_SETS: dict[str, ActionSet] = {
             "for a BV reflex underneath: forward, half speed, gentle veers (the classical BV's goal "
             "bias) and the paper's slight turns, both ways",
         ),
+        ActionSet(
+            "veer",
+            (
+                Action("forward", 0.8, 0.8),
+                Action("slow", 0.4, 0.4),
+                Action("veer_left", 0.7, 0.9),
+                Action("veer_right", 0.9, 0.7),
+            ),
+            "for a BV reflex underneath: forward, half speed and gentle veers only; all avoidance "
+            "steering is left to the reflex",
+        ),
     )
 }
 
