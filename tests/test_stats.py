@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy import stats as sps
 
-from bvq.experiments.stats import mean_ci95, welch, wilson_ci95
+from bvq.stats import mean_ci95, welch, wilson_ci95
 
 
 def test_welch_matches_scipy_and_hand_df():

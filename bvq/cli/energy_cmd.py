@@ -84,7 +84,7 @@ def _run_grid(cells, trials, eval_seed, jobs):
 
 
 def _mean_ci(xs):
-    from bvq.experiments.stats import mean_ci95
+    from bvq.stats import mean_ci95
 
     return mean_ci95(xs)
 
@@ -239,7 +239,7 @@ def _plot(table, scens, labels, trials, eval_seed, path, command_line):
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None)
 def compare_cmd(pol_a, pol_b, scenarios, trials, eval_seed, quantized, jobs, json_path):
     """Two policies on the same unseen layouts: Welch t-tests on collisions, success, path, energy."""
-    from bvq.experiments.stats import format_p, welch
+    from bvq.stats import format_p, welch
 
     ctrl = "qbv_int8" if quantized else "qbv_float"
     scens = [s.strip() for s in scenarios.split(",") if s.strip()]

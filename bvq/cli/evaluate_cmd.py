@@ -54,7 +54,7 @@ def command(policy_path, scenario, trials, quantized, seed, toml, json_path):
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     from bvq import atomic
-    from bvq.experiments.stats import format_p
+    from bvq.stats import format_p
     from bvq.learn import layouts
     from bvq.pipeline import policy as pf
     from bvq.sim.config import load_config

@@ -18,7 +18,7 @@ from typing import Sequence
 import numpy as np
 
 from bvq.experiments.registry import LABELS
-from bvq.experiments.stats import format_p, mean_ci95, welch, wilson_ci95
+from bvq.stats import format_p, mean_ci95, welch, wilson_ci95
 
 TICK_US = 20_000.0  #: one 50 Hz control period: the decision budget
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from typing import Callable, Sequence
 
 from bvq.experiments.episode import EpisodeResult, run_episode
-from bvq.experiments.stats import Welch, mean_ci95, welch, wilson_ci95
+from bvq.stats import Welch, mean_ci95, welch, wilson_ci95
 from bvq.learn import layouts
 
 

@@ -53,7 +53,7 @@ def run_one(name: str, episodes: int, seed: int, trials: int, out: str, scenario
 
 
 def table(rows: list[dict]) -> str:
-    from bvq.experiments.stats import format_p
+    from bvq.stats import format_p
 
     head = ("| variant | table | Q-BV success | Q-BV coll./ep | BV success | BV coll./ep | Welch t (df) | p "
             "| int8 success | int8 coll./ep | int8 p | train wall |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n")

@@ -1,4 +1,7 @@
-"""Two-sample statistics for the reports: Welch's t-test, effect size, confidence intervals."""
+"""Two-sample statistics for the reports: Welch's t-test, effect size, confidence intervals.
+
+A leaf (numpy and scipy only), so training, evaluation and the CLI can all use it.
+"""
 
 from __future__ import annotations
 
