@@ -4,7 +4,7 @@ from types import SimpleNamespace
 
 import pytest
 
-from bvq.experiments.energy import EnergyMeter
+from bvq.sim.energy import EnergyMeter
 from bvq.sim.power import DEFAULT_MODEL
 
 DT = 0.02

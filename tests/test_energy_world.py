@@ -2,8 +2,8 @@
 
 import pytest
 
-from bvq.experiments.energy import EnergyMeter
 from bvq.sim.config import SimConfig, apply_overrides
+from bvq.sim.energy import EnergyMeter
 
 pytest.importorskip("pymunk")
 from bvq.sim.world import World  # noqa: E402

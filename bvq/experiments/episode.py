@@ -7,7 +7,7 @@ import time
 from dataclasses import dataclass, field
 
 from bvq.controllers.base import Controller
-from bvq.experiments.energy import EnergyMeter
+from bvq.sim.energy import EnergyMeter
 
 LOW_SPEED_MPS = 0.10  #: contacts slower than this count as "low-speed" (paper section 4.4)
 

@@ -154,7 +154,7 @@ def train(
     e_cost = cfg.energy_cost
     meters = None
     if e_cost:
-        from bvq.experiments.energy import EnergyMeter
+        from bvq.sim.energy import EnergyMeter
 
         meters = [EnergyMeter.for_world(w) for w in worlds]
     ticks = cfg.decision_ticks

@@ -1,6 +1,6 @@
 """Electrical power of the robot: two DC gearmotors on an H-bridge, constant electronics, a battery.
 
-Pure arithmetic (no pymunk, no world): the energy meter in :mod:`bvq.experiments.energy`
+Pure arithmetic (no pymunk, no world): the energy meter in :mod:`bvq.sim.energy`
 feeds it, per 50 Hz tick, each wheel's applied PWM fraction and actual angular speed.
 Every number below names its source; ``docs/energy.md`` explains the choices.
 

@@ -6,15 +6,16 @@ rad/s, from the chassis motion after the tick's contacts, rolling without slip).
 pushing a wall therefore has its wheels near 0 rad/s and draws near stall current, although
 the world's velocity-controlled drive keeps its commanded wheel speed. Each tick is
 integrated at the midpoint of the wheel speeds at its start and end, with the tick's duty.
+
+Part of the simulator because the trainer (energy cost) and the episode runner both meter ticks.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from functools import lru_cache
 
-from bvq.sim.power import PAPER_BATTERY_LIFE_H, PowerModel, battery_life_h
+from bvq.sim.power import PowerModel, battery_life_h
 
 
 @dataclass(frozen=True)
@@ -112,9 +113,3 @@ class EnergyMeter:
             motor_energy_j=self.motor_energy_j,
             battery_life_h=battery_life_h(self.model.battery, self.mean_power_w),
         )
-
-
-def battery_life_text(mean_power_w: float, model: PowerModel) -> str:
-    """E.g. "9.4 h (paper ~6 h)" for a report cell."""
-    h = model.battery_life_h(mean_power_w)
-    return ("inf" if math.isinf(h) else f"{h:.1f} h") + f" (paper ~{PAPER_BATTERY_LIFE_H:g} h)"
