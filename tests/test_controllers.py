@@ -76,8 +76,8 @@ def _steer_table():
 @pytest.mark.parametrize("name", ["classical_bv", "wall_follow", "astar", "potential_fields", "dwa",
                                   "qbv_float", "qbv_int8"])
 def test_reaches_goal_in_empty_arena(name):
+    from bvq.controllers.episode import run_episode
     from bvq.controllers.qbv import QBV
-    from bvq.experiments.episode import run_episode
     from bvq.experiments.registry import make_controller
 
     world = _empty_world()

@@ -23,7 +23,7 @@ def command(port, baud, policy_path, scenario, seed, target, max_steps, compare)
     """Firmware in the loop: the board decides, the simulator moves."""
     from dataclasses import replace
 
-    from bvq.experiments.episode import run_episode
+    from bvq.controllers.episode import run_episode
     from bvq.hil.controller import HilController, RecordingQBV, compare_runs
     from bvq.pipeline import policy as pf
     from bvq.sim.config import load_config

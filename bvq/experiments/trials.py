@@ -93,7 +93,7 @@ class _Recorder:
 
 def run_trial(spec: dict, policy_text: str | None = None) -> dict:
     """Run one trial spec; returns ``{"metrics": ..., "timing": ..., ["trajectory": ...]}``."""
-    from bvq.experiments.episode import run_episode
+    from bvq.controllers.episode import run_episode
     from bvq.experiments.registry import make_controller
     from bvq.pipeline.spec import build_pipeline
     from bvq.sim.config import config_from_dict

@@ -12,9 +12,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
-from bvq.experiments.episode import EpisodeResult, run_episode
-from bvq.stats import Welch, mean_ci95, welch, wilson_ci95
+from bvq.controllers.episode import EpisodeResult, run_episode
 from bvq.learn import layouts
+from bvq.stats import Welch, mean_ci95, welch, wilson_ci95
 
 
 @dataclass
