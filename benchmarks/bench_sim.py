@@ -157,7 +157,7 @@ def run_irsim(world: World, steps: int) -> dict:
 
 def run_train(scenario: str, episodes: int) -> None:
     """Wall and CPU time of the real trainer (``bvq train``'s code path, no files written)."""
-    from bvq.cli.train_cmd import train_policy
+    from bvq.learn.train import train_policy
 
     t0, c0 = time.perf_counter(), time.process_time()
     policy, result, variant = train_policy(scenario, episodes, 0, None, None)

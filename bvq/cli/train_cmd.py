@@ -30,59 +30,6 @@ def _progress(episodes: int, label: str):
     )
 
 
-def prepare(scenario: str, episodes: int, seed: int, variant_name: str | None, toml: str | None,
-            stop_at_plateau: bool = False):
-    """Resolve and check everything training needs, before any episode runs.
-
-    Each training world is reset once on the first training layout, so an impossible maze
-    fails here with one line instead of in the middle of a progress bar.
-    """
-    from bvq.learn import layouts
-    from bvq.learn.variants import get_variant, training_configs
-    from bvq.sim.config import load_config
-    from bvq.sim.world import World
-
-    variant = get_variant(variant_name)
-    cfg = load_config(scenario, toml)
-    tcfg = variant.train_config(episodes, stop_at_plateau)
-    pipe = variant.pipeline(cfg.sensor.target)
-    worlds = [World(c, pipeline=pipe) for c in training_configs(variant, cfg)]
-    for w in worlds:
-        w.reset(0, layouts.train_layout(seed))
-    return variant, cfg, tcfg, pipe, worlds
-
-
-def train_policy(scenario: str, episodes: int, seed: int, variant_name: str | None,
-                 toml: str | None, stop_at_plateau: bool = False, on_episode=None, prepared=None):
-    """Train and return ``(policy, result, variant)``; raises BvqError on bad input."""
-    from bvq.learn import qlearn
-    from bvq.pipeline.policy import Policy
-    from bvq.sim.config import config_to_dict
-
-    variant, cfg, tcfg, pipe, worlds = prepared or prepare(scenario, episodes, seed, variant_name, toml, stop_at_plateau)
-    result = qlearn.train(worlds, pipe, tcfg, seed, on_episode=on_episode)
-    training = {
-        "seed": seed,
-        "episodes": episodes,
-        "scenario": scenario,
-        "decision_ticks": tcfg.decision_ticks,
-        "target": cfg.sensor.target,
-        "train_config": {k: getattr(tcfg, k) for k in sorted(tcfg.__dataclass_fields__)},
-        "variant": variant.describe(),
-        "result": result.summary(tcfg.window),
-    }
-    policy = Policy(
-        q=[[float(v) for v in row] for row in result.q],
-        encoder=variant.encoder,
-        actions=variant.actions,
-        reflex=variant.reflex,
-        variant=variant.name,
-        config={"scenario": scenario, "sim": config_to_dict(cfg)},
-        training=training,
-    )
-    return policy, result, variant
-
-
 @click.command("train")
 @click.option("--scenario", default="static", show_default=True, help="static, dynamic or noisy")
 @click.option("--episodes", type=click.IntRange(min=1), default=5000, show_default=True)
@@ -100,6 +47,7 @@ def train_policy(scenario: str, episodes: int, seed: int, variant_name: str | No
 def command(scenario, episodes, seed, output, variant, toml, log_path, plot_path, no_plot, stop_at_plateau):
     """Train a Q-table (the paper's Q-learning) and write a versioned policy file."""
     from bvq.learn import curves, trainlog
+    from bvq.learn.train import prepare, train_policy
     from bvq.pipeline import policy as pf
 
     out = Path(output)

@@ -135,8 +135,8 @@ def run_trial(spec: dict, policy_text: str | None = None) -> dict:
 
 def run_training(spec: dict) -> dict:
     """Train the Q-BV; returns the policy file text and the per-episode CSV log."""
-    from bvq.cli.train_cmd import train_policy
     from bvq.learn import trainlog
+    from bvq.learn.train import train_policy
     from bvq.pipeline.policy import dumps
 
     policy, result, _ = train_policy(spec["scenario"], spec["episodes"], spec["seed"], spec["variant"],

@@ -23,8 +23,8 @@ from pathlib import Path
 def run_one(name: str, episodes: int, seed: int, trials: int, out: str, scenario: str = "static") -> dict:
     from bvq import atomic
     from bvq.cli.evaluate_cmd import evaluate_policy
-    from bvq.cli.train_cmd import train_policy
     from bvq.learn import trainlog
+    from bvq.learn.train import train_policy
     from bvq.pipeline import policy as pf
 
     d = Path(out)

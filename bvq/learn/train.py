@@ -1,0 +1,54 @@
+"""A named variant trained into a policy: the one code path of ``bvq train``, ``bvq experiment``
+and the variant sweep, so the same seed gives the same policy bytes from all three."""
+
+from __future__ import annotations
+
+from bvq.learn import layouts, qlearn
+from bvq.learn.variants import get_variant, training_configs
+from bvq.pipeline.policy import Policy
+from bvq.sim.config import config_to_dict, load_config
+from bvq.sim.world import World
+
+
+def prepare(scenario: str, episodes: int, seed: int, variant_name: str | None, toml: str | None,
+            stop_at_plateau: bool = False):
+    """Resolve and check everything training needs, before any episode runs.
+
+    Each training world is reset once on the first training layout, so an impossible maze
+    fails here with one line instead of in the middle of a progress bar.
+    """
+    variant = get_variant(variant_name)
+    cfg = load_config(scenario, toml)
+    tcfg = variant.train_config(episodes, stop_at_plateau)
+    pipe = variant.pipeline(cfg.sensor.target)
+    worlds = [World(c, pipeline=pipe) for c in training_configs(variant, cfg)]
+    for w in worlds:
+        w.reset(0, layouts.train_layout(seed))
+    return variant, cfg, tcfg, pipe, worlds
+
+
+def train_policy(scenario: str, episodes: int, seed: int, variant_name: str | None,
+                 toml: str | None, stop_at_plateau: bool = False, on_episode=None, prepared=None):
+    """Train and return ``(policy, result, variant)``; raises BvqError on bad input."""
+    variant, cfg, tcfg, pipe, worlds = prepared or prepare(scenario, episodes, seed, variant_name, toml, stop_at_plateau)
+    result = qlearn.train(worlds, pipe, tcfg, seed, on_episode=on_episode)
+    training = {
+        "seed": seed,
+        "episodes": episodes,
+        "scenario": scenario,
+        "decision_ticks": tcfg.decision_ticks,
+        "target": cfg.sensor.target,
+        "train_config": {k: getattr(tcfg, k) for k in sorted(tcfg.__dataclass_fields__)},
+        "variant": variant.describe(),
+        "result": result.summary(tcfg.window),
+    }
+    policy = Policy(
+        q=[[float(v) for v in row] for row in result.q],
+        encoder=variant.encoder,
+        actions=variant.actions,
+        reflex=variant.reflex,
+        variant=variant.name,
+        config={"scenario": scenario, "sim": config_to_dict(cfg)},
+        training=training,
+    )
+    return policy, result, variant
