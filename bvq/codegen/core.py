@@ -36,9 +36,18 @@ def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str, opts
     t = p.target
     if p.n_states > 65535 or p.n_actions > 255:
         raise BvqError(f"{p.n_states} states x {p.n_actions} actions is too large for the C core")
-    worst = max(a - b for a, b in zip(p.lut, p.lut[1:])) * ((1 << p.lut_shift) - 1)
-    if worst > 0xFFFF:
+    steps = [a - b for a, b in zip(p.lut, p.lut[1:])]
+    step = max(steps)
+    if min(steps) < 0:
+        raise BvqError("the LUT rises somewhere: the C interpolation needs it non-increasing")
+    # bvq_mm interpolates with one 8 x 8 -> 16 bit product when every step fits a byte
+    # and the fraction has at most 8 bits, else with a 16-bit product (the old path)
+    step8 = step <= 0xFF and p.lut_shift <= 8
+    if not step8 and step * ((1 << p.lut_shift) - 1) > 0xFFFF:
         raise BvqError("LUT steps too steep for 16-bit interpolation")
+    chunks, q_src = row_reads(p.n_actions)
+    mul = reflex_mul(p)
+    prox_max = max(0, p.reflex_range_mm - min(p.lut))  # mm never reads below the LUT's least
     features = []
     for k, f in enumerate(p.encoder.features):
         features.append(
@@ -65,9 +74,19 @@ def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str, opts
         "features": features,
         "reflex": bool(p.reflex_gain_q8),
         "reflex_gain_q8": p.reflex_gain_q8,
-        "reflex_mul": reflex_mul(p),
+        "reflex_mul": mul,
         "reflex_range_mm": p.reflex_range_mm,
+        "reflex_prox_max": prox_max,
+        # a byte-wide proximity only with the 8-bit product: in the others a
+        # uint8_t would promote to (16-bit, signed) int and gain * prox overflow
+        "reflex_prox8": mul == "u8" and prox_max <= 0xFF,
+        "cut_type": {"u32": "uint32_t", "s32": "int32_t"}.get(mul, "uint16_t"),
+        "state_type": "uint8_t" if p.n_states <= 256 else "uint16_t",
         "lut_shift": p.lut_shift,
+        "lut_step_max": step,
+        "lut_step8": step8,
+        "row_chunks": chunks,
+        "q_src": q_src,
         "rail": rail,
         "fault_ticks": FAULT_TICKS,
         "dr_gain_q8": dr_gain(p, opts),
@@ -84,9 +103,44 @@ def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str, opts
     }
 
 
+def row_reads(n_actions: int) -> tuple[list[dict], list[dict]]:
+    """How the C reads one Q row: words of 4, then 2, then 1 byte, and where each action sits.
+
+    >>> chunks, src = row_reads(6)
+    >>> [(c["k"], c["off"], c["n"]) for c in chunks]
+    [(0, 0, 4), (1, 4, 2)]
+    >>> [(s["k"], s["shift"]) for s in src]
+    [(0, 0), (0, 8), (0, 16), (0, 24), (1, 0), (1, 8)]
+    """
+    chunks: list[dict] = []
+    src: list[dict] = []
+    off = 0
+    for n in (4, 2, 1):
+        while n_actions - off >= n:
+            k = len(chunks)
+            chunks.append({"k": k, "off": off, "n": n})
+            src += [{"k": k, "shift": 8 * j} for j in range(n)]
+            off += n
+    return chunks, src
+
+
 def reflex_mul(p: Pipeline) -> str:
-    """The cheapest C product that is exact for every proximity 0..range_mm."""
+    """The cheapest C product that is exact for every proximity 0..range_mm.
+
+    ``u8``: gain < 256 takes 8 x 8 bit products, and with every duty within +-pwm_max
+    (and 2 * pwm_max a 16-bit int) only the lower clamp can bite (``bvq_cut``, ``bvq_less``).
+
+    >>> from bvq.pipeline.actions import Reflex
+    >>> from bvq.pipeline.spec import build_pipeline
+    >>> [reflex_mul(build_pipeline("wide", "veer", Reflex(g, r), t))
+    ...  for g, r, t in [(3.0, 600, "arduino-mega"), (4.0, 250, "arduino-mega"),
+    ...                  (3.0, 600, "stm32f103"), (-1.0, 300, "arduino-mega")]]
+    ['u8', 'u16', 'u32', 's32']
+    """
     g, top = p.reflex_gain_q8, p.reflex_range_mm
+    pwm = p.target.pwm_max
+    if 0 <= g <= 0xFF and pwm <= 0x3FFF and all(abs(d) <= pwm for lr in p.duties for d in lr):
+        return "u8"
     if 0 <= g and g * top <= 0xFFFF:
         return "u16"
     if 0 <= g <= 0xFFFF:
