@@ -5,7 +5,7 @@ import random
 
 import pytest
 
-from bvq.codegen import cemit, export as ex, mega
+from bvq.codegen import cemit, core, export as ex, mega
 from bvq.codegen.core import state_label
 from bvq.errors import BvqError
 from bvq.pipeline.actions import ACTION_SETS, Reflex
@@ -14,6 +14,17 @@ from bvq.pipeline.policy import Policy
 from toolchain import require
 
 VARIANTS = [(e, a, r) for e in ENCODERS for a in ACTION_SETS for r in (None, Reflex(2.0, 300))]
+
+#: one pipeline per C product of the reflex (bvq.codegen.core.reflex_mul) and proximity
+#: width, with the product each target gets; Reflex(2.0, 300) (Mega u8 with a byte-wide
+#: proximity, STM32 u32) is in VARIANTS above
+REFLEX_PATHS = [
+    (("wide-contact", "veer", Reflex(3.0, 600)), "u8", "u32"),  # Mega: 16-bit proximity
+    (("paper", "veer", Reflex(0.5, 600)), "u8", "u8"),  # 16-bit proximity on both
+    (("paper", "paper", Reflex(0.5, 300)), "u8", "u8"),  # byte proximity on both
+    (("wide", "veer", Reflex(4.0, 250)), "u16", "u32"),  # gain > 255 but gain * range fits
+    (("paper", "spin-reverse", Reflex(-1.0, 300)), "s32", "s32"),
+]
 
 
 def random_policy(encoder="paper", actions="paper", reflex=None, seed=0):
@@ -27,6 +38,10 @@ def random_policy(encoder="paper", actions="paper", reflex=None, seed=0):
 
 def test_cemit_doctests():
     assert doctest.testmod(cemit).failed == 0
+
+
+def test_core_doctests():
+    assert doctest.testmod(core).failed == 0
 
 
 @pytest.mark.parametrize("bad", ["", "1abc", "a-b", "int", "while", "__x", "_Foo", "é"])
@@ -107,7 +122,7 @@ def test_core_compiles_warning_free_every_variant(tmp_path, cc, flags):
     require(cc)
     import subprocess
 
-    for i, (e, a, r) in enumerate(VARIANTS):
+    for i, (e, a, r) in enumerate(VARIANTS + [v for v, _, _ in REFLEX_PATHS]):
         for target in ("arduino-mega", "stm32f103"):
             d = tmp_path / f"{i}-{target}"
             files, _ = ex.render_files(random_policy(e, a, r, seed=i), "c-header", ex.ExportOptions(header_target=target))

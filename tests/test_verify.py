@@ -11,7 +11,7 @@ from bvq.pipeline.actions import Reflex
 from bvq.pipeline.quantize import quantize
 from bvq.verify import bitexact, tools
 from bvq.verify.expected import Shortcut, random_vectors, self_check
-from test_codegen import VARIANTS, random_policy
+from test_codegen import REFLEX_PATHS, VARIANTS, random_policy
 from toolchain import require, require_file
 
 SMALL = bitexact.Sizes(full_grid_10bit=False, random_12bit=20_000, random_avr=2_000, random_arm=2_000, self_check=2_000)
@@ -101,3 +101,57 @@ def test_variants_on_avr_and_arm(tmp_path):
     for i, v in enumerate([VARIANTS[-1], VARIANTS[7]]):
         rows = bitexact.verify(random_policy(*v, seed=20 + i), SMALL, tmp_path / str(i))
         assert all(r.status == "ok" for r in rows), bitexact.table(rows)
+
+
+def _host_and_avr(pol, tmp_path):
+    """Sampled host gcc (10- and 12-bit) and simavr rows: the AVR is where int has 16 bits."""
+    rows = []
+    for target in ("arduino-mega", "stm32f103"):
+        sc = Shortcut(pol.pipeline(target), quantize(pol.q).q8)
+        w = tmp_path / target
+        core = bitexact._core(pol, target, w)
+        rows.append(bitexact.check_host_sampled(sc, core, w, 5_000, 1, cross=False))
+        if target == "arduino-mega":
+            rows.append(bitexact.check_avr(sc, core, w, 2_000, 1))
+    return rows
+
+
+@pytest.mark.toolchain
+@pytest.mark.parametrize("variant,mega_mul,stm32_mul", REFLEX_PATHS,
+                         ids=[f"{v[0]}-{v[2].gain}-{v[2].range_mm}" for v, _, _ in REFLEX_PATHS])
+def test_every_reflex_product_is_bit_exact(tmp_path, variant, mega_mul, stm32_mul):
+    require("gcc", "avr-gcc")
+    require_file("/usr/include/simavr/sim_avr.h", "libsimavr-dev")
+    from bvq.codegen.core import reflex_mul
+
+    pol = random_policy(*variant, seed=30)
+    assert (reflex_mul(pol.pipeline("arduino-mega")), reflex_mul(pol.pipeline("stm32f103"))) == (mega_mul, stm32_mul)
+    rows = _host_and_avr(pol, tmp_path)
+    assert all(r.status == "ok" and r.mismatches == 0 for r in rows), bitexact.table(rows)
+    if variant[1] == "veer" and variant[2] == Reflex(3.0, 600):
+        # the reflex pipeline likely to ship: issue 3 requires decide <= 20 us at 16 MHz
+        assert rows[1].extra["decide_cycles_max"] <= 20 * 16, rows[1].note
+
+
+@pytest.mark.toolchain
+def test_steep_lut_falls_back_to_16_bit_interpolation(tmp_path, monkeypatch):
+    """A LUT step over 255 mm cannot use bvq_mm's 8 x 8 product: the export takes the 16-bit
+    one, still bit-exact; a LUT too steep even for that, or one that rises, is refused."""
+    require("gcc", "avr-gcc")
+    require_file("/usr/include/simavr/sim_avr.h", "libsimavr-dev")
+    from bvq.codegen.export import ExportOptions, render_files
+    from bvq.errors import BvqError
+    from bvq.pipeline import spec
+
+    real = spec.build_lut
+    monkeypatch.setattr(spec, "build_lut", lambda t: tuple(3 * v for v in real(t)))
+    pol = random_policy("paper", "veer", Reflex(3.0, 600), seed=31)
+    assert max(a - b for a, b in zip(pol.pipeline().lut, pol.pipeline().lut[1:])) > 255
+    files, _ = render_files(pol, "c-header")
+    assert "lo = BVQ_RD16(k + 1);" in files["bvq_policy.c"]
+    rows = _host_and_avr(pol, tmp_path)
+    assert all(r.status == "ok" and r.mismatches == 0 for r in rows), bitexact.table(rows)
+    for lut in (lambda t: tuple(300 * v for v in real(t)), lambda t: tuple(reversed(real(t)))):
+        monkeypatch.setattr(spec, "build_lut", lut)
+        with pytest.raises(BvqError, match="LUT"):
+            render_files(pol, "c-header", ExportOptions())
