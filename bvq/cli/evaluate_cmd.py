@@ -14,26 +14,6 @@ def default_policy_path() -> Path:
     return Path(__file__).resolve().parent.parent / "data" / "default_policy.json"
 
 
-def evaluate_policy(policy_path, scenario, trials, quantized, seed, toml, on_trial=None):
-    """Run both controllers; returns ``(summaries, tests, policy)``."""
-    from bvq.controllers.classical_bv import ClassicalBV
-    from bvq.controllers.qbv import QBV
-    from bvq.learn import evaluate as ev
-    from bvq.pipeline import policy as pf
-    from bvq.sim.config import load_config
-    from bvq.sim.world import World
-
-    policy = pf.load(policy_path)
-    cfg = load_config(scenario, toml)
-    qbv = QBV.from_policy(policy, quantized=quantized, target=cfg.sensor.target)
-    bv = ClassicalBV()
-    world = World(cfg, pipeline=qbv.pipeline)
-    runs = ev.run_trials(world, [qbv, bv], seed, trials, on_trial)
-    sums = [ev.summarize(c.name, runs[c.name], c.memory_bytes()) for c in (qbv, bv)]
-    tests = ev.compare(runs[qbv.name], runs[bv.name])
-    return sums, tests, policy
-
-
 def _fmt_ci(m) -> str:
     return "n/a" if m is None else f"{m[0]:.2f} [{m[1]:.2f}, {m[2]:.2f}]"
 
@@ -54,11 +34,12 @@ def command(policy_path, scenario, trials, quantized, seed, toml, json_path):
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     from bvq import atomic
-    from bvq.stats import format_p
+    from bvq.experiments.evaluate import evaluate_policy
     from bvq.learn import layouts
     from bvq.pipeline import policy as pf
     from bvq.sim.config import load_config
     from bvq.sim.world import World
+    from bvq.stats import format_p
 
     path = Path(policy_path) if policy_path else default_policy_path()
     policy = pf.load(path)

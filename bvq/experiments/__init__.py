@@ -1,1 +1,5 @@
-"""Trials, statistics and figures: the paper's experiments rebuilt from our own runs."""
+"""Trials, statistics and figures: the paper's experiments rebuilt from our own runs.
+
+Also :mod:`evaluate` (Q-BV against the classical BV, ``bvq evaluate``) and :mod:`sweep`
+(train and evaluate many variants).
+"""

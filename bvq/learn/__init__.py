@@ -3,6 +3,5 @@
 Modules: :mod:`qlearn` (the training loop), :mod:`train` (a variant trained into a policy),
 :mod:`monitor` (plateau and Q-table stability), :mod:`variants` (named, documented training
 set-ups), :mod:`layouts` (disjoint training and evaluation layout-seed ranges), :mod:`trainlog`
-(the per-episode CSV), :mod:`curves` (the Figure-1 style PNG), :mod:`evaluate` (Q-BV against
-the classical BV on unseen layouts).
+(the per-episode CSV), :mod:`curves` (the Figure-1 style PNG).
 """

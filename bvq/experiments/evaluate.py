@@ -12,8 +12,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
+from bvq.controllers.classical_bv import ClassicalBV
 from bvq.controllers.episode import EpisodeResult, run_episode
+from bvq.controllers.qbv import QBV
 from bvq.learn import layouts
+from bvq.pipeline import policy as pf
+from bvq.sim.config import load_config
+from bvq.sim.world import World
 from bvq.stats import Welch, mean_ci95, welch, wilson_ci95
 
 
@@ -84,3 +89,16 @@ def compare(a: list[EpisodeResult], b: list[EpisodeResult]) -> dict[str, Welch |
     tb = [r.time_s for r in b if r.success]
     out["time_s"] = welch(ta, tb) if len(ta) >= 2 and len(tb) >= 2 else None
     return out
+
+
+def evaluate_policy(policy_path, scenario, trials, quantized, seed, toml, on_trial=None):
+    """Run both controllers (``bvq evaluate`` and the sweep); returns ``(summaries, tests, policy)``."""
+    policy = pf.load(policy_path)
+    cfg = load_config(scenario, toml)
+    qbv = QBV.from_policy(policy, quantized=quantized, target=cfg.sensor.target)
+    bv = ClassicalBV()
+    world = World(cfg, pipeline=qbv.pipeline)
+    runs = run_trials(world, [qbv, bv], seed, trials, on_trial)
+    sums = [summarize(c.name, runs[c.name], c.memory_bytes()) for c in (qbv, bv)]
+    tests = compare(runs[qbv.name], runs[bv.name])
+    return sums, tests, policy

@@ -1,6 +1,6 @@
 """Train and evaluate many variants, writing the markdown table of ``docs/training.md``.
 
-    python -m bvq.learn.sweep --episodes 5000 --seed 0 --trials 100 --out runs/ [--jobs 2] [VARIANT ...]
+    python -m bvq.experiments.sweep --episodes 5000 --seed 0 --trials 100 --out runs/ [--jobs 2] [VARIANT ...]
 
 For each variant this does exactly what these two commands do (same functions, same bytes)::
 
@@ -22,7 +22,7 @@ from pathlib import Path
 
 def run_one(name: str, episodes: int, seed: int, trials: int, out: str, scenario: str = "static") -> dict:
     from bvq import atomic
-    from bvq.cli.evaluate_cmd import evaluate_policy
+    from bvq.experiments.evaluate import evaluate_policy
     from bvq.learn import trainlog
     from bvq.learn.train import train_policy
     from bvq.pipeline import policy as pf
