@@ -8,25 +8,13 @@ with the same sequence number; its duty drives the simulated wheels.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
-from typing import NamedTuple
 
 from bvq.controllers.base import Controller
 from bvq.controllers.qbv import QBV
 from bvq.errors import BvqError
+from bvq.pipeline.reference import Decision
 from bvq.telemetry import codec
 from bvq.telemetry.fields import HIL_DECISION, HIL_ENTER, HIL_EXIT, HIL_INPUT
-
-
-class Step(NamedTuple):
-    """One tick's decision, as both sides report it."""
-
-    mm_left: int
-    mm_right: int
-    state: int
-    action: int
-    duty_left: int
-    duty_right: int
 
 
 class HilController(Controller):
@@ -39,7 +27,7 @@ class HilController(Controller):
         self.retries = retries
         self.name = name
         self.decoder = codec.StreamDecoder()
-        self.steps: list[Step] = []
+        self.steps: list[Decision] = []
         self.cycles: list[int] = []
         self.round_trip_s: list[float] = []
         self.resends = 0
@@ -79,7 +67,7 @@ class HilController(Controller):
             raise BvqError(f"no HIL_DECISION from the board for tick {seq} after {self.retries + 1} tries "
                            f"({self.reply_timeout_s:.1f} s each): is HIL firmware running at this baud?")
         self.round_trip_s.append(time.monotonic() - t0)
-        self.steps.append(Step(v["mm_l"], v["mm_r"], v["state"], v["action"], v["pwm_l"], v["pwm_r"]))
+        self.steps.append(Decision(v["mm_l"], v["mm_r"], v["state"], v["action"], v["pwm_l"], v["pwm_r"]))
         self.cycles.append(v["decide_cycles"])
         return v["pwm_l"] / self.pwm, v["pwm_r"] / self.pwm
 
@@ -96,29 +84,12 @@ class RecordingQBV(QBV):
 
     def reset(self, world) -> None:
         super().reset(world)
-        self.steps: list[Step] = []
+        self.steps: list[Decision] = []
 
     def act(self, world, sensing):
         out = super().act(world, sensing)
-        d = self.last
-        self.steps.append(Step(d.mm_left, d.mm_right, d.state, d.action, d.duty_left, d.duty_right))
+        self.steps.append(self.last)
         return out
-
-
-@dataclass
-class Comparison:
-    ticks: int
-    python_ticks: int
-    first_mismatch: int | None  #: tick index, or None
-    detail: str = ""
-    trajectory_equal: bool = False
-    python_result: object = None
-    hil_result: object = None
-    extra: dict = field(default_factory=dict)
-
-    @property
-    def identical(self) -> bool:
-        return self.first_mismatch is None and self.ticks == self.python_ticks and self.trajectory_equal
 
 
 def compare_runs(py_steps, hil_steps, py_traj, hil_traj) -> tuple[int | None, str, bool]:
