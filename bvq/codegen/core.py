@@ -45,7 +45,7 @@ def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str, opts
     step8 = step <= 0xFF and p.lut_shift <= 8
     if not step8 and step * ((1 << p.lut_shift) - 1) > 0xFFFF:
         raise BvqError("LUT steps too steep for 16-bit interpolation")
-    chunks, q_src = row_reads(p.n_actions)
+    chunks, q_src = row_reads(p.n_actions, quads=not p.reflex_gain_q8 or p.n_actions <= 4)
     mul = reflex_mul(p)
     prox_max = max(0, p.reflex_range_mm - min(p.lut))  # mm never reads below the LUT's least
     features = []
@@ -103,19 +103,24 @@ def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str, opts
     }
 
 
-def row_reads(n_actions: int) -> tuple[list[dict], list[dict]]:
-    """How the C reads one Q row: words of 4, then 2, then 1 byte, and where each action sits.
+def row_reads(n_actions: int, quads: bool = True) -> tuple[list[dict], list[dict]]:
+    """How the C reads one Q row: words of 4 (if ``quads``), then 2, then 1 byte, and where
+    each action sits. A 4-byte word needs four adjacent free AVR registers; the reflex's two
+    cuts live across the argmax, and then a row longer than 4 leaves none (gcc pushes four
+    call-saved ones): 2-byte words are 13 cycles faster there.
 
     >>> chunks, src = row_reads(6)
     >>> [(c["k"], c["off"], c["n"]) for c in chunks]
     [(0, 0, 4), (1, 4, 2)]
     >>> [(s["k"], s["shift"]) for s in src]
     [(0, 0), (0, 8), (0, 16), (0, 24), (1, 0), (1, 8)]
+    >>> [(c["off"], c["n"]) for c in row_reads(5, quads=False)[0]]
+    [(0, 2), (2, 2), (4, 1)]
     """
     chunks: list[dict] = []
     src: list[dict] = []
     off = 0
-    for n in (4, 2, 1):
+    for n in (4, 2, 1) if quads else (2, 1):
         while n_actions - off >= n:
             k = len(chunks)
             chunks.append({"k": k, "off": off, "n": n})
