@@ -9,8 +9,8 @@ import subprocess
 
 import pytest
 
+from bvq.codegen.telemetry import render_telemetry_header
 from bvq.telemetry import codec
-from bvq.telemetry.cgen import render_telemetry_header
 from bvq.telemetry.fields import MESSAGES
 from toolchain import require
 

@@ -17,10 +17,10 @@ from pathlib import Path
 
 from bvq.codegen import cemit, mega, render
 from bvq.codegen.core import CoreOptions, core_context
+from bvq.codegen.telemetry import TelemetryOptions
 from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
 from bvq.pipeline.quantize import Quantized, quantize
-from bvq.telemetry.cgen import TelemetryOptions
 
 EXPORT_TARGETS = ("arduino-mega", "stm32f103", "c-header")
 MARKER = ".bvq-export"

@@ -1,4 +1,6 @@
-"""Render ``firmware_templates/bvq_telemetry.h.j2`` from :mod:`bvq.telemetry.fields`.
+"""The serial link's C files (``bvq_telemetry.h``, ``bvq_link.h/.c``) from :mod:`bvq.telemetry.fields`.
+
+In codegen, not telemetry: one template environment, and telemetry never imports codegen.
 
 >>> h = render_telemetry_header()
 >>> "#define BVQ_TLM_VERSION 1" in h and "bvq_tlm_encode_telemetry" in h
@@ -8,13 +10,10 @@ True
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
-from pathlib import Path
 
-import jinja2
-
+from bvq.codegen.render import render
 from bvq.telemetry import crc, fields
 
-TEMPLATE_DIR = Path(__file__).resolve().parents[2] / "firmware_templates"
 TEMPLATE = "bvq_telemetry.h.j2"
 
 
@@ -24,36 +23,25 @@ def _c_ident(name: str) -> str:
     return name
 
 
-def _env() -> jinja2.Environment:
-    return jinja2.Environment(
-        loader=jinja2.FileSystemLoader(str(TEMPLATE_DIR)),
-        undefined=jinja2.StrictUndefined,
-        keep_trailing_newline=True,
-        trim_blocks=True,
-        lstrip_blocks=True,
-    )
-
-
 def render_telemetry_header() -> str:
     """The C99 header (encoder, decoder, CRC, COBS) for the current protocol version."""
-    env = _env()
     for m in fields.MESSAGES:
         _c_ident(m.name)
         for f in m.fields:
             _c_ident(f.name)
     flags = [(n.upper(), bit) for bit, n in fields.FLAG_NAMES.items()]
-    return env.get_template(TEMPLATE).render(
-        version=fields.PROTOCOL_VERSION,
-        messages=fields.MESSAGES,
-        max_raw=fields.MAX_RAW_SIZE,
-        max_frame=fields.MAX_FRAME_SIZE,
-        header_size=fields.HEADER_SIZE,
-        flags=flags,
-        crc_name=crc.NAME,
-        crc_poly=f"0x{crc.POLY:04X}",
-        crc_init=f"0x{crc.INIT:04X}",
-        crc_check=f"0x{crc.CHECK:04X}",
-    )
+    return render(TEMPLATE, {
+        "version": fields.PROTOCOL_VERSION,
+        "messages": fields.MESSAGES,
+        "max_raw": fields.MAX_RAW_SIZE,
+        "max_frame": fields.MAX_FRAME_SIZE,
+        "header_size": fields.HEADER_SIZE,
+        "flags": flags,
+        "crc_name": crc.NAME,
+        "crc_poly": f"0x{crc.POLY:04X}",
+        "crc_init": f"0x{crc.INIT:04X}",
+        "crc_check": f"0x{crc.CHECK:04X}",
+    })
 
 
 DEFAULT_BAUD = 115200
@@ -73,11 +61,10 @@ def render_link_files(telemetry_every: int = 1, hil_timeout_ms: int = DEFAULT_HI
     if not (10 <= hil_timeout_ms <= 65535):
         raise ValueError("hil_timeout_ms must be 10..65535")
     ctx = {"telemetry_every": telemetry_every, "hil_timeout_ms": hil_timeout_ms, "baud": baud}
-    env = _env()
     return {
         "bvq_telemetry.h": render_telemetry_header(),
-        "bvq_link.h": env.get_template("bvq_link.h.j2").render(ctx),
-        "bvq_link.c": env.get_template("bvq_link.c.j2").render(ctx),
+        "bvq_link.h": render("bvq_link.h.j2", ctx),
+        "bvq_link.c": render("bvq_link.c.j2", ctx),
     }
 
 
