@@ -9,10 +9,8 @@ mean, marks the detected plateau and shows the success rate over the same window
 from __future__ import annotations
 
 import io
-from pathlib import Path
 from typing import Sequence
 
-from bvq import atomic
 from bvq.learn.qlearn import LOG_FIELDS
 
 
@@ -74,6 +72,38 @@ def render_png(rows: Sequence[Sequence], title: str, window: int = 200,
     return buf.getvalue()
 
 
-def write_png(path: str | Path, rows: Sequence[Sequence], title: str, window: int = 200,
-              plateau: int | None = None) -> None:
-    atomic.write_bytes(path, render_png(rows, title, window, plateau))
+
+
+def render_comparison(logs: dict[str, Sequence[Sequence]], title: str, window: int = 200) -> bytes:
+    """Success rate and collisions per episode over training, one line per variant (docs/training.md).
+
+    Both are sliding-window means of the exploring agent (epsilon falls to 0.1), so they sit
+    below what the greedy table reaches in evaluation.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    col = {k: i for i, k in enumerate(LOG_FIELDS)}
+    fig = Figure(figsize=(11, 4.4), dpi=110)
+    ax1, ax2 = fig.subplots(1, 2)
+    for i, (name, rows) in enumerate(logs.items()):
+        ep = [r[col["episode"]] for r in rows]
+        style = {"lw": 1.1, "color": f"C{i % 10}", "ls": "-" if i < 10 else "--", "label": name}
+        ax1.plot(ep, _moving([100.0 * r[col["success"]] for r in rows], window), **style)
+        ax2.plot(ep, _moving([float(r[col["collisions"]]) for r in rows], window), **style)
+    ax1.set_ylim(0, 100)
+    ax1.set_xlabel("episode")
+    ax1.set_ylabel(f"success rate, % ({window}-episode mean)")
+    ax1.set_title("(a) goals reached while training")
+    ax2.set_xlabel("episode")
+    ax2.set_ylabel(f"collisions per episode ({window}-episode mean)")
+    ax2.set_yscale("log")
+    ax2.set_title("(b) collisions while training")
+    ax2.legend(loc="upper right", fontsize=7, ncol=2)
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", metadata={"Software": None})
+    return buf.getvalue()

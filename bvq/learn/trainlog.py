@@ -3,10 +3,8 @@
 from __future__ import annotations
 
 import io
-from pathlib import Path
 from typing import Iterable, Sequence
 
-from bvq import atomic
 from bvq.learn.qlearn import LOG_FIELDS
 
 
@@ -17,6 +15,3 @@ def to_csv(rows: Iterable[Sequence]) -> str:
         out.write(",".join(repr(v) if isinstance(v, float) else str(v) for v in row) + "\n")
     return out.getvalue()
 
-
-def write_csv(path: str | Path, rows: Iterable[Sequence]) -> None:
-    atomic.write_text(path, to_csv(rows))
