@@ -37,7 +37,7 @@ def _policy() -> pf.Policy:
 @pytest.fixture(scope="module")
 def board(tmp_path_factory):
     require("arm-none-eabi-gcc", "make", "qemu-system-arm")
-    from bvq.hil.build import build_stm32_emu
+    from bvq.verify.firmware import build_stm32_emu
 
     d = tmp_path_factory.mktemp("hilqemu")
     pol = _policy()

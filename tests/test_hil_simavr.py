@@ -32,14 +32,15 @@ def _policy() -> pf.Policy:
 def board(tmp_path_factory):
     require("avr-gcc", "arduino-builder", "gcc")
     require_file("/usr/include/simavr/parts/uart_pty.h", "simavr's uart_pty (libsimavr-dev)")
-    from bvq.hil.build import build_simavr_pty, build_sketch
+    from bvq.verify.firmware import build_sketch
+    from bvq.verify.tools import build_simavr_pty
 
     d = tmp_path_factory.mktemp("hil")
     pol = _policy()
     pf.save(pol, d / "policy.json")
     export(pol, "arduino-mega", d / "fw")
-    elf = build_sketch(d / "fw" / "bvq_robot", d / "cache")
-    return {"dir": d, "policy": pol, "elf": elf, "harness": build_simavr_pty(d / "cache")}
+    elf = build_sketch(d / "fw" / "bvq_robot", d / "build")
+    return {"dir": d, "policy": pol, "elf": elf, "harness": build_simavr_pty(d / "simavr_pty")}
 
 
 def test_monitor_reads_500_frames_from_simavr(board, tmp_path):
@@ -112,10 +113,10 @@ def test_motors_stop_within_100ms_when_host_goes_quiet(board, tmp_path):
 
 
 def test_sketch_without_telemetry_still_builds(board, tmp_path):
-    from bvq.hil.build import build_sketch
+    from bvq.verify.firmware import build_sketch
 
     export(board["policy"], "arduino-mega", tmp_path / "fw", ExportOptions(telemetry=None))
     files = {p.name for p in (tmp_path / "fw" / "bvq_robot").iterdir()}
     assert "bvq_link.c" not in files and "bvq_telemetry.h" not in files
     assert "Serial" not in (tmp_path / "fw" / "bvq_robot" / "bvq_robot.ino").read_text()
-    assert build_sketch(tmp_path / "fw" / "bvq_robot", tmp_path / "cache").is_file()
+    assert build_sketch(tmp_path / "fw" / "bvq_robot", tmp_path / "build").is_file()

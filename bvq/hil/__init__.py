@@ -2,7 +2,6 @@
 the board's decisions come back and drive the simulated robot.
 
 Modules: :mod:`controller` (the HIL controller and the tick-for-tick comparison),
-:mod:`build` (building the Mega sketch, the simavr pty harness and the STM32 QEMU image),
 :mod:`simavr` (running the sketch on a pty), :mod:`qemu` (running the STM32 image with USART1
-on a pty).
+on a pty). Building the firmware and the pty harness is :mod:`bvq.verify`'s job.
 """

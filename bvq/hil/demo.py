@@ -28,8 +28,9 @@ def demo_policy():
 def main(argv=None) -> None:
     from bvq.cli import main as bvq
     from bvq.codegen.export import export
-    from bvq.hil.build import build_simavr_pty, build_sketch
     from bvq.hil.simavr import SimavrBoard
+    from bvq.verify.firmware import build_sketch
+    from bvq.verify.tools import build_simavr_pty
 
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default="docs")
@@ -39,8 +40,8 @@ def main(argv=None) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         t = Path(tmp)
         export(demo_policy(), "arduino-mega", t / "fw")
-        elf = build_sketch(t / "fw" / "bvq_robot", t / "cache")
-        harness = build_simavr_pty(t / "cache")
+        elf = build_sketch(t / "fw" / "bvq_robot", t / "build")
+        harness = build_simavr_pty(t / "simavr_pty")
         with SimavrBoard(harness, elf, t / "marks.txt", mv=(900, 1400), realtime=True) as b:
             r = CliRunner().invoke(bvq, ["monitor", "--port", b.port, "--frames", str(a.frames), "--no-live",
                                          "--csv", str(out / "monitor_log.csv"),

@@ -1,4 +1,5 @@
-"""The whole firmware: build the Mega sketch and the STM32 project, run the sketch in simavr.
+"""The whole firmware: build the Mega sketch and the STM32 project (for verify and for HIL), run
+the sketch in simavr.
 
 The simavr run feeds Sharp voltages on ADC0/ADC1, lets the sketch run its 50 Hz loop, and after
 every tick reads the sketch's ``bvq_now`` record and the timer/port registers. A tick passes
@@ -38,8 +39,10 @@ TICK_FMT = "<IHHHBBHHHBhh"
 
 def build_sketch(sketch_dir: Path, build_dir: Path, fqbn: str = "arduino:avr:mega:cpu=atmega2560") -> Path:
     """Compile an exported sketch folder with arduino-builder against Debian's AVR core."""
-    build_dir.mkdir(parents=True, exist_ok=True)
     ino = sketch_dir / f"{sketch_dir.name}.ino"
+    if not ino.is_file():
+        raise BvqError(f"{sketch_dir}: no {ino.name} (not a sketch folder from bvq export)")
+    build_dir.mkdir(parents=True, exist_ok=True)
     tools.run(["arduino-builder", "-compile", "-hardware", ARDUINO_HW, "-hardware", BUILDER_SHARE,
                "-tools", BUILDER_SHARE, "-fqbn", fqbn, "-build-path", build_dir,
                "-prefs", "compiler.cpp.extra_flags=-DDECIMAL_DIG=__DECIMAL_DIG__", ino],
@@ -53,6 +56,17 @@ def build_sketch(sketch_dir: Path, build_dir: Path, fqbn: str = "arduino:avr:meg
 def build_stm32(project_dir: Path, name: str) -> Path:
     tools.run(["make", "-C", project_dir], what="STM32 make", timeout=300)
     return project_dir / f"{name}.elf"
+
+
+def build_stm32_emu(project_dir: Path) -> Path:
+    """``make -C project_dir emu``: the QEMU stm32vldiscovery image (``-DBVQ_EMULATOR``)."""
+    if not (project_dir / "Makefile").is_file():
+        raise BvqError(f"{project_dir}: no Makefile (not an STM32 project from bvq export)")
+    tools.run(["make", "-C", project_dir, "emu"], what="STM32 make emu", timeout=300)
+    elfs = sorted(project_dir.glob("*-qemu.elf"))
+    if len(elfs) != 1:
+        raise BvqError(f"{project_dir}: make emu left {len(elfs)} *-qemu.elf files")
+    return elfs[0]
 
 
 def symbol(elf: Path, name: str) -> tuple[int, int]:

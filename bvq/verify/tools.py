@@ -78,6 +78,13 @@ def build_simavr_runner(out: Path) -> Path:
     return out
 
 
+def build_simavr_pty(out: Path) -> Path:
+    """The HIL board: a sketch in simavr with UART0 on a pty (:class:`bvq.hil.simavr.SimavrBoard`)."""
+    run(["gcc", "-O2", "-Wall", "-Wextra", "-Werror", "-I/usr/include/simavr", "-o", out, HARNESS_DIR / "simavr_pty.c",
+         "-lsimavr", "-lsimavrparts", "-lutil", "-lpthread"], what="simavr pty harness build")
+    return out
+
+
 def build_arm_vectors(core_dir: Path, out: Path) -> Path:
     run(["arm-none-eabi-gcc", *ARM_CFLAGS, "-DBVQ_NO_GRID", "--specs=rdimon.specs", "-nostartfiles",
          "-T", HARNESS_DIR / "arm_qemu.ld", "-I", core_dir, "-o", out,
