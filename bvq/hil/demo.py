@@ -3,8 +3,8 @@
     python -m bvq.hil.demo --out docs
 
 Exports a fixed demo policy (a seeded random table), builds it with arduino-builder, runs
-it in simavr with UART0 on a pty and the Sharp inputs at 900 / 1400 mV, and points
-``bvq monitor`` at the pty for 300 frames: ``monitor_screen.svg`` (the final screen),
+it in simavr with UART0 on a pty and the Sharp inputs at 900 / 1400 mV, and runs what
+``bvq monitor`` runs on the pty for 300 frames: ``monitor_screen.svg`` (the final screen),
 ``monitor_log.csv`` and ``monitor_timeline.png`` (``bvq monitor --replay``).
 """
 
@@ -15,8 +15,6 @@ import random
 import tempfile
 from pathlib import Path
 
-from click.testing import CliRunner
-
 
 def demo_policy():
     from bvq.pipeline.policy import Policy
@@ -26,9 +24,11 @@ def demo_policy():
 
 
 def main(argv=None) -> None:
-    from bvq.cli import main as bvq
     from bvq.codegen.export import export
     from bvq.hil.simavr import SimavrBoard
+    from bvq.pipeline.actions import ACTION_SETS
+    from bvq.telemetry.monitor import watch
+    from bvq.telemetry.replay import plot_timeline
     from bvq.verify.firmware import build_sketch
     from bvq.verify.tools import build_simavr_pty
 
@@ -42,14 +42,12 @@ def main(argv=None) -> None:
         export(demo_policy(), "arduino-mega", t / "fw")
         elf = build_sketch(t / "fw" / "bvq_robot", t / "build")
         harness = build_simavr_pty(t / "simavr_pty")
+        names = [x.name for x in ACTION_SETS["paper"].actions]
+        log, png = out / "monitor_log.csv", out / "monitor_timeline.png"
         with SimavrBoard(harness, elf, t / "marks.txt", mv=(900, 1400), realtime=True) as b:
-            r = CliRunner().invoke(bvq, ["monitor", "--port", b.port, "--frames", str(a.frames), "--no-live",
-                                         "--csv", str(out / "monitor_log.csv"),
-                                         "--screenshot", str(out / "monitor_screen.svg")])
-        print(r.output, end="")
-        r = CliRunner().invoke(bvq, ["monitor", "--replay", str(out / "monitor_log.csv"),
-                                     "-o", str(out / "monitor_timeline.png")])
-        print(r.output, end="")
+            watch(b.port, 115200, str(log), None, a.frames, names, False, str(out / "monitor_screen.svg"),
+                  lambda line, err=False: print(line))
+        print(f"monitor: plotted {plot_timeline(log, png, names)} frames from {log} to {png}")
 
 
 if __name__ == "__main__":
