@@ -144,3 +144,16 @@ def test_quick_experiment_writes_every_table_and_figure_and_resumes(tmp_path):
     for n in OUTPUTS:
         if n not in ("report.md",):
             assert (out / n).read_bytes() == before[n], n
+
+
+def test_cli_names_the_report_without_a_double_slash(monkeypatch, tmp_path):
+    from click.testing import CliRunner
+
+    from bvq.cli import main
+    from bvq.experiments import experiment
+
+    monkeypatch.setattr(experiment, "run_experiment",
+                        lambda plan, out, **kw: {"jobs": 1, "ran": 1, "cached": 0, "elapsed_s": 0.0})
+    r = CliRunner().invoke(main, ["experiment", "--quick", "--no-progress", "-o", f"{tmp_path}/"])
+    assert r.exit_code == 0, r.output
+    assert r.output.rstrip().endswith(f"report: {tmp_path}/report.md"), r.output

@@ -48,7 +48,6 @@ def _load_policy(path):
 
 def _episode_metrics(controller: str, scenario: str, trial: int, eval_seed: int, policy_path: str | None) -> dict:
     """One seeded episode (process-pool friendly: everything from plain arguments)."""
-    import bvq.sim.corridor  # noqa: F401  (registers the corridor scenario)
     from bvq.controllers.episode import run_episode
     from bvq.experiments.registry import NEEDS_POLICY, make_controller
     from bvq.learn import layouts

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import shlex
 import sys
 
@@ -39,4 +40,4 @@ def command(config_path, output, quick, jobs, no_progress):
 
             info = run_experiment(plan, output, workers=jobs, on_progress=on_progress, command=cmd)
     click.echo(f"{info['jobs']} trials planned: {info['ran']} jobs run, {info['cached']} from the cache, "
-               f"{info['elapsed_s']:.0f} s; report: {output}/report.md")
+               f"{info['elapsed_s']:.0f} s; report: {os.path.join(output, 'report.md')}")
