@@ -56,6 +56,10 @@ class Variant:
 
 
 _REFLEX = Reflex(gain=2.0, range_mm=300)
+#: The classical BV's own inhibition (k_inh 1.8 over 600 mm = 3.0 per metre), so the hybrid's
+#: learned layer sits on the same reflex as the baseline it is compared with.
+_BV_REFLEX = Reflex(gain=3.0, range_mm=600)
+_HYBRID_TRAIN = {"layouts": "many", "shaping": 1.0, "shaping_kind": "progress", "average_last": 500}
 
 VARIANTS: dict[str, Variant] = {
     v.name: v
@@ -106,6 +110,34 @@ VARIANTS: dict[str, Variant] = {
             reflex=_REFLEX,
         ),
         Variant(
+            "hybrid-veer",
+            "The classical BV's reflex (3.0/m over 60 cm) under a learned drive: forward, slow or a "
+            "gentle veer, chosen every tick from the wide (0-60 cm) distance bins and the bearing; "
+            "a new layout every episode, progress shaping 1/m, the mean of the last 500 tables.",
+            encoder="wide",
+            actions="veer",
+            reflex=_BV_REFLEX,
+            train=_HYBRID_TRAIN,
+        ),
+        Variant(
+            "hybrid-veer-period",
+            "hybrid-veer deciding every 5 ticks (0.1 s). The firmware decides every tick, so this "
+            "one is for the simulator only.",
+            encoder="wide",
+            actions="veer",
+            reflex=_BV_REFLEX,
+            train={**_HYBRID_TRAIN, "decision_ticks": 5},
+        ),
+        Variant(
+            "hybrid-careful",
+            "hybrid-veer with collisions priced at -20 instead of -5 and gamma 0.95 (a 1 s horizon "
+            "at 50 Hz instead of 0.2 s), so a contact outweighs the time a detour costs.",
+            encoder="wide",
+            actions="veer",
+            reflex=_BV_REFLEX,
+            train={**_HYBRID_TRAIN, "collision_reward": -20.0, "gamma": 0.95},
+        ),
+        Variant(
             "energy",
             "paper + an energy cost of 4 reward per joule drawn from the pack each tick (bvq.sim.power: "
             "Pololu LP 6V gearmotors, TB6612FNG, Mega + 2 Sharps): cruising at the forward action costs "
@@ -119,6 +151,15 @@ VARIANTS: dict[str, Variant] = {
             train={"decision_ticks": 10, "energy_cost": 0.4},
         ),
         Variant(
+            "hybrid-energy",
+            "hybrid-veer + the energy cost of 4 reward per joule drawn each tick (as `energy`): the "
+            "energy-aware reward on the shipped hybrid (docs/energy.md).",
+            encoder="wide",
+            actions="veer",
+            reflex=_BV_REFLEX,
+            train={**_HYBRID_TRAIN, "energy_cost": 4.0},
+        ),
+        Variant(
             "curriculum",
             "paper trained over maze densities 10% -> 25% -> 40% (equal thirds of the episodes).",
             curriculum=(0.1, 0.25, 0.4),
@@ -127,7 +168,7 @@ VARIANTS: dict[str, Variant] = {
 }
 
 #: What ``bvq train`` trains without ``--variant`` (see docs/training.md for why).
-DEFAULT_VARIANT = "paper"
+DEFAULT_VARIANT = "hybrid-careful"
 
 
 def get_variant(name: str | None) -> Variant:
