@@ -21,3 +21,24 @@ def test_readme_opens_with_two_setup_commands():
 def test_ci_runs_the_readme_test_command():
     ci = (ROOT / ".ci" / "run").read_text().splitlines()
     assert _readme_commands()[1] in ci
+
+
+def test_readme_main_job_trains_exports_and_measures(tmp_path):
+    """The README's first command, run as written (training shortened to 3 episodes)."""
+    import shlex
+    import subprocess
+
+    main = _readme_commands()[0]
+    steps = [s.strip() for s in main.split("&&")]
+    assert steps[0] == "pip install -e ."
+    names = [shlex.split(s)[1] for s in steps[1:]]
+    assert names == ["train", "export", "verify-footprint"]
+    for s in steps[1:]:
+        argv = shlex.split(s)
+        if argv[1] == "train":
+            argv += ["--episodes", "3"]
+        r = subprocess.run(argv, cwd=tmp_path, capture_output=True, text=True, timeout=300)
+        assert r.returncode == 0, f"{s}: {r.stderr[-500:]}"
+    assert (tmp_path / "policy.json").is_file()
+    assert (tmp_path / "firmware" / "bvq_robot" / "bvq_robot.ino").is_file()
+    assert "controller:" in r.stdout and "of the 1024 B budget" in r.stdout
