@@ -103,11 +103,6 @@ def _argv() -> list[str]:
     return args[args.index("report") + 1:] if "report" in args else args
 
 
-def _default_policy() -> str | None:
-    p = Path(__file__).resolve().parent.parent / "data" / "default_policy.json"
-    return str(p) if p.is_file() else None
-
-
 @command.command("report")
 @click.option("--controllers", default=",".join(ALL_CONTROLLERS), show_default=True)
 @click.option("--scenarios", default=",".join(SCENARIOS), show_default=True)
@@ -122,6 +117,7 @@ def _default_policy() -> str | None:
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None)
 def report_cmd(controllers, scenarios, trials, eval_seed, policy_paths, jobs, plot_path, json_path):
     """Energy per episode, mean/peak power, peak current and battery life, by controller and scenario."""
+    from bvq.codegen.defaults import DEFAULT_POLICY
     from bvq.experiments.registry import LABELS, NEEDS_POLICY
     from bvq.sim.power import DEFAULT_MODEL, PAPER_BATTERY_LIFE_H
 
@@ -132,9 +128,9 @@ def report_cmd(controllers, scenarios, trials, eval_seed, policy_paths, jobs, pl
             raise BvqError(f"unknown controller {c!r} (choose from {', '.join(LABELS)})")
     policies = list(policy_paths)
     if any(c in NEEDS_POLICY for c in ctrls) and not policies:
-        if _default_policy() is None:
+        if not DEFAULT_POLICY.is_file():
             raise BvqError("qbv controllers need --policy (no packaged default policy found)")
-        policies = [_default_policy()]
+        policies = [str(DEFAULT_POLICY)]
     rows_of = [(c, p) for c in ctrls for p in (policies if c in NEEDS_POLICY else [None])]
     labels = [_label(c, p) for c, p in rows_of]
     cells = [(lab, c, s, p) for lab, (c, p) in zip(labels, rows_of) for s in scens]

@@ -10,10 +10,6 @@ import click
 from bvq.errors import BvqError
 
 
-def default_policy_path() -> Path:
-    return Path(__file__).resolve().parent.parent / "data" / "default_policy.json"
-
-
 def _fmt_ci(m) -> str:
     return "n/a" if m is None else f"{m[0]:.2f} [{m[1]:.2f}, {m[2]:.2f}]"
 
@@ -34,6 +30,7 @@ def command(policy_path, scenario, trials, quantized, seed, toml, json_path):
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     from bvq import atomic
+    from bvq.codegen.defaults import DEFAULT_POLICY
     from bvq.experiments.evaluate import evaluate_policy
     from bvq.learn import layouts
     from bvq.pipeline import policy as pf
@@ -41,7 +38,7 @@ def command(policy_path, scenario, trials, quantized, seed, toml, json_path):
     from bvq.sim.world import World
     from bvq.stats import format_p
 
-    path = Path(policy_path) if policy_path else default_policy_path()
+    path = Path(policy_path) if policy_path else DEFAULT_POLICY
     policy = pf.load(path)
     cfg = load_config(scenario, toml)
     probe = World(cfg, pipeline=policy.pipeline(cfg.sensor.target))  # an impossible maze fails here, in one line
