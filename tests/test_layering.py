@@ -1,0 +1,105 @@
+"""Subpackages import one way only: every ``import bvq.X`` / ``from bvq.X import`` under ``bvq/``,
+function-local ones included, must point to a layer below the importer's.
+
+The declared order, read from what each layer needs (``a → b``: b may import a, and all a may):
+
+* leaves ``errors``, ``atomic``, ``stats``: import no other bvq module (``stats`` is numpy/scipy);
+* ``pipeline → sim → controllers → learn → experiments``: the simulator runs the integer
+  pipeline, controllers drive the simulator (``controllers.episode`` runs one episode), learning
+  trains in it, experiments evaluate and compare everything below;
+* ``pipeline → codegen → verify``: firmware is rendered from the pipeline and verified against it;
+* ``telemetry → codegen``: codegen renders the C encoder from telemetry's field description;
+* ``telemetry, controllers, verify → hil``: the HIL controller speaks the telemetry protocol,
+  is a controller, and runs firmware that verify builds;
+* ``cli`` on top imports anything; nothing imports ``cli``.
+
+A new subpackage fails here until it is given a place in ``EDGES``.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+PKG = Path(__file__).resolve().parent.parent / "bvq"
+
+LEAVES = ("errors", "atomic", "stats")
+#: (lower, upper): upper may import lower and everything lower may import
+EDGES = (
+    ("pipeline", "sim"), ("sim", "controllers"), ("controllers", "learn"), ("learn", "experiments"),
+    ("pipeline", "codegen"), ("codegen", "verify"),
+    ("telemetry", "codegen"),
+    ("telemetry", "hil"), ("controllers", "hil"), ("verify", "hil"),
+)
+TOP = "cli"
+
+
+def allowed() -> dict[str, set[str]]:
+    """Each layer -> the bvq layers it may import (the transitive closure of EDGES, plus leaves)."""
+    layers = {x for e in EDGES for x in e}
+    below: dict[str, set[str]] = {x: set() for x in layers}
+    changed = True
+    while changed:
+        changed = False
+        for lo, hi in EDGES:
+            new = {lo} | below[lo]
+            if not new <= below[hi]:
+                below[hi] |= new
+                changed = True
+    out = {x: below[x] | set(LEAVES) for x in layers}
+    out.update({leaf: set() for leaf in LEAVES})
+    out[TOP] = set(out) | {TOP}
+    return out
+
+
+def layer_of(path: Path) -> str:
+    rel = path.relative_to(PKG)
+    return rel.parts[0] if len(rel.parts) > 1 else rel.stem
+
+
+def bvq_imports(path: Path) -> list[tuple[int, str]]:
+    """(line, layer) of every bvq import in the file, at any depth (function-local ones too)."""
+    out = []
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            assert node.level == 0, f"{path}:{node.lineno}: relative import; write it absolute"
+            m = node.module or ""
+            names = [f"{m}.{a.name}" for a in node.names] if m == "bvq" else [m]
+        else:
+            continue
+        for name in names:
+            parts = name.split(".")
+            if parts[0] == "bvq" and len(parts) > 1:
+                out.append((node.lineno, parts[1]))
+    return out
+
+
+MODULES = sorted(p for p in PKG.rglob("*.py") if p.name != "__init__.py" or p.parent != PKG)
+
+
+def test_every_module_is_seen():
+    assert len(MODULES) > 50 and all(layer_of(p) for p in MODULES)
+
+
+@pytest.mark.parametrize("path", MODULES, ids=lambda p: str(p.relative_to(PKG)))
+def test_imports_point_down(path):
+    rules = allowed()
+    me = layer_of(path)
+    assert me in rules, f"bvq/{me} has no place in the layer order of tests/test_layering.py"
+    bad = [f"line {n}: bvq.{dep}" for n, dep in bvq_imports(path) if dep != me and dep not in rules[me]]
+    assert not bad, f"{path.relative_to(PKG.parent)} ({me}) imports above its layer: {', '.join(bad)}"
+
+
+def test_the_rules_catch_a_back_edge(tmp_path):
+    f = tmp_path / "m.py"
+    f.write_text("def f():\n    from bvq.cli.train_cmd import command\n    import bvq.experiments.stats\n")
+    deps = [d for _, d in bvq_imports(f)]
+    assert deps == ["cli", "experiments"]
+    rules = allowed()
+    assert "cli" not in rules["experiments"] and "experiments" not in rules["learn"]
+    assert "codegen" not in rules["telemetry"] and "telemetry" in rules["codegen"]
+    assert rules["errors"] == set() and "errors" in rules["pipeline"]
