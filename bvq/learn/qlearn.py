@@ -16,7 +16,7 @@ distances on every tick (as :mod:`bvq.sim.env` and the robot do). Its reward is:
                                      k = 0 switches it off; g = gamma (shaping_kind "ng", Ng et
                                      al. 1999) or g = 1 (shaping_kind "progress": k * metres gained)
       - c * E                        energy cost: E = electrical joules drawn from the pack during
-                                     the decision's ticks (bvq.experiments.energy); c = 0: off
+                                     the decision's ticks (bvq.sim.energy); c = 0: off
 
 (the logged episode reward leaves the shaping and energy terms out, so variants compare on the
 same scale)
