@@ -8,7 +8,7 @@ import pytest
 from bvq.errors import BvqError
 from bvq.experiments import runner
 from bvq.experiments import trials as tr
-from bvq.experiments.config import load_plan
+from bvq.experiments.config import Training, load_plan
 
 
 class InlineExecutor:
@@ -85,6 +85,7 @@ def test_plan_errors_are_one_line(tmp_path):
 def test_paper_toml_is_the_paper_plan():
     plan = load_plan(Path(__file__).parent.parent / "experiments" / "paper.toml")
     assert plan.trials == 100 and plan.training.episodes == 5000
+    assert plan.training.variant == Training().variant == "hybrid-careful"  # the shipped policy's variant
     assert set(plan.scenarios) == {"static", "dynamic", "noisy", "corridor"}
     assert plan.noise_sweep.levels_pct[0] == 0 and plan.noise_sweep.levels_pct[-1] == 10
     assert plan.generalization.unseen_layouts == 5

@@ -19,7 +19,7 @@ CONTROLLERS = ("classical_bv", "qbv_float", "qbv_int8", "wall_follow", "astar", 
 
 @dataclass(frozen=True)
 class Training:
-    variant: str = "paper"  #: bvq.learn.variants name
+    variant: str = "hybrid-careful"  #: bvq.learn.variants name; the shipped one, as experiments/paper.toml
     episodes: int = 5000
     seed: int = 0  #: training seed; the single training layout is layouts.train_layout(seed)
     scenario: str = "static"
