@@ -19,7 +19,7 @@ from bvq.pipeline.spec import Pipeline
 
 
 class QBV(Controller):
-    knows = "two IR ranges + goal bearing + contact flag"
+    knows = "two IR ranges + goal bearing"
 
     def __init__(self, pipeline: Pipeline, q: Sequence[Sequence[float]], decision_ticks: int = 1,
                  quantized: bool = False, name: str = "Q-BV"):
@@ -28,6 +28,8 @@ class QBV(Controller):
         self.q = [list(r) for r in (quantize(q).q8 if quantized else q)]
         self.decision_ticks = max(1, int(decision_ticks))
         self.name = name + (" (int8)" if quantized else "")
+        if any(f.kind == "contact" for f in pipeline.encoder.features):
+            self.knows = "two IR ranges + goal bearing + contact flag"
         self._pwm = float(pipeline.target.pwm_max)
         self._tick = 0
         self._out = (0.0, 0.0)
