@@ -111,3 +111,13 @@ def test_train_writes_policy_log_and_default_png(tmp_path):
     p = pf.load(tmp_path / "pol.json")
     assert p.variant == DEFAULT_VARIANT and p.training["seed"] == 1 and p.training["episodes"] == 3
     assert len((tmp_path / "t.csv").read_text().splitlines()) == 4
+
+
+def test_training_log_csv_round_trips():
+    from bvq.learn import trainlog
+
+    rows = [(0, -230.0, 6, 6.648944, 2000, 0, 1.0, 0.0, -0.081473, 1e-05, 0, 7), (1, 10.5, 0, 2.0, 99, 1, 0.5, 2.5, 0.1, 0.0, 1, 8)]
+    text = trainlog.to_csv(rows)
+    assert trainlog.from_csv(text) == rows
+    with pytest.raises(ValueError):
+        trainlog.from_csv("episode,reward\n1,2\n")

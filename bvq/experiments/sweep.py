@@ -1,6 +1,7 @@
 """Train and evaluate many variants, writing the markdown table of ``docs/training.md``.
 
-    python -m bvq.experiments.sweep --episodes 5000 --seed 0 --trials 100 --out runs/ [--jobs 2] [VARIANT ...]
+    python -m bvq.experiments.sweep --episodes 5000 --seed 0 --trials 100 --out runs/ [--jobs 2] \
+        [--figure docs/training_curves.png] [VARIANT ...]
 
 For each variant this does exactly what these two commands do (same functions, same bytes)::
 
@@ -9,6 +10,8 @@ For each variant this does exactly what these two commands do (same functions, s
 
 and then prints one table row per variant: the float and the int8 table against the classical
 BV on the same 100 unseen layouts. Wall times go to ``runs/V.time`` (never into the policy).
+A variant whose ``runs/V.eval.json`` exists is not run again (an interrupted sweep resumes);
+``--figure`` draws every variant's training log into one PNG.
 """
 
 from __future__ import annotations
@@ -28,6 +31,9 @@ def run_one(name: str, episodes: int, seed: int, trials: int, out: str, scenario
     from bvq.pipeline import policy as pf
 
     d = Path(out)
+    done = d / f"{name}.eval.json"
+    if done.is_file():
+        return json.loads(done.read_text())
     d.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     policy, result, _ = train_policy(scenario, episodes, seed, name, None)
@@ -78,6 +84,7 @@ def main(argv=None) -> None:
     ap.add_argument("--trials", type=int, default=100)
     ap.add_argument("--out", default="runs")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--figure", help="PNG of every variant's training curves")
     ap.add_argument("variants", nargs="*")
     a = ap.parse_args(argv)
     names = a.variants or list(VARIANTS)
@@ -93,6 +100,14 @@ def main(argv=None) -> None:
             rows[n]["table"] = f"{p.n_states}x{p.n_actions}"
             print(json.dumps(rows[n]), flush=True)
     print(table([rows[n] for n in names]))
+    if a.figure:
+        from bvq import atomic
+        from bvq.learn import curves, trainlog
+
+        logs = {n: trainlog.from_csv((Path(a.out) / f"{n}.csv").read_text()) for n in names}
+        title = f"python -m bvq.experiments.sweep --episodes {a.episodes} --seed {a.seed} (static, training)"
+        bold = [n for n in names if get_variant(n).reflex is not None]
+        atomic.write_bytes(a.figure, curves.render_comparison(logs, title, bold=bold))
 
 
 if __name__ == "__main__":

@@ -74,11 +74,13 @@ def render_png(rows: Sequence[Sequence], title: str, window: int = 200,
 
 
 
-def render_comparison(logs: dict[str, Sequence[Sequence]], title: str, window: int = 200) -> bytes:
+def render_comparison(logs: dict[str, Sequence[Sequence]], title: str, window: int = 200,
+                      bold: Sequence[str] = ()) -> bytes:
     """Success rate and collisions per episode over training, one line per variant (docs/training.md).
 
-    Both are sliding-window means of the exploring agent (epsilon falls to 0.1), so they sit
-    below what the greedy table reaches in evaluation.
+    Both are means over full ``window``-episode windows of the exploring agent (epsilon falls
+    to 0.1), so they sit below what the greedy table reaches in evaluation. ``bold`` variants
+    (the hybrids) are drawn thick, the rest thin, so a dozen lines stay readable.
     """
     import matplotlib
 
@@ -86,13 +88,15 @@ def render_comparison(logs: dict[str, Sequence[Sequence]], title: str, window: i
     from matplotlib.figure import Figure
 
     col = {k: i for i, k in enumerate(LOG_FIELDS)}
-    fig = Figure(figsize=(11, 4.4), dpi=110)
+    fig = Figure(figsize=(11, 4.6), dpi=110)
     ax1, ax2 = fig.subplots(1, 2)
     for i, (name, rows) in enumerate(logs.items()):
-        ep = [r[col["episode"]] for r in rows]
-        style = {"lw": 1.1, "color": f"C{i % 10}", "ls": "-" if i < 10 else "--", "label": name}
-        ax1.plot(ep, _moving([100.0 * r[col["success"]] for r in rows], window), **style)
-        ax2.plot(ep, _moving([float(r[col["collisions"]]) for r in rows], window), **style)
+        ep = [r[col["episode"]] for r in rows][window - 1:]
+        thick = name in bold
+        style = {"lw": 1.8 if thick else 0.9, "alpha": 1.0 if thick else 0.75, "color": f"C{i % 10}",
+                 "ls": "-" if i < 10 else "--", "label": name}
+        ax1.plot(ep, _moving([100.0 * r[col["success"]] for r in rows], window)[window - 1:], **style)
+        ax2.plot(ep, _moving([float(r[col["collisions"]]) for r in rows], window)[window - 1:], **style)
     ax1.set_ylim(0, 100)
     ax1.set_xlabel("episode")
     ax1.set_ylabel(f"success rate, % ({window}-episode mean)")
@@ -101,7 +105,7 @@ def render_comparison(logs: dict[str, Sequence[Sequence]], title: str, window: i
     ax2.set_ylabel(f"collisions per episode ({window}-episode mean)")
     ax2.set_yscale("log")
     ax2.set_title("(b) collisions while training")
-    ax2.legend(loc="upper right", fontsize=7, ncol=2)
+    ax1.legend(loc="upper left", fontsize=7, ncol=3)  # the upper half of (a) is empty
     fig.suptitle(title, fontsize=9)
     fig.tight_layout()
     buf = io.BytesIO()
