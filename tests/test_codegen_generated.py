@@ -1,8 +1,10 @@
 """generated/ is exactly what the shipped default policy exports to, byte for byte."""
 
+import doctest
+
 import pytest
 
-from bvq.codegen import generated
+from bvq.codegen import generated, telemetry
 from bvq.codegen.defaults import DEFAULT_POLICY
 from bvq.pipeline import policy as pf
 from test_codegen import random_policy
@@ -24,3 +26,17 @@ def test_regenerate_round_trip(tmp_path):
     assert generated.differences(pf.load(pol), tmp_path / "gen") == []
     (tmp_path / "gen" / "c-header" / "bvq_policy.c").write_text("/* edited */\n")
     assert generated.differences(pf.load(pol), tmp_path / "gen") == ["c-header/bvq_policy.c"]
+
+
+def test_generated_lines_fit_a_phone():
+    """House rule: no line of the committed export is over 80 columns."""
+    long = [f"{p.relative_to(generated.GENERATED)}:{i}: {len(ln)}"
+            for p in sorted(generated.GENERATED.rglob("*")) if p.is_file()
+            for i, ln in enumerate(p.read_text().splitlines(), 1) if len(ln) > 80]
+    assert not long, long
+
+
+def test_telemetry_header_wraps_every_comment():
+    assert doctest.testmod(telemetry).failed == 0
+    long = [ln for ln in telemetry.render_telemetry_header().splitlines() if len(ln) > telemetry.WIDTH]
+    assert not long, long

@@ -14,7 +14,8 @@ static uint8_t hil_stopped;
 static uint16_t hil_timeout_ms;
 static uint32_t hil_last_ms;
 
-void bvq_link_telemetry(const bvq_tick_t *t, uint32_t time_ms, uint32_t cycles)
+void bvq_link_telemetry(const bvq_tick_t *t, uint32_t time_ms,
+                        uint32_t cycles)
 {
   bvq_tlm_telemetry_t m;
   uint8_t out[BVQ_TLM_TELEMETRY_FRAME_SIZE];
@@ -38,8 +39,11 @@ void bvq_link_telemetry(const bvq_tick_t *t, uint32_t time_ms, uint32_t cycles)
   m.pwm_l = t->d.duty_left;
   m.pwm_r = t->d.duty_right;
   m.decide_cycles = cycles;
+  /* a sensor fault also stops the motors, so it sets both bits */
   m.flags = (uint8_t)((t->flags & BVQ_TLM_FLAG_CONTACT)
-                      | (t->fault ? BVQ_TLM_FLAG_SENSOR_FAULT | BVQ_TLM_FLAG_MOTORS_STOPPED : 0u)
+                      | (t->fault ? BVQ_TLM_FLAG_SENSOR_FAULT
+                                    | BVQ_TLM_FLAG_MOTORS_STOPPED
+                                  : 0u)
                       | (tlm_overflow ? BVQ_TLM_FLAG_TX_OVERFLOW : 0u));
   tlm_overflow = 0;
   bvq_port_write(out, bvq_tlm_encode_telemetry(&m, out));
@@ -57,7 +61,9 @@ uint8_t bvq_link_poll(uint32_t now_ms, bvq_tlm_hil_input_t *in)
     case BVQ_TLM_TYPE_HIL_ENTER: {
       bvq_tlm_hil_enter_t e;
       bvq_tlm_decode_hil_enter(rx.raw, &e);
-      hil_timeout_ms = e.timeout_ms ? e.timeout_ms : (uint16_t)BVQ_HIL_TIMEOUT_MS;
+      /* 0 asks for the firmware default */
+      hil_timeout_ms = e.timeout_ms ? e.timeout_ms
+                                    : (uint16_t)BVQ_HIL_TIMEOUT_MS;
       hil_on = 1;
       hil_stopped = 1;
       hil_last_ms = now_ms;
@@ -81,7 +87,9 @@ uint8_t bvq_link_poll(uint32_t now_ms, bvq_tlm_hil_input_t *in)
       break;
     }
   }
-  if (hil_on && !hil_stopped && (uint32_t)(now_ms - hil_last_ms) >= hil_timeout_ms) {
+  /* unsigned difference: still right when millis() wraps */
+  if (hil_on && !hil_stopped
+      && (uint32_t)(now_ms - hil_last_ms) >= hil_timeout_ms) {
     hil_stopped = 1;
     return BVQ_LINK_HIL_TIMEOUT;
   }
@@ -93,7 +101,8 @@ uint8_t bvq_link_hil_active(void)
   return hil_on;
 }
 
-void bvq_link_hil_reply(uint16_t seq, const bvq_decision_t *d, uint32_t cycles)
+void bvq_link_hil_reply(uint16_t seq, const bvq_decision_t *d,
+                        uint32_t cycles)
 {
   bvq_tlm_hil_decision_t m;
   uint8_t out[BVQ_TLM_HIL_DECISION_FRAME_SIZE];
