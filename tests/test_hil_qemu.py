@@ -12,7 +12,6 @@ checked."""
 
 from __future__ import annotations
 
-import random
 import re
 import time
 
@@ -24,14 +23,9 @@ from bvq.codegen.export import export
 from bvq.pipeline import policy as pf
 from bvq.pipeline import reference
 from bvq.pipeline.quantize import quantize
-from toolchain import require
+from toolchain import hil_policy, require
 
 pytestmark = pytest.mark.toolchain
-
-
-def _policy() -> pf.Policy:
-    rng = random.Random(7)
-    return pf.Policy(q=[[rng.uniform(-1, 1) + (2.0 if a == 0 else 0.0) for a in range(4)] for _ in range(40)])
 
 
 @pytest.fixture(scope="module")
@@ -40,7 +34,7 @@ def board(tmp_path_factory):
     from bvq.verify.firmware import build_stm32_emu
 
     d = tmp_path_factory.mktemp("hilqemu")
-    pol = _policy()
+    pol = hil_policy()
     pf.save(pol, d / "policy.json")
     export(pol, "stm32f103", d / "fw")
     return {"dir": d, "policy": pol, "elf": build_stm32_emu(d / "fw")}

@@ -5,7 +5,6 @@ host goes quiet."""
 
 from __future__ import annotations
 
-import random
 import re
 import time
 from pathlib import Path
@@ -18,14 +17,9 @@ from bvq.codegen import mega
 from bvq.codegen.export import ExportOptions, export
 from bvq.pipeline import policy as pf
 from bvq.pipeline import reference
-from toolchain import require, require_file
+from toolchain import hil_policy, require, require_file
 
 pytestmark = pytest.mark.toolchain
-
-
-def _policy() -> pf.Policy:
-    rng = random.Random(7)
-    return pf.Policy(q=[[rng.uniform(-1, 1) + (2.0 if a == 0 else 0.0) for a in range(4)] for _ in range(40)])
 
 
 @pytest.fixture(scope="module")
@@ -36,7 +30,7 @@ def board(tmp_path_factory):
     from bvq.verify.tools import build_simavr_pty
 
     d = tmp_path_factory.mktemp("hil")
-    pol = _policy()
+    pol = hil_policy()
     pf.save(pol, d / "policy.json")
     export(pol, "arduino-mega", d / "fw")
     elf = build_sketch(d / "fw" / "bvq_robot", d / "build")

@@ -1,4 +1,4 @@
-"""Tests that need a real compiler or emulator call :func:`require` first.
+"""Shared by the firmware tests: :func:`require` for tools, :func:`hil_policy` for HIL runs.
 
 In CI (``CI=true``) a missing tool FAILS the test: a green CI must mean the firmware really
 built and ran. On a developer's machine the test skips and says which tool is missing.
@@ -35,3 +35,13 @@ def require_file(path: str, what: str) -> None:
     if in_ci():
         pytest.fail(msg)
     pytest.skip(msg)
+
+
+def hil_policy():
+    """A seeded table that mostly drives forward, so a HIL episode moves through many states."""
+    import random
+
+    from bvq.pipeline import policy as pf
+
+    rng = random.Random(7)
+    return pf.Policy(q=[[rng.uniform(-1, 1) + (2.0 if a == 0 else 0.0) for a in range(4)] for _ in range(40)])
