@@ -11,16 +11,8 @@ it in simavr with UART0 on a pty and the Sharp inputs at 900 / 1400 mV, and runs
 from __future__ import annotations
 
 import argparse
-import random
 import tempfile
 from pathlib import Path
-
-
-def demo_policy():
-    from bvq.pipeline.policy import Policy
-
-    rng = random.Random(1)  # random table: turns change the dead-reckoned bearing, so the state moves
-    return Policy(q=[[rng.uniform(-5, 5) for _ in range(4)] for _ in range(40)])
 
 
 def main(argv=None) -> None:
@@ -29,6 +21,7 @@ def main(argv=None) -> None:
     from bvq.pipeline.actions import ACTION_SETS
     from bvq.telemetry.monitor import watch
     from bvq.telemetry.replay import plot_timeline
+    from bvq.verify import random_policy
     from bvq.verify.firmware import build_sketch
     from bvq.verify.tools import build_simavr_pty
 
@@ -39,7 +32,8 @@ def main(argv=None) -> None:
     out = Path(a.out)
     with tempfile.TemporaryDirectory() as tmp:
         t = Path(tmp)
-        export(demo_policy(), "arduino-mega", t / "fw")
+        # a random table: its turns change the dead-reckoned bearing, so the state moves
+        export(random_policy.make(seed=1), "arduino-mega", t / "fw")
         elf = build_sketch(t / "fw" / "bvq_robot", t / "build")
         harness = build_simavr_pty(t / "simavr_pty")
         names = [x.name for x in ACTION_SETS["paper"].actions]
