@@ -60,6 +60,7 @@ _REFLEX = Reflex(gain=2.0, range_mm=300)
 #: learned layer sits on the same reflex as the baseline it is compared with.
 _BV_REFLEX = Reflex(gain=3.0, range_mm=600)
 _HYBRID_TRAIN = {"layouts": "many", "shaping": 1.0, "shaping_kind": "progress", "average_last": 500}
+_CAREFUL_TRAIN = {**_HYBRID_TRAIN, "collision_reward": -20.0, "gamma": 0.95}
 
 VARIANTS: dict[str, Variant] = {
     v.name: v
@@ -135,7 +136,7 @@ VARIANTS: dict[str, Variant] = {
             encoder="wide",
             actions="veer",
             reflex=_BV_REFLEX,
-            train={**_HYBRID_TRAIN, "collision_reward": -20.0, "gamma": 0.95},
+            train=_CAREFUL_TRAIN,
         ),
         Variant(
             "energy",
@@ -158,6 +159,16 @@ VARIANTS: dict[str, Variant] = {
             actions="veer",
             reflex=_BV_REFLEX,
             train={**_HYBRID_TRAIN, "energy_cost": 4.0},
+        ),
+        Variant(
+            "hybrid-careful-energy",
+            "hybrid-careful + the energy cost of 4 reward per joule (as `hybrid-energy`): gamma 0.95 "
+            "looks 1 s ahead instead of hybrid-energy's 0.2 s, long enough perhaps to see that "
+            "crawling draws more joules over an episode than it saves per tick (docs/energy.md).",
+            encoder="wide",
+            actions="veer",
+            reflex=_BV_REFLEX,
+            train={**_CAREFUL_TRAIN, "energy_cost": 4.0},
         ),
         Variant(
             "curriculum",
