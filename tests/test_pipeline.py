@@ -13,7 +13,7 @@ from bvq.pipeline.spec import build_pipeline
 from bvq.pipeline.targets import TARGETS
 
 
-@pytest.mark.parametrize("cm,volts", zip(sharp.DATASHEET_CM, sharp.DATASHEET_V))
+@pytest.mark.parametrize("cm,volts", list(zip(sharp.DATASHEET_CM, sharp.DATASHEET_V)))
 def test_sensor_curve_hits_datasheet_table(cm, volts):
     assert sharp.voltage(cm) == pytest.approx(volts, abs=1e-9)
     assert sharp.far_branch_distance(volts) == pytest.approx(cm, rel=1e-9)
