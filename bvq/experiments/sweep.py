@@ -76,6 +76,7 @@ def table(rows: list[dict]) -> str:
 
 
 def main(argv=None) -> None:
+    from bvq.errors import BvqError
     from bvq.learn.variants import VARIANTS, get_variant
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -88,8 +89,11 @@ def main(argv=None) -> None:
     ap.add_argument("variants", nargs="*")
     a = ap.parse_args(argv)
     names = a.variants or list(VARIANTS)
-    for n in names:
-        get_variant(n)
+    try:
+        for n in names:
+            get_variant(n)
+    except BvqError as e:
+        ap.error(str(e))  # one line and exit 2, before any training
     rows = {}
     with ProcessPoolExecutor(a.jobs) as ex:
         futs = {n: ex.submit(run_one, n, a.episodes, a.seed, a.trials, a.out) for n in names}
