@@ -49,6 +49,37 @@ def test_compare_runs_welch_on_energy(tmp_path):
     assert {"collisions", "success", "path_length_m", "energy_j", "peak_current_a"} <= set(tests)
 
 
+def test_jobs_do_not_change_the_numbers(tmp_path):
+    pol = _policy(tmp_path, "fwd.json", "paper", True)
+    outs = []
+    for jobs in ("1", "2"):
+        js = tmp_path / f"r{jobs}.json"
+        res = CliRunner().invoke(main, ["energy", "report", "--controllers", "classical_bv,qbv_int8", "--policy", pol,
+                                        "--scenarios", "static,dynamic", "--trials", "2", "--jobs", jobs,
+                                        "--json", str(js)])
+        assert res.exit_code == 0, res.output
+        outs.append(js.read_bytes())
+    assert outs[0] == outs[1]
+
+
+def test_bad_input_is_one_line_before_any_episode(tmp_path):
+    pol = _policy(tmp_path, "fwd.json", "paper", True)
+    same = _policy(tmp_path, "fwd2.json", "paper", True)
+    for args, says in (
+        (["report", "--scenarios", " , ", "--trials", "2"], "no scenarios given"),
+        (["report", "--controllers", "classical_bv", "--trials", "2", "--plot", str(tmp_path / "no" / "r.png")],
+         "its folder does not exist"),
+        (["report", "--controllers", "qbv_int8", "--policy", pol, "--policy", same, "--trials", "2"],
+         "could not tell them apart"),
+        (["compare", "--a", pol, "--b", same, "--trials", "2", "--json", str(tmp_path / "no" / "c.json")],
+         "its folder does not exist"),
+    ):
+        res = CliRunner().invoke(main, ["energy", *args])
+        assert res.exit_code == 2, res.output
+        assert res.output.count("\n") == 1 and says in res.output, res.output
+    assert not (tmp_path / "no").exists()
+
+
 def test_energy_cost_changes_the_update_but_not_the_logged_reward():
     from bvq.learn import qlearn
     from bvq.pipeline.spec import build_pipeline

@@ -9,6 +9,7 @@ no completion time, only the step cap).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
@@ -36,6 +37,9 @@ class Summary:
     mean_power_w: float = 0.0  #: total energy / total time over all trials
     peak_power_w: float = 0.0  #: highest 20 ms power in any trial
     peak_current_a: float = 0.0  #: highest motor current in any trial
+    motor_energy_j: float = 0.0  #: per episode, mean: the part the wheels cost beyond the electronics
+    high_load_s: float = 0.0  #: per episode, mean time a motor drew over half its stall current
+    j_per_m: float = math.nan  #: total energy / total path length (nan if the robot never moved)
 
     @property
     def battery_life_h(self) -> float:
@@ -65,6 +69,7 @@ def summarize(name: str, results: list[EpisodeResult], memory_bytes: int) -> Sum
     n = len(results)
     k = sum(r.success for r in results)
     times = [r.time_s for r in results if r.success]
+    dist = sum(r.path_length_m for r in results)
     return Summary(
         name=name, trials=n, successes=k, success_ci=wilson_ci95(k, n),
         collisions=mean_ci95([r.collisions for r in results]),
@@ -75,16 +80,22 @@ def summarize(name: str, results: list[EpisodeResult], memory_bytes: int) -> Sum
         mean_power_w=sum(r.energy_j for r in results) / max(1e-12, sum(r.time_s for r in results)),
         peak_power_w=max((r.peak_power_w for r in results), default=0.0),
         peak_current_a=max((r.peak_current_a for r in results), default=0.0),
+        motor_energy_j=sum(r.motor_energy_j for r in results) / n,
+        high_load_s=sum(r.high_load_s for r in results) / n,
+        j_per_m=sum(r.energy_j for r in results) / dist if dist > 0 else math.nan,
     )
+
+
+def welch_fields(a: list[EpisodeResult], b: list[EpisodeResult], fields: Sequence[str]) -> dict[str, Welch]:
+    """Welch test of a against b on each named :class:`EpisodeResult` field, over all trials."""
+    return {f: welch([getattr(r, f) for r in a], [getattr(r, f) for r in b]) for f in fields}
 
 
 def compare(a: list[EpisodeResult], b: list[EpisodeResult]) -> dict[str, Welch | None]:
     """Welch tests of a against b: collisions, path length, energy, completion time (successes only)."""
-    out: dict[str, Welch | None] = {
-        "collisions": welch([r.collisions for r in a], [r.collisions for r in b]),
-        "path_m": welch([r.path_length_m for r in a], [r.path_length_m for r in b]),
-        "energy_j": welch([r.energy_j for r in a], [r.energy_j for r in b]),
-    }
+    w = welch_fields(a, b, ("collisions", "path_length_m", "energy_j"))
+    out: dict[str, Welch | None] = {"collisions": w["collisions"], "path_m": w["path_length_m"],
+                                    "energy_j": w["energy_j"]}
     ta = [r.time_s for r in a if r.success]
     tb = [r.time_s for r in b if r.success]
     out["time_s"] = welch(ta, tb) if len(ta) >= 2 and len(tb) >= 2 else None

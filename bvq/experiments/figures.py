@@ -1,8 +1,11 @@
-"""The report's four figures as PNG bytes (matplotlib, Agg, fixed size and metadata)."""
+"""The experiment report's four figures and ``bvq energy report``'s chart, as PNG bytes
+(matplotlib, Agg, fixed size and metadata, so the same numbers give the same bytes)."""
 
 from __future__ import annotations
 
 import io
+import math
+import textwrap
 from typing import Sequence
 
 from bvq.experiments.registry import LABELS
@@ -11,20 +14,20 @@ COLORS = {"qbv_int8": "tab:blue", "qbv_float": "tab:cyan", "classical_bv": "tab:
           "astar": "tab:purple", "potential_fields": "tab:orange", "wall_follow": "tab:brown"}
 
 
-def _fig(ncols: int, w: float = 4.2, h: float = 4.2):
+def _fig(ncols: int, w: float = 4.2, h: float = 4.2, **kw):
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axs = plt.subplots(1, ncols, figsize=(w * ncols, h), squeeze=False)
+    fig, axs = plt.subplots(1, ncols, figsize=(w * ncols, h), squeeze=False, **kw)
     return plt, fig, list(axs[0])
 
 
-def _png(plt, fig) -> bytes:
+def _png(plt, fig, dpi: int = 90, rect=None) -> bytes:
     buf = io.BytesIO()
-    fig.tight_layout()
-    fig.savefig(buf, format="png", dpi=90, metadata={"Software": None})
+    fig.tight_layout(rect=rect)
+    fig.savefig(buf, format="png", dpi=dpi, metadata={"Software": None})
     plt.close(fig)
     return buf.getvalue()
 
@@ -110,3 +113,54 @@ def corridor_png(panels: list[tuple[int, dict[str, dict]]], command: str) -> byt
         ax.legend(fontsize=7, loc="lower right")
     fig.suptitle(f"Fig. 4 warehouse corridor; {command}", fontsize=8)
     return _png(plt, fig)
+
+
+def energy_png(cells: list[dict], scenarios: Sequence[str], labels: Sequence[str], caption: str) -> bytes:
+    """``bvq energy report``: energy per episode split into electronics and motors; mean power
+    against the power the paper's ~6 h would need from this pack. The legend and the wrapped
+    caption sit below both panels, so neither covers a bar nor runs off the page."""
+    from bvq.sim.power import DEFAULT_MODEL, PAPER_BATTERY_LIFE_H
+
+    lines = textwrap.wrap(caption, 200)
+    ncol = 3
+    plt, fig, (ax, bx) = _fig(2, 5.5, 4.4 + 0.16 * math.ceil(len(labels) / ncol) + 0.1 * len(lines),
+                              width_ratios=[3, 2])
+    w = 0.8 / len(labels)
+    by = {(r["controller"], r["scenario"]): r for r in cells}
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for k, lab in enumerate(labels):
+        xs = [j + (k - (len(labels) - 1) / 2) * w for j in range(len(scenarios))]
+        rows = [by[(lab, sc)] for sc in scenarios]
+        tot = [r["energy_j"][0] for r in rows]
+        mot = [r["motor_energy_j"] for r in rows]
+        err = [[r["energy_j"][0] - r["energy_j"][1] for r in rows], [r["energy_j"][2] - r["energy_j"][0] for r in rows]]
+        c = colors[k % len(colors)]
+        ax.bar(xs, [t - m for t, m in zip(tot, mot)], w, color=c, alpha=0.45)
+        ax.bar(xs, mot, w, bottom=[t - m for t, m in zip(tot, mot)], color=c, yerr=err, capsize=2, label=lab)
+        bx.bar(xs, [r["mean_power_w"] for r in rows], w, color=c)
+    ax.set_xticks(range(len(scenarios)), scenarios)
+    ax.set_ylabel("electrical energy per episode (J)")
+    ax.set_title("Energy per episode (pale: electronics, solid: motors; 95% CI of the total)", fontsize=9)
+    need = DEFAULT_MODEL.battery.usable_wh / PAPER_BATTERY_LIFE_H
+    bx.axhline(need, color="k", ls="--", lw=1)
+    bx.text(len(scenarios) - 0.5, need, f"paper's ~{PAPER_BATTERY_LIFE_H:g} h", ha="right", va="bottom", fontsize=7)
+    bx.axhline(DEFAULT_MODEL.p_const_w, color="0.5", ls=":", lw=1)
+    bx.text(-0.45, DEFAULT_MODEL.p_const_w, "electronics alone", ha="left", va="bottom", fontsize=7,
+            color="0.3", bbox={"facecolor": "white", "edgecolor": "none", "pad": 1})
+    bx.set_xticks(range(len(scenarios)), scenarios)
+    bx.set_ylabel("mean electrical power (W)")
+    top = max(need, max(r["mean_power_w"] for r in cells)) * 1.1
+    bx.set_ylim(0.0, top)
+    tw = bx.twinx()
+    tw.set_ylim(0.0, top)
+    hours = [h for h in (4, 5, 6, 8, 10, 12, 16, 24) if DEFAULT_MODEL.battery.usable_wh / h < top]
+    tw.set_yticks([DEFAULT_MODEL.battery.usable_wh / h for h in hours], [f"{h} h" for h in hours])
+    tw.set_ylabel(f"battery life, {DEFAULT_MODEL.battery.name}, 80% usable", fontsize=8)
+    bx.set_title("Mean power and battery life", fontsize=9)
+    # bottom up: the caption's lines, then the legend, then the panels (heights in figure fractions)
+    cap_h = (len(lines) * 7.5 + 4) / (fig.get_figheight() * 72.0)
+    fig.text(0.01, 0.01, "\n".join(lines), fontsize=6, color="0.4", va="bottom", linespacing=1.25)
+    leg = fig.legend(*ax.get_legend_handles_labels(), fontsize=7, ncol=ncol, loc="lower center",
+                     bbox_to_anchor=(0.5, 0.01 + cap_h), frameon=False)
+    leg_h = leg.get_window_extent(fig.canvas.get_renderer()).height / fig.bbox.height
+    return _png(plt, fig, dpi=120, rect=(0, 0.01 + cap_h + leg_h, 1, 1))

@@ -48,3 +48,14 @@ def make_controller(name: str, policy=None, target: str = "arduino-mega") -> Con
 
         return DWAController()
     raise BvqError(f"unknown controller {name!r} (choose from {', '.join(LABELS)})")
+
+
+def controller_in_world(name: str, policy, cfg, target: str):
+    """``(controller, world)``: the world senses through the policy's pipeline (its state encoder),
+    or the default pipeline for the controllers without one."""
+    from bvq.pipeline.spec import build_pipeline
+    from bvq.sim.world import World
+
+    ctrl = make_controller(name, policy, target)
+    pipe = policy.pipeline(target) if policy is not None else build_pipeline(target=target)
+    return ctrl, World(cfg, pipeline=pipe)

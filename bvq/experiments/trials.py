@@ -94,16 +94,12 @@ class _Recorder:
 def run_trial(spec: dict, policy_text: str | None = None) -> dict:
     """Run one trial spec; returns ``{"metrics": ..., "timing": ..., ["trajectory": ...]}``."""
     from bvq.controllers.episode import run_episode
-    from bvq.experiments.registry import make_controller
-    from bvq.pipeline.spec import build_pipeline
+    from bvq.experiments.registry import controller_in_world
     from bvq.sim.config import config_from_dict
-    from bvq.sim.world import World
 
     cfg = config_from_dict(spec["sim"])
     policy = _policy(spec["policy"], policy_text) if spec.get("policy") else None
-    ctrl = make_controller(spec["controller"], policy, spec["target"])
-    pipe = policy.pipeline(spec["target"]) if policy is not None else build_pipeline(target=spec["target"])
-    world = World(cfg, pipeline=pipe)
+    ctrl, world = controller_in_world(spec["controller"], policy, cfg, spec["target"])
     rec = _Recorder(ctrl) if spec["record"] else None
     res = run_episode(world, rec or ctrl, spec["seed"], spec["layout_seed"], record=spec["record"])
     out = {
