@@ -163,8 +163,8 @@ VARIANTS: dict[str, Variant] = {
         Variant(
             "hybrid-careful-energy",
             "hybrid-careful + the energy cost of 4 reward per joule (as `hybrid-energy`): gamma 0.95 "
-            "looks 1 s ahead instead of hybrid-energy's 0.2 s, long enough perhaps to see that "
-            "crawling draws more joules over an episode than it saves per tick (docs/energy.md).",
+            "looks 1/(1 - gamma) = 20 ticks (0.4 s) ahead, twice hybrid-energy's 0.2 s, to test "
+            "whether a longer horizon prices the longer episode that crawling costs (docs/energy.md).",
             encoder="wide",
             actions="veer",
             reflex=_BV_REFLEX,
