@@ -62,6 +62,12 @@ _BV_REFLEX = Reflex(gain=3.0, range_mm=600)
 _HYBRID_TRAIN = {"layouts": "many", "shaping": 1.0, "shaping_kind": "progress", "average_last": 500}
 _CAREFUL_TRAIN = {**_HYBRID_TRAIN, "collision_reward": -20.0, "gamma": 0.95}
 
+
+def _hybrid(name: str, doc: str, train: dict[str, Any]) -> Variant:
+    """One of the hybrids: a learned drive (the veer set, wide bins) over the classical BV's reflex."""
+    return Variant(name, doc, encoder="wide", actions="veer", reflex=_BV_REFLEX, train=train)
+
+
 VARIANTS: dict[str, Variant] = {
     v.name: v
     for v in (
@@ -110,33 +116,25 @@ VARIANTS: dict[str, Variant] = {
             "enhanced BV'): the learned action sets the drive, the reflex still steers off walls.",
             reflex=_REFLEX,
         ),
-        Variant(
+        _hybrid(
             "hybrid-veer",
             "The classical BV's reflex (3.0/m over 60 cm) under a learned drive: forward, slow or a "
             "gentle veer, chosen every tick from the wide (0-60 cm) distance bins and the bearing; "
             "a new layout every episode, progress shaping 1/m, the mean of the last 500 tables.",
-            encoder="wide",
-            actions="veer",
-            reflex=_BV_REFLEX,
-            train=_HYBRID_TRAIN,
+            _HYBRID_TRAIN,
         ),
-        Variant(
+        _hybrid(
             "hybrid-veer-period",
             "hybrid-veer deciding every 5 ticks (0.1 s). The firmware decides every tick, so this "
             "one is for the simulator only.",
-            encoder="wide",
-            actions="veer",
-            reflex=_BV_REFLEX,
-            train={**_HYBRID_TRAIN, "decision_ticks": 5},
+            {**_HYBRID_TRAIN, "decision_ticks": 5},
         ),
-        Variant(
+        _hybrid(
             "hybrid-careful",
-            "hybrid-veer with collisions priced at -20 instead of -5 and gamma 0.95 (a 1 s horizon "
-            "at 50 Hz instead of 0.2 s), so a contact outweighs the time a detour costs.",
-            encoder="wide",
-            actions="veer",
-            reflex=_BV_REFLEX,
-            train=_CAREFUL_TRAIN,
+            "hybrid-veer with collisions priced at -20 instead of -5 and gamma 0.95 (it looks "
+            "1/(1 - gamma) = 20 ticks, 0.4 s, ahead instead of 0.2 s), so a contact outweighs the "
+            "time a detour costs.",
+            _CAREFUL_TRAIN,
         ),
         Variant(
             "energy",
@@ -151,24 +149,18 @@ VARIANTS: dict[str, Variant] = {
             "decision (0.2 s, ~0.25 J) again costs about one more step reward (docs/energy.md).",
             train={"decision_ticks": 10, "energy_cost": 0.4},
         ),
-        Variant(
+        _hybrid(
             "hybrid-energy",
             "hybrid-veer + the energy cost of 4 reward per joule drawn each tick (as `energy`): the "
-            "energy-aware reward on the shipped hybrid (docs/energy.md).",
-            encoder="wide",
-            actions="veer",
-            reflex=_BV_REFLEX,
-            train={**_HYBRID_TRAIN, "energy_cost": 4.0},
+            "energy-aware reward on hybrid-veer, the same set-up without it (docs/energy.md).",
+            {**_HYBRID_TRAIN, "energy_cost": 4.0},
         ),
-        Variant(
+        _hybrid(
             "hybrid-careful-energy",
             "hybrid-careful + the energy cost of 4 reward per joule (as `hybrid-energy`): gamma 0.95 "
             "looks 1/(1 - gamma) = 20 ticks (0.4 s) ahead, twice hybrid-energy's 0.2 s, to test "
             "whether a longer horizon prices the longer episode that crawling costs (docs/energy.md).",
-            encoder="wide",
-            actions="veer",
-            reflex=_BV_REFLEX,
-            train={**_CAREFUL_TRAIN, "energy_cost": 4.0},
+            {**_CAREFUL_TRAIN, "energy_cost": 4.0},
         ),
         Variant(
             "curriculum",
