@@ -128,6 +128,10 @@ def test_quick_experiment_writes_every_table_and_figure_and_resumes(tmp_path):
     assert [r.split(",")[0] for r in t2[1:]] == list(plan.controllers)
     summary = (out / "summary.csv").read_text().splitlines()
     assert len(summary) == 1 + 4 * 7
+    energy = [r.split(",") for r in (out / "energy.csv").read_text().splitlines()]
+    assert energy[0][-1] == "battery_life_h" and len(energy) == 1 + 4 * 7
+    for r in energy[1:]:  # every controller draws at least the electronics' 0.97 W, and a motor peak
+        assert float(r[6]) > 0.95 and float(r[8]) > 0.0 and 0 < float(r[9]) < 13
     claims = (out / "claims.csv").read_text()
     assert "dynamic,collisions,qbv_int8,dwa" in claims and "corridor,curvature_var,qbv_int8,potential_fields" in claims
     sweep = (out / "noise_sweep.csv").read_text().splitlines()
@@ -135,7 +139,7 @@ def test_quick_experiment_writes_every_table_and_figure_and_resumes(tmp_path):
     gen = (out / "generalization.csv").read_text()
     assert "seen,qbv_int8" in gen and "unseen,qbv_int8" in gen
     report = (out / "report.md").read_text()
-    for head in ("Table 1", "Table 2", "claims", "Generalization", "Success versus sensor noise", "fig4_corridor.png"):
+    for head in ("Table 1", "Table 2", "claims", "Energy", "Generalization", "Success versus sensor noise", "fig4_corridor.png"):
         assert head in report
     before = {n: (out / n).read_bytes() for n in OUTPUTS}
     # resume: every trial comes from the cache; deterministic outputs are byte-identical

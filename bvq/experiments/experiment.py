@@ -16,8 +16,8 @@ from bvq.experiments.config import Plan
 from bvq.experiments.registry import make_controller
 from bvq.experiments.runner import Cache, run_all
 
-OUTPUTS = ("report.md", "trials.csv", "timing.csv", "summary.csv", "claims.csv", "failures.csv", "table1.csv",
-           "table2.csv", "table2_timing.csv", "noise_sweep.csv", "generalization.csv", "training_log.csv",
+OUTPUTS = ("report.md", "trials.csv", "timing.csv", "summary.csv", "energy.csv", "claims.csv", "failures.csv",
+           "table1.csv", "table2.csv", "table2_timing.csv", "noise_sweep.csv", "generalization.csv", "training_log.csv",
            "fig1_training.png", "fig2_dynamic.png", "fig3_noise.png", "fig4_corridor.png", "policy.json")
 
 
@@ -73,6 +73,8 @@ def write_outputs(plan, jobs, results, policy_text, log_text, out: Path, elapsed
     groups = report.group(main, results, key)
     files["summary.csv"] = report._csv(report.summary_rows(groups, "main"),
                                        ["scenario", "controller", "n", *report.SUMMARY_HEADER])
+    energy = report.energy_rows(groups)
+    files["energy.csv"] = report._csv(energy, report.ENERGY_HEADER)
     claims = report.claim_rows(groups)
     files["claims.csv"] = report._csv(claims, report.CLAIM_HEADER)
     fails = report.failure_rows(groups)
@@ -112,7 +114,7 @@ def write_outputs(plan, jobs, results, policy_text, log_text, out: Path, elapsed
     policy = loads(policy_text)
     knows = {c: make_controller(c, policy, plan.target).knows for c in plan.controllers}
     files["report.md"] = report.markdown(plan, groups, t1, t2, t2t, claims, fails, sweep, gen, knows, elapsed,
-                                         counts)
+                                         counts, energy)
     for name, data in files.items():
         if isinstance(data, str):
             atomic.write_text(out / name, data)

@@ -141,6 +141,28 @@ SUMMARY_HEADER = ["success_rate", "success_ci_lo", "success_ci_hi", "collisions_
                   "contacts", "low_speed_share", "memory_bytes"]
 
 
+def energy_rows(groups: dict[tuple, Group]) -> list[list]:
+    """Energy per episode, mean and peak power, peak motor current and battery life (docs/energy.md).
+
+    Mean power is all trials' energy over all their time, the figure a battery sees.
+    """
+    from bvq.sim.power import DEFAULT_MODEL
+
+    rows = []
+    for tag, g in groups.items():
+        if tag[0] != "main":
+            continue
+        e = _mci(g.values("energy_j"))
+        watts = sum(g.values("energy_j")) / max(1e-12, sum(g.values("time_s")))
+        rows.append([*tag[1:], g.n, *e, watts, max(g.values("peak_power_w")), max(g.values("peak_current_a")),
+                     DEFAULT_MODEL.battery_life_h(watts)])
+    return rows
+
+
+ENERGY_HEADER = ["scenario", "controller", "n", "energy_j_mean", "energy_j_ci_lo", "energy_j_ci_hi", "mean_power_w",
+                 "peak_power_w", "peak_current_a", "battery_life_h"]
+
+
 def claim_rows(groups: dict[tuple, Group]) -> list[list]:
     rows = []
     for scen, metric, a, b, paper in CLAIMS:
@@ -259,7 +281,8 @@ def _num(x: float, d: int = 2) -> str:
     return "n/a" if x != x else f"{x:.{d}f}"
 
 
-def markdown(plan, groups, t1, t2, t2_timing, claims, fails, sweep_rows, gen_rows, knows, elapsed_s, counts) -> str:
+def markdown(plan, groups, t1, t2, t2_timing, claims, fails, sweep_rows, gen_rows, knows, elapsed_s, counts,
+             energy) -> str:
     L = []
     a = L.append
     a("# bvq experiment report\n")
@@ -314,6 +337,13 @@ def markdown(plan, groups, t1, t2, t2_timing, claims, fails, sweep_rows, gen_row
     for r in claims:
         a(f"| {r[0]} | {METRIC_LABEL.get(r[1], r[1])} | {LABELS[r[2]]} vs {LABELS[r[3]]} | {r[4]:.3g} | {r[5]:.3g} | "
           f"{r[6]:.2f} ({r[7]:.1f}) | {format_p(r[8])} | {r[4] - r[5]:+.3g} [{r[9]:+.3g}, {r[10]:+.3g}] | {r[11]:.2f} | {r[12]} |")
+    a("")
+    a("## Energy (docs/energy.md; the paper: ~6 h on 2000 mAh)\n")
+    a("| scenario | controller | energy J/ep [95% CI] | mean power W | peak power W | peak motor A | battery h |")
+    a("|---|---|---|---|---|---|---|")
+    for r in energy:
+        a(f"| {r[0]} | {LABELS[r[1]]} | {r[3]:.1f} [{r[4]:.1f}, {r[5]:.1f}] | {r[6]:.3f} | {r[7]:.2f} | "
+          f"{r[8]:.3f} | {r[9]:.1f} |")
     a("")
     a("## Failures and contact speed (paper 4.4)\n")
     a("| scenario | controller | failures | with contact | only contacts < 10 cm/s | share |")

@@ -40,6 +40,7 @@ def trial_spec(controller: str, sim: dict, seed: int, layout_seed: int, policy_s
                target: str, record: bool = False) -> dict:
     return {
         "kind": "trial",
+        "metrics": 2,  #: what a result holds; 2 added the energy fields, so older cached results rerun
         "controller": controller,
         "sim": sim,
         "seed": int(seed),
@@ -113,6 +114,9 @@ def run_trial(spec: dict, policy_text: str | None = None) -> dict:
             "impact_speeds": [round(float(v), 6) for v in res.impact_speeds],
             "low_speed_share": round(float(res.low_speed_share), 6),
             "memory_bytes": int(ctrl.memory_bytes()),
+            "energy_j": round(float(res.energy_j), 6),
+            "peak_power_w": round(float(res.peak_power_w), 6),
+            "peak_current_a": round(float(res.peak_current_a), 6),
         },
         "timing": {"decide_us": float(res.decide_us)},
     }
