@@ -133,3 +133,22 @@ def test_core_compiles_warning_free_every_variant(tmp_path, cc, flags):
                    "-o", str(d / "x.o")]
             r_ = subprocess.run(cmd, capture_output=True, text=True)
             assert r_.returncode == 0, (e, a, r, target, r_.stderr)
+
+
+def test_board_export_refuses_a_policy_that_decides_every_few_ticks(tmp_path):
+    """The board firmware decides every tick, so a period policy would drive differently there."""
+    from click.testing import CliRunner
+
+    from bvq.cli import main
+    from bvq.pipeline.policy import save
+
+    p = random_policy()
+    p.training = {"decision_ticks": 5}
+    save(p, tmp_path / "p.json")
+    for target in ("arduino-mega", "stm32f103"):
+        r = CliRunner().invoke(main, ["export", "--target", target, "--policy", str(tmp_path / "p.json"),
+                                      "-o", str(tmp_path / target)])
+        assert r.exit_code == 2 and "decides every 5 ticks" in r.output and len(r.output.strip().splitlines()) == 1
+        assert not (tmp_path / target).exists()
+    ex.export(p, "c-header", tmp_path / "core")  # the core alone decides per call
+    assert (tmp_path / "core" / "bvq_policy.h").is_file()

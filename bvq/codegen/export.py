@@ -128,6 +128,11 @@ def write_tree(out_dir: str | Path, files: dict[str, str], force: bool = False) 
 
 
 def export(p: pf.Policy, target: str, out_dir: str | Path, opts: ExportOptions | None = None, force: bool = False) -> tuple[Path, Quantized, dict[str, str]]:
+    ticks = p.training.get("decision_ticks", 1) if isinstance(p.training, dict) else 1
+    if target != "c-header" and ticks != 1:
+        # the board firmware decides every 20 ms tick; such a policy would drive differently there
+        raise BvqError(f"policy decides every {ticks} ticks but the {target} firmware decides every tick: "
+                       "train a variant that decides every tick (decision_ticks 1)")
     files, qz = render_files(p, target, opts)
     return write_tree(out_dir, files, force), qz, files
 
