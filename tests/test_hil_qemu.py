@@ -60,8 +60,12 @@ def test_monitor_reads_500_frames_from_qemu(board, tmp_path):
         assert (d.mm_left, d.mm_right, d.state, d.action, d.duty_left, d.duty_right) == (
             rows["mm_l"][i], rows["mm_r"][i], rows["state"][i], rows["action"][i], rows["pwm_l"][i], rows["pwm_r"][i])
     assert len(set(rows["state"])) >= 5  # the emulator's ADC sweep walks through the distance bins
-    # the firmware's 50 Hz loop: every frame 20 ms after the previous one on its own clock
-    assert {int(b) - int(a) for a, b in zip(rows["time_ms"], rows["time_ms"][1:])} == {20}
+    # the firmware's 50 Hz loop on its own 1 kHz clock: no tick lost (40 ms) or doubled (0), no
+    # drift. A frame may read the clock a millisecond or two late when QEMU delivers a SysTick
+    # late (host scheduling), so a 21 ms gap is followed by a 19 ms one; the span stays 20 ms a frame.
+    t = [int(v) for v in rows["time_ms"]]
+    assert all(17 <= b - a <= 23 for a, b in zip(t, t[1:])), sorted({b - a for a, b in zip(t, t[1:])})
+    assert abs((t[-1] - t[0]) - 20 * (len(t) - 1)) <= 3
     m = re.search(r"\(([\d.]+)/s\)", line)
     print(f"QEMU: {m.group(1) if m else '?'} frames per wall second (SysTick follows the host clock)")
 

@@ -8,8 +8,8 @@ sweep, and puts the stack at 8 KB; TIM3 and GPIO writes go nowhere. Everything o
 (bvq_link, the USART1 port, the HIL path, ``bvq_decide``) is the code that is flashed.
 
 QEMU runs the guest's SysTick on the host's clock (no ``-icount``): about 50 ticks per wall
-second on an idle machine, fewer when the host is busy; the firmware's own ``time_ms`` always
-steps by 20 ms per tick. The DWT cycle counter reads 0 there, so ``decide_cycles`` is 0.
+second on an idle machine, fewer when the host is busy; the firmware's own ``time_ms`` steps by
+20 ms per tick (19 or 21 when a SysTick arrives late, without drifting). The DWT cycle counter reads 0 there, so ``decide_cycles`` is 0.
 """
 
 from __future__ import annotations
