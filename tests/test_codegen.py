@@ -1,7 +1,6 @@
 """Code generation: C helpers, identifiers, export folder rules, every pipeline variant compiles."""
 
 import doctest
-import random
 
 import pytest
 
@@ -10,7 +9,7 @@ from bvq.codegen.core import state_label
 from bvq.errors import BvqError
 from bvq.pipeline.actions import ACTION_SETS, Reflex
 from bvq.pipeline.encoders import ENCODERS
-from bvq.pipeline.policy import Policy
+from bvq.verify.random_policy import make as make_random_policy
 from toolchain import require
 
 VARIANTS = [(e, a, r) for e in ENCODERS for a in ACTION_SETS for r in (None, Reflex(2.0, 300))]
@@ -28,12 +27,10 @@ REFLEX_PATHS = [
 
 
 def random_policy(encoder="paper", actions="paper", reflex=None, seed=0):
-    """A seeded random Q-table: exercises the generator, claims nothing about behaviour."""
-    rng = random.Random(seed)
-    n_a = len(ACTION_SETS[actions].actions)
-    q = [[rng.uniform(-5, 5) for _ in range(n_a)] for _ in range(ENCODERS[encoder].n_states)]
-    q[0] = [1.0] * n_a  # a float tie: lowest index must win in C too
-    return Policy(q=q, encoder=encoder, actions=actions, reflex=reflex, variant=f"random-{seed}")
+    """verify's seeded random table, with a float tie in state 0 (the lowest index must win in C too)."""
+    p = make_random_policy(encoder, actions, reflex, seed)
+    p.q[0] = [1.0] * len(p.q[0])
+    return p
 
 
 def test_cemit_doctests():
