@@ -34,8 +34,7 @@ def test_idle_robot_draws_the_electronics_only():
         m.update(fake_world())
     assert m.energy_j == pytest.approx(DEFAULT_MODEL.p_const_w * 1.0)
     assert m.peak_current_a == 0.0
-    s = m.summary()
-    assert s.battery_life_h == pytest.approx(11.84 / DEFAULT_MODEL.p_const_w)
+    assert DEFAULT_MODEL.battery_life_h(m.mean_power_w) == pytest.approx(11.84 / DEFAULT_MODEL.p_const_w)
 
 
 def test_stalled_robot_draws_more_than_a_free_one():
@@ -70,4 +69,3 @@ def test_motor_energy_and_high_load_time():
     # the first stalled tick is integrated at the mid speed 2 rad/s (0.14 A): four ticks count
     assert m.high_load_s == pytest.approx(4 * DT)
     assert m.motor_energy_j == pytest.approx(m.energy_j - DEFAULT_MODEL.p_const_w * 15 * DT)
-    assert m.summary().motor_energy_j == pytest.approx(m.motor_energy_j)

@@ -12,22 +12,9 @@ Part of the simulator because the trainer (energy cost) and the episode runner b
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from functools import lru_cache
 
-from bvq.sim.power import PowerModel, battery_life_h
-
-
-@dataclass(frozen=True)
-class EnergySummary:
-    energy_j: float
-    time_s: float
-    mean_power_w: float
-    peak_power_w: float
-    peak_current_a: float
-    high_load_s: float
-    motor_energy_j: float
-    battery_life_h: float
+from bvq.sim.power import PowerModel
 
 
 @lru_cache(maxsize=32)
@@ -101,15 +88,3 @@ class EnergyMeter:
     @property
     def mean_power_w(self) -> float:
         return self.energy_j / self.time_s if self.time_s > 0.0 else 0.0
-
-    def summary(self) -> EnergySummary:
-        return EnergySummary(
-            energy_j=self.energy_j,
-            time_s=self.time_s,
-            mean_power_w=self.mean_power_w,
-            peak_power_w=self.peak_power_w,
-            peak_current_a=self.peak_current_a,
-            high_load_s=self.high_load_s,
-            motor_energy_j=self.motor_energy_j,
-            battery_life_h=battery_life_h(self.model.battery, self.mean_power_w),
-        )
