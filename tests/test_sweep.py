@@ -23,6 +23,9 @@ def test_sweep_writes_rows_resumes_and_draws(tmp_path, capsys):
     assert (out / "paper.json").read_text() == "stale"
     assert "| `paper` | 40x4 |" in capsys.readouterr().out
     assert policy.startswith(b"{")
+    sweep.main([a if a != "2" else "3" for a in argv])  # another run (3 trials): trained again
+    assert (out / "paper.json").read_bytes() == policy
+    assert json.loads((out / "paper.eval.json").read_text())["trials"] == 3
 
 
 def test_sweep_rejects_an_unknown_variant_before_training(tmp_path, capsys):

@@ -10,7 +10,8 @@ For each variant this does exactly what these two commands do (same functions, s
 
 and then prints one table row per variant: the float and the int8 table against the classical
 BV on the same 100 unseen layouts. Wall times go to ``runs/V.time`` (never into the policy).
-A variant whose ``runs/V.eval.json`` exists is not run again (an interrupted sweep resumes);
+A variant whose ``runs/V.eval.json`` holds the same run (episodes, seed, trials) is not run again
+(an interrupted sweep resumes);
 ``--figure`` draws every variant's training log into one PNG.
 """
 
@@ -32,15 +33,18 @@ def run_one(name: str, episodes: int, seed: int, trials: int, out: str, scenario
 
     d = Path(out)
     done = d / f"{name}.eval.json"
+    run = {"episodes": episodes, "seed": seed, "trials": trials, "scenario": scenario}
     if done.is_file():
-        return json.loads(done.read_text())
+        row = json.loads(done.read_text())
+        if all(row.get(k) == v for k, v in run.items()):  # the same run, finished earlier
+            return row
     d.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     policy, result, _ = train_policy(scenario, episodes, seed, name, None)
     wall = time.perf_counter() - t0
     atomic.write_text(d / f"{name}.json", pf.dumps(policy))
     atomic.write_text(d / f"{name}.csv", trainlog.to_csv(result.log))
-    row = {"variant": name, "train_wall_s": round(wall, 1), "train_steps": sum(r[4] for r in result.log),
+    row = {"variant": name, **run, "train_wall_s": round(wall, 1), "train_steps": sum(r[4] for r in result.log),
            "plateau": result.plateau_episode}
     for quant in (False, True):
         sums, tests, _ = evaluate_policy(d / f"{name}.json", scenario, trials, quant, seed, None)
