@@ -3,7 +3,8 @@ function-local ones included, must point to a layer below the importer's.
 
 The declared order, read from what each layer needs (``a → b``: b may import a, and all a may):
 
-* leaves ``errors``, ``atomic``, ``stats``: import no other bvq module (``stats`` is numpy/scipy);
+* leaves ``errors``, ``atomic``, ``stats``, ``tomlfile``: each imports at most the leaves listed
+  before it (``tomlfile`` raises ``errors``' BvqError; ``stats`` is numpy/scipy);
 * ``pipeline → sim → controllers → learn → experiments``: the simulator runs the integer
   pipeline, controllers drive the simulator (``controllers.episode`` runs one episode), learning
   trains in it, experiments evaluate and compare everything below;
@@ -25,7 +26,7 @@ import pytest
 
 PKG = Path(__file__).resolve().parent.parent / "bvq"
 
-LEAVES = ("errors", "atomic", "stats")
+LEAVES = ("errors", "atomic", "stats", "tomlfile")
 #: (lower, upper): upper may import lower and everything lower may import
 EDGES = (
     ("pipeline", "sim"), ("sim", "controllers"), ("controllers", "learn"), ("learn", "experiments"),
@@ -49,7 +50,7 @@ def allowed() -> dict[str, set[str]]:
                 below[hi] |= new
                 changed = True
     out = {x: below[x] | set(LEAVES) for x in layers}
-    out.update({leaf: set() for leaf in LEAVES})
+    out.update({leaf: set(LEAVES[:i]) for i, leaf in enumerate(LEAVES)})
     out[TOP] = set(out) | {TOP}
     return out
 

@@ -6,12 +6,12 @@ overrides for the smoke run (``bvq experiment --quick``). Unknown keys fail with
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
 from bvq.errors import BvqError
+from bvq import tomlfile
 
 #: every controller name the registry knows (bvq.experiments.registry)
 CONTROLLERS = ("classical_bv", "qbv_float", "qbv_int8", "wall_follow", "astar", "potential_fields", "dwa")
@@ -140,13 +140,7 @@ def load_plan(path: str | Path | None, quick: bool = False) -> Plan:
     """The plan from a TOML file (or the built-in defaults), with ``[quick]`` applied if asked."""
     data: dict = {}
     if path is not None:
-        try:
-            with open(path, "rb") as fh:
-                data = tomllib.load(fh)
-        except OSError as e:
-            raise BvqError(f"experiment config: cannot read {path}: {e.strerror}") from None
-        except tomllib.TOMLDecodeError as e:
-            raise BvqError(f"experiment config: {path} is not valid TOML: {e}") from None
+        data = tomlfile.read(path, "experiment config")
     quick_data = data.pop("quick", {})
     plan = _apply(Plan(), data, "")
     if quick:

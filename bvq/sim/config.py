@@ -10,13 +10,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 import typing
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
 from bvq.errors import BvqError
+from bvq import tomlfile
 
 
 def _fail(key: str, msg: str) -> None:
@@ -290,14 +290,7 @@ def load_config(scenario: str = "static", toml_path: str | Path | None = None) -
     cfg = SCENARIOS[scenario]
     if toml_path is None:
         return validate(cfg)
-    try:
-        with open(toml_path, "rb") as fh:
-            data = tomllib.load(fh)
-    except OSError as e:
-        raise BvqError(f"config: cannot read {toml_path}: {e.strerror}") from None
-    except tomllib.TOMLDecodeError as e:
-        raise BvqError(f"config: {toml_path} is not valid TOML: {e}") from None
-    return apply_overrides(cfg, data)
+    return apply_overrides(cfg, tomlfile.read(toml_path, "config"))
 
 
 def config_to_dict(cfg: SimConfig) -> dict:

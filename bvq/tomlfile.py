@@ -1,0 +1,19 @@
+"""Reading a TOML settings file, with the one-line errors every command gives for a bad one."""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+from bvq.errors import BvqError
+
+
+def read(path: str | Path, what: str) -> dict:
+    """The parsed file; ``what`` ("config", "experiment config") starts each error line."""
+    try:
+        with open(path, "rb") as fh:
+            return tomllib.load(fh)
+    except OSError as e:
+        raise BvqError(f"{what}: cannot read {path}: {e.strerror}") from None
+    except tomllib.TOMLDecodeError as e:
+        raise BvqError(f"{what}: {path} is not valid TOML: {e}") from None
