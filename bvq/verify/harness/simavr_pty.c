@@ -19,12 +19,10 @@
 #include <unistd.h>
 
 #include <simavr/sim_avr.h>
-#include <simavr/sim_elf.h>
 #include <simavr/avr_adc.h>
 #include <simavr/parts/uart_pty.h>
 
 #define GPIOR0_ADDR 0x3E
-#define F_CPU 16000000ULL
 
 static avr_t *avr;
 static FILE *logf;
@@ -45,6 +43,8 @@ static void fail(const char *why)
   exit(3);
 }
 
+#include "simavr_mega.h"
+
 static void wr_gpior0(struct avr_t *a, avr_io_addr_t addr, uint8_t v, void *p)
 {
   (void)addr; (void)p;
@@ -61,7 +61,6 @@ static double wall(void)
 
 int main(int argc, char **argv)
 {
-  elf_firmware_t f;
   double seconds, t0;
   int realtime, i, s;
   avr_cycle_count_t end, next_pace = 0;
@@ -75,17 +74,7 @@ int main(int argc, char **argv)
   logf = fopen(argv[3], "w");
   if (!logf)
     fail("cannot open LOG");
-  memset(&f, 0, sizeof f);
-  if (elf_read_firmware(argv[1], &f))
-    fail("cannot read ELF");
-  avr = avr_make_mcu_by_name("atmega2560");
-  if (!avr)
-    fail("no atmega2560 core in libsimavr");
-  avr_init(avr);
-  avr_load_firmware(avr, &f);
-  avr->frequency = (uint32_t)F_CPU;
-  avr->vcc = avr->avcc = avr->aref = 5000;
-  avr->log = 0;
+  avr = load_mega(argv[1]);
   avr_register_io_write(avr, GPIOR0_ADDR, wr_gpior0, NULL);
   avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0), (uint32_t)atoi(argv[4]));
   avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC1), (uint32_t)atoi(argv[5]));
@@ -97,7 +86,7 @@ int main(int argc, char **argv)
 
   signal(SIGTERM, on_signal);
   signal(SIGINT, on_signal);
-  end = seconds > 0 ? (avr_cycle_count_t)(seconds * (double)F_CPU) : 0;
+  end = seconds > 0 ? (avr_cycle_count_t)(seconds * (double)MEGA_HZ) : 0;
   t0 = wall();
   for (i = 0; i < (int)n_watch; i++)
     last[i] = avr->data[watch[i]];
@@ -115,8 +104,8 @@ int main(int argc, char **argv)
     if (end && avr->cycle >= end)
       break;
     if (realtime && avr->cycle >= next_pace) {
-      double ahead = (double)avr->cycle / (double)F_CPU - (wall() - t0);
-      next_pace = avr->cycle + F_CPU / 2000; /* every 0.5 ms of sim time */
+      double ahead = (double)avr->cycle / (double)MEGA_HZ - (wall() - t0);
+      next_pace = avr->cycle + MEGA_HZ / 2000; /* every 0.5 ms of sim time */
       if (ahead > 0.0005) {
         struct timespec d = {0, (long)(ahead * 1e9)};
         nanosleep(&d, NULL);

@@ -18,7 +18,6 @@
 #include <string.h>
 
 #include <simavr/sim_avr.h>
-#include <simavr/sim_elf.h>
 #include <simavr/avr_adc.h>
 
 #define GPIOR0_ADDR 0x3E
@@ -39,6 +38,8 @@ static void fail(const char *why)
   fprintf(stderr, "simavr_runner: %s\n", why);
   exit(3);
 }
+
+#include "simavr_mega.h"
 
 static void put32(FILE *f, uint32_t v)
 {
@@ -86,22 +87,6 @@ static void wr_gpior0(struct avr_t *a, avr_io_addr_t addr, uint8_t v, void *p)
   }
 }
 
-static void load(const char *path)
-{
-  elf_firmware_t f;
-  memset(&f, 0, sizeof f);
-  if (elf_read_firmware(path, &f))
-    fail("cannot read ELF");
-  avr = avr_make_mcu_by_name("atmega2560");
-  if (!avr)
-    fail("no atmega2560 core in libsimavr");
-  avr_init(avr);
-  avr_load_firmware(avr, &f);
-  avr->frequency = 16000000;
-  avr->vcc = avr->avcc = avr->aref = 5000;
-  avr->log = 0;
-}
-
 static int step(void)
 {
   int s = avr_run(avr);
@@ -111,7 +96,7 @@ static int step(void)
 int main(int argc, char **argv)
 {
   if (argc >= 6 && !strcmp(argv[1], "core")) {
-    load(argv[2]);
+    avr = load_mega(argv[2]);
     in = fopen(argv[3], "rb");
     out = fopen(argv[4], "wb");
     cyc = fopen(argv[5], "wb");
@@ -129,7 +114,7 @@ int main(int argc, char **argv)
     int i;
     avr_irq_t *adc0, *adc1;
     sketch_mode = 1;
-    load(argv[2]);
+    avr = load_mega(argv[2]);
     in = fopen(argv[3], "rb");
     out = fopen(argv[4], "wb");
     if (!in || !out)
