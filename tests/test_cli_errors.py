@@ -110,3 +110,15 @@ def test_evaluate_wrong_shape_policy(runner, tmp_path):
     path.write_text(json.dumps(body))
     res = runner.invoke(main, ["evaluate", "--policy", str(path), "--trials", "2"])
     assert "is not 80x4" in _one_line_error(res)
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["--max-steps", "0"], "--max-steps must be at least 1"),
+    (["--scenario", "lunar"], "unknown scenario 'lunar'"),
+])
+def test_hil_bad_input_fails_before_the_port_opens(runner, args, needle):
+    """The port does not exist: a bad value must be what is reported, not the missing port."""
+    from bvq.codegen.defaults import DEFAULT_POLICY
+
+    r = runner.invoke(main, ["hil", "--port", "/dev/bvq-no-such-port", "--policy", str(DEFAULT_POLICY), *args])
+    assert needle in _one_line_error(r)

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import click
 
-from bvq.errors import BvqError
 from bvq.pipeline.targets import TARGETS
 
 
@@ -21,45 +20,22 @@ from bvq.pipeline.targets import TARGETS
               help="also run the pure-Python controller and demand identical decisions, tick for tick")
 def command(port, baud, policy_path, scenario, seed, target, max_steps, compare):
     """Firmware in the loop: the board decides, the simulator moves."""
-    from dataclasses import replace
-
-    from bvq.controllers.episode import run_episode
-    from bvq.hil.controller import HilController, RecordingQBV, compare_runs
+    from bvq.hil.episode import hil_config, run_hil
     from bvq.pipeline import policy as pf
-    from bvq.sim.config import load_config
-    from bvq.sim.world import World
     from bvq.telemetry.link import Link
 
     pol = pf.load(policy_path)
-    pipe = pol.pipeline(target)
-    cfg = load_config(scenario)
-    if cfg.sensor.target != target:
-        cfg = replace(cfg, sensor=replace(cfg.sensor, target=target))
-    if max_steps is not None:
-        if max_steps < 1:
-            raise BvqError("--max-steps must be at least 1")
-        cfg = replace(cfg, max_steps=max_steps)
+    cfg = hil_config(scenario, target, max_steps)  # a bad input fails before the port opens
     link = Link(port, baud)
-    hil = HilController(link, pipe.target.pwm_max)
     try:
-        res_h = run_episode(World(cfg, pipe, record=True), hil, seed, record=True)
-        hil.close()
+        run = run_hil(link, pol, cfg, seed, compare)
     finally:
         link.close()
-    rt = sorted(hil.round_trip_s)
-    cyc = sorted(hil.cycles)
-    click.echo(f"hil: {len(hil.steps)} ticks on {port}: {'goal reached' if res_h.success else 'goal not reached'}, "
-               f"{res_h.collisions} collisions, path {res_h.path_length_m:.2f} m; round trip median "
+    res, rt, cyc = run.result, run.round_trip_s, run.cycles
+    click.echo(f"hil: {run.ticks} ticks on {port}: {'goal reached' if res.success else 'goal not reached'}, "
+               f"{res.collisions} collisions, path {res.path_length_m:.2f} m; round trip median "
                f"{1000 * rt[len(rt) // 2]:.2f} ms, max {1000 * rt[-1]:.2f} ms; board decide median {cyc[len(cyc) // 2]} cycles"
-               + (f"; {hil.resends} resends" if hil.resends else ""))
-    if not compare:
-        return
-    py = RecordingQBV(pipe, pol.q, decision_ticks=1, quantized=True)
-    res_p = run_episode(World(cfg, pipe, record=True), py, seed, record=True)
-    first, detail, traj_eq = compare_runs(py.steps, hil.steps, res_p.trajectory, res_h.trajectory)
-    if first is not None:
-        raise BvqError(f"HIL and Python runs differ at {detail}")
-    if not traj_eq:
-        raise BvqError("HIL and Python runs made the same decisions but the trajectories differ")
-    click.echo(f"hil: identical to the pure-Python run: {len(py.steps)}/{len(hil.steps)} ticks, same decisions "
-               f"(state, action, duty, distances) and same trajectory")
+               + (f"; {run.resends} resends" if run.resends else ""))
+    if run.python_ticks is not None:
+        click.echo(f"hil: identical to the pure-Python run: {run.python_ticks}/{run.ticks} ticks, same decisions "
+                   f"(state, action, duty, distances) and same trajectory")

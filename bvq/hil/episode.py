@@ -1,0 +1,54 @@
+"""One firmware-in-the-loop episode (``bvq hil``) and its tick-for-tick check against Python."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+from bvq.controllers.episode import EpisodeResult, run_episode
+from bvq.errors import BvqError
+from bvq.hil.controller import HilController, RecordingQBV, compare_runs
+from bvq.pipeline.policy import Policy
+from bvq.sim.config import SimConfig, load_config
+from bvq.sim.world import World
+
+
+@dataclass
+class HilRun:
+    result: EpisodeResult  #: the episode the board drove
+    ticks: int
+    round_trip_s: list[float]  #: sorted
+    cycles: list[int]  #: sorted board decide cycles
+    resends: int
+    python_ticks: int | None = None  #: ticks of the identical pure-Python run (None: not compared)
+
+
+def hil_config(scenario: str, target: str, max_steps: int | None = None) -> SimConfig:
+    """The scenario's world with the board's ADC, and the episode cap if given."""
+    cfg = load_config(scenario)
+    if cfg.sensor.target != target:
+        cfg = replace(cfg, sensor=replace(cfg.sensor, target=target))
+    if max_steps is not None:
+        if max_steps < 1:
+            raise BvqError("--max-steps must be at least 1")
+        cfg = replace(cfg, max_steps=max_steps)
+    return cfg
+
+
+def run_hil(link, policy: Policy, cfg: SimConfig, seed: int, compare: bool = True) -> HilRun:
+    """Drive one seeded episode with the board's decisions; with ``compare``, demand that the
+    pure-Python int8 controller makes the same decisions and the same trajectory."""
+    pipe = policy.pipeline(cfg.sensor.target)
+    hil = HilController(link, pipe.target.pwm_max)
+    res_h = run_episode(World(cfg, pipe, record=True), hil, seed, record=True)
+    hil.close()
+    run = HilRun(res_h, len(hil.steps), sorted(hil.round_trip_s), sorted(hil.cycles), hil.resends)
+    if compare:
+        py = RecordingQBV(pipe, policy.q, decision_ticks=1, quantized=True)
+        res_p = run_episode(World(cfg, pipe, record=True), py, seed, record=True)
+        first, detail, traj_eq = compare_runs(py.steps, hil.steps, res_p.trajectory, res_h.trajectory)
+        if first is not None:
+            raise BvqError(f"HIL and Python runs differ at {detail}")
+        if not traj_eq:
+            raise BvqError("HIL and Python runs made the same decisions but the trajectories differ")
+        run.python_ticks = len(py.steps)
+    return run
