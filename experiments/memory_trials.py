@@ -1,0 +1,200 @@
+"""Trials behind docs/training.md's "memory" section: can a learned BV use a short memory?
+
+Not part of the package: nothing here is exported to firmware. It tests one idea before it is
+worth a pipeline stage, a C twin and verification: the classical BV's contacts come from the
+side, out of its sensors' sight, mostly while its goal bias turns it back towards an obstacle
+it has just passed. A memory can tell it so.
+
+* **Memory**: per side, a counter set to ``HOLD`` ticks (1 s) whenever that side reads under
+  ``NEAR_MM`` and counted down each tick. The state bit is 1 when the goal lies on a side whose
+  counter is running ("the goal side was blocked a moment ago").
+* **State**: the wide encoder (nearest reading in 15 cm bins over 0-60 cm x 8 bearing sectors)
+  times the memory bit: 80 states.
+* **Actions** gate the classical BV itself (its reflex, base speed and goal bias, float, as in
+  ``bvq.controllers.classical_bv``): 0 = the classical BV, 1 = the same with the goal bias off.
+  The zero table (ties go to action 0) *is* the classical BV, so learning starts at the baseline.
+* **Learning**: hybrid-careful's rewards (+10, -20 per contact, -0.1 per decision, progress
+  shaping 1/m), gamma 0.99 per decision (``--gamma``), a decision every ``--ticks`` ticks, a
+  new layout every episode, alpha falling geometrically from 0.1 to 0.01, the mean of the last
+  500 tables.
+* **Hand rule**: the same state with a fixed table, goal bias off whenever the bit is set.
+
+Run from the repository root (2 workers; 10,000 episodes take about 2.5 minutes each)::
+
+    python experiments/memory_trials.py --episodes 10000 --seeds 0 1 2 3 --gamma 0.99
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from multiprocessing import Pool
+
+import numpy as np
+
+from bvq.controllers.base import Controller
+from bvq.controllers.classical_bv import BVGains, ClassicalBV
+from bvq.controllers.episode import run_episode
+from bvq.learn import layouts
+from bvq.pipeline.reference import bearing_bin, distance_bin
+from bvq.sim.config import load_config
+from bvq.sim.world import World
+from bvq.stats import welch
+
+NEAR_MM = 600  #: the BV reflex's range
+HOLD = 50  #: ticks (1 s) a reading under NEAR_MM is remembered
+EDGES = (150, 300, 450, 600)  #: the wide encoder's bins
+N_STATES = 5 * 8 * 2
+GAINS = BVGains()
+
+
+class Memory:
+    """The per-side counters and the state index they give, one tick at a time."""
+
+    def reset(self) -> None:
+        self.left = self.right = 0
+
+    def state(self, s) -> int:
+        if s.mm_left < NEAR_MM:
+            self.left = HOLD
+        if s.mm_right < NEAR_MM:
+            self.right = HOLD
+        b = s.bearing
+        blocked = (0 < b < 32768 and self.left > 0) or (b > 32768 and self.right > 0)
+        cell = distance_bin(EDGES, min(s.mm_left, s.mm_right)) * 8 + bearing_bin(8, s.bearing)
+        return cell * 2 + int(blocked)
+
+    def tick(self) -> None:
+        self.left = max(0, self.left - 1)
+        self.right = max(0, self.right - 1)
+
+
+def drive(action: int, s) -> tuple[float, float]:
+    """The classical BV's wheel command; action 1 switches its goal bias off."""
+    g = GAINS
+    r = float(g.range_mm)
+    p_l = min(1.0, max(0.0, (r - s.mm_left) / r))
+    p_r = min(1.0, max(0.0, (r - s.mm_right) / r))
+    b = s.bearing - 65536 if s.bearing >= 32768 else s.bearing
+    turn = 0.0 if action else g.k_goal * (1.0 - max(p_l, p_r)) * min(1.0, max(-1.0, b / 16384.0))
+    return (min(1.0, max(-1.0, g.base - g.k_inh * p_r - turn)),
+            min(1.0, max(-1.0, g.base - g.k_inh * p_l + turn)))
+
+
+class GatedBV(Controller):
+    """The classical BV gated by a table over the memory state, deciding every ``ticks`` ticks."""
+
+    def __init__(self, q: np.ndarray, ticks: int, name: str):
+        self.q, self.ticks, self.name = q, ticks, name
+        self.memory = Memory()
+
+    def reset(self, world) -> None:
+        self.memory.reset()
+        self.i = 0
+
+    def act(self, world, s):
+        st = self.memory.state(s)
+        if self.i % self.ticks == 0:
+            self.a = int(np.argmax(self.q[st]))
+        self.i += 1
+        out = drive(self.a, s)
+        self.memory.tick()
+        return out
+
+    def memory_bytes(self) -> int:
+        return self.q.size + 2
+
+
+def train(episodes: int, seed: int, ticks: int, collision: float, alpha_end: float, gamma: float) -> np.ndarray:
+    world = World(load_config("static"))
+    mem = Memory()
+    q = np.zeros((N_STATES, 2))
+    acc = np.zeros_like(q)
+    rng = np.random.default_rng(seed)
+    cap = world.cfg.max_steps
+    for ep in range(episodes):
+        f = ep / max(1, episodes - 1)
+        eps, alpha = 1.0 - 0.9 * f, 0.1 * (alpha_end / 0.1) ** f
+        world_seed = int(rng.integers(0, layouts.EVAL_BASE))
+        layout = int(rng.integers(0, layouts.EVAL_BASE))
+        explore, randa = rng.random(cap) < eps, rng.integers(0, 2, cap)
+        sens = world.reset(world_seed, layout)
+        mem.reset()
+        s = mem.state(sens)
+        phi = -math.dist(world.pose[:2], world.goal[:2])
+        for i in range(cap):
+            a = int(randa[i]) if explore[i] else int(np.argmax(q[s]))
+            r = -0.1
+            for k in range(ticks):
+                if k:
+                    mem.state(sens)
+                tick = world.step(*drive(a, sens))
+                mem.tick()
+                r += collision * tick.new_collisions
+                sens = world.sense()
+                if tick.reached or world.steps >= cap:
+                    break
+            s2 = mem.state(sens)
+            if tick.reached:
+                target = r + 10.0 - phi
+            else:
+                phi2 = -math.dist(world.pose[:2], world.goal[:2])
+                target = r + phi2 - phi + gamma * q[s2].max()
+                phi = phi2
+            q[s, a] += alpha * (target - q[s, a])
+            s = s2
+            if tick.reached or world.steps >= cap:
+                break
+        if ep >= episodes - 500:
+            acc += q
+    return acc / min(500, episodes)
+
+
+def evaluate(ctrl: Controller, trials: int, eval_seed: int) -> list:
+    world = World(load_config("static"))
+    seeds = [layouts.eval_layout(eval_seed, i) for i in range(trials)]
+    return [run_episode(world, ctrl, seed=x, layout_seed=x) for x in seeds]
+
+
+def job(args):
+    kind, seed, episodes, ticks, trials, eval_seeds, collision, alpha_end, gamma = args
+    if kind == "hand":
+        q = np.zeros((N_STATES, 2))
+        q[1::2, 1] = 1.0  # goal bias off whenever the bit is set
+        ctrl = GatedBV(q, 1, "hand rule")
+    elif kind == "bv":
+        ctrl = ClassicalBV()
+    else:
+        ctrl = GatedBV(train(episodes, seed, ticks, collision, alpha_end, gamma), ticks, f"learned, seed {seed}")
+    return ctrl.name, {e: evaluate(ctrl, trials, e) for e in eval_seeds}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--episodes", type=int, default=10000)
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0])
+    ap.add_argument("--ticks", type=int, default=10, help="control ticks per decision")
+    ap.add_argument("--trials", type=int, default=100)
+    ap.add_argument("--eval-seeds", type=int, nargs="+", default=[0, 1])
+    ap.add_argument("--collision", type=float, default=-20.0, help="reward per new contact")
+    ap.add_argument("--alpha-end", type=float, default=0.01, help="alpha at the last episode (from 0.1)")
+    ap.add_argument("--gamma", type=float, default=0.99, help="discount per decision")
+    ap.add_argument("--jobs", type=int, default=2)
+    a = ap.parse_args()
+    rest = (a.trials, a.eval_seeds, a.collision, a.alpha_end, a.gamma)
+    jobs = [("bv", 0, 0, 1, *rest), ("hand", 0, 0, 1, *rest)]
+    jobs += [("learn", s, a.episodes, a.ticks, *rest) for s in a.seeds]
+    with Pool(a.jobs) as pool:
+        rows = pool.map(job, jobs)
+    base = rows[0][1]
+    print("controller | eval seed | success | contacts/ep | Welch t vs BV | p")
+    for name, by_seed in rows:
+        for e, res in by_seed.items():
+            c = [r.collisions for r in res]
+            w = welch(c, [r.collisions for r in base[e]])
+            print(f"{name} | {e} | {sum(r.success for r in res)}/{len(res)} | {np.mean(c):.2f} | "
+                  f"{w.t:.2f} | {w.p:.3f}")
+
+
+if __name__ == "__main__":
+    main()

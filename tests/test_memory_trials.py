@@ -1,0 +1,56 @@
+"""experiments/memory_trials.py (docs/training.md, "A memory bit"): its claims and that it runs."""
+
+import importlib.util
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from bvq.controllers.classical_bv import ClassicalBV
+
+SCRIPT = Path(__file__).resolve().parent.parent / "experiments" / "memory_trials.py"
+
+
+def _module():
+    spec = importlib.util.spec_from_file_location("memory_trials", SCRIPT)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_zero_table_is_the_classical_bv():
+    """The docstring's claim: learning starts at the baseline (ties go to action 0)."""
+    mt = _module()
+    gated = mt.evaluate(mt.GatedBV(np.zeros((mt.N_STATES, 2)), 10, "zero"), 3, 0)
+    bv = mt.evaluate(ClassicalBV(), 3, 0)
+    assert [(r.collisions, r.steps, r.path_length_m) for r in gated] == \
+        [(r.collisions, r.steps, r.path_length_m) for r in bv]
+
+
+def test_memory_bit_marks_the_goal_side_only():
+    mt = _module()
+
+    class S:  # the two readings and the bearing are all the memory looks at
+        def __init__(self, left, right, bearing):
+            self.mm_left, self.mm_right, self.bearing = left, right, bearing
+
+    m = mt.Memory()
+    m.reset()
+    assert m.state(S(300, 800, 8192)) % 2 == 1  # near on the left, goal 45 deg left
+    for _ in range(mt.HOLD - 1):
+        m.tick()
+        assert m.state(S(800, 800, 8192)) % 2 == 1  # remembered for HOLD ticks
+    assert m.state(S(800, 800, 65536 - 8192)) % 2 == 0  # the goal on the right: not blocked
+    m.tick()
+    assert m.state(S(800, 800, 8192)) % 2 == 0  # forgotten
+
+
+def test_script_runs_and_prints_every_row():
+    out = subprocess.run(
+        [sys.executable, str(SCRIPT), "--episodes", "2", "--seeds", "0", "--trials", "2", "--eval-seeds", "0",
+         "--jobs", "1"], capture_output=True, text=True, check=True, timeout=300,
+    ).stdout
+    rows = [line.split(" | ") for line in out.splitlines()[1:]]
+    assert [r[0] for r in rows] == ["classical BV", "hand rule", "learned, seed 0"]
+    assert all(r[2].endswith("/2") for r in rows)
