@@ -51,14 +51,17 @@ GAINS = BVGains()
 class Memory:
     """The per-side counters and the state index they give, one tick at a time."""
 
+    def __init__(self, near_mm: int = NEAR_MM, hold: int = HOLD):
+        self.near_mm, self.hold = near_mm, hold
+
     def reset(self) -> None:
         self.left = self.right = 0
 
     def state(self, s) -> int:
-        if s.mm_left < NEAR_MM:
-            self.left = HOLD
-        if s.mm_right < NEAR_MM:
-            self.right = HOLD
+        if s.mm_left < self.near_mm:
+            self.left = self.hold
+        if s.mm_right < self.near_mm:
+            self.right = self.hold
         b = s.bearing
         blocked = (0 < b < 32768 and self.left > 0) or (b > 32768 and self.right > 0)
         cell = distance_bin(EDGES, min(s.mm_left, s.mm_right)) * 8 + bearing_bin(8, s.bearing)
@@ -84,9 +87,8 @@ def drive(action: int, s) -> tuple[float, float]:
 class GatedBV(Controller):
     """The classical BV gated by a table over the memory state, deciding every ``ticks`` ticks."""
 
-    def __init__(self, q: np.ndarray, ticks: int, name: str):
-        self.q, self.ticks, self.name = q, ticks, name
-        self.memory = Memory()
+    def __init__(self, q: np.ndarray, ticks: int, name: str, memory: Memory):
+        self.q, self.ticks, self.name, self.memory = q, ticks, name, memory
 
     def reset(self, world) -> None:
         self.memory.reset()
@@ -105,9 +107,9 @@ class GatedBV(Controller):
         return self.q.size + 2
 
 
-def train(episodes: int, seed: int, ticks: int, collision: float, alpha_end: float, gamma: float) -> np.ndarray:
+def train(mem: Memory, episodes: int, seed: int, ticks: int, collision: float, alpha_end: float,
+          gamma: float) -> np.ndarray:
     world = World(load_config("static"))
-    mem = Memory()
     q = np.zeros((N_STATES, 2))
     acc = np.zeros_like(q)
     rng = np.random.default_rng(seed)
@@ -157,15 +159,17 @@ def evaluate(ctrl: Controller, trials: int, eval_seed: int) -> list:
 
 
 def job(args):
-    kind, seed, episodes, ticks, trials, eval_seeds, collision, alpha_end, gamma = args
+    kind, seed, episodes, ticks, trials, eval_seeds, collision, alpha_end, gamma, near_mm, hold = args
+    mem = Memory(near_mm, hold)
     if kind == "hand":
         q = np.zeros((N_STATES, 2))
         q[1::2, 1] = 1.0  # goal bias off whenever the bit is set
-        ctrl = GatedBV(q, 1, "hand rule")
+        ctrl = GatedBV(q, 1, "hand rule", mem)
     elif kind == "bv":
         ctrl = ClassicalBV()
     else:
-        ctrl = GatedBV(train(episodes, seed, ticks, collision, alpha_end, gamma), ticks, f"learned, seed {seed}")
+        q = train(mem, episodes, seed, ticks, collision, alpha_end, gamma)
+        ctrl = GatedBV(q, ticks, f"learned, seed {seed}", mem)
     return ctrl.name, {e: evaluate(ctrl, trials, e) for e in eval_seeds}
 
 
@@ -179,9 +183,11 @@ def main() -> None:
     ap.add_argument("--collision", type=float, default=-20.0, help="reward per new contact")
     ap.add_argument("--alpha-end", type=float, default=0.01, help="alpha at the last episode (from 0.1)")
     ap.add_argument("--gamma", type=float, default=0.99, help="discount per decision")
+    ap.add_argument("--near-mm", type=int, default=NEAR_MM, help="a reading under this sets the memory")
+    ap.add_argument("--hold", type=int, default=HOLD, help="ticks a near reading is remembered")
     ap.add_argument("--jobs", type=int, default=2)
     a = ap.parse_args()
-    rest = (a.trials, a.eval_seeds, a.collision, a.alpha_end, a.gamma)
+    rest = (a.trials, a.eval_seeds, a.collision, a.alpha_end, a.gamma, a.near_mm, a.hold)
     jobs = [("bv", 0, 0, 1, *rest), ("hand", 0, 0, 1, *rest)]
     jobs += [("learn", s, a.episodes, a.ticks, *rest) for s in a.seeds]
     with Pool(a.jobs) as pool:
