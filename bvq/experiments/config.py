@@ -10,8 +10,8 @@ from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
-from bvq.errors import BvqError
 from bvq import tomlfile
+from bvq.errors import BvqError
 
 #: every controller name the registry knows (bvq.experiments.registry)
 CONTROLLERS = ("classical_bv", "qbv_float", "qbv_int8", "wall_follow", "astar", "potential_fields", "dwa")

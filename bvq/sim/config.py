@@ -15,8 +15,8 @@ from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
-from bvq.errors import BvqError
 from bvq import tomlfile
+from bvq.errors import BvqError
 
 
 def _fail(key: str, msg: str) -> None:
