@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from multiprocessing import Pool
 
 import numpy as np
@@ -190,8 +191,11 @@ def main() -> None:
     rest = (a.trials, a.eval_seeds, a.collision, a.alpha_end, a.gamma, a.near_mm, a.hold)
     jobs = [("bv", 0, 0, 1, *rest), ("hand", 0, 0, 1, *rest)]
     jobs += [("learn", s, a.episodes, a.ticks, *rest) for s in a.seeds]
+    rows = []
     with Pool(a.jobs) as pool:
-        rows = pool.map(job, jobs)
+        for row in pool.imap(job, jobs):  # in order; a line per finished job, as training is slow
+            rows.append(row)
+            print(f"[{len(rows)}/{len(jobs)}] {row[0]} done", file=sys.stderr, flush=True)
     base = rows[0][1]
     print("controller | eval seed | success | contacts/ep | Welch t vs BV | p")
     for name, by_seed in rows:
