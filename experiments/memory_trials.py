@@ -11,7 +11,8 @@ it has just passed. A memory can tell it so.
 * **State**: the wide encoder (nearest reading in 15 cm bins over 0-60 cm x 8 bearing sectors)
   times the memory bit: 80 states.
 * **Actions** gate the classical BV itself (its reflex, base speed and goal bias, float, as in
-  ``bvq.controllers.classical_bv``): 0 = the classical BV, 1 = the same with the goal bias off.
+  ``bvq.controllers.classical_bv``): action k scales its goal bias by ``--gates[k]``; by default
+  0 = the classical BV (1.0), 1 = the same with the goal bias off (0.0).
   The zero table (ties go to action 0) *is* the classical BV, so learning starts at the baseline.
 * **Learning**: hybrid-careful's rewards (+10, -20 per contact, -0.1 per decision, progress
   shaping 1/m), gamma 0.99 per decision (``--gamma``), a decision every ``--ticks`` ticks, a
@@ -73,14 +74,14 @@ class Memory:
         self.right = max(0, self.right - 1)
 
 
-def drive(action: int, s) -> tuple[float, float]:
-    """The classical BV's wheel command; action 1 switches its goal bias off."""
+def drive(gate: float, s) -> tuple[float, float]:
+    """The classical BV's wheel command with its goal bias scaled by ``gate``."""
     g = GAINS
     r = float(g.range_mm)
     p_l = min(1.0, max(0.0, (r - s.mm_left) / r))
     p_r = min(1.0, max(0.0, (r - s.mm_right) / r))
     b = s.bearing - 65536 if s.bearing >= 32768 else s.bearing
-    turn = 0.0 if action else g.k_goal * (1.0 - max(p_l, p_r)) * min(1.0, max(-1.0, b / 16384.0))
+    turn = gate * g.k_goal * (1.0 - max(p_l, p_r)) * min(1.0, max(-1.0, b / 16384.0))
     return (min(1.0, max(-1.0, g.base - g.k_inh * p_r - turn)),
             min(1.0, max(-1.0, g.base - g.k_inh * p_l + turn)))
 
@@ -88,8 +89,8 @@ def drive(action: int, s) -> tuple[float, float]:
 class GatedBV(Controller):
     """The classical BV gated by a table over the memory state, deciding every ``ticks`` ticks."""
 
-    def __init__(self, q: np.ndarray, ticks: int, name: str, memory: Memory):
-        self.q, self.ticks, self.name, self.memory = q, ticks, name, memory
+    def __init__(self, q: np.ndarray, gates: tuple[float, ...], ticks: int, name: str, memory: Memory):
+        self.q, self.gates, self.ticks, self.name, self.memory = q, gates, ticks, name, memory
 
     def reset(self, world) -> None:
         self.memory.reset()
@@ -100,7 +101,7 @@ class GatedBV(Controller):
         if self.i % self.ticks == 0:
             self.a = int(np.argmax(self.q[st]))
         self.i += 1
-        out = drive(self.a, s)
+        out = drive(self.gates[self.a], s)
         self.memory.tick()
         return out
 
@@ -108,10 +109,10 @@ class GatedBV(Controller):
         return self.q.size + 2
 
 
-def train(mem: Memory, episodes: int, seed: int, ticks: int, collision: float, alpha_end: float,
-          gamma: float) -> np.ndarray:
+def train(mem: Memory, gates: tuple[float, ...], episodes: int, seed: int, ticks: int, collision: float,
+          alpha_end: float, gamma: float) -> np.ndarray:
     world = World(load_config("static"))
-    q = np.zeros((N_STATES, 2))
+    q = np.zeros((N_STATES, len(gates)))
     acc = np.zeros_like(q)
     rng = np.random.default_rng(seed)
     cap = world.cfg.max_steps
@@ -120,7 +121,7 @@ def train(mem: Memory, episodes: int, seed: int, ticks: int, collision: float, a
         eps, alpha = 1.0 - 0.9 * f, 0.1 * (alpha_end / 0.1) ** f
         world_seed = int(rng.integers(0, layouts.EVAL_BASE))
         layout = int(rng.integers(0, layouts.EVAL_BASE))
-        explore, randa = rng.random(cap) < eps, rng.integers(0, 2, cap)
+        explore, randa = rng.random(cap) < eps, rng.integers(0, len(gates), cap)
         sens = world.reset(world_seed, layout)
         mem.reset()
         s = mem.state(sens)
@@ -131,7 +132,7 @@ def train(mem: Memory, episodes: int, seed: int, ticks: int, collision: float, a
             for k in range(ticks):
                 if k:
                     mem.state(sens)
-                tick = world.step(*drive(a, sens))
+                tick = world.step(*drive(gates[a], sens))
                 mem.tick()
                 r += collision * tick.new_collisions
                 sens = world.sense()
@@ -160,17 +161,17 @@ def evaluate(ctrl: Controller, trials: int, eval_seed: int) -> list:
 
 
 def job(args):
-    kind, seed, episodes, ticks, trials, eval_seeds, collision, alpha_end, gamma, near_mm, hold = args
+    kind, seed, episodes, ticks, trials, eval_seeds, collision, alpha_end, gamma, near_mm, hold, gates = args
     mem = Memory(near_mm, hold)
     if kind == "hand":
         q = np.zeros((N_STATES, 2))
         q[1::2, 1] = 1.0  # goal bias off whenever the bit is set
-        ctrl = GatedBV(q, 1, "hand rule", mem)
+        ctrl = GatedBV(q, (1.0, 0.0), 1, "hand rule", mem)
     elif kind == "bv":
         ctrl = ClassicalBV()
     else:
-        q = train(mem, episodes, seed, ticks, collision, alpha_end, gamma)
-        ctrl = GatedBV(q, ticks, f"learned, seed {seed}", mem)
+        q = train(mem, gates, episodes, seed, ticks, collision, alpha_end, gamma)
+        ctrl = GatedBV(q, gates, ticks, f"learned, seed {seed}", mem)
     return ctrl.name, {e: evaluate(ctrl, trials, e) for e in eval_seeds}
 
 
@@ -186,9 +187,11 @@ def main() -> None:
     ap.add_argument("--gamma", type=float, default=0.99, help="discount per decision")
     ap.add_argument("--near-mm", type=int, default=NEAR_MM, help="a reading under this sets the memory")
     ap.add_argument("--hold", type=int, default=HOLD, help="ticks a near reading is remembered")
+    ap.add_argument("--gates", type=float, nargs="+", default=[1.0, 0.0],
+                    help="goal-bias factor of each action (the first is the untrained choice)")
     ap.add_argument("--jobs", type=int, default=2)
     a = ap.parse_args()
-    rest = (a.trials, a.eval_seeds, a.collision, a.alpha_end, a.gamma, a.near_mm, a.hold)
+    rest = (a.trials, a.eval_seeds, a.collision, a.alpha_end, a.gamma, a.near_mm, a.hold, tuple(a.gates))
     jobs = [("bv", 0, 0, 1, *rest), ("hand", 0, 0, 1, *rest)]
     jobs += [("learn", s, a.episodes, a.ticks, *rest) for s in a.seeds]
     rows = []

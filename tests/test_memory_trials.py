@@ -22,7 +22,7 @@ def _module():
 def test_zero_table_is_the_classical_bv():
     """The docstring's claim: learning starts at the baseline (ties go to action 0)."""
     mt = _module()
-    gated = mt.evaluate(mt.GatedBV(np.zeros((mt.N_STATES, 2)), 10, "zero", mt.Memory()), 3, 0)
+    gated = mt.evaluate(mt.GatedBV(np.zeros((mt.N_STATES, 2)), (1.0, 0.0), 10, "zero", mt.Memory()), 3, 0)
     bv = mt.evaluate(ClassicalBV(), 3, 0)
     assert [(r.collisions, r.steps, r.path_length_m) for r in gated] == \
         [(r.collisions, r.steps, r.path_length_m) for r in bv]
