@@ -30,6 +30,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from dataclasses import replace
 from multiprocessing import Pool
 
 import numpy as np
@@ -74,23 +75,17 @@ class Memory:
         self.right = max(0, self.right - 1)
 
 
-def drive(gate: float, s) -> tuple[float, float]:
-    """The classical BV's wheel command with its goal bias scaled by ``gate``."""
-    g = GAINS
-    r = float(g.range_mm)
-    p_l = min(1.0, max(0.0, (r - s.mm_left) / r))
-    p_r = min(1.0, max(0.0, (r - s.mm_right) / r))
-    b = s.bearing - 65536 if s.bearing >= 32768 else s.bearing
-    turn = gate * g.k_goal * (1.0 - max(p_l, p_r)) * min(1.0, max(-1.0, b / 16384.0))
-    return (min(1.0, max(-1.0, g.base - g.k_inh * p_r - turn)),
-            min(1.0, max(-1.0, g.base - g.k_inh * p_l + turn)))
+def drives(gates: tuple[float, ...]) -> list[ClassicalBV]:
+    """One classical BV per action, its goal bias scaled by that action's gate."""
+    return [ClassicalBV(replace(GAINS, k_goal=g * GAINS.k_goal)) for g in gates]
 
 
 class GatedBV(Controller):
     """The classical BV gated by a table over the memory state, deciding every ``ticks`` ticks."""
 
     def __init__(self, q: np.ndarray, gates: tuple[float, ...], ticks: int, name: str, memory: Memory):
-        self.q, self.gates, self.ticks, self.name, self.memory = q, gates, ticks, name, memory
+        self.q, self.ticks, self.name, self.memory = q, ticks, name, memory
+        self.drives = drives(gates)
 
     def reset(self, world) -> None:
         self.memory.reset()
@@ -101,7 +96,7 @@ class GatedBV(Controller):
         if self.i % self.ticks == 0:
             self.a = int(np.argmax(self.q[st]))
         self.i += 1
-        out = drive(self.gates[self.a], s)
+        out = self.drives[self.a].act(world, s)
         self.memory.tick()
         return out
 
@@ -112,6 +107,7 @@ class GatedBV(Controller):
 def train(mem: Memory, gates: tuple[float, ...], episodes: int, seed: int, ticks: int, collision: float,
           alpha_end: float, gamma: float) -> np.ndarray:
     world = World(load_config("static"))
+    bvs = drives(gates)
     q = np.zeros((N_STATES, len(gates)))
     acc = np.zeros_like(q)
     rng = np.random.default_rng(seed)
@@ -132,7 +128,7 @@ def train(mem: Memory, gates: tuple[float, ...], episodes: int, seed: int, ticks
             for k in range(ticks):
                 if k:
                     mem.state(sens)
-                tick = world.step(*drive(gates[a], sens))
+                tick = world.step(*bvs[a].act(world, sens))
                 mem.tick()
                 r += collision * tick.new_collisions
                 sens = world.sense()
