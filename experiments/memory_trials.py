@@ -12,17 +12,22 @@ it has just passed. A memory can tell it so.
   times the memory bit: 80 states.
 * **Actions** gate the classical BV itself (its reflex, base speed and goal bias, float, as in
   ``bvq.controllers.classical_bv``): action k scales its goal bias by ``--gates[k]``; by default
-  0 = the classical BV (1.0), 1 = the same with the goal bias off (0.0).
+  0 = the classical BV (1.0), 1 = the same with the goal bias off (0.0). ``--inh`` and
+  ``--reach`` give each action its own reflex gain and range instead of the BV's (a cautious
+  drive: ``--gates 1 1 --inh 1.8 3.6 --reach 600 800``).
   The zero table (ties go to action 0) *is* the classical BV, so learning starts at the baseline.
 * **Learning**: hybrid-careful's rewards (+10, -20 per contact, -0.1 per decision, progress
   shaping 1/m), gamma 0.99 per decision (``--gamma``), a decision every ``--ticks`` ticks, a
   new layout every episode, alpha falling geometrically from 0.1 to 0.01, the mean of the last
   500 tables.
 * **Hand rule**: the same state with a fixed table, goal bias off whenever the bit is set.
+* **Layouts**: 100 evaluation layouts per ``--eval-seeds`` entry (an "all" row pools them),
+  and with ``--validate N`` N training-range layouts the learner never draws, for choosing
+  among tables without looking at evaluation layouts.
 
-Run from the repository root (2 workers; 10,000 episodes take about 2.5 minutes each)::
+Run from the repository root (2 workers; 10,000 episodes take 1-2.5 minutes each)::
 
-    python experiments/memory_trials.py --episodes 10000 --seeds 0 1 2 3 --gamma 0.99
+    python experiments/memory_trials.py --seeds 0 1 2 3 4 5 6 7 --validate 200 --eval-seeds 0 1 2 3 4
 """
 
 from __future__ import annotations
@@ -46,6 +51,8 @@ from bvq.stats import welch
 
 NEAR_MM = 600  #: the BV reflex's range
 HOLD = 50  #: ticks (1 s) a reading under NEAR_MM is remembered
+#: training-range layouts kept out of training, for choosing among tables (``--validate``)
+VALIDATION = range(5_000_000, 5_001_000)
 EDGES = (150, 300, 450, 600)  #: the wide encoder's bins
 N_STATES = 5 * 8 * 2
 GAINS = BVGains()
@@ -75,17 +82,20 @@ class Memory:
         self.right = max(0, self.right - 1)
 
 
-def drives(gates: tuple[float, ...]) -> list[ClassicalBV]:
-    """One classical BV per action, its goal bias scaled by that action's gate."""
-    return [ClassicalBV(replace(GAINS, k_goal=g * GAINS.k_goal)) for g in gates]
+def action_gains(gates, inh=None, reach=None) -> tuple[BVGains, ...]:
+    """The classical BV's gains per action: goal bias scaled by its gate, its own reflex if given."""
+    inh = inh or [GAINS.k_inh] * len(gates)
+    reach = reach or [GAINS.range_mm] * len(gates)
+    return tuple(replace(GAINS, k_goal=g * GAINS.k_goal, k_inh=k, range_mm=int(r))
+                 for g, k, r in zip(gates, inh, reach, strict=True))
 
 
 class GatedBV(Controller):
     """The classical BV gated by a table over the memory state, deciding every ``ticks`` ticks."""
 
-    def __init__(self, q: np.ndarray, gates: tuple[float, ...], ticks: int, name: str, memory: Memory):
+    def __init__(self, q: np.ndarray, gains: tuple[BVGains, ...], ticks: int, name: str, memory: Memory):
         self.q, self.ticks, self.name, self.memory = q, ticks, name, memory
-        self.drives = drives(gates)
+        self.drives = [ClassicalBV(g) for g in gains]
 
     def reset(self, world) -> None:
         self.memory.reset()
@@ -104,11 +114,11 @@ class GatedBV(Controller):
         return self.q.size + 2
 
 
-def train(mem: Memory, gates: tuple[float, ...], episodes: int, seed: int, ticks: int, collision: float,
+def train(mem: Memory, gains: tuple[BVGains, ...], episodes: int, seed: int, ticks: int, collision: float,
           alpha_end: float, gamma: float) -> np.ndarray:
     world = World(load_config("static"))
-    bvs = drives(gates)
-    q = np.zeros((N_STATES, len(gates)))
+    bvs = [ClassicalBV(g) for g in gains]
+    q = np.zeros((N_STATES, len(gains)))
     acc = np.zeros_like(q)
     rng = np.random.default_rng(seed)
     cap = world.cfg.max_steps
@@ -117,7 +127,9 @@ def train(mem: Memory, gates: tuple[float, ...], episodes: int, seed: int, ticks
         eps, alpha = 1.0 - 0.9 * f, 0.1 * (alpha_end / 0.1) ** f
         world_seed = int(rng.integers(0, layouts.EVAL_BASE))
         layout = int(rng.integers(0, layouts.EVAL_BASE))
-        explore, randa = rng.random(cap) < eps, rng.integers(0, len(gates), cap)
+        if layout in VALIDATION:  # not drawn by seeds 0-7 within 40,000 episodes; moved, not redrawn
+            layout += len(VALIDATION)
+        explore, randa = rng.random(cap) < eps, rng.integers(0, len(gains), cap)
         sens = world.reset(world_seed, layout)
         mem.reset()
         s = mem.state(sens)
@@ -150,25 +162,30 @@ def train(mem: Memory, gates: tuple[float, ...], episodes: int, seed: int, ticks
     return acc / min(500, episodes)
 
 
-def evaluate(ctrl: Controller, trials: int, eval_seed: int) -> list:
+def evaluate(ctrl: Controller, trials: int, eval_seed: int | str) -> list:
+    """Episodes on the evaluation layouts of ``eval_seed``, or ``"val"``: the validation layouts."""
     world = World(load_config("static"))
-    seeds = [layouts.eval_layout(eval_seed, i) for i in range(trials)]
+    if eval_seed == "val":
+        seeds = list(VALIDATION[:trials])
+    else:
+        seeds = [layouts.eval_layout(eval_seed, i) for i in range(trials)]
     return [run_episode(world, ctrl, seed=x, layout_seed=x) for x in seeds]
 
 
 def job(args):
-    kind, seed, episodes, ticks, trials, eval_seeds, collision, alpha_end, gamma, near_mm, hold, gates = args
+    kind, seed, episodes, ticks, trials, validate, eval_seeds, collision, alpha_end, gamma, near_mm, hold, gains = args
     mem = Memory(near_mm, hold)
     if kind == "hand":
         q = np.zeros((N_STATES, 2))
         q[1::2, 1] = 1.0  # goal bias off whenever the bit is set
-        ctrl = GatedBV(q, (1.0, 0.0), 1, "hand rule", mem)
+        ctrl = GatedBV(q, action_gains((1.0, 0.0)), 1, "hand rule", mem)
     elif kind == "bv":
         ctrl = ClassicalBV()
     else:
-        q = train(mem, gates, episodes, seed, ticks, collision, alpha_end, gamma)
-        ctrl = GatedBV(q, gates, ticks, f"learned, seed {seed}", mem)
-    return ctrl.name, {e: evaluate(ctrl, trials, e) for e in eval_seeds}
+        q = train(mem, gains, episodes, seed, ticks, collision, alpha_end, gamma)
+        ctrl = GatedBV(q, gains, ticks, f"learned, seed {seed}", mem)
+    runs = {"val": evaluate(ctrl, validate, "val")} if validate else {}
+    return ctrl.name, {**runs, **{e: evaluate(ctrl, trials, e) for e in eval_seeds}}
 
 
 def main() -> None:
@@ -178,6 +195,8 @@ def main() -> None:
     ap.add_argument("--ticks", type=int, default=10, help="control ticks per decision")
     ap.add_argument("--trials", type=int, default=100)
     ap.add_argument("--eval-seeds", type=int, nargs="+", default=[0, 1])
+    ap.add_argument("--validate", type=int, default=0, metavar="N",
+                    help="also run N validation layouts (training range, never trained on): row 'val'")
     ap.add_argument("--collision", type=float, default=-20.0, help="reward per new contact")
     ap.add_argument("--alpha-end", type=float, default=0.01, help="alpha at the last episode (from 0.1)")
     ap.add_argument("--gamma", type=float, default=0.99, help="discount per decision")
@@ -185,9 +204,17 @@ def main() -> None:
     ap.add_argument("--hold", type=int, default=HOLD, help="ticks a near reading is remembered")
     ap.add_argument("--gates", type=float, nargs="+", default=[1.0, 0.0],
                     help="goal-bias factor of each action (the first is the untrained choice)")
+    ap.add_argument("--inh", type=float, nargs="+", help="reflex gain k_inh of each action (default: the BV's)")
+    ap.add_argument("--reach", type=int, nargs="+", help="reflex range in mm of each action (default: the BV's)")
     ap.add_argument("--jobs", type=int, default=2)
     a = ap.parse_args()
-    rest = (a.trials, a.eval_seeds, a.collision, a.alpha_end, a.gamma, a.near_mm, a.hold, tuple(a.gates))
+    for opt in ("inh", "reach"):
+        if getattr(a, opt) and len(getattr(a, opt)) != len(a.gates):
+            ap.error(f"--{opt} needs one value per action ({len(a.gates)}, as --gates)")
+    if not 0 <= a.validate <= len(VALIDATION):
+        ap.error(f"--validate takes 0 to {len(VALIDATION)} layouts")
+    gains = action_gains(a.gates, a.inh, a.reach)
+    rest = (a.trials, a.validate, a.eval_seeds, a.collision, a.alpha_end, a.gamma, a.near_mm, a.hold, gains)
     jobs = [("bv", 0, 0, 1, *rest), ("hand", 0, 0, 1, *rest)]
     jobs += [("learn", s, a.episodes, a.ticks, *rest) for s in a.seeds]
     rows = []
@@ -195,12 +222,14 @@ def main() -> None:
         for row in pool.imap(job, jobs):  # in order; a line per finished job, as training is slow
             rows.append(row)
             print(f"[{len(rows)}/{len(jobs)}] {row[0]} done", file=sys.stderr, flush=True)
-    base = rows[0][1]
     print("controller | eval seed | success | contacts/ep | Welch t vs BV | p")
     for name, by_seed in rows:
+        if len(a.eval_seeds) > 1:  # all evaluation sets together: a cut too small for 100 trials may show
+            by_seed = {**by_seed, "all": [r for e in a.eval_seeds for r in by_seed[e]]}
         for e, res in by_seed.items():
             c = [r.collisions for r in res]
-            w = welch(c, [r.collisions for r in base[e]])
+            base = rows[0][1][e] if e != "all" else [r for e in a.eval_seeds for r in rows[0][1][e]]
+            w = welch(c, [r.collisions for r in base])
             print(f"{name} | {e} | {sum(r.success for r in res)}/{len(res)} | {np.mean(c):.2f} | "
                   f"{w.t:.2f} | {w.p:.3f}")
 

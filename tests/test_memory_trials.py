@@ -22,7 +22,8 @@ def _module():
 def test_zero_table_is_the_classical_bv():
     """The docstring's claim: learning starts at the baseline (ties go to action 0)."""
     mt = _module()
-    gated = mt.evaluate(mt.GatedBV(np.zeros((mt.N_STATES, 2)), (1.0, 0.0), 10, "zero", mt.Memory()), 3, 0)
+    zero = mt.GatedBV(np.zeros((mt.N_STATES, 2)), mt.action_gains((1.0, 0.0)), 10, "zero", mt.Memory())
+    gated = mt.evaluate(zero, 3, 0)
     bv = mt.evaluate(ClassicalBV(), 3, 0)
     assert [(r.collisions, r.steps, r.path_length_m) for r in gated] == \
         [(r.collisions, r.steps, r.path_length_m) for r in bv]
@@ -49,8 +50,16 @@ def test_memory_bit_marks_the_goal_side_only():
 def test_script_runs_and_prints_every_row():
     out = subprocess.run(
         [sys.executable, str(SCRIPT), "--episodes", "2", "--seeds", "0", "--trials", "2", "--eval-seeds", "0",
-         "--jobs", "1"], capture_output=True, text=True, check=True, timeout=300,
+         "--jobs", "1", "--validate", "3"], capture_output=True, text=True, check=True, timeout=300,
     ).stdout
     rows = [line.split(" | ") for line in out.splitlines()[1:]]
-    assert [r[0] for r in rows] == ["classical BV", "hand rule", "learned, seed 0"]
-    assert all(r[2].endswith("/2") for r in rows)
+    names = ["classical BV", "hand rule", "learned, seed 0"]
+    assert [r[0] for r in rows] == [n for n in names for _ in (0, 1)]
+    assert [(r[1], r[2][-2:]) for r in rows] == [("val", "/3"), ("0", "/2")] * 3
+
+
+def test_validation_layouts_are_training_layouts_never_evaluated():
+    mt = _module()
+    assert mt.VALIDATION.stop <= mt.layouts.EVAL_BASE
+    assert [r.steps for r in mt.evaluate(mt.ClassicalBV(), 2, "val")] != \
+        [r.steps for r in mt.evaluate(mt.ClassicalBV(), 2, 0)]

@@ -16,7 +16,9 @@ An obstacle on the left slows the right wheel, so the vehicle turns right, away 
 search on *training* layouts 0..39 (never on the evaluation range): 78 gain sets, ranked by
 success rate, then by collisions per episode. A first guess (k_inh 1.0, k_goal 0.3, range
 400 mm) reached 100% there with 1.6 contacts per episode; the chosen gains 0.58 (see
-``docs/training.md``). The baseline is made as strong as we could, not left weak.
+``docs/training.md``). ``experiments/bv_gains.py`` reruns such a search (54 sets, other
+training layouts), and these gains rank first there too. The baseline is made as strong as we
+could, not left weak.
 """
 
 from __future__ import annotations
