@@ -53,12 +53,15 @@ def welch(a: Sequence[float], b: Sequence[float]) -> Welch:
         p = 1.0 if diff == 0 else 0.0
         t = 0.0 if diff == 0 else math.copysign(math.inf, diff)
         return Welch(mx, my, t, float(nx + ny - 2), p, (diff, diff), 0.0)
-    res = sps.ttest_ind(x, y, equal_var=False)
+    # t and p from the moments above: scipy's ttest_ind would recompute them and warn of
+    # cancellation on near-identical samples (paired runs of near-identical controllers)
+    t = diff / math.sqrt(se2)
     df = se2**2 / ((vx / nx) ** 2 / (nx - 1) + (vy / ny) ** 2 / (ny - 1))
+    p = float(2.0 * sps.t.sf(abs(t), df))
     half = float(sps.t.ppf(0.975, df)) * math.sqrt(se2)
     pooled = math.sqrt(((nx - 1) * vx + (ny - 1) * vy) / (nx + ny - 2))
     g = (diff / pooled if pooled > 0 else 0.0) * (1 - 3 / (4 * (nx + ny) - 9))
-    return Welch(mx, my, float(res.statistic), float(df), float(res.pvalue), (diff - half, diff + half), g)
+    return Welch(mx, my, t, float(df), p, (diff - half, diff + half), g)
 
 
 def mean_ci95(a: Sequence[float]) -> tuple[float, float, float]:
