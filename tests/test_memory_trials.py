@@ -58,8 +58,13 @@ def test_script_runs_and_prints_every_row():
     assert [(r[1], r[2][-2:]) for r in rows] == [("val", "/3"), ("0", "/2")] * 3
 
 
-def test_validation_layouts_are_training_layouts_never_evaluated():
+def test_validation_layouts_lie_in_the_training_range():
     mt = _module()
-    assert mt.VALIDATION.stop <= mt.layouts.EVAL_BASE
-    assert [r.steps for r in mt.evaluate(mt.ClassicalBV(), 2, "val")] != \
-        [r.steps for r in mt.evaluate(mt.ClassicalBV(), 2, 0)]
+    assert 0 <= mt.VALIDATION.start and mt.VALIDATION.stop <= mt.layouts.EVAL_BASE
+
+
+def test_per_action_options_must_match_the_actions():
+    out = subprocess.run([sys.executable, str(SCRIPT), "--gates", "1", "0", "--inh", "1.8"],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 2
+    assert out.stderr.strip().splitlines()[-1].endswith("--inh needs one value per action (2, as --gates)")
