@@ -20,6 +20,9 @@ it has just passed. A memory can tell it so.
   shaping 1/m), gamma 0.99 per decision (``--gamma``), a decision every ``--ticks`` ticks, a
   new layout every episode, alpha falling geometrically from 0.1 to 0.01, the mean of the last
   500 tables.
+  With ``--linear`` the values are linear in shared features instead (one-hot distance bin,
+  one-hot bearing sector, the bit, and the bit times each of those), so every update moves
+  all states that share a feature; the learned values still form the same 80 x 2 table.
 * **Hand rule**: the same state with a fixed table, goal bias off whenever the bit is set.
 * **Layouts**: 100 evaluation layouts per ``--eval-seeds`` entry (an "all" row pools them),
   and with ``--validate N`` N training-range layouts the learner never draws, for choosing
@@ -114,8 +117,25 @@ class GatedBV(Controller):
         return self.q.size + 2
 
 
+def shared_features() -> np.ndarray:
+    """``--linear``'s features per state: 1, distance bin, bearing sector, bit, bit x bin, bit x sector."""
+    rows = []
+    for s in range(N_STATES):
+        (d, sector), bit = divmod(s // 2, 8), s % 2
+        one = np.concatenate([np.eye(5)[d], np.eye(8)[sector]])
+        rows.append(np.concatenate([[1.0, bit], one, bit * one]))
+    return np.array(rows)
+
+
 def train(mem: Memory, gains: tuple[BVGains, ...], episodes: int, seed: int, ticks: int, collision: float,
-          alpha_end: float, gamma: float) -> np.ndarray:
+          alpha_end: float, gamma: float, linear: bool = False) -> np.ndarray:
+    """Q-learning of the gate; linear in ``shared_features`` or, by default, one value per state.
+
+    Both are one update: with features F, a step on (s, a) moves column a by (F F^T)[s] / |F[s]|^2
+    times the step, and the tabular case is F = I (only q[s, a] moves, by the step itself).
+    """
+    f = shared_features() if linear else np.eye(N_STATES)
+    gram = f @ f.T
     world = World(load_config("static"))
     bvs = [ClassicalBV(g) for g in gains]
     q = np.zeros((N_STATES, len(gains)))
@@ -153,7 +173,7 @@ def train(mem: Memory, gains: tuple[BVGains, ...], episodes: int, seed: int, tic
                 phi2 = -math.dist(world.pose[:2], world.goal[:2])
                 target = r + phi2 - phi + gamma * q[s2].max()
                 phi = phi2
-            q[s, a] += alpha * (target - q[s, a])
+            q[:, a] += alpha * (target - q[s, a]) / gram[s, s] * gram[s]
             s = s2
             if tick.reached or world.steps >= cap:
                 break
@@ -173,7 +193,8 @@ def evaluate(ctrl: Controller, trials: int, eval_seed: int | str) -> list:
 
 
 def job(args):
-    kind, seed, episodes, ticks, trials, validate, eval_seeds, collision, alpha_end, gamma, near_mm, hold, gains = args
+    kind, seed, episodes, ticks, trials, validate, eval_seeds, collision, alpha_end, gamma, near_mm, hold, gains, \
+        linear = args
     mem = Memory(near_mm, hold)
     if kind == "hand":
         q = np.zeros((N_STATES, 2))
@@ -182,7 +203,7 @@ def job(args):
     elif kind == "bv":
         ctrl = ClassicalBV()
     else:
-        q = train(mem, gains, episodes, seed, ticks, collision, alpha_end, gamma)
+        q = train(mem, gains, episodes, seed, ticks, collision, alpha_end, gamma, linear)
         ctrl = GatedBV(q, gains, ticks, f"learned, seed {seed}", mem)
     runs = {"val": evaluate(ctrl, validate, "val")} if validate else {}
     return ctrl.name, {**runs, **{e: evaluate(ctrl, trials, e) for e in eval_seeds}}
@@ -206,6 +227,7 @@ def main() -> None:
                     help="goal-bias factor of each action (the first is the untrained choice)")
     ap.add_argument("--inh", type=float, nargs="+", help="reflex gain k_inh of each action (default: the BV's)")
     ap.add_argument("--reach", type=int, nargs="+", help="reflex range in mm of each action (default: the BV's)")
+    ap.add_argument("--linear", action="store_true", help="values linear in shared features, not a table")
     ap.add_argument("--jobs", type=int, default=2)
     a = ap.parse_args()
     for opt in ("inh", "reach"):
@@ -214,7 +236,7 @@ def main() -> None:
     if not 0 <= a.validate <= len(VALIDATION):
         ap.error(f"--validate takes 0 to {len(VALIDATION)} layouts")
     gains = action_gains(a.gates, a.inh, a.reach)
-    rest = (a.trials, a.validate, a.eval_seeds, a.collision, a.alpha_end, a.gamma, a.near_mm, a.hold, gains)
+    rest = (a.trials, a.validate, a.eval_seeds, a.collision, a.alpha_end, a.gamma, a.near_mm, a.hold, gains, a.linear)
     jobs = [("bv", 0, 0, 1, *rest), ("hand", 0, 0, 1, *rest)]
     jobs += [("learn", s, a.episodes, a.ticks, *rest) for s in a.seeds]
     rows = []

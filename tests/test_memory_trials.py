@@ -68,3 +68,12 @@ def test_per_action_options_must_match_the_actions():
                          capture_output=True, text=True, timeout=60)
     assert out.returncode == 2
     assert out.stderr.strip().splitlines()[-1].endswith("--inh needs one value per action (2, as --gates)")
+
+
+def test_linear_values_share_features_and_tabular_ones_do_not():
+    mt = _module()
+    f = mt.shared_features()
+    assert list(np.diag(f @ f.T)) == [3.0, 6.0] * (mt.N_STATES // 2)  # 1, bin, sector (+ bit and bit x both)
+    args = (mt.Memory(), mt.action_gains((1.0, 0.0)), 2, 0, 10, -20.0, 0.01, 0.99)
+    tab, lin = mt.train(*args), mt.train(*args, linear=True)
+    assert 0 < np.count_nonzero(tab) < np.count_nonzero(lin)
