@@ -47,6 +47,14 @@ def _world(ax, traj: dict) -> None:
     ax.set_aspect("equal")
 
 
+def _paths(ax, by_ctrl: dict[str, dict], note) -> None:
+    """Each controller's path in its colour, labelled with its name followed by ``note(trajectory)``."""
+    for ctrl, tj in by_ctrl.items():
+        xs = [p[0] for p in tj["poses"]]
+        ys = [p[1] for p in tj["poses"]]
+        ax.plot(xs, ys, color=COLORS.get(ctrl), lw=1.4, label=LABELS[ctrl] + note(tj))
+
+
 def training_png(rows: Sequence[Sequence], title: str) -> bytes:
     """Fig. 1: the trainer's own curve renderer over its per-episode log."""
     from bvq.learn.curves import render_png
@@ -66,11 +74,7 @@ def dynamic_png(panels: list[tuple[int, dict[str, dict]]], command: str) -> byte
             ys = [m[k][1] for m in movers]
             ax.plot(xs, ys, color="0.3", lw=0.6, ls=":")
             ax.plot([xs[0]], [ys[0]], "o", color="0.3", ms=3)
-        for ctrl, tj in by_ctrl.items():
-            xs = [p[0] for p in tj["poses"]]
-            ys = [p[1] for p in tj["poses"]]
-            ax.plot(xs, ys, color=COLORS.get(ctrl), lw=1.4,
-                    label=f"{LABELS[ctrl]} ({'goal' if tj['success'] else 'fail'}, {tj['collisions']} coll.)")
+        _paths(ax, by_ctrl, lambda tj: f" ({'goal' if tj['success'] else 'fail'}, {tj['collisions']} coll.)")
         ax.set_title(f"dynamic, trial {trial} (movers dotted, shown for the first controller's run)", fontsize=8)
         ax.legend(fontsize=7, loc="lower right")
     fig.suptitle(f"Fig. 2 trajectories among 3 moving obstacles; {command}", fontsize=8)
@@ -104,11 +108,7 @@ def corridor_png(panels: list[tuple[int, dict[str, dict]]], command: str) -> byt
     plt, fig, axs = _fig(len(panels))
     for ax, (trial, by_ctrl) in zip(axs, panels):
         _world(ax, next(iter(by_ctrl.values())))
-        for ctrl, tj in by_ctrl.items():
-            xs = [p[0] for p in tj["poses"]]
-            ys = [p[1] for p in tj["poses"]]
-            ax.plot(xs, ys, color=COLORS.get(ctrl), lw=1.4,
-                    label=f"{LABELS[ctrl]}: κ var {tj['curvature_var']:.2f}, {'goal' if tj['success'] else 'fail'}")
+        _paths(ax, by_ctrl, lambda tj: f": κ var {tj['curvature_var']:.2f}, {'goal' if tj['success'] else 'fail'}")
         ax.set_title(f"corridor, trial {trial}", fontsize=8)
         ax.legend(fontsize=7, loc="lower right")
     fig.suptitle(f"Fig. 4 warehouse corridor; {command}", fontsize=8)
