@@ -244,17 +244,18 @@ def main() -> None:
         for row in pool.imap(job, jobs):  # in order; a line per finished job, as training is slow
             rows.append(row)
             print(f"[{len(rows)}/{len(jobs)}] {row[0]} done", file=sys.stderr, flush=True)
+    def with_all(by_seed: dict) -> dict:  # all evaluation sets together: a cut too small for 100 trials may show
+        pooled = [r for e in a.eval_seeds for r in by_seed[e]]
+        return {**by_seed, "all": pooled} if len(a.eval_seeds) > 1 else by_seed
+
+    base = with_all(rows[0][1])
     print("controller | eval seed | success | contacts/ep | Welch t vs BV | p")
     for name, by_seed in rows:
-        if len(a.eval_seeds) > 1:  # all evaluation sets together: a cut too small for 100 trials may show
-            by_seed = {**by_seed, "all": [r for e in a.eval_seeds for r in by_seed[e]]}
-        for e, res in by_seed.items():
+        for e, res in with_all(by_seed).items():
             c = [r.collisions for r in res]
-            base = rows[0][1][e] if e != "all" else [r for e in a.eval_seeds for r in rows[0][1][e]]
-            w = welch(c, [r.collisions for r in base])
+            w = welch(c, [r.collisions for r in base[e]])
             print(f"{name} | {e} | {sum(r.success for r in res)}/{len(res)} | {np.mean(c):.2f} | "
                   f"{w.t:.2f} | {w.p:.3f}")
-
 
 if __name__ == "__main__":
     main()

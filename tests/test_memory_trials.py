@@ -49,13 +49,15 @@ def test_memory_bit_marks_the_goal_side_only():
 
 def test_script_runs_and_prints_every_row():
     out = subprocess.run(
-        [sys.executable, str(SCRIPT), "--episodes", "2", "--seeds", "0", "--trials", "2", "--eval-seeds", "0",
+        [sys.executable, str(SCRIPT), "--episodes", "2", "--seeds", "0", "--trials", "2", "--eval-seeds", "0", "1",
          "--jobs", "1", "--validate", "3"], capture_output=True, text=True, check=True, timeout=300,
     ).stdout
     rows = [line.split(" | ") for line in out.splitlines()[1:]]
     names = ["classical BV", "hand rule", "learned, seed 0"]
-    assert [r[0] for r in rows] == [n for n in names for _ in (0, 1)]
-    assert [(r[1], r[2][-2:]) for r in rows] == [("val", "/3"), ("0", "/2")] * 3
+    assert [r[0] for r in rows] == [n for n in names for _ in range(4)]
+    assert [(r[1], r[2][-2:]) for r in rows] == [("val", "/3"), ("0", "/2"), ("1", "/2"), ("all", "/4")] * 3
+    for i in range(0, len(rows), 4):  # the pooled row is the two evaluation sets together
+        assert int(rows[i + 3][2].split("/")[0]) == sum(int(r[2].split("/")[0]) for r in rows[i + 1:i + 3])
 
 
 def test_validation_layouts_lie_in_the_training_range():
