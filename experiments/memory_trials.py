@@ -134,8 +134,8 @@ def train(mem: Memory, gains: tuple[BVGains, ...], episodes: int, seed: int, tic
     Both are one update: with features F, a step on (s, a) moves column a by (F F^T)[s] / |F[s]|^2
     times the step, and the tabular case is F = I (only q[s, a] moves, by the step itself).
     """
-    f = shared_features() if linear else np.eye(N_STATES)
-    gram = f @ f.T
+    feats = shared_features() if linear else np.eye(N_STATES)
+    gram = feats @ feats.T
     world = World(load_config("static"))
     bvs = [ClassicalBV(g) for g in gains]
     q = np.zeros((N_STATES, len(gains)))
