@@ -122,3 +122,27 @@ def test_hil_bad_input_fails_before_the_port_opens(runner, args, needle):
 
     r = runner.invoke(main, ["hil", "--port", "/dev/bvq-no-such-port", "--policy", str(DEFAULT_POLICY), *args])
     assert needle in _one_line_error(r)
+
+
+def _policy_at_tick(tmp_path, dt_s: float):
+    """The shipped table, relabelled as trained at another control tick."""
+    from bvq.codegen.defaults import DEFAULT_POLICY
+
+    p = pf.load(DEFAULT_POLICY)
+    p.config = dict(p.config, sim=dict(p.config["sim"], dt_s=dt_s))
+    path = tmp_path / "tick.json"
+    pf.save(p, path)
+    return path
+
+
+def test_a_policy_runs_only_at_the_tick_it_was_trained_at(runner, tmp_path):
+    """A table learned at 10 ms would drive differently at 20 ms: evaluate and hil refuse it,
+    evaluate takes it in a world at its own tick."""
+    path = _policy_at_tick(tmp_path, 0.01)
+    res = runner.invoke(main, ["evaluate", "--policy", str(path), "--trials", "2"])
+    assert "trained at a 10 ms control tick but this world runs at 20 ms" in _one_line_error(res)
+    r = runner.invoke(main, ["hil", "--port", "/dev/bvq-no-such-port", "--policy", str(path)])
+    assert "but the board's firmware runs at 20 ms" in _one_line_error(r)
+    ok = runner.invoke(main, ["evaluate", "--policy", str(path), "--trials", "2",
+                              "--config", _toml(tmp_path, "dt_s = 0.01\n")])
+    assert ok.exit_code == 0, ok.output + ok.stderr

@@ -149,3 +149,21 @@ def test_board_export_refuses_a_policy_that_decides_every_few_ticks(tmp_path):
         assert not (tmp_path / target).exists()
     ex.export(p, "c-header", tmp_path / "core")  # the core alone decides per call
     assert (tmp_path / "core" / "bvq_policy.h").is_file()
+
+
+def test_board_export_refuses_a_policy_trained_at_another_tick(tmp_path):
+    """The firmware ticks at TICK_US (rendered from that one constant); a table learned at
+    another tick is refused, and the refusal leaves no folder behind."""
+    from bvq.pipeline.targets import TICK_HZ, TICK_US
+
+    p = random_policy()
+    p.config = {"sim": {"dt_s": 0.01}}
+    for target in ("arduino-mega", "stm32f103"):
+        with pytest.raises(BvqError, match="trained at a 10 ms control tick but the .* firmware runs at 20 ms"):
+            ex.export(p, target, tmp_path / target)
+        assert not (tmp_path / target).exists()
+    p.config = {"sim": {"dt_s": TICK_US / 1e6}}
+    files, _ = ex.render_files(p, "arduino-mega", ex.ExportOptions())
+    assert f"#define TICK_US {TICK_US}UL" in files["bvq_robot/bvq_robot.ino"]
+    files, _ = ex.render_files(p, "stm32f103", ex.ExportOptions())
+    assert f"#define TICK_HZ {TICK_HZ}u" in files["src/board.h"]

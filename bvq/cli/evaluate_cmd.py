@@ -31,16 +31,13 @@ def command(policy_path, scenario, trials, quantized, seed, toml, json_path):
 
     from bvq import atomic
     from bvq.codegen.defaults import DEFAULT_POLICY
-    from bvq.experiments.evaluate import evaluate_policy
+    from bvq.experiments.evaluate import evaluate_policy, load_inputs
     from bvq.learn import layouts
-    from bvq.pipeline import policy as pf
-    from bvq.sim.config import load_config
     from bvq.sim.world import World
     from bvq.stats import format_p
 
     path = Path(policy_path) if policy_path else DEFAULT_POLICY
-    policy = pf.load(path)
-    cfg = load_config(scenario, toml)
+    policy, cfg = load_inputs(path, scenario, toml)
     probe = World(cfg, pipeline=policy.pipeline(cfg.sensor.target))  # an impossible maze fails here, in one line
     probe.reset(layouts.eval_layout(seed, 0))
     if json_path and not Path(json_path).resolve().parent.is_dir():
@@ -48,8 +45,8 @@ def command(policy_path, scenario, trials, quantized, seed, toml, json_path):
     with Progress(TextColumn("[bold]evaluating"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                   console=Console(stderr=True)) as bar:
         task = bar.add_task("eval", total=trials)
-        sums, tests, policy = evaluate_policy(path, scenario, trials, quantized, seed, toml,
-                                              lambda i: bar.update(task, completed=i + 1))
+        sums, tests = evaluate_policy(policy, cfg, trials, quantized, seed,
+                                      lambda i: bar.update(task, completed=i + 1))
     click.echo(f"policy {path} (variant {policy.variant}), scenario {scenario}, {trials} unseen layouts "
                f"(evaluation seed {seed})")
     for s in sums:

@@ -25,7 +25,7 @@ def command(port, baud, policy_path, scenario, seed, target, max_steps, compare)
     from bvq.telemetry.link import Link
 
     pol = pf.load(policy_path)
-    cfg = hil_config(scenario, target, max_steps)  # a bad input fails before the port opens
+    cfg = hil_config(pol, scenario, target, max_steps)  # a bad input fails before the port opens
     link = Link(port, baud)
     try:
         run = run_hil(link, pol, cfg, seed, compare)

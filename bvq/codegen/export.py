@@ -21,6 +21,7 @@ from bvq.codegen.telemetry import TelemetryOptions
 from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
 from bvq.pipeline.quantize import Quantized, quantize
+from bvq.pipeline.targets import TICK_HZ, TICK_US
 
 EXPORT_TARGETS = ("arduino-mega", "stm32f103", "c-header")
 MARKER = ".bvq-export"
@@ -68,7 +69,8 @@ def render_files(p: pf.Policy, target: str, opts: ExportOptions | None = None) -
         "bvq_hooks.h": render.render("bvq_hooks.h.j2", ctx),
         "bvq_hooks.c": render.render("bvq_hooks.c.j2", ctx),
     }
-    ctx = dict(ctx, name=opts.name, fqbn=opts.fqbn, telemetry=opts.telemetry is not None)
+    ctx = dict(ctx, name=opts.name, fqbn=opts.fqbn, telemetry=opts.telemetry is not None,
+               tick_us=TICK_US, tick_hz=TICK_HZ)
     if target == "arduino-mega":
         ctx["pins"] = mega.check_pins(opts.pins)
         d = opts.name + "/"
@@ -128,11 +130,12 @@ def write_tree(out_dir: str | Path, files: dict[str, str], force: bool = False) 
 
 
 def export(p: pf.Policy, target: str, out_dir: str | Path, opts: ExportOptions | None = None, force: bool = False) -> tuple[Path, Quantized, dict[str, str]]:
-    ticks = p.training.get("decision_ticks", 1) if isinstance(p.training, dict) else 1
-    if target != "c-header" and ticks != 1:
-        # the board firmware decides every 20 ms tick; such a policy would drive differently there
-        raise BvqError(f"policy decides every {ticks} ticks but the {target} firmware decides every tick: "
-                       "train a variant that decides every tick (decision_ticks 1)")
+    if target != "c-header":  # the board firmware decides every TICK_US tick
+        ticks = p.decision_ticks
+        if ticks != 1:
+            raise BvqError(f"policy decides every {ticks} ticks but the {target} firmware decides every tick: "
+                           "train a variant that decides every tick (decision_ticks 1)")
+        p.require_tick(TICK_US / 1e6, f"the {target} firmware", f"train with dt_s = {TICK_US / 1e6:g}")
     files, qz = render_files(p, target, opts)
     return write_tree(out_dir, files, force), qz, files
 

@@ -15,6 +15,7 @@ from pathlib import Path
 
 from bvq.codegen.defaults import resolve_policy
 from bvq.codegen.export import EXPORT_TARGETS, MARKER, ExportOptions, render_files, write_tree
+from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
 
 GENERATED = Path(__file__).resolve().parents[2] / "generated"
@@ -51,5 +52,8 @@ def differences(policy: pf.Policy, root: str | Path = GENERATED) -> list[str]:
 
 
 if __name__ == "__main__":
-    for d in regenerate_generated(sys.argv[1] if len(sys.argv) > 1 else None):
-        print(f"wrote {d}")
+    try:
+        for d in regenerate_generated(sys.argv[1] if len(sys.argv) > 1 else None):
+            print(f"wrote {d}")
+    except BvqError as e:
+        sys.exit(f"bvq: error: {e}")

@@ -37,8 +37,7 @@ class QBV(Controller):
 
     @classmethod
     def from_policy(cls, policy: Policy, quantized: bool = False, target: str = "arduino-mega") -> QBV:
-        ticks = int(policy.training.get("decision_ticks", 1)) if isinstance(policy.training, dict) else 1
-        return cls(policy.pipeline(target), policy.q, ticks, quantized)
+        return cls(policy.pipeline(target), policy.q, policy.decision_ticks, quantized)
 
     def reset(self, world) -> None:
         self._tick = 0

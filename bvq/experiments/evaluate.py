@@ -18,7 +18,7 @@ from bvq.controllers.episode import EpisodeResult, run_episode
 from bvq.controllers.qbv import QBV
 from bvq.learn import layouts
 from bvq.pipeline import policy as pf
-from bvq.sim.config import load_config
+from bvq.sim.config import SimConfig, load_config
 from bvq.sim.world import World
 from bvq.stats import Welch, mean_ci95, welch, wilson_ci95
 
@@ -102,14 +102,20 @@ def compare(a: list[EpisodeResult], b: list[EpisodeResult]) -> dict[str, Welch |
     return out
 
 
-def evaluate_policy(policy_path, scenario, trials, quantized, seed, toml, on_trial=None):
-    """Run both controllers (``bvq evaluate`` and the sweep); returns ``(summaries, tests, policy)``."""
+def load_inputs(policy_path, scenario: str, toml) -> tuple[pf.Policy, SimConfig]:
+    """The policy and the world to evaluate it in, refused if the table was trained at
+    another control tick than the world runs at."""
     policy = pf.load(policy_path)
     cfg = load_config(scenario, toml)
+    policy.require_tick(cfg.dt_s, "this world", "evaluate with the --config it was trained with")
+    return policy, cfg
+
+
+def evaluate_policy(policy: pf.Policy, cfg: SimConfig, trials, quantized, seed, on_trial=None):
+    """Run both controllers (``bvq evaluate`` and the sweep); returns ``(summaries, tests)``."""
     qbv = QBV.from_policy(policy, quantized=quantized, target=cfg.sensor.target)
     bv = ClassicalBV()
     world = World(cfg, pipeline=qbv.pipeline)
     runs = run_trials(world, [qbv, bv], seed, trials, on_trial)
     sums = [summarize(c.name, runs[c.name], c.memory_bytes()) for c in (qbv, bv)]
-    tests = compare(runs[qbv.name], runs[bv.name])
-    return sums, tests, policy
+    return sums, compare(runs[qbv.name], runs[bv.name])

@@ -18,9 +18,9 @@ from typing import Sequence
 import numpy as np
 
 from bvq.experiments.registry import LABELS
+from bvq.pipeline.targets import TICK_US
 from bvq.stats import format_p, mean_ci95, welch, wilson_ci95
 
-TICK_US = 20_000.0  #: one 50 Hz control period: the decision budget
 
 #: the paper's Table 2 (success %, "memory usage (KB)", "CPU utilization (%)", collisions/episode)
 PAPER_TABLE2 = {

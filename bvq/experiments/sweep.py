@@ -26,7 +26,7 @@ from pathlib import Path
 
 def run_one(name: str, episodes: int, seed: int, trials: int, out: str, scenario: str = "static") -> dict:
     from bvq import atomic
-    from bvq.experiments.evaluate import evaluate_policy
+    from bvq.experiments.evaluate import evaluate_policy, load_inputs
     from bvq.learn import trainlog
     from bvq.learn.train import train_policy
     from bvq.pipeline import policy as pf
@@ -46,8 +46,9 @@ def run_one(name: str, episodes: int, seed: int, trials: int, out: str, scenario
     atomic.write_text(d / f"{name}.csv", trainlog.to_csv(result.log))
     row = {"variant": name, **run, "train_wall_s": round(wall, 1), "train_steps": sum(r[4] for r in result.log),
            "plateau": result.plateau_episode}
+    policy, cfg = load_inputs(d / f"{name}.json", scenario, None)
     for quant in (False, True):
-        sums, tests, _ = evaluate_policy(d / f"{name}.json", scenario, trials, quant, seed, None)
+        sums, tests = evaluate_policy(policy, cfg, trials, quant, seed)
         q, b = sums
         w = tests["collisions"]
         row["int8" if quant else "float"] = {

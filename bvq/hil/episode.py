@@ -22,9 +22,11 @@ class HilRun:
     python_ticks: int | None = None  #: ticks of the identical pure-Python run (None: not compared)
 
 
-def hil_config(scenario: str, target: str, max_steps: int | None = None) -> SimConfig:
-    """The scenario's world with the board's ADC, and the episode cap if given."""
+def hil_config(policy: Policy, scenario: str, target: str, max_steps: int | None = None) -> SimConfig:
+    """The scenario's world with the board's ADC, and the episode cap if given; the board
+    decides every firmware tick, so the policy must have been trained at it."""
     cfg = load_config(scenario)
+    policy.require_tick(cfg.dt_s, "the board's firmware", f"train with dt_s = {cfg.dt_s:g}")
     if cfg.sensor.target != target:
         cfg = replace(cfg, sensor=replace(cfg.sensor, target=target))
     if max_steps is not None:

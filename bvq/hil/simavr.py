@@ -8,8 +8,9 @@ import time
 from pathlib import Path
 
 from bvq.errors import BvqError
+from bvq.pipeline.targets import TARGETS, TICK_US
 
-F_CPU = 16_000_000
+F_CPU = TARGETS["arduino-mega"].f_cpu_hz
 
 
 class SimavrBoard:
@@ -63,8 +64,8 @@ def read_log(path: str | os.PathLike):
     return marks, writes
 
 
-def tick_jitter(marks, period_cycles: int = F_CPU // 50) -> dict[str, float]:
-    """Tick-start (mark 1) intervals against the nominal 20 ms, in microseconds."""
+def tick_jitter(marks, period_cycles: int = F_CPU * TICK_US // 1_000_000) -> dict[str, float]:
+    """Tick-start (mark 1) intervals against the nominal tick (20 ms), in microseconds."""
     starts = [c for v, c in marks if v == 1]
     d = [b - a for a, b in zip(starts, starts[1:])]
     if len(d) < 2:

@@ -11,19 +11,18 @@ from __future__ import annotations
 import math
 
 from bvq.pipeline.actions import round_half_away
-from bvq.pipeline.targets import Target
+from bvq.pipeline.targets import TICK_HZ, Target
 
-TICK_HZ = 50  #: the control loop rate, on the robot and in the simulator
 VMAX_MM_S = 300  #: full-duty wheel speed (the paper's 0.3 m/s)
 TRACK_MM = 150  #: default wheel separation; set at export with ``--track-mm``
 
 
-def gain_q8(target: Target, vmax_mm_s: int = VMAX_MM_S, track_mm: int = TRACK_MM, tick_hz: int = TICK_HZ) -> int:
+def gain_q8(target: Target, vmax_mm_s: int = VMAX_MM_S, track_mm: int = TRACK_MM) -> int:
     """Binary-angle units per tick per duty count of wheel difference, Q8 fixed point.
 
     dtheta [rad] = (v_r - v_l) / track * dt, v = duty / pwm_max * vmax.
     """
-    rad_per_count = vmax_mm_s / target.pwm_max / track_mm / tick_hz
+    rad_per_count = vmax_mm_s / target.pwm_max / track_mm / TICK_HZ
     return round_half_away(rad_per_count * 65536 / (2 * math.pi) * 256)
 
 

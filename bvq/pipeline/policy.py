@@ -36,6 +36,26 @@ class Policy:
     def pipeline(self, target: str | Target = "arduino-mega") -> Pipeline:
         return build_pipeline(self.encoder, self.actions, self.reflex, target)
 
+    @property
+    def decision_ticks(self) -> int:
+        """Control ticks per decision (1: the table decides every tick)."""
+        return int(self.training.get("decision_ticks", 1)) if isinstance(self.training, dict) else 1
+
+    @property
+    def tick_s(self) -> float | None:
+        """The control tick the table was trained at (None: a file without a config)."""
+        sim = self.config.get("sim") if isinstance(self.config, dict) else None
+        dt = sim.get("dt_s") if isinstance(sim, dict) else None
+        return float(dt) if isinstance(dt, (int, float)) and not isinstance(dt, bool) else None
+
+    def require_tick(self, dt_s: float, where: str, fix: str) -> None:
+        """Refuse to run the table at another control tick: its states, rewards and reflex
+        gains were learned per tick, so it would drive differently from what was evaluated."""
+        t = self.tick_s
+        if t is not None and not math.isclose(t, dt_s, rel_tol=1e-9):
+            raise BvqError(f"policy was trained at a {1e3 * t:g} ms control tick but {where} runs at "
+                           f"{1e3 * dt_s:g} ms: {fix}")
+
 
 def _body(p: Policy) -> dict[str, Any]:
     return {

@@ -37,6 +37,11 @@ TARGETS: dict[str, Target] = {
 #: The simulator trains on the Mega's quantization unless told otherwise ("train what you flash").
 DEFAULT_TARGET = "arduino-mega"
 
+#: The control tick of every generated firmware (50 Hz, the paper's rate) and the simulator's
+#: default: a Q-table is a controller for the tick it was trained at.
+TICK_US = 20_000
+TICK_HZ = 1_000_000 // TICK_US
+
 
 def get_target(name: str) -> Target:
     try:

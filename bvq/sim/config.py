@@ -17,6 +17,7 @@ from typing import Any
 
 from bvq import tomlfile
 from bvq.errors import BvqError
+from bvq.pipeline.targets import TICK_US
 
 
 def _fail(key: str, msg: str) -> None:
@@ -129,7 +130,7 @@ class SimConfig:
     """The static layout."""
     dynamic: DynamicConfig = field(default_factory=DynamicConfig)
     """The moving obstacles."""
-    dt_s: float = 0.02
+    dt_s: float = TICK_US / 1e6
     """Control and physics tick (paper: 50 Hz)."""
     max_steps: int = 2000
     """Ticks before an episode is truncated: 40 s, about 9.6 m at the forward action's speed."""
