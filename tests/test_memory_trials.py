@@ -1,27 +1,20 @@
 """experiments/memory_trials.py (docs/training.md, "A memory bit"): its claims and that it runs."""
 
-import importlib.util
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 
 from bvq.controllers.classical_bv import ClassicalBV
 
-SCRIPT = Path(__file__).resolve().parent.parent / "experiments" / "memory_trials.py"
+import scripts
 
-
-def _module():
-    spec = importlib.util.spec_from_file_location("memory_trials", SCRIPT)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+SCRIPT = scripts.EXPERIMENTS / "memory_trials.py"
 
 
 def test_zero_table_is_the_classical_bv():
     """The docstring's claim: learning starts at the baseline (ties go to action 0)."""
-    mt = _module()
+    mt = scripts.load("memory_trials")
     zero = mt.GatedBV(np.zeros((mt.N_STATES, 2)), mt.action_gains((1.0, 0.0)), 10, "zero", mt.Memory())
     gated = mt.evaluate(zero, 3, 0)
     bv = mt.evaluate(ClassicalBV(), 3, 0)
@@ -30,7 +23,7 @@ def test_zero_table_is_the_classical_bv():
 
 
 def test_memory_bit_marks_the_goal_side_only():
-    mt = _module()
+    mt = scripts.load("memory_trials")
 
     class S:  # the two readings and the bearing are all the memory looks at
         def __init__(self, left, right, bearing):
@@ -61,7 +54,7 @@ def test_script_runs_and_prints_every_row():
 
 
 def test_validation_layouts_lie_in_the_training_range():
-    mt = _module()
+    mt = scripts.load("memory_trials")
     assert 0 <= mt.VALIDATION.start and mt.VALIDATION.stop <= mt.layouts.EVAL_BASE
 
 
@@ -73,7 +66,7 @@ def test_per_action_options_must_match_the_actions():
 
 
 def test_linear_values_share_features_and_tabular_ones_do_not():
-    mt = _module()
+    mt = scripts.load("memory_trials")
     f = mt.shared_features()
     assert list(np.diag(f @ f.T)) == [3.0, 6.0] * (mt.N_STATES // 2)  # 1, bin, sector (+ bit and bit x both)
     args = (mt.Memory(), mt.action_gains((1.0, 0.0)), 2, 0, 10, -20.0, 0.01, 0.99)
