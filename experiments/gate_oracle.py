@@ -10,21 +10,25 @@ cut contacts, and whether anything the robot senses tells *when*:
   window has strictly fewer contacts, reaches the goal whenever the BV's does, and ends at most
   ``--margin`` m farther from it. It sees the sensor noise to come, so it is a bound for any
   controller switching between these two drives, not a controller.
-* **Alternatives** (``--alt``): ``gate`` (goal bias off, the memory trials' action), two
-  perturbations with no reason to help (``wider``: reflex range 620 instead of 600 mm;
-  ``slower``: base speed 0.78 instead of 0.80), whose cut is what picking the luckier of two
-  nearly equal futures is worth, and ``none`` (the BV itself: the oracle must equal the BV).
+* **Alternatives** (``--alt``): ``gate`` (goal bias off, the memory trials' action) and, as
+  controls for what picking the luckier of two futures is worth, ``double`` (the same change of
+  the goal bias the other way: doubled), and two small perturbations with no reason to help
+  (``wider``: reflex range 620 instead of 600 mm; ``slower``: base speed 0.78 instead of 0.80);
+  ``none`` is the BV itself (the oracle must then equal the BV).
 * **Rules** (``--rules``): on the gate oracle's decisions, each labelled by the contacts the gate
   saved in its window, the best threshold rules on one or two features the robot has (readings,
   memory counters, 1 s minima, turn command, bearing); a least-squares model of the saving on all
   of them, fitted on half the layouts and read on the other half; and the best pair run as a
   controller (gate for ``--gate-ticks`` when it holds) on the 200 memory-trials validation
-  layouts. Search the rules on other layouts than those (``--first 6000000``).
+  layouts. Search the rules on other layouts than those (``--first 6000000``). With
+  ``--true-ranges`` the rules and the model also get what no sensor on the paper's robot gives:
+  the body's true clearance to each side (simulator geometry; the controller run keeps to the
+  robot's features).
 
 Run from the repository root (2 workers; 200 layouts take about 2 minutes per alternative)::
 
-    python experiments/gate_oracle.py --layouts 200 --alt gate wider slower
-    python experiments/gate_oracle.py --layouts 300 --first 6000000 --alt gate --rules
+    python experiments/gate_oracle.py --layouts 200 --alt gate double wider slower
+    python experiments/gate_oracle.py --layouts 300 --first 6000000 --alt gate --rules [--true-ranges]
 """
 
 from __future__ import annotations
@@ -47,19 +51,24 @@ from bvq.controllers.classical_bv import ClassicalBV  # noqa: E402
 from bvq.controllers.episode import run_episode  # noqa: E402
 from bvq.learn import layouts  # noqa: E402
 from bvq.sim.config import load_config  # noqa: E402
-from bvq.sim.world import World  # noqa: E402
+from bvq.sim.world import RAY_FILTER, World  # noqa: E402
 from bvq.stats import welch  # noqa: E402
 
 TICKS = 10  #: ticks per decision, as the memory trials' gate
 ALTS = {
     "none": GAINS,
     "gate": replace(GAINS, k_goal=0.0),
+    "double": replace(GAINS, k_goal=2 * GAINS.k_goal),
     "wider": replace(GAINS, range_mm=620),
     "slower": replace(GAINS, base=0.78),
 }
 FEATURES = ("nearest mm", "goal-side mm", "other-side mm", "|bearing| deg", "goal-side memory",
             "other-side memory", "goal-side 1 s min", "other-side 1 s min", "turn to goal 0.2 s",
             "turn to goal 1 s", "contact ticks 1 s", "bearing deg")
+#: ``--true-ranges``: what no sensor on the paper's robot gives (the simulator's geometry)
+TRUE_FEATURES = ("true goal-side 45 deg m", "true other-side 45 deg m", "true goal-side 90 deg m",
+                 "true other-side 90 deg m", "true goal-side 135 deg m", "true other-side 135 deg m",
+                 "true nearest m", "true nearest, deg to goal side")
 
 
 def features(s, mem: Memory, hist: list) -> tuple[float, ...]:
@@ -76,11 +85,30 @@ def features(s, mem: Memory, hist: list) -> tuple[float, ...]:
             float(sum(x[3] for x in h)), deg)
 
 
+def true_ranges(w, s) -> tuple[float, ...]:
+    """The body's true clearance along 45, 90 and 135 deg off the heading on each side (goal
+    side first) and to the nearest obstacle in any direction, with that direction."""
+    x, y, th = w.pose
+    r = w.cfg.robot.body_radius_m
+    side = 1 if s.bearing < 32768 and s.bearing else -1  # +1: the goal lies to the left
+    out = []
+    for deg in (45, 90, 135):
+        for sd in (side, -side):
+            a = th + math.radians(deg) * sd
+            hit = w.space.segment_query_first((x, y), (x + math.cos(a), y + math.sin(a)), 0.0, RAY_FILTER)
+            out.append((1.0 if hit is None else hit.alpha) - r)
+    q = w.space.point_query_nearest((x, y), 1.0, RAY_FILTER)
+    if q is None:
+        return (*out, 1.0 - r, 0.0)
+    rel = (math.atan2(q.point.y - y, q.point.x - x) - th + math.pi) % (2 * math.pi) - math.pi
+    return (*out, q.distance - r, math.degrees(rel) * side)
+
+
 class Replay:
     """One layout, driven again from its start along a list of per-decision drive choices."""
 
-    def __init__(self, seed: int, alt: str):
-        self.world, self.seed = World(load_config("static")), seed
+    def __init__(self, seed: int, alt: str, truth: bool = False):
+        self.world, self.seed, self.truth = World(load_config("static")), seed, truth
         self.drives = (ClassicalBV(), ClassicalBV(ALTS[alt]))
         self.mem = Memory()
 
@@ -99,7 +127,8 @@ class Replay:
                 s = w.sense()
                 if w.reached or w.steps >= w.cfg.max_steps:
                     return None
-        return s, mem.state(s), features(s, mem, hist)
+        f = features(s, mem, hist)
+        return s, mem.state(s), f + true_ranges(w, s) if self.truth else f
 
     def window(self, prefix: list[int], a: int, gate: int, horizon: int) -> tuple[int, bool, float]:
         """Contacts, goal reached and goal distance after drive ``a`` for ``gate`` ticks, then the BV."""
@@ -116,8 +145,8 @@ class Replay:
 
 def oracle_episode(args) -> tuple:
     """(success, contacts, decisions taken, decisions) and per decision (state, features, saved, ok)."""
-    seed, alt, gate, horizon, margin = args
-    rp = Replay(seed, alt)
+    seed, alt, gate, horizon, margin, truth = args
+    rp = Replay(seed, alt, truth)
     acts, log = [], []
     while (at := rp.to(acts)) is not None:
         c0, r0, d0 = rp.window(acts, 0, gate, horizon)
@@ -146,7 +175,7 @@ def rules(logs: list, top: int = 60) -> list[tuple]:
         return not (key in seen or seen.add(key))
 
     single = []
-    for j in range(len(FEATURES)):
+    for j in range(x.shape[1]):
         for t in np.unique(np.quantile(x[:, j], np.linspace(0.02, 0.98, 25))):
             for le in (True, False):
                 m = x[:, j] <= t if le else x[:, j] > t
@@ -183,7 +212,7 @@ def held_out(logs: list, tops=(25, 50, 100, 200, 400)) -> list[tuple]:
 
 
 def describe(rule) -> str:
-    return " and ".join(f"{FEATURES[j]} {'<=' if le else '>'} {t:.4g}" for j, le, t in rule)
+    return " and ".join(f"{(FEATURES + TRUE_FEATURES)[j]} {'<=' if le else '>'} {t:.4g}" for j, le, t in rule)
 
 
 class RuleGate(Controller):
@@ -231,11 +260,13 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--layouts", type=int, default=200)
     ap.add_argument("--first", type=int, default=VALIDATION.start, help="first training-range layout seed")
-    ap.add_argument("--alt", nargs="+", choices=sorted(ALTS), default=["gate", "wider", "slower"])
+    ap.add_argument("--alt", nargs="+", choices=sorted(ALTS), default=["gate", "double", "wider", "slower"])
     ap.add_argument("--gate-ticks", type=int, default=50, help="ticks the alternative drives in a trial window")
     ap.add_argument("--horizon", type=int, default=300, help="ticks of BV after it")
     ap.add_argument("--margin", type=float, default=0.1, help="m the window may end farther from the goal")
     ap.add_argument("--rules", action="store_true", help="rank feature rules on the gate's decisions, run the best")
+    ap.add_argument("--true-ranges", action="store_true",
+                    help="with --rules: add the simulator's true side clearances to the features")
     ap.add_argument("--jobs", type=int, default=2)
     a = ap.parse_args()
     if a.layouts < 1 or a.first < 0 or a.first + a.layouts > layouts.EVAL_BASE:
@@ -249,7 +280,7 @@ def main() -> None:
         print(row("classical BV", [(r.success, r.collisions) for r in base], base), flush=True)
         logs = {}
         for alt in a.alt:
-            res = pool.map(oracle_episode, [(s, alt, a.gate_ticks, a.horizon, a.margin) for s in seeds], chunksize=1)
+            res = pool.map(oracle_episode, [(s, alt, a.gate_ticks, a.horizon, a.margin, a.true_ranges) for s in seeds], chunksize=1)
             logs[alt] = [r[4] for r in res]
             print(row(f"oracle, {alt}", res, base), flush=True)
     if a.rules:
@@ -263,7 +294,7 @@ def main() -> None:
         print("\nheld out: model | top decisions | net saving on the other half | helped | hurt")
         for name, k, net, good, bad in held_out(logs["gate"]):
             print(f"{name} | {k} | {net:.0f} | {good} | {bad}")
-        best = next(r[1] for r in ranked if len(r[1]) == 2)
+        best = next(r[1] for r in ranked if len(r[1]) == 2 and all(j < len(FEATURES) for j, _, _ in r[1]))
         got, ref = evaluate(RuleGate(best, a.gate_ticks), 200, "val"), evaluate(ClassicalBV(), 200, "val")
         print("\nbest pair as a controller on the 200 validation layouts:")
         print(row(f"rule gate ({describe(best)})", [(r.success, r.collisions) for r in got], ref))

@@ -3,6 +3,8 @@
 import subprocess
 import sys
 
+import pytest
+
 import scripts
 
 SCRIPT = scripts.EXPERIMENTS / "gate_oracle.py"
@@ -16,7 +18,7 @@ def test_the_replay_is_exact_so_an_oracle_without_an_alternative_is_the_bv():
 
     go = scripts.load("gate_oracle")
     for seed in (go.VALIDATION[0], go.VALIDATION[2]):
-        success, contacts, taken, n, log = go.oracle_episode((seed, "none", 50, 100, 0.1))
+        success, contacts, taken, n, log = go.oracle_episode((seed, "none", 50, 100, 0.1, False))
         bv = run_episode(go.World(go.load_config("static")), ClassicalBV(), seed=seed, layout_seed=seed)
         assert (success, contacts, taken) == (bv.success, bv.collisions, 0)
         assert n == len(log) == -(-bv.steps // go.TICKS)  # a decision every 10 ticks until the end
@@ -47,3 +49,50 @@ def test_script_runs_and_prints_every_row():
     rows = [line.split(" | ") for line in out.splitlines()[1:]]
     assert [r[0] for r in rows] == ["classical BV", "oracle, none", "oracle, gate"]
     assert rows[1][1:3] == rows[0][1:3] and rows[1][3].startswith("0/")
+
+
+def test_true_ranges_measure_the_body_clearance_goal_side_first():
+    """--true-ranges' geometry: 0.5 m from the arena's left wall, facing along it, the body
+    (radius 9 cm) clears it by 0.41 m at 90 deg and 0.5 / cos 45 - 0.09 at 45 and 135 deg."""
+    import math
+
+    from bvq.sim.config import apply_overrides
+
+    go = scripts.load("gate_oracle")
+    w = go.World(apply_overrides(go.load_config("static"), {"maze": {"density": 0.0}}))
+    w.reset(0, 0)
+    w.place(0.5, 2.0, math.pi / 2)
+
+    class S:
+        def __init__(self, bearing):
+            self.bearing = bearing
+
+    diag = 0.5 / math.cos(math.pi / 4) - 0.09
+    free = 1.0 - 0.09  # nothing within the 1 m probe
+    left = go.true_ranges(w, S(8192))  # the goal to the left: the wall is on the goal side
+    assert left == pytest.approx((diag, free, 0.41, free, diag, free, 0.41, 90.0))
+    right = go.true_ranges(w, S(65536 - 8192))
+    assert right == pytest.approx((free, diag, free, 0.41, free, diag, 0.41, -90.0))
+
+
+def test_the_rule_search_and_the_held_out_model_find_a_signal_when_there_is_one():
+    """The negative result means something only if the analysis can see a positive one: here
+    switching helps exactly when the first feature exceeds 1 and hurts at random elsewhere."""
+    import numpy as np
+
+    go = scripts.load("gate_oracle")
+    rng = np.random.default_rng(0)
+    logs = []
+    for _ in range(40):
+        log = []
+        for _ in range(100):
+            f = tuple(rng.normal(size=len(go.FEATURES)))
+            saved = 1 if f[0] > 1.0 else -int(rng.random() < 0.3)
+            log.append((0, f, saved, True))
+        logs.append(log)
+    (net, n, helped, hurt), rule, _ = go.rules(logs)[0]
+    assert rule[0][:2] == (0, False) and 0.7 < rule[0][2] < 1.3  # "feature 0 > about 1"
+    assert helped > 0.8 * n and hurt < 0.1 * n and net > 0.7 * n
+    for model, k, net, helped, hurt in go.held_out(logs):
+        if k <= 200:  # about 16 % of the other half's 2,000 decisions help
+            assert net > 0.8 * k and hurt < 0.1 * k, (model, k, net)
