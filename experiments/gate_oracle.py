@@ -71,9 +71,14 @@ TRUE_FEATURES = ("true goal-side 45 deg m", "true other-side 45 deg m", "true go
                  "true nearest m", "true nearest, deg to goal side")
 
 
+def signed_bearing(s) -> int:
+    """The goal bearing in binary-angle units, positive with the goal to the left."""
+    return s.bearing - 65536 if s.bearing >= 32768 else s.bearing
+
+
 def features(s, mem: Memory, hist: list) -> tuple[float, ...]:
     """What the robot knows at a decision, with the goal's side first (the BV is symmetric)."""
-    b = s.bearing - 65536 if s.bearing >= 32768 else s.bearing
+    b = signed_bearing(s)
     deg = b * 360 / 65536
     g, o = (0, 1) if b > 0 else (1, 0)  # indices of the goal's side and the other (left, right)
     h = hist[-50:] or [(s.mm_left, s.mm_right, 0.0, False)]
@@ -90,7 +95,7 @@ def true_ranges(w, s) -> tuple[float, ...]:
     side first) and to the nearest obstacle in any direction, with that direction."""
     x, y, th = w.pose
     r = w.cfg.robot.body_radius_m
-    side = 1 if s.bearing < 32768 and s.bearing else -1  # +1: the goal lies to the left
+    side = 1 if signed_bearing(s) > 0 else -1  # +1: the goal lies to the left
     out = []
     for deg in (45, 90, 135):
         for sd in (side, -side):
