@@ -278,6 +278,10 @@ def main() -> None:
         ap.error(f"layouts must lie in the training range [0, {layouts.EVAL_BASE})")
     if a.rules and "gate" not in a.alt:
         ap.error("--rules needs --alt gate")
+    if a.true_ranges and not a.rules:
+        ap.error("--true-ranges needs --rules")
+    if a.gate_ticks < 1 or a.horizon < 0 or a.margin < 0:
+        ap.error("--gate-ticks must be at least 1, --horizon and --margin at least 0")
     seeds = [layouts.train_layout(a.first + i) for i in range(a.layouts)]
     with Pool(a.jobs) as pool:
         base = pool.map(bv_job, seeds)
