@@ -1,14 +1,12 @@
 """The whole firmware: the Mega sketch builds and drives the right registers in simavr, the STM32
 project builds with its Makefile, the footprint is read from the ELF, the CLI ties it together."""
 
-import json
-
 import pytest
 from click.testing import CliRunner
 
 from bvq.cli import main
 from bvq.codegen import mega
-from bvq.codegen.export import ExportOptions, export
+from bvq.codegen.export import export
 from bvq.pipeline.actions import Reflex
 from bvq.pipeline.policy import save
 from bvq.verify import firmware, footprint

@@ -5,9 +5,7 @@ host goes quiet."""
 
 from __future__ import annotations
 
-import re
 import time
-from pathlib import Path
 
 import pytest
 from click.testing import CliRunner

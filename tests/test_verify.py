@@ -1,15 +1,11 @@
 """bvq verify: the array shortcut is reference.decide; the C matches it; a planted bug is caught."""
 
-import random
-import subprocess
-
-import numpy as np
 import pytest
 
 from bvq.pipeline import deadreckon
 from bvq.pipeline.actions import Reflex
 from bvq.pipeline.quantize import quantize
-from bvq.verify import bitexact, tools
+from bvq.verify import bitexact
 from bvq.verify.expected import Shortcut, random_vectors, self_check
 from test_codegen import REFLEX_PATHS, VARIANTS, random_policy
 from toolchain import require, require_file

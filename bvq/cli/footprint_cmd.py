@@ -5,7 +5,6 @@ from __future__ import annotations
 import click
 
 from bvq.codegen.defaults import resolve_policy
-from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
 from bvq.verify import footprint
 

@@ -31,7 +31,6 @@ import numpy as np
 from bvq.codegen.export import ExportOptions, render_files
 from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
-from bvq.pipeline import reference as ref
 from bvq.pipeline.quantize import quantize
 from bvq.pipeline.spec import Pipeline
 from bvq.verify import tools
