@@ -54,6 +54,26 @@ def test_pins_validated():
             ex.render_files(random_policy(), "arduino-mega", ex.ExportOptions(pins=pins))
 
 
+@pytest.mark.parametrize("pwm,timer", [((5, 6), "5"), ((44, 45), "4"), ((46, 6), "3"), ((46, 2), "4"),
+                                       ((44, 7), "3"), ((11, 12), "5")])
+def test_cycle_counter_is_a_timer_no_motor_uses(pwm, timer):
+    pins = mega.MotorPins(pwm_left=pwm[0], pwm_right=pwm[1])
+    assert mega.cycle_timer(pins) == timer
+    ino = ex.render_files(random_policy(), "arduino-mega", ex.ExportOptions(pins=pins))[0]["bvq_robot/bvq_robot.ino"]
+    assert f"TCNT{timer}\n" in ino and f"TCCR{timer}B = _BV(CS{timer}0);" in ino
+    assert all(f"TCCR{t}A = " not in ino for t in "1345" if t != timer)
+
+
+def test_cycle_counter_never_takes_a_motor_pin():
+    pwm = [p for p, v in mega.PINS.items() if v[2]]
+    for left in pwm:
+        for right in pwm:
+            if left != right:
+                t = mega.cycle_timer(mega.MotorPins(pwm_left=left, pwm_right=right))
+                assert left not in mega.timer_pins(t) and right not in mega.timer_pins(t)
+    assert mega.timer_pins("5") == [44, 45, 46]
+
+
 def test_export_layouts():
     mega_files, qz = ex.render_files(random_policy(), "arduino-mega")
     assert {"bvq_robot/bvq_robot.ino", "bvq_robot/sketch.yaml", "bvq_robot/bvq_policy.h",

@@ -39,6 +39,10 @@ def test_sketch_in_simavr_drives_what_reference_decides(tmp_path, variant, pins)
     if variant[0] == "paper" and variant[2] is None:  # the requirement is for the paper pipeline
         assert min(t.decide_cycles for t in ticks) <= 20 * 16
     assert sorted(t.tick_cycles for t in ticks)[len(ticks) // 2] <= 300 * 16
+    # the sketch's own cycle count (a free timer: 5, or 4 when the motors use timer 5's pins) is
+    # simavr's count plus the fixed cost of the two timer reads and the marks, on every tick
+    extra = {t.board_cycles - t.decide_cycles for t in ticks}
+    assert len(extra) == 1 and 0 < min(extra) <= 8, extra
 
 
 @pytest.mark.toolchain

@@ -54,7 +54,14 @@ def test_monitor_reads_500_frames_from_simavr(board, tmp_path):
                              int(rows["flags"][i]) & 1)
         assert (d.mm_left, d.mm_right, d.state, d.action, d.duty_left, d.duty_right) == (
             rows["mm_l"][i], rows["mm_r"][i], rows["state"][i], rows["action"][i], rows["pwm_l"][i], rows["pwm_r"][i])
-    j = tick_jitter(read_log(log)[0])
+    marks = read_log(log)[0]
+    spans = [c3 - c2 for (v2, c2), (v3, c3) in zip(marks, marks[1:]) if (v2, v3) == (2, 3)]
+    board_cycles, seq = [int(c) for c in rows["decide_cycles"]], [int(k) for k in rows["seq"]]
+    # the board's own cycle count (timer at clk/1) is simavr's exact count plus the fixed cost
+    # of the two timer reads and the marks, on every frame
+    extra = {c - spans[k] for k, c in zip(seq, board_cycles)}
+    assert len(extra) == 1 and 0 < min(extra) <= 8, extra
+    j = tick_jitter(marks)
     print(f"\n50 Hz loop with telemetry on, simavr: {j}")
     assert j["ticks"] >= 500
     assert abs(j["mean_period_us"] - 20000) < 1

@@ -73,6 +73,8 @@ def render_files(p: pf.Policy, target: str, opts: ExportOptions | None = None) -
                tick_us=TICK_US, tick_hz=TICK_HZ)
     if target == "arduino-mega":
         ctx["pins"] = mega.check_pins(opts.pins)
+        ctx["cycle_timer"] = mega.cycle_timer(opts.pins)
+        ctx["cycle_timer_pins"] = mega.timer_pins(ctx["cycle_timer"])
         d = opts.name + "/"
         link = opts.telemetry.files() if opts.telemetry else {}
         files = {d + k: v for k, v in {**core, **hooks, **link}.items()}

@@ -133,6 +133,24 @@ def check_pins(pins: MotorPins) -> MotorPins:
     return pins
 
 
+#: 16-bit timers that can count CPU cycles, in order of preference (5 drives only pins 44-46)
+CYCLE_TIMERS = ("5", "4", "3", "1")
+
+
+def cycle_timer(pins: MotorPins) -> str:
+    """A 16-bit timer neither motor PWM pin uses: the sketch runs it at clk/1 to count decide cycles.
+
+    Two PWM pins take at most two of the Mega's four 16-bit timers, so one is always free.
+    """
+    busy = {PINS[p][2][0] for p in (pins.pwm_left, pins.pwm_right)}
+    return next(t for t in CYCLE_TIMERS if t not in busy)
+
+
+def timer_pins(timer: str) -> list[int]:
+    """The PWM pins a timer drives (they lose analogWrite when it counts cycles)."""
+    return sorted(p for p, (_, _, ch) in PINS.items() if ch and ch[0] == timer)
+
+
 def pwm_registers(pin: int) -> dict[str, int]:
     """Addresses the simavr harness reads to see what analogWrite did on ``pin``."""
     port, bit, timer = PINS[pin]

@@ -6,7 +6,8 @@ every tick reads the sketch's ``bvq_now`` record and the timer/port registers. A
 when the reference decides the same for the ADC codes the sketch read and the bearing the
 dead-reckoning twin predicts, and the OCRnx compare registers, COM bits and direction pins
 drive exactly those duties (or nothing at all during a sensor fault). GPIOR0 markers give the
-cycles of ``bvq_decide()`` and of the whole tick.
+cycles of ``bvq_decide()`` and of the whole tick; ``bvq_decide_cycles`` is the sketch's own count
+of the same call (a spare 16-bit timer at clk/1), which telemetry reports from a real robot.
 """
 
 from __future__ import annotations
@@ -91,7 +92,8 @@ class TickResult:
     decision_ok: bool
     bearing_ok: bool
     tick_cycles: int
-    decide_cycles: int
+    decide_cycles: int  #: simavr's exact count, mark 2 to mark 3
+    board_cycles: int  #: the sketch's timer count around the same marks
 
 
 def sharp_mv(cm: float) -> int:
@@ -121,6 +123,10 @@ def run_sketch(policy: pf.Policy, work: Path, pins: mega.MotorPins = mega.MotorP
     addrs = [regs_l["tccra"], regs_l["ocr"], regs_l["port"], regs_r["tccra"], regs_r["ocr"], regs_r["port"]]
     dir_pins = [pins.in1_left, pins.in2_left, pins.in1_right, pins.in2_right] + ([pins.stby] if pins.stby >= 0 else [])
     addrs += [mega.port_bit(x)[0] for x in dir_pins]
+    cyc_addr, cyc_size = symbol(elf, "bvq_decide_cycles")
+    if cyc_size != 2:
+        raise BvqError(f"bvq_decide_cycles is {cyc_size} bytes, expected 2")
+    addrs += [cyc_addr - AVR_RAM_BASE, cyc_addr - AVR_RAM_BASE + 1]
     steps = b"".join(struct.pack("<HHH", l, r, n) for l, r, n in scenario)
     (work / "steps.bin").write_bytes(steps)
     tools.run([runner, "sketch", elf, work / "steps.bin", work / "ticks.bin", hex(now_addr - AVR_RAM_BASE), str(now_size),
@@ -159,7 +165,7 @@ def run_sketch(policy: pf.Policy, work: Path, pins: mega.MotorPins = mega.MotorP
                 and bits[2] == (applied[1] >= 0) and bits[3] == (applied[1] < 0) and (len(bits) < 5 or bits[4])
         results.append(TickResult((mv_l, mv_r), (adc_l, adc_r), bearing, fault, tuple(dec), applied, pins_ok,
                                   tuple(dec) == tuple(want) and fault == want_fault, bearing == want_bearing,
-                                  tick_cyc, dec_cyc))
+                                  tick_cyc, dec_cyc, regs[-2] | regs[-1] << 8))
         if not fault:
             heading = deadreckon.heading_step(gain, heading, want.duty_left, want.duty_right)
     if not results:

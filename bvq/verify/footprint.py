@@ -2,7 +2,7 @@
 
 Controller bytes are the symbols the generated code owns: the Q-table ``bvq_q``, the LUT
 ``bvq_lut``, the other tables (``bvq_duties``) and the controller state (``bvq_now``, the
-rail guard, the dead-reckoning heading, the loop deadline). A symbol is in flash or RAM by
+rail guard, the dead-reckoning heading, the loop deadline, the decide cycle count). A symbol is in flash or RAM by
 its address. The decision code is reported beside them, not counted in the 1 kB budget (the
 paper's "<1 kB" is the table memory). Without a compiler the sizes are computed from the
 pipeline and labelled "not measured".
@@ -23,7 +23,7 @@ from bvq.verify import firmware, tools
 
 LIMIT = 1024
 TABLES = {"bvq_q": "Q-table", "bvq_lut": "LUT", "bvq_duties": "other tables"}
-STATE = ("bvq_now", "bvq_guard", "bvq_heading", "bvq_next_us", "bvq_cycles_decide", "bvq_cycles_tick", "bvq_due")
+STATE = ("bvq_now", "bvq_guard", "bvq_heading", "bvq_next_us", "bvq_decide_cycles", "bvq_cycles_decide", "bvq_cycles_tick", "bvq_due")
 
 
 @dataclass
@@ -109,8 +109,11 @@ def computed(policy: pf.Policy, target: str) -> Footprint:
     tick = 23 if target == "arduino-mega" else 24  # bvq_tick_t: packed on AVR, aligned on ARM
     fp.items.append(Item("bvq_now", "controller state", tick, "RAM"))
     fp.items += [Item("bvq_guard", "controller state", 1, "RAM"), Item("bvq_heading", "controller state", 2, "RAM")]
-    fp.items.append(Item("bvq_next_us", "controller state", 4, "RAM") if target == "arduino-mega"
-                    else Item("bvq_cycles_*, bvq_due", "controller state", 9, "RAM"))
+    if target == "arduino-mega":
+        fp.items += [Item("bvq_next_us", "controller state", 4, "RAM"),
+                     Item("bvq_decide_cycles", "controller state", 2, "RAM")]
+    else:
+        fp.items.append(Item("bvq_cycles_*, bvq_due", "controller state", 9, "RAM"))
     return fp
 
 

@@ -11,7 +11,8 @@
  *   right motor PWMB -> D6, BIN1 -> D24, BIN2 -> D25
  *   STBY -> D26
  * Sharp Vcc 5 V, driver VM = motor supply,
- * grounds common.
+ * grounds common. Timer 5 counts cycles, so
+ * D44, D45, D46 have no analogWrite.
  *
  * Every 20 ms (50 Hz on micros()): read both
  * sensors, get the bearing, decide, drive.
@@ -37,12 +38,18 @@
  * every write (1/4: tick, 2/3: decide). */
 #define MARK(x) (GPIOR0 = (x))
 
+/* Timer 5 (no motor uses its pins) runs
+ * at clk/1: a cycle counter, wrapping at 4.1 ms. */
+#define CYCLES() TCNT5
+
 /* Last tick; global so a debugger (or the simavr
  * harness) can find it by name. */
 bvq_tick_t bvq_now;
 static bvq_guard_t bvq_guard;
 static uint16_t bvq_heading; /* dead reckoning */
 static uint32_t bvq_next_us;
+/* CPU cycles of the last bvq_decide() call. */
+uint16_t bvq_decide_cycles;
 
 /* Sign picks the direction pins, magnitude the
  * PWM; analogWrite takes 0..255. */
@@ -66,8 +73,20 @@ static void motors_off(void)
   digitalWrite(PIN_STBY, LOW); /* driver asleep */
 }
 
+/* bvq_decide() between simavr marks 2 and 3,
+ * timed on the cycle counter. */
+static void decide(bvq_tick_t *t)
+{
+  uint16_t c = CYCLES();
+
+  MARK(2);
+  bvq_decide(t->adc_left, t->adc_right, t->bearing,
+             t->flags, &t->d);
+  MARK(3);
+  bvq_decide_cycles = CYCLES() - c;
+}
+
 /* Telemetry and HIL on Serial (docs/telemetry.md). */
-static uint32_t bvq_decide_cycles;
 static bvq_tlm_hil_input_t bvq_hil_in;
 
 /* HIL: the host's ADC codes and bearing replace
@@ -75,26 +94,20 @@ static bvq_tlm_hil_input_t bvq_hil_in;
 static void hil_tick(void)
 {
   bvq_tick_t *t = &bvq_now;
-  uint32_t us;
 
   t->adc_left = bvq_hil_in.adc_l;
   t->adc_right = bvq_hil_in.adc_r;
   t->bearing = bvq_hil_in.bearing;
   t->flags = bvq_hil_in.flags;
   t->fault = 0;
-  MARK(2);
-  us = micros();
-  bvq_decide(t->adc_left, t->adc_right, t->bearing,
-             t->flags, &t->d);
-  us = micros() - us;
-  MARK(3);
+  decide(t);
   digitalWrite(PIN_STBY, HIGH);
   drive_one(PIN_PWM_L, PIN_IN1_L, PIN_IN2_L,
             t->d.duty_left);
   drive_one(PIN_PWM_R, PIN_IN1_R, PIN_IN2_R,
             t->d.duty_right);
   bvq_link_hil_reply(bvq_hil_in.seq, &t->d,
-                     us * (F_CPU / 1000000UL));
+                     bvq_decide_cycles);
   t->tick++;
 }
 
@@ -119,7 +132,7 @@ static void tick(void)
 {
   bvq_tick_t *t = &bvq_now;
   uint16_t dr;
-  uint32_t ms = millis(), us;
+  uint32_t ms = millis();
 
   MARK(1);
   t->adc_left = analogRead(PIN_SHARP_L);
@@ -129,15 +142,7 @@ static void tick(void)
   t->bearing = bvq_hook_bearing(dr);
   t->fault = bvq_guard_update(&bvq_guard, t->adc_left,
                               t->adc_right);
-  us = micros();
-  /* markers inside the micros() pair: the simavr
-   * count is of bvq_decide() alone */
-  MARK(2);
-  bvq_decide(t->adc_left, t->adc_right, t->bearing,
-             t->flags, &t->d);
-  MARK(3);
-  /* 4 us resolution (64 cycles) */
-  bvq_decide_cycles = (micros() - us) * (F_CPU / 1000000UL);
+  decide(t);
   if (t->fault) {
     /* a sensor stuck at a rail: never drive blind */
     motors_off();
@@ -166,6 +171,10 @@ void setup(void)
   pinMode(PIN_IN2_R, OUTPUT);
   pinMode(PIN_STBY, OUTPUT);
   motors_off();
+  /* the core set timer 5 up for PWM: make it
+   * a free-running counter (normal mode, clk/1) */
+  TCCR5A = 0;
+  TCCR5B = _BV(CS50);
   /* the ADC's first conversion takes 25 clocks, not
    * 13: spend it here, not in the first tick */
   (void)analogRead(PIN_SHARP_L);
