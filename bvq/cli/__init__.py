@@ -8,13 +8,20 @@ from bvq.errors import BvqError
 
 
 class _Group(click.Group):
-    """Turns a :class:`BvqError` into one line on stderr and exit status 2, never a traceback."""
+    """Turns a :class:`BvqError` into one line on stderr and exit status 2, never a traceback.
+
+    An ``OSError`` that got past a command's own checks (disk full, a file vanished, a device
+    unplugged) is the machine's, not a bug, and gets the same one line."""
 
     def invoke(self, ctx: click.Context):
         try:
             return super().invoke(ctx)
         except BvqError as e:
             click.echo(f"bvq: error: {e}", err=True)
+            ctx.exit(2)
+        except OSError as e:
+            where = f"{e.filename}: " if e.filename else ""
+            click.echo(f"bvq: error: {where}{e.strerror or e}", err=True)
             ctx.exit(2)
 
 

@@ -4,7 +4,6 @@ the energy-aware variant against the plain one. ``docs/energy.md`` quotes these 
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import click
 
@@ -12,6 +11,7 @@ from bvq.errors import BvqError
 
 ALL_CONTROLLERS = ("classical_bv", "qbv_int8", "wall_follow", "potential_fields", "dwa", "astar")
 SCENARIOS = ("static", "dynamic", "noisy")
+MAX_JOBS = 64  #: more worker processes than this only thrash a workstation
 
 
 @click.group("energy")
@@ -52,13 +52,6 @@ def _names(text: str, what: str) -> list[str]:
     return out
 
 
-def _check_folders(*paths) -> None:
-    """Before the episodes run, not after: an output whose folder is missing is bad input."""
-    for p in paths:
-        if p and not Path(p).resolve().parent.is_dir():
-            raise BvqError(f"{p}: its folder does not exist")
-
-
 @command.command("report")
 @click.option("--controllers", default=",".join(ALL_CONTROLLERS), show_default=True)
 @click.option("--scenarios", default=",".join(SCENARIOS), show_default=True)
@@ -68,7 +61,7 @@ def _check_folders(*paths) -> None:
 @click.option("--policy", "policy_paths", type=click.Path(dir_okay=False, exists=True), multiple=True,
               help="policy file for the Q-BV controllers; repeat for one Q-BV per policy "
                    "[default: the packaged default policy]")
-@click.option("--jobs", type=click.IntRange(min=1), default=1, show_default=True)
+@click.option("--jobs", type=click.IntRange(1, MAX_JOBS), default=1, show_default=True, help="worker processes")
 @click.option("--plot", "plot_path", type=click.Path(dir_okay=False), default=None, help="write the bar chart PNG")
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None)
 def report_cmd(controllers, scenarios, trials, eval_seed, policy_paths, jobs, plot_path, json_path):
@@ -81,7 +74,9 @@ def report_cmd(controllers, scenarios, trials, eval_seed, policy_paths, jobs, pl
 
     ctrls = _names(controllers, "controllers")
     scens = _names(scenarios, "scenarios")
-    _check_folders(json_path, plot_path)
+    atomic.check_outputs({"--json": json_path, "--plot": plot_path},
+                         {f"--policy {p}": p for p in policy_paths})
+    atomic.check_suffix("--plot", plot_path, ".png")
     policies = list(policy_paths)
     if any(c in NEEDS_POLICY for c in ctrls) and not policies:
         if not DEFAULT_POLICY.is_file():
@@ -99,13 +94,16 @@ def report_cmd(controllers, scenarios, trials, eval_seed, policy_paths, jobs, pl
                    f"{100 * r['success_rate']:4.0f}% {r['collisions']:5.2f}")
     click.echo(f"battery life: {DEFAULT_MODEL.battery.name}, {DEFAULT_MODEL.battery.usable_wh:.2f} Wh usable, "
                f"at the cell's mean power; paper: ~{PAPER_BATTERY_LIFE_H:g} h")
+    files: dict = {}
     if json_path:
-        atomic.write_text(json_path, json.dumps({"trials": trials, "seed": eval_seed, "policies": policies,
-                                                 "cells": table}, indent=1) + "\n")
+        files[json_path] = json.dumps({"trials": trials, "seed": eval_seed, "policies": policies, "cells": table},
+                                      indent=1) + "\n"
     if plot_path:
         caption = (f"bvq energy report {' '.join(_argv())}   "
                    f"({trials} unseen layouts per bar, evaluation seed {eval_seed})")
-        atomic.write_bytes(plot_path, figures.energy_png(table, scens, labels, caption))
+        files[plot_path] = figures.energy_png(table, scens, labels, caption)
+    atomic.write_all(files)
+    if plot_path:
         click.echo(f"wrote {plot_path}")
 
 
@@ -118,7 +116,7 @@ def report_cmd(controllers, scenarios, trials, eval_seed, policy_paths, jobs, pl
 @click.option("--trials", type=click.IntRange(min=2), default=100, show_default=True)
 @click.option("--seed", "eval_seed", type=click.IntRange(min=0), default=0, show_default=True)
 @click.option("--quantized/--float", default=True, show_default=True, help="decide with the int8 table")
-@click.option("--jobs", type=click.IntRange(min=1), default=1, show_default=True)
+@click.option("--jobs", type=click.IntRange(1, MAX_JOBS), default=1, show_default=True, help="worker processes")
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None)
 def compare_cmd(pol_a, pol_b, scenarios, trials, eval_seed, quantized, jobs, json_path):
     """Two policies on the same unseen layouts: Welch t-tests on collisions, success, path, energy."""
@@ -128,7 +126,7 @@ def compare_cmd(pol_a, pol_b, scenarios, trials, eval_seed, quantized, jobs, jso
     from bvq.stats import format_p
 
     scens = _names(scenarios, "scenarios")
-    _check_folders(json_path)
+    atomic.check_outputs({"--json": json_path}, {"--a": pol_a, "--b": pol_b})
     va, vb = pf.load(pol_a).variant, pf.load(pol_b).variant
     pairs = energy.compare_policies(pol_a, pol_b, scens, trials, eval_seed, quantized, jobs)
     for sc, pair in pairs.items():

@@ -7,8 +7,6 @@ from pathlib import Path
 
 import click
 
-from bvq.errors import BvqError
-
 
 def _fmt_ci(m) -> str:
     return "n/a" if m is None else f"{m[0]:.2f} [{m[1]:.2f}, {m[2]:.2f}]"
@@ -37,11 +35,10 @@ def command(policy_path, scenario, trials, quantized, seed, toml, json_path):
     from bvq.stats import format_p
 
     path = Path(policy_path) if policy_path else DEFAULT_POLICY
+    atomic.check_outputs({"--json": json_path}, {"--policy": path, "--config": toml})
     policy, cfg = load_inputs(path, scenario, toml)
     probe = World(cfg, pipeline=policy.pipeline(cfg.sensor.target))  # an impossible maze fails here, in one line
     probe.reset(layouts.eval_layout(seed, 0))
-    if json_path and not Path(json_path).resolve().parent.is_dir():
-        raise BvqError(f"{json_path}: its folder does not exist")
     with Progress(TextColumn("[bold]evaluating"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                   console=Console(stderr=True)) as bar:
         task = bar.add_task("eval", total=trials)

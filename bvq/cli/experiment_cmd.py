@@ -15,16 +15,19 @@ import click
 @click.option("-o", "--output", default="results", show_default=True, type=click.Path(file_okay=False),
               help="output folder (its cache/ subfolder makes a rerun resume)")
 @click.option("--quick", is_flag=True, help="smoke run: the plan's [quick] overrides (a few trials, short training)")
-@click.option("-j", "--jobs", type=click.IntRange(min=1), default=None, help="worker processes [default: all cores]")
+@click.option("-j", "--jobs", type=click.IntRange(1, 64), default=None,
+              help="worker processes, at most 64 [default: all cores]")
 @click.option("--no-progress", is_flag=True, help="no progress bar")
 def command(config_path, output, quick, jobs, no_progress):
     """Run every controller in every scenario (resumable, in parallel) and write report.md, CSVs, figures."""
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
+    from bvq import atomic
     from bvq.experiments.config import load_plan
     from bvq.experiments.experiment import run_experiment
 
+    atomic.check_folder_output("-o", output)
     plan = load_plan(config_path, quick=quick)
     cmd = "bvq experiment " + " ".join(shlex.quote(a) for a in sys.argv[2:]) if len(sys.argv) > 1 else "bvq experiment"
     console = Console(stderr=True)

@@ -9,11 +9,11 @@ from bvq.pipeline.targets import TARGETS
 
 @click.command("hil")
 @click.option("--port", "-p", required=True, help="serial port of the board running bvq firmware (HIL-capable)")
-@click.option("--baud", "-b", type=int, default=115200, show_default=True)
+@click.option("--baud", "-b", type=click.IntRange(min=1), default=115200, show_default=True)
 @click.option("--policy", "policy_path", required=True, type=click.Path(exists=True, dir_okay=False),
               help="the policy file the board's firmware was exported from")
 @click.option("--scenario", default="static", show_default=True)
-@click.option("--seed", type=int, default=0, show_default=True, help="episode seed (same seed: same world)")
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="episode seed (same seed: same world)")
 @click.option("--target", type=click.Choice(sorted(TARGETS)), default="arduino-mega", show_default=True)
 @click.option("--max-steps", type=int, help="cap the episode (default: the scenario's)")
 @click.option("--compare/--no-compare", default=True, show_default=True,

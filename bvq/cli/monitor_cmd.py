@@ -2,20 +2,24 @@
 
 from __future__ import annotations
 
+import math
 import sys
+from pathlib import Path
 
 import click
 
 from bvq.errors import BvqError
 from bvq.pipeline.actions import ACTION_SETS
 
+SCREENSHOTS = (".svg", ".html", ".txt")
+
 
 @click.command("monitor")
 @click.option("--port", "-p", help="serial port, e.g. /dev/ttyACM0 (Mega), /dev/ttyUSB0 (USB-serial on STM32 USART1)")
-@click.option("--baud", "-b", type=int, default=115200, show_default=True)
+@click.option("--baud", "-b", type=click.IntRange(min=1), default=115200, show_default=True)
 @click.option("--csv", "csv_path", type=click.Path(dir_okay=False), help="log every telemetry frame to this CSV")
 @click.option("--duration", "-d", type=float, help="stop after this many seconds (default: until Ctrl-C)")
-@click.option("--frames", "max_frames", type=int, help="stop after this many telemetry frames")
+@click.option("--frames", "max_frames", type=click.IntRange(min=1), help="stop after this many telemetry frames")
 @click.option("--actions", "action_set", type=click.Choice(sorted(ACTION_SETS)), default="paper", show_default=True,
               help="action set, for naming actions")
 @click.option("--live/--no-live", default=None, help="rich live view (default: when stdout is a terminal)")
@@ -24,22 +28,29 @@ from bvq.pipeline.actions import ACTION_SETS
 @click.option("--output", "-o", type=click.Path(dir_okay=False), help="PNG for --replay")
 def command(port, baud, csv_path, duration, max_frames, action_set, live, screenshot, replay, output):
     """Show what a running robot decides: state, action, rates, histograms, link errors."""
+    from bvq import atomic
+
     names = [a.name for a in ACTION_SETS[action_set].actions]
     if replay:
         if port:
             raise BvqError("--replay reads a log; do not also give --port")
         from bvq.telemetry.replay import plot_timeline
 
-        out = output or str(replay).rsplit(".", 1)[0] + ".png"
+        out = output or str(Path(replay).with_suffix(".png"))
+        atomic.check_outputs({"-o": out}, {"--replay": replay})
+        atomic.check_suffix("-o", out, ".png")
         n = plot_timeline(replay, out, names)
         click.echo(f"monitor: plotted {n} frames from {replay} to {out}")
         return
     if not port:
         raise BvqError("give --port (or --replay LOG.csv)")
-    if duration is not None and duration <= 0:
-        raise BvqError("--duration must be positive")
-    if max_frames is not None and max_frames <= 0:
-        raise BvqError("--frames must be positive")
+    if output:
+        raise BvqError("-o is the PNG of --replay; a live run logs with --csv")
+    if duration is not None and not (math.isfinite(duration) and duration > 0):
+        raise BvqError(f"--duration {duration}: give a positive number of seconds")
+    atomic.check_outputs({"--csv": csv_path, "--screenshot": screenshot})
+    if screenshot and Path(screenshot).suffix.lower() not in SCREENSHOTS:
+        raise BvqError(f"--screenshot {screenshot}: name it *.svg, *.html or *.txt")
     from bvq.telemetry.monitor import watch
 
     watch(port, baud, csv_path, duration, max_frames, names, sys.stdout.isatty() if live is None else live,

@@ -11,8 +11,6 @@ from pathlib import Path
 
 import click
 
-from bvq.errors import BvqError
-
 
 def _progress(episodes: int, label: str):
     from rich.console import Console
@@ -46,18 +44,16 @@ def _progress(episodes: int, label: str):
               callback=lambda ctx, _p, v: _list_variants(ctx) if v else None, help="list variants and exit")
 def command(scenario, episodes, seed, output, variant, toml, log_path, plot_path, no_plot, stop_at_plateau):
     """Train a Q-table (the paper's Q-learning) and write a versioned policy file."""
+    from bvq import atomic
     from bvq.learn import curves, trainlog
     from bvq.learn.train import prepare, train_policy
     from bvq.pipeline import policy as pf
 
     out = Path(output)
-    if out.exists() and out.is_dir():
-        raise BvqError(f"{out}: is a directory")
     if plot_path is None and not no_plot:
         plot_path = str(out.with_name(out.stem + ".curves.png"))
-    for p in (out, log_path, plot_path):
-        if p is not None and not Path(p).resolve().parent.is_dir():
-            raise BvqError(f"{p}: its folder does not exist")
+    atomic.check_outputs({"-o": out, "--log": log_path, "--plot": plot_path}, {"--config": toml})
+    atomic.check_suffix("--plot", plot_path, ".png")
     prepared = prepare(scenario, episodes, seed, variant, toml, stop_at_plateau)
 
     with _progress(episodes, "training") as bar:
@@ -81,13 +77,12 @@ def command(scenario, episodes, seed, output, variant, toml, log_path, plot_path
     if plot_path:
         title = (f"bvq train --scenario {scenario} --episodes {episodes} --seed {seed} --variant {v.name}")
         png = curves.render_png(result.log, title, policy.training["train_config"]["window"], result.plateau_episode)
-    from bvq import atomic
-
-    atomic.write_text(out, text)
+    files: dict = {out: text}
     if log_text is not None:
-        atomic.write_text(log_path, log_text)
+        files[log_path] = log_text
     if png is not None:
-        atomic.write_bytes(plot_path, png)
+        files[plot_path] = png
+    atomic.write_all(files)
     s = result.summary()
     pl = result.plateau_episode
     click.echo(

@@ -24,7 +24,11 @@ def command(policy_path, quick, firmware, strict, keep) -> None:
     from pathlib import Path
     import tempfile
 
+    from bvq import atomic
+
     path = resolve_policy(policy_path)
+    if keep:
+        atomic.check_folder_output("--keep", keep)
     policy = pf.load(path)
     click.echo(f"policy {path}")
     click.echo(quantization_report(quantize(policy.q)))

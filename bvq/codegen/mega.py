@@ -118,6 +118,8 @@ class MotorPins:
 
 
 def check_pins(pins: MotorPins) -> MotorPins:
+    if pins.stby < -1:
+        raise BvqError(f"--stby {pins.stby}: a pin number, or -1 for none")
     used: dict[int, str] = {}
     for role, pin in pins.all().items():
         if pin not in PINS:

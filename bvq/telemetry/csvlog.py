@@ -53,6 +53,8 @@ def read_log(path: str | os.PathLike) -> dict[str, list[float]]:
             rows = list(csv.reader(fh))
     except OSError as e:
         raise BvqError(f"cannot read telemetry log {path}: {e.strerror}") from None
+    except (UnicodeDecodeError, csv.Error):
+        raise BvqError(f"{path}: not a bvq telemetry log (not CSV text)") from None
     if not rows or rows[0] != COLUMNS:
         raise BvqError(f"{path}: not a bvq telemetry log (header should be {','.join(COLUMNS)})")
     cols: dict[str, list[float]] = {c: [] for c in COLUMNS}

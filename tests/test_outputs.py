@@ -1,0 +1,134 @@
+"""Outputs: checked before any work, written all or none, never over an input; bad numeric
+options and odd output names get one line, not a traceback or a silently wrong file."""
+
+from __future__ import annotations
+
+import random
+
+import pytest
+from click.testing import CliRunner
+
+from bvq import atomic
+from bvq.cli import main
+from bvq.codegen.defaults import DEFAULT_POLICY
+from bvq.errors import BvqError
+from test_cli_errors import _one_line_error
+from test_monitor import frame_values
+
+
+@pytest.fixture
+def runner():
+    return CliRunner()
+
+
+def _snapshot(folder):
+    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*"))
+
+
+def test_check_outputs_refuses_before_any_work(tmp_path):
+    (tmp_path / "file").write_text("x")
+    (tmp_path / "in.json").write_text("{}")
+    cases = [
+        ({"-o": tmp_path}, None, "is a folder"),
+        ({"-o": tmp_path / "no" / "p.json"}, None, "its folder does not exist"),
+        ({"-o": tmp_path / "file" / "p.json"}, None, "is a file, not a folder"),
+        ({"-o": tmp_path / "a.json", "--log": tmp_path / "a.json"}, None, "is also -o"),
+        ({"--json": tmp_path / "in.json"}, {"--policy": tmp_path / "in.json"}, "is also --policy"),
+    ]
+    for outs, ins, needle in cases:
+        with pytest.raises(BvqError, match=needle):
+            atomic.check_outputs(outs, ins)
+    atomic.check_outputs({"-o": tmp_path / "new.json", "--log": None}, {"--config": None})
+    with pytest.raises(BvqError, match="is a file"):
+        atomic.check_folder_output("-o", tmp_path / "file" / "fw")
+    with pytest.raises(BvqError, match="not a folder"):
+        atomic.check_folder_output("-o", tmp_path / "file")
+    atomic.check_folder_output("-o", tmp_path / "new" / "deeper")
+    assert not (tmp_path / "new").exists()  # checking creates nothing
+
+
+def test_write_all_is_all_or_none(tmp_path):
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(BvqError, match="cannot write"):
+        atomic.write_all({tmp_path / "good.txt": "a", tmp_path / "file" / "bad.txt": b"b"})
+    assert _snapshot(tmp_path) == ["file"]  # neither the good file nor a temporary one
+    atomic.write_all({tmp_path / "a.txt": "é\n", tmp_path / "b.bin": b"\x00"})
+    assert (tmp_path / "a.txt").read_bytes() == "é\n".encode() and (tmp_path / "b.bin").read_bytes() == b"\x00"
+
+
+def test_train_output_clashes_fail_before_training(runner, tmp_path):
+    out = tmp_path / "x.json"
+    for extra in (["--log", str(out)], ["--plot", str(out)], ["--plot", str(tmp_path / "c.svg")]):
+        res = runner.invoke(main, ["train", "--episodes", "2", "-o", str(out), *extra])
+        line = _one_line_error(res)
+        assert "x.json" in line or "c.svg" in line, line
+        assert _snapshot(tmp_path) == []
+    cfg = tmp_path / "c.toml"
+    cfg.write_text("")
+    res = runner.invoke(main, ["train", "--episodes", "2", "--config", str(cfg), "-o", str(cfg), "--no-plot"])
+    assert "is also --config" in _one_line_error(res) and cfg.read_text() == ""
+
+
+def test_unwritable_output_is_one_line(runner, tmp_path):
+    # /proc takes no new files, even for root: the write fails after training, in one line
+    res = runner.invoke(main, ["train", "--episodes", "2", "-o", "/proc/bvq-test.json", "--no-plot"])
+    assert res.exit_code == 2 and "Traceback" not in res.output + res.stderr
+    last = res.stderr.strip().splitlines()[-1]  # after the progress bar
+    assert last.startswith("bvq: error: /proc/bvq-test.json: cannot write"), res.stderr
+    (tmp_path / "file").write_text("x")
+    res = runner.invoke(main, ["export", "--target", "c-header", "-o", str(tmp_path / "file" / "fw")])
+    assert "is a file" in _one_line_error(res)
+
+
+def test_evaluate_will_not_overwrite_its_policy(runner, tmp_path):
+    pol = tmp_path / "p.json"
+    pol.write_bytes(DEFAULT_POLICY.read_bytes())
+    res = runner.invoke(main, ["evaluate", "--policy", str(pol), "--trials", "2", "--json", str(pol)])
+    assert "is also --policy" in _one_line_error(res)
+    assert pol.read_bytes() == DEFAULT_POLICY.read_bytes()
+
+
+def test_replay_names_and_bad_logs(runner, tmp_path):
+    from bvq.telemetry.csvlog import CsvLog
+
+    d = tmp_path / "a.b"
+    d.mkdir()
+    rng = random.Random(1)
+    log = CsvLog(d / "log")
+    for s in range(50):
+        log.write(s * 0.02, frame_values(s, rng))
+    log.close()
+    res = runner.invoke(main, ["monitor", "--replay", str(d / "log")])
+    assert res.exit_code == 0, res.output
+    assert (d / "log.png").read_bytes()[:4] == b"\x89PNG"  # beside the log, not "a.png" in the cwd
+    res = runner.invoke(main, ["monitor", "--replay", str(d / "log"), "-o", str(d / "log")])
+    assert "is also --replay" in _one_line_error(res)
+    res = runner.invoke(main, ["monitor", "--replay", str(d / "log"), "-o", str(d / "t.jpg")])
+    assert "*.png" in _one_line_error(res)
+    (d / "bin").write_bytes(b"\xff\xfe\x00\x81garbage")
+    res = runner.invoke(main, ["monitor", "--replay", str(d / "bin")])
+    assert "not a bvq telemetry log" in _one_line_error(res)
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["monitor", "-p", "/dev/null", "-d", "nan"], "--duration nan"),
+    (["monitor", "-p", "/dev/null", "-d", "1", "--screenshot", "s.bmp"], "--screenshot s.bmp"),
+    (["monitor", "-p", "/dev/null", "-d", "1", "-o", "x.png"], "-o is the PNG of --replay"),
+    (["export", "--target", "arduino-mega", "-o", "fw", "--stby", "-2"], "--stby -2"),
+])
+def test_bad_options_one_line(runner, tmp_path, args, needle):
+    with runner.isolated_filesystem(temp_dir=tmp_path):
+        assert needle in _one_line_error(runner.invoke(main, args))
+    assert [p.name for p in tmp_path.iterdir() if p.is_file()] == []
+
+
+@pytest.mark.parametrize("args", [
+    ["hil", "-p", "/dev/null", "--policy", str(DEFAULT_POLICY), "--seed", "-1"],
+    ["energy", "report", "--controllers", "classical_bv", "--jobs", "100000"],
+    ["experiment", "--quick", "-j", "1000"],
+    ["monitor", "-p", "/dev/null", "--frames", "0"],
+])
+def test_numeric_ranges_are_usage_errors(runner, tmp_path, args):
+    with runner.isolated_filesystem(temp_dir=tmp_path):
+        res = runner.invoke(main, args)
+    assert res.exit_code == 2 and "Traceback" not in res.output and "Invalid value" in res.output, res.output
