@@ -150,7 +150,9 @@ def reflex_mul(p: Pipeline) -> str:
         return "u16"
     if 0 <= g <= 0xFFFF:
         return "u32"
-    return "s32"
+    if abs(g) * top <= 0x7FFFFFFF:  # the policy file's gain and range limits keep it so
+        return "s32"
+    raise BvqError(f"reflex gain_q8 {g} over {top} mm overflows the C core's 32-bit product")
 
 
 def state_label(p: Pipeline, s: int) -> str:

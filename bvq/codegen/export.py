@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import tempfile
 from dataclasses import asdict, dataclass, field
@@ -28,6 +29,8 @@ MARKER = ".bvq-export"
 MARKER_TEXT = "written by `bvq export`; bvq may replace this folder on the next export\n"
 DEFAULT_NAME = "bvq_robot"
 DEFAULT_FQBN = "arduino:avr:mega:cpu=atmega2560"
+#: vendor:arch:board[:option=value[,option=value...]], printed unquoted into sketch.yaml
+_FQBN = re.compile(r"[\w.-]+:[\w.-]+:[\w.-]+(:[\w.-]+=[\w.-]+(,[\w.-]+=[\w.-]+)*)?\Z", re.ASCII)
 
 
 @dataclass(frozen=True)
@@ -56,9 +59,12 @@ def render_files(p: pf.Policy, target: str, opts: ExportOptions | None = None) -
     """Every file of an export, as {relative path: text}, plus the quantization used."""
     opts = opts or ExportOptions()
     cemit.c_ident(opts.name, "--name")
+    if not isinstance(opts.fqbn, str) or not _FQBN.match(opts.fqbn):
+        raise BvqError(f"--fqbn {opts.fqbn!r} is not a board name like {DEFAULT_FQBN}")
+    sha = policy_sha(p)  # checks every field first (the variant goes into C comments)
     pipe = p.pipeline(pipeline_target(target, opts))
     qz = quantize(p.q)
-    ctx = core_context(pipe, qz, policy_sha(p), p.variant, opts.core)
+    ctx = core_context(pipe, qz, sha, p.variant, opts.core)
     core = {
         "bvq_policy.h": render.render("bvq_policy.h.j2", ctx),
         "bvq_policy.c": render.render("bvq_policy.c.j2", ctx),

@@ -9,6 +9,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -21,6 +22,16 @@ from bvq.pipeline.targets import Target
 
 FORMAT = "bvq-policy"
 VERSION = 1
+FIELDS = ("variant", "encoder", "actions", "reflex", "q", "config", "training")
+#: Variant, encoder and action-set names: printed into C comments, READMEs and reports.
+NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]{0,63}\Z")
+#: The C reflex keeps range_mm - mm in a uint16_t.
+MAX_REFLEX_RANGE_MM = 0xFFFF
+#: PWM fraction per metre (the shipped reflexes use 2 and 3). At 100 the full duty is gone 1 cm
+#: inside the range, and gain_q8 * proximity still fits the C's int32 on every target.
+MAX_REFLEX_GAIN = 100.0
+#: JSON nesting a policy may use (it needs 5); far deeper would overflow json's recursion.
+MAX_DEPTH = 32
 
 
 @dataclass
@@ -38,15 +49,14 @@ class Policy:
 
     @property
     def decision_ticks(self) -> int:
-        """Control ticks per decision (1: the table decides every tick)."""
-        return int(self.training.get("decision_ticks", 1)) if isinstance(self.training, dict) else 1
+        """Control ticks per decision (1: the table decides every tick); :func:`check` made it an int."""
+        return self.training.get("decision_ticks", 1)
 
     @property
     def tick_s(self) -> float | None:
-        """The control tick the table was trained at (None: a file without a config)."""
-        sim = self.config.get("sim") if isinstance(self.config, dict) else None
-        dt = sim.get("dt_s") if isinstance(sim, dict) else None
-        return float(dt) if isinstance(dt, (int, float)) and not isinstance(dt, bool) else None
+        """The control tick the table was trained at (None: a file without a sim config)."""
+        dt = self.config.get("sim", {}).get("dt_s")
+        return None if dt is None else float(dt)
 
     def require_tick(self, dt_s: float, where: str, fix: str) -> None:
         """Refuse to run the table at another control tick: its states, rewards and reflex
@@ -88,7 +98,15 @@ def save(p: Policy, path: str | Path) -> None:
 
 
 def check(p: Policy) -> None:
-    """Shape and value checks shared by save and load."""
+    """Every field's type and range, shared by save and load: a bad file fails here, in one
+    line, and never deep inside export, the simulator or a C compiler."""
+    for what, name in (("variant", p.variant), ("encoder", p.encoder), ("action set", p.actions)):
+        if not isinstance(name, str) or not NAME.match(name):
+            raise BvqError(f"policy {what} {_show(name)} is not a name (letters, digits, . _ + -; at most 64)")
+    _check_reflex(p.reflex)
+    _check_settings(p.config, p.training)
+    if not isinstance(p.q, list) or not all(isinstance(r, list) for r in p.q):
+        raise BvqError("policy Q-table is not a list of rows")
     pipe = p.pipeline()
     if len(p.q) != pipe.n_states or any(len(r) != pipe.n_actions for r in p.q):
         raise BvqError(
@@ -97,8 +115,68 @@ def check(p: Policy) -> None:
         )
     for s, row in enumerate(p.q):
         for a, v in enumerate(row):
-            if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v):
-                raise BvqError(f"policy Q-table has a non-finite value at state {s}, action {a}")
+            if _real(v) is None:
+                raise BvqError(f"policy Q-table value at state {s}, action {a} is not a finite number")
+
+
+def _check_reflex(r: Reflex | None) -> None:
+    if r is None:
+        return
+    gain = _real(r.gain)
+    if gain is None or abs(gain) > MAX_REFLEX_GAIN:
+        raise BvqError(f"policy reflex gain {_show(r.gain)} is not a number in "
+                       f"-{MAX_REFLEX_GAIN:g}..{MAX_REFLEX_GAIN:g} (PWM fraction per metre)")
+    mm = r.range_mm
+    if type(mm) is not int or not 0 <= mm <= MAX_REFLEX_RANGE_MM:
+        raise BvqError(f"policy reflex range_mm {_show(mm)} is not a whole number in 0..{MAX_REFLEX_RANGE_MM}")
+
+
+def _check_settings(config: Any, training: Any) -> None:
+    """The two numbers the commands read back: the control tick and the ticks per decision."""
+    for what, v in (("config", config), ("training", training)):
+        if not isinstance(v, dict):
+            raise BvqError(f"policy {what} is not a JSON object")
+    sim = config.get("sim", {})
+    if not isinstance(sim, dict):
+        raise BvqError("policy config.sim is not a JSON object")
+    dt = sim.get("dt_s", 1.0)
+    if _real(dt) is None or dt <= 0:
+        raise BvqError(f"policy config.sim.dt_s {_show(dt)} is not a positive number of seconds")
+    ticks = training.get("decision_ticks", 1)
+    if type(ticks) is not int or ticks < 1:
+        raise BvqError(f"policy training.decision_ticks {_show(ticks)} is not a whole number >= 1")
+
+
+def _real(v: Any) -> float | None:
+    """``v`` as a finite float, else None (also for bools and ints too big for a float)."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return None
+    try:
+        f = float(v)
+    except OverflowError:
+        return None
+    return f if math.isfinite(f) else None
+
+
+def _show(v: Any) -> str:
+    """A value for an error line: short, whatever was in the file."""
+    text = repr(v)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _bad_value(x: Any, path: str = "", depth: int = 0) -> str | None:
+    """The first NaN or infinity (the checksum cannot cover one) or nesting deep enough to
+    overflow json's recursion in parsed JSON, as an error phrase; None if there is none."""
+    if isinstance(x, float) and not math.isfinite(x):
+        return f"field {path.lstrip('.')} has a non-finite value"
+    if depth > MAX_DEPTH:
+        return f"field {path.lstrip('.')[:40]}... nests deeper than {MAX_DEPTH} levels"
+    items = x.items() if isinstance(x, dict) else enumerate(x) if isinstance(x, list) else ()
+    for k, v in items:
+        found = _bad_value(v, f"{path}.{k}" if isinstance(k, str) else f"{path}[{k}]", depth + 1)
+        if found is not None:
+            return found
+    return None
 
 
 def load(path: str | Path) -> Policy:
@@ -117,31 +195,36 @@ def loads(text: str, where: str = "policy") -> Policy:
         body = json.loads(text, parse_constant=lambda c: float(c))
     except json.JSONDecodeError as e:
         raise BvqError(f"{where}: not a policy file (corrupt or truncated JSON at line {e.lineno})") from None
+    except (ValueError, RecursionError):  # an integer of over 4300 digits, or absurdly deep nesting
+        raise BvqError(f"{where}: not a policy file (a number too long or lists nested too deep)") from None
     if not isinstance(body, dict) or body.get("format") != FORMAT:
         raise BvqError(f"{where}: not a bvq policy file")
-    if body.get("version") != VERSION:
-        raise BvqError(f"{where}: policy file version {body.get('version')!r}, this bvq reads version {VERSION}")
+    version = body.get("version")
+    if type(version) is not int or version != VERSION:
+        raise BvqError(f"{where}: policy file version {_show(version)}, this bvq reads version {VERSION}")
     want = body.pop("sha256", None)
-    try:
-        got = _digest(body)
-    except ValueError:
-        raise BvqError(f"{where}: policy Q-table has a non-finite value") from None
-    if want != got:
+    bad = _bad_value(body)
+    if bad is not None:
+        raise BvqError(f"{where}: policy {bad}")
+    if want != _digest(body):
         raise BvqError(f"{where}: checksum mismatch (the file was edited or damaged)")
+    missing = [k for k in FIELDS if k not in body]
+    if missing:
+        raise BvqError(f"{where}: policy file has no field {missing[0]!r}")
+    reflex = body["reflex"]
+    if reflex is not None and (not isinstance(reflex, dict) or sorted(reflex) != ["gain", "range_mm"]):
+        raise BvqError(f"{where}: policy reflex is not null or {{\"gain\": G, \"range_mm\": MM}}")
+    p = Policy(
+        q=body["q"],
+        encoder=body["encoder"],
+        actions=body["actions"],
+        reflex=None if reflex is None else Reflex(reflex["gain"], reflex["range_mm"]),
+        variant=body["variant"],
+        config=body["config"],
+        training=body["training"],
+    )
     try:
-        reflex = body["reflex"]
-        p = Policy(
-            q=body["q"],
-            encoder=body["encoder"],
-            actions=body["actions"],
-            reflex=None if reflex is None else Reflex(float(reflex["gain"]), int(reflex["range_mm"])),
-            variant=body["variant"],
-            config=body["config"],
-            training=body["training"],
-        )
-    except (KeyError, TypeError, ValueError) as e:
-        raise BvqError(f"{where}: policy file is missing or mangles field {e}") from None
-    if not isinstance(p.q, list) or not all(isinstance(r, list) for r in p.q):
-        raise BvqError(f"{where}: policy Q-table is not a list of rows")
-    check(p)
+        check(p)
+    except BvqError as e:
+        raise BvqError(f"{where}: {e}") from None
     return p

@@ -16,6 +16,7 @@ row was itself tied at the top.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -43,9 +44,9 @@ class Quantized:
 def quantize(q: Sequence[Sequence[float]]) -> Quantized:
     rows, scales, offsets, changed, ties = [], [], [], [], []
     for s, row in enumerate(q):
-        top, low = max(row), min(row)
-        scale = 127.0 / (top - low) if top > low else 1.0
-        row8 = tuple(max(-127, min(0, round_half_away((v - top) * scale))) for v in row)
+        row = [float(v) for v in row]
+        top = max(row)
+        row8, scale = quantize_row(row)
         rows.append(row8)
         scales.append(scale)
         offsets.append(float(top))
@@ -54,3 +55,27 @@ def quantize(q: Sequence[Sequence[float]]) -> Quantized:
         elif argmax(row) != argmax(row8):
             changed.append(s)
     return Quantized(tuple(rows), tuple(scales), tuple(offsets), tuple(changed), tuple(ties))
+
+
+def quantize_row(row: Sequence[float]) -> tuple[tuple[int, ...], float]:
+    """One row's int8 values and scale, for any finite floats.
+
+    A row whose spread or scale a float cannot hold (values near +-1e308, or subnormal ones)
+    is first multiplied by a power of two, which is exact, so it keeps its argmax too; its
+    recorded scale may then be ``inf``.
+
+    >>> quantize_row([1e308, -1e308, 0.0])[0], quantize_row([5e-324, 0.0, -5e-324])[0]
+    ((0, -127, -64), (0, -64, -127))
+    """
+    top, low = max(row), min(row)
+    scale, e = (127.0 / (top - low) if top > low else 1.0), 0
+    if not 0.0 < scale < math.inf:
+        e = math.frexp(max(abs(top), abs(low)))[1]
+        row = [math.ldexp(v, -e) for v in row]
+        top = max(row)
+        scale = 127.0 / (top - min(row))
+    row8 = tuple(max(-127, min(0, round_half_away((v - top) * scale))) for v in row)
+    try:
+        return row8, math.ldexp(scale, -e)
+    except OverflowError:
+        return row8, math.inf
