@@ -4,6 +4,7 @@ options and odd output names get one line, not a traceback or a silently wrong f
 from __future__ import annotations
 
 import random
+from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
@@ -115,11 +116,14 @@ def test_replay_names_and_bad_logs(runner, tmp_path):
     (["monitor", "-p", "/dev/null", "-d", "1", "--screenshot", "s.bmp"], "--screenshot s.bmp"),
     (["monitor", "-p", "/dev/null", "-d", "1", "-o", "x.png"], "-o is the PNG of --replay"),
     (["export", "--target", "arduino-mega", "-o", "fw", "--stby", "-2"], "--stby -2"),
+    (["export", "--target", "arduino-mega", "-o", "fw/deep", "--name", "a" * 300], "longer than 63"),
+    (["evaluate", "--policy", "", "--trials", "2"], "--policy is empty"),
+    (["export", "--target", "c-header", "--policy", "", "-o", "fw"], "--policy is empty"),
 ])
 def test_bad_options_one_line(runner, tmp_path, args, needle):
     with runner.isolated_filesystem(temp_dir=tmp_path):
         assert needle in _one_line_error(runner.invoke(main, args))
-    assert [p.name for p in tmp_path.iterdir() if p.is_file()] == []
+        assert _snapshot(Path.cwd()) == []
 
 
 @pytest.mark.parametrize("args", [

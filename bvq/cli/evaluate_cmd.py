@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import click
 
@@ -28,13 +27,13 @@ def command(policy_path, scenario, trials, quantized, seed, toml, json_path):
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     from bvq import atomic
-    from bvq.codegen.defaults import DEFAULT_POLICY
+    from bvq.codegen.defaults import resolve_policy
     from bvq.experiments.evaluate import evaluate_policy, load_inputs
     from bvq.learn import layouts
     from bvq.sim.world import World
     from bvq.stats import format_p
 
-    path = Path(policy_path) if policy_path else DEFAULT_POLICY
+    path = resolve_policy(policy_path)
     atomic.check_outputs({"--json": json_path}, {"--policy": path, "--config": toml})
     policy, cfg = load_inputs(path, scenario, toml)
     probe = World(cfg, pipeline=policy.pipeline(cfg.sensor.target))  # an impossible maze fails here, in one line

@@ -41,6 +41,8 @@ def c_ident(name: str, what: str = "name") -> str:
         raise BvqError(f"{what} {name!r} is a C keyword")
     if name.startswith("__") or re.match(r"_[A-Z]", name):
         raise BvqError(f"{what} {name!r} is reserved for the C implementation")
+    if len(name) > 63:  # C99's guaranteed significant length; also a file and folder name
+        raise BvqError(f"{what} {name[:20]!r}...: longer than 63 characters")
     return name
 
 
