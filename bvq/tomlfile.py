@@ -15,5 +15,7 @@ def read(path: str | Path, what: str) -> dict:
             return tomllib.load(fh)
     except OSError as e:
         raise BvqError(f"{what}: cannot read {path}: {e.strerror}") from None
+    except UnicodeDecodeError as e:  # TOML is UTF-8; tomllib lets the codec's error through
+        raise BvqError(f"{what}: {path} is not UTF-8 text (byte {e.start}): not a TOML file") from None
     except tomllib.TOMLDecodeError as e:
         raise BvqError(f"{what}: {path} is not valid TOML: {e}") from None

@@ -71,7 +71,9 @@ def _check(layout, maze, robot):
         assert robot.body_radius_m < px < w - robot.body_radius_m and robot.body_radius_m < py < h - robot.body_radius_m
     n_cells = int((maze.arena_m - c) / maze.cell_m + 1e-9) ** 2
     assert len(layout.rects) == round(maze.density * n_cells)
-    assert layout.grid.dtype == bool and layout.grid.shape == (math.ceil(h / maze.grid_res_m), math.ceil(w / maze.grid_res_m))
+    # the grid covers the arena; float noise in its size (2.0000000000000004 m) adds no cell
+    cells = (math.ceil(h / maze.grid_res_m - 1e-9), math.ceil(w / maze.grid_res_m - 1e-9))
+    assert layout.grid.dtype == bool and layout.grid.shape == cells
     for r in layout.rects:  # every obstacle's centre is marked occupied
         iy, ix = layout.cell_of((r[0] + r[2]) / 2, (r[1] + r[3]) / 2)
         assert layout.grid[iy, ix]

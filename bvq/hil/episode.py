@@ -8,7 +8,7 @@ from bvq.controllers.episode import EpisodeResult, run_episode
 from bvq.errors import BvqError
 from bvq.hil.controller import HilController, RecordingQBV, compare_runs
 from bvq.pipeline.policy import Policy
-from bvq.sim.config import SimConfig, load_config
+from bvq.sim.config import SimConfig, load_config, validate
 from bvq.sim.world import World
 
 
@@ -32,7 +32,7 @@ def hil_config(policy: Policy, scenario: str, target: str, max_steps: int | None
     if max_steps is not None:
         if max_steps < 1:
             raise BvqError("--max-steps must be at least 1")
-        cfg = replace(cfg, max_steps=max_steps)
+        cfg = validate(replace(cfg, max_steps=max_steps))  # and not beyond the simulator's cap
     return cfg
 
 

@@ -150,78 +150,81 @@ class SimConfig:
 _SECTIONS = {"robot": RobotConfig, "sensor": SensorConfig, "maze": MazeConfig, "dynamic": DynamicConfig}
 
 
+#: The allowed range of every number, ``key: (low, high, unit)``: a tabletop robot's scale. Low is
+#: excluded for the keys in :data:`_POSITIVE`. No number is unbounded, so nan and inf never pass,
+#: and the bounds on the arena, grid, episode length, movers and solver keep a run within a
+#: laptop's memory and minutes.
+_RANGES: dict[str, tuple[float, float, str]] = {
+    "robot.mass_kg": (0, 50, "kg"), "robot.wheel_radius_m": (0, 0.5, "m"),
+    "robot.max_speed_mps": (0, 5, "m/s"), "robot.body_radius_m": (0, 1, "m"), "robot.wheelbase_m": (0, 2, "m"),
+    "robot.motor_tau_s": (0, 10, "s"), "robot.sensor_angle_deg": (0, 90, "deg"),
+    "robot.sensor_mount_deg": (0, 90, "deg"), "robot.sensor_inset_m": (0, 1, "m"),
+    "robot.slide_friction": (0, 2, ""), "robot.stick_friction": (0, 2, ""), "robot.ground_friction": (0, 2, ""),
+
+    "sensor.noise_pct": (0, 100, "%"), "sensor.update_period_s": (0, 10, "s"),
+    "sensor.update_jitter_s": (0, 10, "s"), "sensor.max_range_m": (0, 10, "m"),
+
+    "maze.arena_m": (0, 30, "m"), "maze.cell_m": (0, 30, "m"), "maze.density": (0, 1, ""),
+    "maze.clearance_m": (0, 30, "m"), "maze.min_size_frac": (0, 1, ""), "maze.goal_radius_m": (0, 30, "m"),
+    "maze.grid_res_m": (0, 1, "m"), "maze.max_tries": (1, 1000, ""), "maze.aisle_min_m": (0, 30, "m"),
+    "maze.aisle_max_m": (0, 30, "m"),
+
+    "dynamic.count": (0, 50, ""), "dynamic.diameter_m": (0, 2, "m"), "dynamic.speed_mps": (0, 5, "m/s"),
+    "dynamic.spawn_clear_m": (0, 30, "m"),
+
+    "dt_s": (0, 0.1, "s"), "max_steps": (1, 100_000, ""), "start_pos_noise_m": (0, 1, "m"),
+    "start_heading_noise_rad": (0, math.pi, "rad"), "contact_debounce_s": (0, 10, "s"),
+    "physics_iterations": (1, 100, ""),
+}
+_POSITIVE = {"robot.mass_kg", "robot.wheel_radius_m", "robot.max_speed_mps", "robot.body_radius_m",
+             "robot.wheelbase_m", "robot.motor_tau_s", "robot.ground_friction", "sensor.update_period_s",
+             "sensor.max_range_m", "maze.arena_m", "maze.cell_m", "maze.clearance_m", "maze.min_size_frac",
+             "maze.goal_radius_m", "maze.grid_res_m", "maze.aisle_min_m", "maze.aisle_max_m",
+             "dynamic.diameter_m", "dt_s"}
+#: cells per side of the occupancy grid (arena_m / grid_res_m): 4 M cells at most
+MAX_GRID_CELLS = 2000
+
+
+def _numbers(obj: Any, prefix: str = "") -> dict[str, int | float]:
+    """Every number in a config by its dotted TOML key."""
+    out: dict[str, int | float] = {}
+    for f in fields(obj):
+        v = getattr(obj, f.name)
+        if dataclasses.is_dataclass(v):
+            out.update(_numbers(v, f"{prefix}{f.name}."))
+        elif isinstance(v, (int, float)) and not isinstance(v, bool):
+            out[prefix + f.name] = v
+    return out
+
+
 def validate(cfg: SimConfig) -> SimConfig:
     """Reject impossible values with one line naming the key; return ``cfg`` unchanged."""
-    r, s, m, d = cfg.robot, cfg.sensor, cfg.maze, cfg.dynamic
-    for key, val in (
-        ("robot.mass_kg", r.mass_kg),
-        ("robot.wheel_radius_m", r.wheel_radius_m),
-        ("robot.max_speed_mps", r.max_speed_mps),
-        ("robot.body_radius_m", r.body_radius_m),
-        ("robot.wheelbase_m", r.wheelbase_m),
-        ("robot.motor_tau_s", r.motor_tau_s),
-        ("robot.ground_friction", r.ground_friction),
-        ("sensor.update_period_s", s.update_period_s),
-        ("sensor.max_range_m", s.max_range_m),
-        ("maze.arena_m", m.arena_m),
-        ("maze.cell_m", m.cell_m),
-        ("maze.clearance_m", m.clearance_m),
-        ("maze.goal_radius_m", m.goal_radius_m),
-        ("maze.grid_res_m", m.grid_res_m),
-        ("maze.aisle_min_m", m.aisle_min_m),
-        ("dynamic.diameter_m", d.diameter_m),
-        ("dt_s", cfg.dt_s),
-    ):
-        if not (val > 0 and math.isfinite(val)):
-            _fail(key, f"must be a positive finite number, got {val!r}")
-    for key, val in (
-        ("robot.sensor_inset_m", r.sensor_inset_m),
-        ("robot.slide_friction", r.slide_friction),
-        ("robot.stick_friction", r.stick_friction),
-        ("sensor.noise_pct", s.noise_pct),
-        ("sensor.update_jitter_s", s.update_jitter_s),
-        ("dynamic.speed_mps", d.speed_mps),
-        ("dynamic.spawn_clear_m", d.spawn_clear_m),
-        ("start_pos_noise_m", cfg.start_pos_noise_m),
-        ("start_heading_noise_rad", cfg.start_heading_noise_rad),
-        ("contact_debounce_s", cfg.contact_debounce_s),
-    ):
-        if not (val >= 0 and math.isfinite(val)):
-            _fail(key, f"must be a finite number >= 0, got {val!r}")
+    r, s, m = cfg.robot, cfg.sensor, cfg.maze
+    for key, val in _numbers(cfg).items():
+        lo, hi, unit = _RANGES[key]  # a KeyError here: a new field needs its range
+        positive = key in _POSITIVE
+        if not ((lo < val) if positive else (lo <= val)) or not val <= hi:
+            _fail(key, f"must be within {'(' if positive else '['}{lo:g}, {hi:g}]{' ' + unit if unit else ''}, "
+                       f"got {val!r}")
+    if m.arena_m / m.grid_res_m > MAX_GRID_CELLS:
+        _fail("maze.grid_res_m", f"({m.grid_res_m:g} m) must be at least maze.arena_m / {MAX_GRID_CELLS} "
+                                 f"= {m.arena_m / MAX_GRID_CELLS:g} m (at most {MAX_GRID_CELLS} grid cells per side)")
     if r.wheelbase_m > r.diameter_m:
         _fail("robot.wheelbase_m", f"({r.wheelbase_m}) must fit inside the body diameter ({r.diameter_m})")
     if r.sensor_inset_m >= r.body_radius_m:
         _fail("robot.sensor_inset_m", "must be smaller than robot.body_radius_m")
-    if not 0.0 <= r.sensor_angle_deg <= 90.0:
-        _fail("robot.sensor_angle_deg", f"must be within 0..90, got {r.sensor_angle_deg}")
-    if not 0.0 <= r.sensor_mount_deg <= 90.0:
-        _fail("robot.sensor_mount_deg", f"must be within 0..90, got {r.sensor_mount_deg}")
     if s.update_jitter_s >= s.update_period_s:
         _fail("sensor.update_jitter_s", "must be smaller than sensor.update_period_s")
     from bvq.pipeline.targets import TARGETS
 
     if s.target not in TARGETS:
         _fail("sensor.target", f"unknown target {s.target!r} (choose from {', '.join(TARGETS)})")
-    if not 0.0 <= m.density <= 1.0:
-        _fail("maze.density", f"must be within 0..1, got {m.density}")
-    if not 0.0 < m.min_size_frac <= 1.0:
-        _fail("maze.min_size_frac", f"must be within (0, 1], got {m.min_size_frac}")
     if m.clearance_m < r.diameter_m:
         _fail("maze.clearance_m", f"({m.clearance_m} m) must be at least the robot diameter ({r.diameter_m} m)")
     if m.aisle_max_m < m.aisle_min_m:
         _fail("maze.aisle_max_m", "must be at least maze.aisle_min_m")
-    if m.max_tries < 1:
-        _fail("maze.max_tries", "must be at least 1")
-    if d.count < 0:
-        _fail("dynamic.count", f"must be >= 0, got {d.count}")
-    if cfg.max_steps < 1:
-        _fail("max_steps", f"must be at least 1, got {cfg.max_steps}")
     if cfg.contact not in ("slide", "stick"):
         _fail("contact", f"must be 'slide' or 'stick', got {cfg.contact!r}")
-    if cfg.physics_iterations < 1:
-        _fail("physics_iterations", "must be at least 1")
-    if cfg.dt_s > 0.1:
-        _fail("dt_s", f"({cfg.dt_s} s) is too coarse for the contact model (at most 0.1 s)")
     return cfg
 
 
