@@ -6,12 +6,13 @@ overrides for the smoke run (``bvq experiment --quick``). Unknown keys fail with
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, fields, is_dataclass, replace
 from pathlib import Path
 from typing import Any
 
 from bvq import tomlfile
 from bvq.errors import BvqError
+from bvq.learn import layouts
 
 #: every controller name the registry knows (bvq.experiments.registry)
 CONTROLLERS = ("classical_bv", "qbv_float", "qbv_int8", "wall_follow", "astar", "potential_fields", "dwa")
@@ -69,9 +70,6 @@ class Plan:
         return self.noise_sweep.trials or self.trials
 
 
-_NESTED = {"training": Training, "noise_sweep": NoiseSweep, "generalization": Generalization, "figures": Figures}
-
-
 def _coerce(key: str, default: Any, val: Any) -> Any:
     if isinstance(default, bool):
         ok = isinstance(val, bool)
@@ -107,7 +105,7 @@ def _apply(obj: Any, data: dict, prefix: str) -> Any:
         if k not in names:
             raise BvqError(f"experiment config: {key} is not a known setting (known: {', '.join(sorted(names))})")
         cur = getattr(obj, k)
-        if k in _NESTED and prefix == "":
+        if is_dataclass(cur):
             if not isinstance(v, dict):
                 raise BvqError(f"experiment config: {key} must be a [table]")
             changes[k] = _apply(cur, v, key + ".")
@@ -116,36 +114,70 @@ def _apply(obj: Any, data: dict, prefix: str) -> Any:
     return replace(obj, **changes)
 
 
+def _fail(msg: str) -> None:
+    raise BvqError(f"experiment config: {msg}")
+
+
+def _check_seed(key: str, eval_seed: int, last_trial: int) -> None:
+    """The evaluation layouts ``0..last_trial`` of ``eval_seed`` exist (one line naming the key)."""
+    try:
+        layouts.eval_layout(eval_seed, last_trial)
+    except BvqError as e:
+        _fail(f"{key} {eval_seed} with trials 0..{last_trial}: {e}")
+
+
 def validate(plan: Plan) -> Plan:
-    for key, names in (("controllers", plan.controllers), ("noise_sweep.controllers", plan.noise_sweep.controllers),
-                       ("generalization.controllers", plan.generalization.controllers),
-                       ("figures.dynamic_controllers", plan.figures.dynamic_controllers),
-                       ("figures.corridor_controllers", plan.figures.corridor_controllers)):
+    """The whole plan, before a run creates anything: every error is one line naming the key."""
+    lists = {"controllers": plan.controllers, "noise_sweep.controllers": plan.noise_sweep.controllers,
+             "generalization.controllers": plan.generalization.controllers,
+             "figures.dynamic_controllers": plan.figures.dynamic_controllers,
+             "figures.corridor_controllers": plan.figures.corridor_controllers}
+    for key, names in lists.items():
         for n in names:
             if n not in CONTROLLERS:
-                raise BvqError(f"experiment config: {key}: unknown controller {n!r} (choose from {', '.join(CONTROLLERS)})")
+                _fail(f"{key}: unknown controller {n!r} (choose from {', '.join(CONTROLLERS)})")
+    for key, names in (*lists.items(), ("scenarios", plan.scenarios)):
+        dup = next((n for i, n in enumerate(names) if n in names[:i]), None)
+        if dup is not None:
+            _fail(f"{key}: {dup!r} is listed twice")
+    for key in ("controllers", "scenarios"):
+        if not getattr(plan, key):
+            _fail(f"{key} is empty: name at least one")
     if plan.trials < 2:
-        raise BvqError("experiment config: trials must be at least 2 (the t-tests need two values per group)")
-    if plan.training.episodes < 1:
-        raise BvqError("experiment config: training.episodes must be at least 1")
-    if plan.generalization.unseen_layouts < 1 or plan.generalization.trials_per_layout < 1:
-        raise BvqError("experiment config: generalization needs at least one unseen layout and trial")
+        _fail("trials must be at least 2 (the t-tests need two values per group)")
+    g, t = plan.generalization, plan.training
+    for key, n in (("noise_sweep.trials", plan.noise_sweep.trials), ("generalization.seen_trials", g.seen_trials)):
+        if n != 0 and n < 2:
+            _fail(f"{key} must be 0 or at least 2 (a confidence interval needs two values), got {n}")
+    if t.episodes < 1:
+        _fail("training.episodes must be at least 1")
+    if t.seed < 0:
+        _fail(f"training.seed must be >= 0, got {t.seed}")
+    if t.log and not t.policy:
+        _fail("training.log needs training.policy (it is that policy's training log)")
+    if g.unseen_layouts < 1 or g.trials_per_layout < 1:
+        _fail("generalization needs at least one unseen layout and trial")
+    _check_seed("eval_seed", plan.eval_seed, max(plan.trials, plan.sweep_trials) - 1)
+    _check_seed("generalization.eval_seed", g.eval_seed,
+                max(1000 + g.seen_trials, 2000 + (g.unseen_layouts - 1) * 1000 + g.trials_per_layout) - 1)
     for i in plan.figures.dynamic_trials + plan.figures.corridor_trials:
         if not 0 <= i < plan.trials:
-            raise BvqError(f"experiment config: figure trial {i} is outside 0..{plan.trials - 1}")
+            _fail(f"figure trial {i} is outside 0..{plan.trials - 1}")
     return plan
 
 
 def load_plan(path: str | Path | None, quick: bool = False) -> Plan:
-    """The plan from a TOML file (or the built-in defaults), with ``[quick]`` applied if asked."""
+    """The plan from a TOML file (or the built-in defaults), with ``[quick]`` applied if asked.
+    A ``[quick]`` table is checked (keys and types) even when not used, so a typo shows at once."""
     data: dict = {}
     if path is not None:
         data = tomlfile.read(path, "experiment config")
     quick_data = data.pop("quick", {})
+    if not isinstance(quick_data, dict):
+        _fail("quick must be a [table]")
     plan = _apply(Plan(), data, "")
-    if quick:
-        plan = _apply(plan, quick_data or QUICK, "")
-    return validate(plan)
+    quick_plan = _apply(plan, quick_data or QUICK, "quick.")
+    return validate(quick_plan if quick else plan)
 
 
 #: the smoke run's overrides when the file has no [quick] table

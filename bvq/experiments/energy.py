@@ -35,6 +35,15 @@ def run_cell(controller: str, scenario: str, policy_path: str | None, trials: in
     return run_trials(world, [ctrl], eval_seed, trials)[ctrl.name], ctrl.memory_bytes()
 
 
+def require_ticks(policy_paths: list[str], scenarios: list[str]) -> None:
+    """Before any episode: each policy must have been trained at the tick each scenario runs at
+    (as ``bvq evaluate`` requires), or its numbers would be a different controller's."""
+    for path in policy_paths:
+        policy = pf.load(path)
+        for s in scenarios:
+            policy.require_tick(load_config(s).dt_s, f"scenario {s}", f"{path} cannot be measured in it")
+
+
 def run_cells(cells: list[tuple[str, str, str | None]], trials: int, eval_seed: int,
               jobs: int) -> list[tuple[list[EpisodeResult], int]]:
     """:func:`run_cell` of each ``(controller, scenario, policy_path)``, one process per cell when
@@ -59,6 +68,8 @@ def report_cells(controllers: list[str], scenarios: list[str], policies: list[st
     for c in controllers:
         if c not in LABELS:
             raise BvqError(f"unknown controller {c!r} (choose from {', '.join(LABELS)})")
+    if any(c in NEEDS_POLICY for c in controllers):
+        require_ticks(policies, scenarios)
     rows_of = [(c, p) for c in controllers for p in (policies if c in NEEDS_POLICY else [None])]
     labels = [_label(c, p) for c, p in rows_of]
     dup = next((x for i, x in enumerate(labels) if x in labels[:i]), None)
@@ -88,6 +99,7 @@ class Paired:
 def compare_policies(pol_a: str, pol_b: str, scenarios: list[str], trials: int, eval_seed: int,
                      quantized: bool, jobs: int) -> dict[str, Paired]:
     """Two policies' Q-BVs on the same unseen layouts of each scenario."""
+    require_ticks([pol_a, pol_b], scenarios)
     ctrl = "qbv_int8" if quantized else "qbv_float"
     runs = run_cells([(ctrl, s, p) for p in (pol_a, pol_b) for s in scenarios], trials, eval_seed, jobs)
     out = {}

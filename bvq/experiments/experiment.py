@@ -26,9 +26,9 @@ def run_experiment(plan: Plan, out: str | Path, executor=None, workers: int | No
                    command: str = "bvq experiment") -> dict:
     """Run (or resume) the plan, write every output into ``out``; returns run counts and time."""
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    jobs = planmod.build(plan)
+    jobs = planmod.build(plan)  # a bad plan, policy or log fails here, before the folder exists
+    out.mkdir(parents=True, exist_ok=True)
     cache = Cache(out / "cache")
     own = executor is None
     if own:
@@ -120,3 +120,6 @@ def write_outputs(plan, jobs, results, policy_text, log_text, out: Path, elapsed
             atomic.write_text(out / name, data)
         else:
             atomic.write_bytes(out / name, data)
+    for name in OUTPUTS:  # an earlier run's figure or log that this plan does not make
+        if name not in files:
+            (out / name).unlink(missing_ok=True)

@@ -38,27 +38,57 @@ class Jobs:
     log_text: str | None  #: the given policy's training log, if any
 
 
+def _read(path: str, key: str) -> str:
+    try:
+        return Path(path).read_text()
+    except OSError as e:
+        raise BvqError(f"experiment config: {key}: cannot read {path}: {e.strerror}") from None
+    except UnicodeDecodeError:
+        raise BvqError(f"experiment config: {key}: {path} is not UTF-8 text") from None
+
+
+def _sim(key: str, scenario: str, overrides: dict) -> dict:
+    """A scenario's resolved config; a bad scenario or value names the plan key that asked for it."""
+    try:
+        return tr.sim_dict(scenario, overrides)
+    except BvqError as e:
+        raise BvqError(f"experiment config: {key}: {e}") from None
+
+
+def _check_log(text: str, path: str) -> None:
+    """A given training log must be one (Table 1 and Fig. 1 read its columns by name)."""
+    from bvq.learn import trainlog
+
+    try:
+        rows = trainlog.from_csv(text)
+    except ValueError as e:
+        raise BvqError(f"experiment config: training.log: {path}: {e}") from None
+    if any(len(r) != len(trainlog.LOG_FIELDS) for r in rows):
+        raise BvqError(f"experiment config: training.log: {path} has rows of the wrong length")
+
+
 def build(plan: Plan) -> Jobs:
+    """Every job of the plan; reads and checks the given policy and log, so a bad plan fails here,
+    before a run creates its output folder."""
     t = plan.training
     trainings: dict[str, dict] = {}
     texts: dict[str, str] = {}
     log_text = None
+    given = None
     if t.policy:
-        try:
-            text = Path(t.policy).read_text()
-        except OSError as e:
-            raise BvqError(f"experiment config: training.policy: cannot read {t.policy}: {e.strerror}") from None
+        text = _read(t.policy, "training.policy")
         from bvq.pipeline.policy import loads
 
-        loads(text, where=t.policy)
+        given = loads(text, where=t.policy)
         pid = "file:" + hashlib.sha256(text.encode()).hexdigest()
         texts[pid] = text
         if t.log:
-            try:
-                log_text = Path(t.log).read_text()
-            except OSError as e:
-                raise BvqError(f"experiment config: training.log: cannot read {t.log}: {e.strerror}") from None
+            log_text = _read(t.log, "training.log")
+            _check_log(log_text, t.log)
     else:
+        from bvq.learn.variants import get_variant
+
+        get_variant(t.variant)  # an unknown one fails now, not in the training worker
         spec = tr.training_spec(t.variant, t.scenario, t.episodes, t.seed)
         pid = policy_id(tr.key_of(spec))
         trainings[pid] = spec
@@ -68,7 +98,7 @@ def build(plan: Plan) -> Jobs:
                              plan.target, record)
 
     jobs: list[Job] = []
-    sims = {s: tr.sim_dict(s, {"sensor": {"target": plan.target}}) for s in plan.scenarios}
+    sims = {s: _sim("scenarios", s, {"sensor": {"target": plan.target}}) for s in plan.scenarios}
     for scen in plan.scenarios:
         for ctrl in plan.controllers:
             for i in range(plan.trials):
@@ -76,13 +106,13 @@ def build(plan: Plan) -> Jobs:
                 jobs.append(Job(("main", scen, ctrl, i), trial(ctrl, sims[scen], s, s)))
     ns = plan.noise_sweep
     for level in ns.levels_pct:
-        sim = tr.sim_dict(ns.scenario, {"sensor": {"target": plan.target, "noise_pct": float(level)}})
+        sim = _sim("noise_sweep", ns.scenario, {"sensor": {"target": plan.target, "noise_pct": float(level)}})
         for ctrl in ns.controllers:
             for i in range(plan.sweep_trials):
                 s = layouts.eval_layout(plan.eval_seed, i)
                 jobs.append(Job(("sweep", float(level), ctrl, i), trial(ctrl, sim, s, s)))
     g = plan.generalization
-    gsim = tr.sim_dict(t.scenario, {"sensor": {"target": plan.target}})
+    gsim = _sim("training.scenario", t.scenario, {"sensor": {"target": plan.target}})
     seen = layouts.train_layout(t.seed)
     for ctrl in g.controllers:
         for i in range(g.seen_trials):
@@ -103,4 +133,8 @@ def build(plan: Plan) -> Jobs:
             for i in f.corridor_trials:
                 s = layouts.eval_layout(plan.eval_seed, i)
                 jobs.append(Job(("fig4", ctrl, i), trial(ctrl, sims["corridor"], s, s, record=True)))
+    if given is not None:
+        for dt in sorted({j.spec["sim"]["dt_s"] for j in jobs if j.spec["policy"]}):
+            given.require_tick(dt, "this experiment", f"give a training.policy trained at {1e3 * dt:g} ms "
+                                                      "(or none, to train it here)")
     return Jobs(trainings, texts, pid, jobs, log_text)
