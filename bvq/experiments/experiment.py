@@ -115,11 +115,7 @@ def write_outputs(plan, jobs, results, policy_text, log_text, out: Path, elapsed
     knows = {c: make_controller(c, policy, plan.target).knows for c in plan.controllers}
     files["report.md"] = report.markdown(plan, groups, t1, t2, t2t, claims, fails, sweep, gen, knows, elapsed,
                                          counts, energy)
-    for name, data in files.items():
-        if isinstance(data, str):
-            atomic.write_text(out / name, data)
-        else:
-            atomic.write_bytes(out / name, data)
+    atomic.write_all({out / name: data for name, data in files.items()})  # the report and its tables agree
     for name in OUTPUTS:  # an earlier run's figure or log that this plan does not make
         if name not in files:
             (out / name).unlink(missing_ok=True)
