@@ -49,7 +49,7 @@ def _plan(tmp_path, **kw) -> str:
 @pytest.mark.parametrize(
     "kw, quick, needle",
     [
-        ({"top": "eval_seed = -1"}, False, "eval_seed -1"),
+        ({"top": "eval_seed = -1"}, False, "eval_seed must be >= 0, got -1"),
         ({"scenarios": "[]"}, False, "scenarios is empty"),
         ({"controllers": "[]"}, False, "controllers is empty"),
         ({"controllers": '["astar", "astar"]'}, False, "'astar' is listed twice"),

@@ -12,7 +12,6 @@ from typing import Any
 
 from bvq import tomlfile
 from bvq.errors import BvqError
-from bvq.learn import layouts
 
 #: every controller name the registry knows (bvq.experiments.registry)
 CONTROLLERS = ("classical_bv", "qbv_float", "qbv_int8", "wall_follow", "astar", "potential_fields", "dwa")
@@ -118,14 +117,6 @@ def _fail(msg: str) -> None:
     raise BvqError(f"experiment config: {msg}")
 
 
-def _check_seed(key: str, eval_seed: int, last_trial: int) -> None:
-    """The evaluation layouts ``0..last_trial`` of ``eval_seed`` exist (one line naming the key)."""
-    try:
-        layouts.eval_layout(eval_seed, last_trial)
-    except BvqError as e:
-        _fail(f"{key} {eval_seed} with trials 0..{last_trial}: {e}")
-
-
 def validate(plan: Plan) -> Plan:
     """The whole plan, before a run creates anything: every error is one line naming the key."""
     lists = {"controllers": plan.controllers, "noise_sweep.controllers": plan.noise_sweep.controllers,
@@ -157,9 +148,9 @@ def validate(plan: Plan) -> Plan:
         _fail("training.log needs training.policy (it is that policy's training log)")
     if g.unseen_layouts < 1 or g.trials_per_layout < 1:
         _fail("generalization needs at least one unseen layout and trial")
-    _check_seed("eval_seed", plan.eval_seed, max(plan.trials, plan.sweep_trials) - 1)
-    _check_seed("generalization.eval_seed", g.eval_seed,
-                max(1000 + g.seen_trials, 2000 + (g.unseen_layouts - 1) * 1000 + g.trials_per_layout) - 1)
+    for key, seed in (("eval_seed", plan.eval_seed), ("generalization.eval_seed", g.eval_seed)):
+        if seed < 0:  # an absurdly large one fails when the plan's layouts are drawn, still before any work
+            _fail(f"{key} must be >= 0, got {seed}")
     for i in plan.figures.dynamic_trials + plan.figures.corridor_trials:
         if not 0 <= i < plan.trials:
             _fail(f"figure trial {i} is outside 0..{plan.trials - 1}")
