@@ -4,7 +4,6 @@ options and odd output names get one line, not a traceback or a silently wrong f
 from __future__ import annotations
 
 import random
-from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
@@ -120,10 +119,10 @@ def test_replay_names_and_bad_logs(runner, tmp_path):
     (["evaluate", "--policy", "", "--trials", "2"], "--policy is empty"),
     (["export", "--target", "c-header", "--policy", "", "-o", "fw"], "--policy is empty"),
 ])
-def test_bad_options_one_line(runner, tmp_path, args, needle):
-    with runner.isolated_filesystem(temp_dir=tmp_path):
-        assert needle in _one_line_error(runner.invoke(main, args))
-        assert _snapshot(Path.cwd()) == []
+def test_bad_options_one_line(runner, tmp_path, monkeypatch, args, needle):
+    monkeypatch.chdir(tmp_path)
+    assert needle in _one_line_error(runner.invoke(main, args))
+    assert _snapshot(tmp_path) == []
 
 
 @pytest.mark.parametrize("args", [
@@ -132,7 +131,7 @@ def test_bad_options_one_line(runner, tmp_path, args, needle):
     ["experiment", "--quick", "-j", "1000"],
     ["monitor", "-p", "/dev/null", "--frames", "0"],
 ])
-def test_numeric_ranges_are_usage_errors(runner, tmp_path, args):
-    with runner.isolated_filesystem(temp_dir=tmp_path):
-        res = runner.invoke(main, args)
+def test_numeric_ranges_are_usage_errors(runner, tmp_path, monkeypatch, args):
+    monkeypatch.chdir(tmp_path)
+    res = runner.invoke(main, args)
     assert res.exit_code == 2 and "Traceback" not in res.output and "Invalid value" in res.output, res.output
