@@ -36,8 +36,10 @@ def check_outputs(outputs: dict[str, PathLike | None], inputs: dict[str, PathLik
     """
     taken = {Path(p).resolve(): k for k, p in (inputs or {}).items() if p}
     for opt, p in outputs.items():
-        if not p:
+        if p is None:
             continue
+        if not str(p):
+            raise BvqError(f"{opt} is empty: give a file name, or leave the option out")
         path = Path(p)
         if path.is_dir():
             raise BvqError(f"{opt} {p}: is a folder")
@@ -58,12 +60,23 @@ def check_suffix(opt: str, p: PathLike | None, suffix: str) -> None:
         raise BvqError(f"{opt} {p}: writes {suffix[1:].upper()}; name it *{suffix}")
 
 
-def check_folder_output(opt: str, p: PathLike) -> None:
-    """An output folder (created with its parents) must not be a file or sit under one, and its
-    nearest existing ancestor must be writable."""
+def check_folder_output(opt: str, p: PathLike, inputs: dict[str, PathLike | None] | None = None,
+                        empty: bool = False) -> None:
+    """An output folder (created with its parents, replaced whole) must be named, must not be a
+    file, a symlink or under a file, must not hold an input, and its nearest existing ancestor
+    must be writable; with ``empty``, an existing one must be empty."""
     path = Path(p)
+    if not str(p) or path.name in ("", ".", ".."):
+        raise BvqError(f"{opt} {p!r}: name the folder (not '', . or ..)")
+    if path.is_symlink():
+        raise BvqError(f"{opt} {p}: is a symlink; give the folder itself")
     if path.exists() and not path.is_dir():
         raise BvqError(f"{opt} {p}: exists and is not a folder")
+    for k, q in (inputs or {}).items():
+        if q and path.resolve() in Path(q).resolve().parents:
+            raise BvqError(f"{opt} {p}: holds {k} {q}, which writing the folder would delete")
+    if empty and path.is_dir() and any(path.iterdir()):
+        raise BvqError(f"{opt} {p}: is not empty; give a new or empty folder")
     a = path if path.exists() else _existing_ancestor(path)
     if not a.is_dir():
         raise BvqError(f"{opt} {p}: {a} is a file, not a folder")

@@ -10,6 +10,8 @@ from bvq.errors import BvqError
 
 def read(path: str | Path, what: str) -> dict:
     """The parsed file; ``what`` ("config", "experiment config") starts each error line."""
+    if Path(path).exists() and not Path(path).is_file():
+        raise BvqError(f"{what}: {path} is not a file (a folder or a device)")
     try:
         with open(path, "rb") as fh:
             return tomllib.load(fh)

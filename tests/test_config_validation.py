@@ -50,11 +50,15 @@ BLOW_UPS = """
 maze.grid_res_m = 1e-6 | at most 2000 grid cells per side
 max_steps = 9223372036854775807 | must be within [1, 100000]
 max_steps = 99999999999999999999 | must be within [1, 100000]
-maze.arena_m = 1e6 | must be within (0, 30] m
+maze.arena_m = 1e6 | must be within [1e-06, 30] m
 dynamic.count = 100000 | must be within [0, 50]
 physics_iterations = 100000000 | must be within [1, 100]
-robot.max_speed_mps = 1e300 | must be within (0, 5] m/s
-robot.mass_kg = 1e300 | must be within (0, 50] kg
+robot.max_speed_mps = 1e300 | must be within [1e-06, 5] m/s
+robot.mass_kg = 1e300 | must be within [1e-06, 50] kg
+dt_s = 5e-324 | must be within [1e-06, 0.1] s
+robot.wheelbase_m = 5e-324 | must be within [1e-06, 2] m
+maze.cell_m = 5e-324 | must be within [1e-06, 30] m
+maze.cell_m = 0.01 | more than 200 maze cells per side
 """.strip().splitlines()
 
 

@@ -130,8 +130,111 @@ def test_bad_options_one_line(runner, tmp_path, monkeypatch, args, needle):
     ["energy", "report", "--controllers", "classical_bv", "--jobs", "100000"],
     ["experiment", "--quick", "-j", "1000"],
     ["monitor", "-p", "/dev/null", "--frames", "0"],
+    ["energy", "report", "--controllers", "classical_bv", "--trials", "100001"],
+    ["monitor", "-p", "/dev/null", "-b", "2147483648"],
 ])
 def test_numeric_ranges_are_usage_errors(runner, tmp_path, monkeypatch, args):
     monkeypatch.chdir(tmp_path)
     res = runner.invoke(main, args)
     assert res.exit_code == 2 and "Traceback" not in res.output and "Invalid value" in res.output, res.output
+
+
+def test_export_and_verify_never_delete_their_input(runner, tmp_path):
+    fw = tmp_path / "fw"
+    assert runner.invoke(main, ["export", "--target", "c-header", "-o", str(fw)]).exit_code == 0
+    pol = fw / "mine.json"
+    pol.write_bytes(DEFAULT_POLICY.read_bytes())
+    for extra in ([], ["--force"]):
+        res = runner.invoke(main, ["export", "--target", "c-header", "--policy", str(pol), "-o", str(fw), *extra])
+        assert "which writing the folder would delete" in _one_line_error(res)
+        assert pol.read_bytes() == DEFAULT_POLICY.read_bytes()
+    keep = tmp_path / "keep"
+    keep.mkdir()
+    (keep / "notes.txt").write_text("mine")
+    res = runner.invoke(main, ["verify", "--quick", "--no-firmware", "--keep", str(keep)])
+    assert "is not empty" in _one_line_error(res) and (keep / "notes.txt").read_text() == "mine"
+
+
+def test_folder_outputs_must_be_named_real_folders(runner, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "real").mkdir()
+    (tmp_path / "link").symlink_to(tmp_path / "real")
+    for out, needle in ((".", "name the folder"), ("e3/sub/..", "name the folder"), ("", "name the folder"),
+                        ("link", "is a symlink")):
+        res = runner.invoke(main, ["export", "--target", "c-header", "-o", out])
+        assert needle in _one_line_error(res), out
+    assert _snapshot(tmp_path) == ["link", "real"]
+    res = runner.invoke(main, ["experiment", "--quick", "-o", ""])
+    assert "name the folder" in _one_line_error(res)
+
+
+@pytest.mark.parametrize("args", [
+    ["train", "--episodes", "1", "-o", ""],
+    ["train", "--episodes", "1", "-o", "p.json", "--log", ""],
+    ["evaluate", "--trials", "2", "--json", ""],
+    ["energy", "report", "--controllers", "classical_bv", "--trials", "2", "--json", ""],
+    ["monitor", "-p", "/dev/null", "-d", "1", "--csv", ""],
+])
+def test_an_empty_output_name_is_an_error_not_no_output(runner, tmp_path, monkeypatch, args):
+    monkeypatch.chdir(tmp_path)
+    assert "is empty" in _one_line_error(runner.invoke(main, args))
+    assert _snapshot(tmp_path) == []
+
+
+def test_devices_are_not_input_files(runner, tmp_path):
+    for args in (["export", "--target", "c-header", "--policy", "/dev/zero", "-o", str(tmp_path / "fw")],
+                 ["train", "--episodes", "1", "--config", "/dev/zero", "-o", str(tmp_path / "p.json")],
+                 ["monitor", "--replay", "/dev/zero", "-o", str(tmp_path / "r.png")]):
+        assert "a folder or a device" in _one_line_error(runner.invoke(main, args))
+    assert _snapshot(tmp_path) == []
+
+
+def test_replay_refuses_nan_values(runner, tmp_path):
+    from bvq.telemetry.csvlog import CsvLog
+
+    log = CsvLog(tmp_path / "run.csv")
+    rng = random.Random(3)
+    for s in range(3):
+        log.write(s * 0.02, frame_values(s, rng))
+    log.close()
+    text = (tmp_path / "run.csv").read_text().splitlines()
+    text[2] = ",".join(text[2].split(",")[:-1] + ["nan"])
+    (tmp_path / "run.csv").write_text("\n".join(text) + "\n")
+    res = runner.invoke(main, ["monitor", "--replay", str(tmp_path / "run.csv")])
+    assert "line 3 has a NaN" in _one_line_error(res) and not (tmp_path / "run.png").exists()
+
+
+def test_generated_refuses_what_export_refuses(tmp_path):
+    import json
+
+    from bvq.codegen.generated import regenerate_generated
+    from bvq.pipeline import policy as pf
+
+    p = pf.load(DEFAULT_POLICY)
+    p.training = dict(p.training, decision_ticks=2)
+    pf.save(p, tmp_path / "p.json")
+    with pytest.raises(BvqError, match="decides every 2 ticks"):
+        regenerate_generated(tmp_path / "p.json", root=tmp_path / "gen")
+    assert not (tmp_path / "gen").exists()
+    body = json.loads((tmp_path / "p.json").read_text())
+    assert body["training"]["decision_ticks"] == 2  # the file was what the test meant
+
+
+def test_unknown_policy_field_and_quick_plan_are_checked(runner, tmp_path):
+    import hashlib
+    import json
+
+    body = json.loads(DEFAULT_POLICY.read_text())
+    body.pop("sha256")
+    body["bogus"] = 1  # signed, so only the field check can catch it
+    body["sha256"] = hashlib.sha256(json.dumps(body, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
+    (tmp_path / "p.json").write_text(json.dumps(body))
+    res = runner.invoke(main, ["export", "--target", "c-header", "--policy", str(tmp_path / "p.json"),
+                               "-o", str(tmp_path / "fw")])
+    assert "unknown field 'bogus'" in _one_line_error(res)
+    (tmp_path / "plan.toml").write_text("[quick]\ntrials = 1\n")
+    for quick in ([], ["--quick"]):  # a bad [quick] table fails either way, before any work
+        res = runner.invoke(main, ["experiment", "--config", str(tmp_path / "plan.toml"), "-o", str(tmp_path / "x"),
+                                   *quick])
+        assert "trials must be at least 2" in _one_line_error(res)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["p.json", "plan.toml"]

@@ -27,7 +27,7 @@ def command(config_path, output, quick, jobs, no_progress):
     from bvq.experiments.config import load_plan
     from bvq.experiments.experiment import run_experiment
 
-    atomic.check_folder_output("-o", output)
+    atomic.check_folder_output("-o", output, {"--config": config_path})
     plan = load_plan(config_path, quick=quick)
     cmd = "bvq experiment " + " ".join(shlex.quote(a) for a in sys.argv[2:]) if len(sys.argv) > 1 else "bvq experiment"
     console = Console(stderr=True)

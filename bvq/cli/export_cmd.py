@@ -42,7 +42,7 @@ def command(target, policy_path, out_dir, name, force, pwm_left, pwm_right, in_l
             fqbn, header_target, no_telemetry) -> None:
     """Generate firmware from a policy: int8 Q-table, LUT, bvq_decide() and the board code."""
     path = resolve_policy(policy_path)
-    atomic.check_folder_output("-o", out_dir)
+    atomic.check_folder_output("-o", out_dir, {"--policy": path})
     policy = pf.load(path)
     pins = mega.MotorPins(pwm_left, pwm_right, in_left[0], in_left[1], in_right[0], in_right[1], stby)
     opts = ExportOptions(name=name, pins=pins, core=CoreOptions(track_mm=track_mm), fqbn=fqbn,

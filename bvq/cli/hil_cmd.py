@@ -9,7 +9,7 @@ from bvq.pipeline.targets import TARGETS
 
 @click.command("hil")
 @click.option("--port", "-p", required=True, help="serial port of the board running bvq firmware (HIL-capable)")
-@click.option("--baud", "-b", type=click.IntRange(min=1), default=115200, show_default=True)
+@click.option("--baud", "-b", type=click.IntRange(1, 12_000_000), default=115200, show_default=True)
 @click.option("--policy", "policy_path", required=True, type=click.Path(exists=True, dir_okay=False),
               help="the policy file the board's firmware was exported from")
 @click.option("--scenario", default="static", show_default=True)

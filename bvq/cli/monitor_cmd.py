@@ -16,7 +16,7 @@ SCREENSHOTS = (".svg", ".html", ".txt")
 
 @click.command("monitor")
 @click.option("--port", "-p", help="serial port, e.g. /dev/ttyACM0 (Mega), /dev/ttyUSB0 (USB-serial on STM32 USART1)")
-@click.option("--baud", "-b", type=click.IntRange(min=1), default=115200, show_default=True)
+@click.option("--baud", "-b", type=click.IntRange(1, 12_000_000), default=115200, show_default=True)
 @click.option("--csv", "csv_path", type=click.Path(dir_okay=False), help="log every telemetry frame to this CSV")
 @click.option("--duration", "-d", type=float, help="stop after this many seconds (default: until Ctrl-C)")
 @click.option("--frames", "max_frames", type=click.IntRange(min=1), help="stop after this many telemetry frames")
@@ -36,7 +36,7 @@ def command(port, baud, csv_path, duration, max_frames, action_set, live, screen
             raise BvqError("--replay reads a log; do not also give --port")
         from bvq.telemetry.replay import plot_timeline
 
-        out = output or str(Path(replay).with_suffix(".png"))
+        out = str(Path(replay).with_suffix(".png")) if output is None else output
         atomic.check_outputs({"-o": out}, {"--replay": replay})
         atomic.check_suffix("-o", out, ".png")
         n = plot_timeline(replay, out, names)

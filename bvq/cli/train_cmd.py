@@ -49,10 +49,10 @@ def command(scenario, episodes, seed, output, variant, toml, log_path, plot_path
     from bvq.learn.train import prepare, train_policy
     from bvq.pipeline import policy as pf
 
+    if plot_path is None and not no_plot and output:
+        plot_path = str(Path(output).with_name(Path(output).stem + ".curves.png"))
+    atomic.check_outputs({"-o": output, "--log": log_path, "--plot": plot_path}, {"--config": toml})
     out = Path(output)
-    if plot_path is None and not no_plot:
-        plot_path = str(out.with_name(out.stem + ".curves.png"))
-    atomic.check_outputs({"-o": out, "--log": log_path, "--plot": plot_path}, {"--config": toml})
     atomic.check_suffix("--plot", plot_path, ".png")
     prepared = prepare(scenario, episodes, seed, variant, toml, stop_at_plateau)
 

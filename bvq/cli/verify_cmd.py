@@ -27,8 +27,8 @@ def command(policy_path, quick, firmware, strict, keep) -> None:
     from bvq import atomic
 
     path = resolve_policy(policy_path)
-    if keep:
-        atomic.check_folder_output("--keep", keep)
+    if keep is not None:
+        atomic.check_folder_output("--keep", keep, {"--policy": path}, empty=True)
     policy = pf.load(path)
     click.echo(f"policy {path}")
     click.echo(quantization_report(quantize(policy.q)))

@@ -62,6 +62,12 @@ def render_files(p: pf.Policy, target: str, opts: ExportOptions | None = None) -
     if not isinstance(opts.fqbn, str) or not _FQBN.match(opts.fqbn):
         raise BvqError(f"--fqbn {opts.fqbn!r} is not a board name like {DEFAULT_FQBN}")
     sha = policy_sha(p)  # checks every field first (the variant goes into C comments)
+    if target != "c-header":  # the board firmware decides every TICK_US tick
+        ticks = p.decision_ticks
+        if ticks != 1:
+            raise BvqError(f"policy decides every {ticks} ticks but the {target} firmware decides every tick: "
+                           "train a variant that decides every tick (decision_ticks 1)")
+        p.require_tick(TICK_US / 1e6, f"the {target} firmware", f"train with dt_s = {TICK_US / 1e6:g}")
     pipe = p.pipeline(pipeline_target(target, opts))
     qz = quantize(p.q)
     ctx = core_context(pipe, qz, sha, p.variant, opts.core)
@@ -138,12 +144,6 @@ def write_tree(out_dir: str | Path, files: dict[str, str], force: bool = False) 
 
 
 def export(p: pf.Policy, target: str, out_dir: str | Path, opts: ExportOptions | None = None, force: bool = False) -> tuple[Path, Quantized, dict[str, str]]:
-    if target != "c-header":  # the board firmware decides every TICK_US tick
-        ticks = p.decision_ticks
-        if ticks != 1:
-            raise BvqError(f"policy decides every {ticks} ticks but the {target} firmware decides every tick: "
-                           "train a variant that decides every tick (decision_ticks 1)")
-        p.require_tick(TICK_US / 1e6, f"the {target} firmware", f"train with dt_s = {TICK_US / 1e6:g}")
     files, qz = render_files(p, target, opts)
     return write_tree(out_dir, files, force), qz, files
 

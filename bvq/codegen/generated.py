@@ -52,8 +52,12 @@ def differences(policy: pf.Policy, root: str | Path = GENERATED) -> list[str]:
 
 
 if __name__ == "__main__":
+    args = sys.argv[1:]
+    if len(args) > 1 or args and args[0] in ("-h", "--help"):
+        print(__doc__.strip())
+        sys.exit(0 if args[0] in ("-h", "--help") else 2)
     try:
-        for d in regenerate_generated(sys.argv[1] if len(sys.argv) > 1 else None):
+        for d in regenerate_generated(resolve_policy(args[0]) if args else None):
             print(f"wrote {d}")
     except BvqError as e:
         sys.exit(f"bvq: error: {e}")

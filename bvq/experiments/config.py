@@ -167,8 +167,8 @@ def load_plan(path: str | Path | None, quick: bool = False) -> Plan:
     if not isinstance(quick_data, dict):
         _fail("quick must be a [table]")
     plan = _apply(Plan(), data, "")
-    quick_plan = _apply(plan, quick_data or QUICK, "quick.")
-    return validate(quick_plan if quick else plan)
+    quick_plan = validate(_apply(plan, quick_data or QUICK, "quick."))
+    return quick_plan if quick else validate(plan)
 
 
 #: the smoke run's overrides when the file has no [quick] table

@@ -181,6 +181,8 @@ def _bad_value(x: Any, path: str = "", depth: int = 0) -> str | None:
 
 def load(path: str | Path) -> Policy:
     path = Path(path)
+    if path.exists() and not path.is_file():
+        raise BvqError(f"{path}: not a policy file (a folder or a device)")
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
@@ -211,6 +213,9 @@ def loads(text: str, where: str = "policy") -> Policy:
     missing = [k for k in FIELDS if k not in body]
     if missing:
         raise BvqError(f"{where}: policy file has no field {missing[0]!r}")
+    extra = sorted(set(body) - set(FIELDS) - {"format", "version"})
+    if extra:  # the exported firmware names the policy by a checksum of the known fields only
+        raise BvqError(f"{where}: policy file has an unknown field {extra[0]!r}")
     reflex = body["reflex"]
     if reflex is not None and (not isinstance(reflex, dict) or sorted(reflex) != ["gain", "range_mm"]):
         raise BvqError(f"{where}: policy reflex is not null or {{\"gain\": G, \"range_mm\": MM}}")

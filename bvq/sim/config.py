@@ -183,6 +183,10 @@ _POSITIVE = {"robot.mass_kg", "robot.wheel_radius_m", "robot.max_speed_mps", "ro
              "dynamic.diameter_m", "dt_s"}
 #: cells per side of the occupancy grid (arena_m / grid_res_m): 4 M cells at most
 MAX_GRID_CELLS = 2000
+#: maze cells per side ((arena_m - clearance_m) / cell_m; the default is 5): 40,000 at most
+MAX_MAZE_CELLS = 200
+#: the smallest value a must-be-positive key takes (1 um, 1 us, 1 mg: far below any robot's)
+MIN_POSITIVE = 1e-6
 
 
 def _numbers(obj: Any, prefix: str = "") -> dict[str, int | float]:
@@ -202,10 +206,13 @@ def validate(cfg: SimConfig) -> SimConfig:
     r, s, m = cfg.robot, cfg.sensor, cfg.maze
     for key, val in _numbers(cfg).items():
         lo, hi, unit = _RANGES[key]  # a KeyError here: a new field needs its range
-        positive = key in _POSITIVE
-        if not ((lo < val) if positive else (lo <= val)) or not val <= hi:
-            _fail(key, f"must be within {'(' if positive else '['}{lo:g}, {hi:g}]{' ' + unit if unit else ''}, "
-                       f"got {val!r}")
+        if key in _POSITIVE:  # a subnormal "positive" divides into infinity
+            lo = max(lo, MIN_POSITIVE)
+        if not lo <= val <= hi:
+            _fail(key, f"must be within [{lo:g}, {hi:g}]{' ' + unit if unit else ''}, got {val!r}")
+    if (m.arena_m - m.clearance_m) / m.cell_m > MAX_MAZE_CELLS:
+        _fail("maze.cell_m", f"({m.cell_m:g} m) gives more than {MAX_MAZE_CELLS} maze cells per side "
+                             f"in a {m.arena_m:g} m arena")
     if m.arena_m / m.grid_res_m > MAX_GRID_CELLS:
         _fail("maze.grid_res_m", f"({m.grid_res_m:g} m) must be at least maze.arena_m / {MAX_GRID_CELLS} "
                                  f"= {m.arena_m / MAX_GRID_CELLS:g} m (at most {MAX_GRID_CELLS} grid cells per side)")

@@ -8,6 +8,7 @@ crash leaves the ``.part`` file: every complete line in it is a valid row.
 from __future__ import annotations
 
 import csv
+import math
 import os
 from pathlib import Path
 
@@ -48,6 +49,8 @@ class CsvLog:
 def read_log(path: str | os.PathLike) -> dict[str, list[float]]:
     """Columns of a log written by :class:`CsvLog`; a :class:`BvqError` if it is not one."""
     path = Path(path)
+    if path.exists() and not path.is_file():
+        raise BvqError(f"{path}: not a telemetry log (a folder or a device)")
     try:
         with open(path, newline="", encoding="utf-8") as fh:
             rows = list(csv.reader(fh))
@@ -64,8 +67,11 @@ def read_log(path: str | os.PathLike) -> dict[str, list[float]]:
                 break  # a last line cut by a crash
             raise BvqError(f"{path}: line {n} has {len(row)} columns, expected {len(COLUMNS)}")
         try:
-            for c, v in zip(COLUMNS, row):
-                cols[c].append(float(v))
+            vals = [float(v) for v in row]
         except ValueError:
             raise BvqError(f"{path}: line {n} has a non-number") from None
+        if not all(math.isfinite(v) for v in vals):
+            raise BvqError(f"{path}: line {n} has a NaN or infinite value")
+        for c, v in zip(COLUMNS, vals):
+            cols[c].append(v)
     return cols

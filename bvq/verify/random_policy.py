@@ -11,7 +11,10 @@ from __future__ import annotations
 
 import argparse
 import random
+import sys
 
+from bvq import atomic
+from bvq.errors import BvqError
 from bvq.pipeline.actions import ACTION_SETS, Reflex
 from bvq.pipeline.encoders import ENCODERS
 from bvq.pipeline.policy import Policy, save
@@ -31,10 +34,16 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--encoder", default="paper", choices=sorted(ENCODERS))
     ap.add_argument("--actions", default="paper", choices=sorted(ACTION_SETS))
-    ap.add_argument("--reflex", nargs=2, type=float, metavar=("GAIN", "RANGE_MM"))
+    ap.add_argument("--reflex", nargs=2, metavar=("GAIN", "RANGE_MM"))
     a = ap.parse_args()
-    rf = Reflex(a.reflex[0], int(a.reflex[1])) if a.reflex else None
-    save(make(a.encoder, a.actions, rf, a.seed), a.out)
+    try:
+        rf = Reflex(float(a.reflex[0]), int(a.reflex[1])) if a.reflex else None
+        atomic.check_outputs({"-o": a.out})
+        save(make(a.encoder, a.actions, rf, a.seed), a.out)
+    except ValueError:
+        sys.exit("bvq: error: --reflex takes a gain and a whole number of mm")
+    except BvqError as e:
+        sys.exit(f"bvq: error: {e}")
     print(f"wrote {a.out} (random, untrained)")
 
 
