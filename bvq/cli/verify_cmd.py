@@ -18,7 +18,7 @@ from bvq.verify import bitexact, firmware, tools
 @click.option("--firmware/--no-firmware", default=True, show_default=True,
               help="also build the Mega sketch (run it in simavr) and the STM32 project")
 @click.option("--strict", is_flag=True, help="a check skipped for a missing tool is a failure")
-@click.option("--keep", type=click.Path(file_okay=False), default=None, help="keep build files in this folder")
+@click.option("--keep", type=click.Path(file_okay=False), default=None, help="keep build files in this folder (a new or empty one)")
 def command(policy_path, quick, firmware, strict, keep) -> None:
     """Run the generated core on host gcc, simavr (ATmega2560) and qemu (Cortex-M3) against the reference."""
     from pathlib import Path
