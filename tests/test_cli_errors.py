@@ -113,7 +113,7 @@ def test_evaluate_wrong_shape_policy(runner, tmp_path):
 
 
 @pytest.mark.parametrize("args,needle", [
-    (["--max-steps", "0"], "--max-steps must be at least 1"),
+    (["--max-steps", "0"], "--max-steps 0: config: max_steps must be within [1, 100000]"),
     (["--scenario", "lunar"], "unknown scenario 'lunar'"),
 ])
 def test_hil_bad_input_fails_before_the_port_opens(runner, args, needle):

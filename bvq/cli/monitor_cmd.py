@@ -11,8 +11,6 @@ import click
 from bvq.errors import BvqError
 from bvq.pipeline.actions import ACTION_SETS
 
-SCREENSHOTS = (".svg", ".html", ".txt")
-
 
 @click.command("monitor")
 @click.option("--port", "-p", help="serial port, e.g. /dev/ttyACM0 (Mega), /dev/ttyUSB0 (USB-serial on STM32 USART1)")
@@ -49,9 +47,9 @@ def command(port, baud, csv_path, duration, max_frames, action_set, live, screen
     if duration is not None and not (math.isfinite(duration) and duration > 0):
         raise BvqError(f"--duration {duration}: give a positive number of seconds")
     atomic.check_outputs({"--csv": csv_path, "--screenshot": screenshot})
-    if screenshot and Path(screenshot).suffix.lower() not in SCREENSHOTS:
-        raise BvqError(f"--screenshot {screenshot}: name it *.svg, *.html or *.txt")
-    from bvq.telemetry.monitor import watch
+    from bvq.telemetry.monitor import SCREEN_FORMATS, watch
 
+    if screenshot and Path(screenshot).suffix.lower() not in SCREEN_FORMATS:
+        raise BvqError(f"--screenshot {screenshot}: name it *.svg, *.html or *.txt")
     watch(port, baud, csv_path, duration, max_frames, names, sys.stdout.isatty() if live is None else live,
           screenshot, click.echo)

@@ -30,9 +30,10 @@ def hil_config(policy: Policy, scenario: str, target: str, max_steps: int | None
     if cfg.sensor.target != target:
         cfg = replace(cfg, sensor=replace(cfg.sensor, target=target))
     if max_steps is not None:
-        if max_steps < 1:
-            raise BvqError("--max-steps must be at least 1")
-        cfg = validate(replace(cfg, max_steps=max_steps))  # and not beyond the simulator's cap
+        try:
+            cfg = validate(replace(cfg, max_steps=max_steps))
+        except BvqError as e:
+            raise BvqError(f"--max-steps {max_steps}: {e}") from None
     return cfg
 
 

@@ -7,6 +7,7 @@ goes through ``echo(line, err=False)``.
 from __future__ import annotations
 
 import time
+from pathlib import Path
 from typing import Callable
 
 
@@ -73,6 +74,10 @@ def watch(port, baud, csv_path, duration, max_frames, names, live, screenshot,
         echo(f"monitor: {log.rows} frames logged to {csv_path}")
 
 
+#: what ``--screenshot`` can write, by file name
+SCREEN_FORMATS = (".svg", ".html", ".txt")
+
+
 def _save_screen(path: str, renderable) -> None:
     from rich.console import Console
 
@@ -80,9 +85,10 @@ def _save_screen(path: str, renderable) -> None:
 
     rec = Console(record=True, width=110, file=open("/dev/null", "w"), force_terminal=True, color_system="truecolor")
     rec.print(renderable)
-    if path.endswith(".svg"):
+    kind = Path(path).suffix.lower()
+    if kind == ".svg":
         atomic.write_text(path, rec.export_svg(title="bvq monitor"))
-    elif path.endswith(".html"):
+    elif kind == ".html":
         atomic.write_text(path, rec.export_html())
     else:
         atomic.write_text(path, rec.export_text())
