@@ -71,6 +71,8 @@ def test_bad_input_is_one_line_before_any_episode(tmp_path):
          "its folder does not exist"),
         (["report", "--controllers", "qbv_int8", "--policy", pol, "--policy", same, "--trials", "2"],
          "could not tell them apart"),
+        (["report", "--controllers", "classical_bv,classical_bv", "--scenarios", "static", "--trials", "2"],
+         "controller 'classical_bv' is listed twice"),
         (["compare", "--a", pol, "--b", same, "--trials", "2", "--json", str(tmp_path / "no" / "c.json")],
          "its folder does not exist"),
     ):

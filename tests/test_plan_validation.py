@@ -73,6 +73,7 @@ def test_bad_plan_is_one_line_and_leaves_no_folder(tmp_path, kw, quick, needle):
         ("noise_sweep", "trials = 1", "noise_sweep.trials must be 0 or at least 2"),
         ("noise_sweep", "levels_pct = [nan]", "noise_sweep: config: sensor.noise_pct"),
         ("generalization", "seen_trials = -1", "generalization.seen_trials"),
+        ("generalization", "seen_trials = 99001", "generalization (99001 seen trials"),
         ("quick", "bogus = 1", "quick.bogus is not a known setting"),
         ("training", "episodes = 2\nseed = -1", "training.seed"),
         ("training", 'variant = "nope"', "unknown variant 'nope'"),

@@ -68,6 +68,10 @@ def report_cells(controllers: list[str], scenarios: list[str], policies: list[st
     for c in controllers:
         if c not in LABELS:
             raise BvqError(f"unknown controller {c!r} (choose from {', '.join(LABELS)})")
+    for names, what in ((controllers, "controller"), (scenarios, "scenario")):
+        dup = next((x for i, x in enumerate(names) if x in names[:i]), None)
+        if dup is not None:
+            raise BvqError(f"{what} {dup!r} is listed twice")
     if any(c in NEEDS_POLICY for c in controllers):
         require_ticks(policies, scenarios)
     rows_of = [(c, p) for c in controllers for p in (policies if c in NEEDS_POLICY else [None])]

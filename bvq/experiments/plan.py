@@ -114,14 +114,19 @@ def build(plan: Plan) -> Jobs:
     g = plan.generalization
     gsim = _sim("training.scenario", t.scenario, {"sensor": {"target": plan.target}})
     seen = layouts.train_layout(t.seed)
-    for ctrl in g.controllers:
-        for i in range(g.seen_trials):
-            jobs.append(Job(("gen", "seen", ctrl, 0, i), trial(ctrl, gsim, layouts.eval_layout(g.eval_seed, 1000 + i), seen)))
-        for k in range(g.unseen_layouts):
-            lay = layouts.eval_layout(g.eval_seed, k)
-            for i in range(g.trials_per_layout):
-                jobs.append(Job(("gen", "unseen", ctrl, k, i),
-                                trial(ctrl, gsim, layouts.eval_layout(g.eval_seed, 2000 + k * 1000 + i), lay)))
+    try:
+        for ctrl in g.controllers:
+            for i in range(g.seen_trials):
+                jobs.append(Job(("gen", "seen", ctrl, 0, i),
+                                trial(ctrl, gsim, layouts.eval_layout(g.eval_seed, 1000 + i), seen)))
+            for k in range(g.unseen_layouts):
+                lay = layouts.eval_layout(g.eval_seed, k)
+                for i in range(g.trials_per_layout):
+                    jobs.append(Job(("gen", "unseen", ctrl, k, i),
+                                    trial(ctrl, gsim, layouts.eval_layout(g.eval_seed, 2000 + k * 1000 + i), lay)))
+    except BvqError as e:  # seen trials start at layout 1000, unseen layout k's at 2000 + 1000 k
+        raise BvqError(f"experiment config: generalization ({g.seen_trials} seen trials, {g.unseen_layouts} unseen "
+                       f"layouts x {g.trials_per_layout}): {e}") from None
     f = plan.figures
     if "dynamic" in sims:
         for ctrl in f.dynamic_controllers:
