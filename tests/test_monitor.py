@@ -147,3 +147,43 @@ def test_replay_plots_a_log(tmp_path):
     bad.write_text("a,b\n1,2\n")
     r = CliRunner().invoke(main, ["monitor", "--replay", str(bad), "-o", str(out)])
     assert r.exit_code == 2 and "not a bvq telemetry log" in r.output
+
+
+def test_sigterm_stops_the_monitor_like_ctrl_c(tmp_path):
+    """kill / timeout / systemd send SIGTERM: the CSV must still be complete, not a .part file."""
+    import signal
+    import subprocess
+    import sys
+
+    robot = FakeRobot(str(tmp_path / "ttyBVQ"), [2000], garbage_every=10**9)
+    robot.start()
+    csv_path = tmp_path / "t.csv"
+    proc = subprocess.Popen([sys.executable, "-c", "from bvq.cli import main; main()", "monitor", "-p", str(tmp_path / "ttyBVQ"),
+                             "--no-live", "--csv", str(csv_path)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    deadline = time.monotonic() + 20
+    while robot.sent < 300 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.3)
+    proc.send_signal(signal.SIGTERM)
+    out, err = proc.communicate(timeout=20)
+    assert proc.returncode == 0, err
+    assert "frames logged to" in out and "Traceback" not in err
+    from bvq.telemetry.csvlog import read_log
+
+    rows = read_log(csv_path)["seq"]
+    assert len(rows) >= 200 and not list(tmp_path.glob(".t.csv*"))
+    assert f"{len(rows)} frames logged" in out
+
+
+def test_frames_of_another_protocol_are_counted_and_shown():
+    from bvq.telemetry.codec import Stats
+    from bvq.telemetry.view import summary_line
+
+    ticks = iter(range(100))
+    ms = MonitorState(["forward"], clock=lambda: float(next(ticks)))
+    line = summary_line(ms, Stats(bad_version=2, unknown_type=3), 0)
+    assert "2 of another protocol version" in line and "3 of an unknown type" in line
+    con = Console(file=io.StringIO(), width=110)
+    con.print(render(ms, Stats(bad_version=2, unknown_type=3), "/dev/ttyACM0", 115200, None))
+    assert "other protocol 5" in con.file.getvalue()

@@ -67,6 +67,9 @@ class HilController(Controller):
             raise BvqError(f"no HIL_DECISION from the board for tick {seq} after {self.retries + 1} tries "
                            f"({self.reply_timeout_s:.1f} s each): is HIL firmware running at this baud?")
         self.round_trip_s.append(time.monotonic() - t0)
+        if max(abs(v["pwm_l"]), abs(v["pwm_r"])) > self.pwm:  # even with --no-compare: not this target
+            raise BvqError(f"tick {seq}: the board answered duty {v['pwm_l']}/{v['pwm_r']}, beyond this "
+                           f"target's +-{self.pwm:g}: is it running firmware for another target?")
         self.steps.append(Decision(v["mm_l"], v["mm_r"], v["state"], v["action"], v["pwm_l"], v["pwm_r"]))
         self.cycles.append(v["decide_cycles"])
         return v["pwm_l"] / self.pwm, v["pwm_r"] / self.pwm

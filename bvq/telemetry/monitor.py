@@ -6,9 +6,15 @@ goes through ``echo(line, err=False)``.
 
 from __future__ import annotations
 
+import signal
+import threading
 import time
 from pathlib import Path
 from typing import Callable
+
+
+def _stop(_signum, _frame) -> None:
+    raise KeyboardInterrupt
 
 
 def watch(port, baud, csv_path, duration, max_frames, names, live, screenshot,
@@ -36,6 +42,8 @@ def watch(port, baud, csv_path, duration, max_frames, names, live, screenshot,
     live_ctx = Live(view(), console=console, refresh_per_second=4, transient=False) if live else None
     last_draw = 0.0
     was_connected = True
+    main = threading.current_thread() is threading.main_thread()
+    term = signal.signal(signal.SIGTERM, _stop) if main else None  # kill, timeout: stop as Ctrl-C does
     try:
         if live_ctx:
             live_ctx.start()
@@ -61,6 +69,8 @@ def watch(port, baud, csv_path, duration, max_frames, names, live, screenshot,
     except KeyboardInterrupt:
         pass
     finally:
+        if main:
+            signal.signal(signal.SIGTERM, term)
         if live_ctx:
             live_ctx.update(view())
             live_ctx.stop()

@@ -89,7 +89,7 @@ def render(ms: MonitorState, stats: Stats, port: str, baud: int, duration: float
         f"[bold]{ms.rate():5.1f}[/] frames/s",
     )
     errs = Table.grid(padding=(0, 2))
-    for _ in range(6):
+    for _ in range(7):
         errs.add_column()
     crc_style = "bold red" if stats.crc_errors else "green"
     errs.add_row(
@@ -98,6 +98,8 @@ def render(ms: MonitorState, stats: Stats, port: str, baud: int, duration: float
         f"dropped {stats.dropped}",
         f"malformed {stats.malformed}",
         f"dup {stats.duplicates}",
+        Text(f"other protocol {stats.bad_version + stats.unknown_type}",
+             style="bold red" if stats.bad_version + stats.unknown_type else ""),
         f"bytes {stats.bytes}",
     )
     last = Table(box=None, show_header=True, header_style="bold", pad_edge=False)
@@ -130,5 +132,6 @@ def summary_line(ms: MonitorState, stats: Stats, link_reconnects: int) -> str:
     return (
         f"monitor: {stats.frames} frames ({ms.telemetry} telemetry) in {elapsed:.1f} s ({avg:.1f}/s), "
         f"{stats.crc_errors} CRC errors, {stats.dropped} dropped, {stats.malformed} malformed, "
-        f"{stats.duplicates} duplicates, {link_reconnects} reconnects"
+        f"{stats.duplicates} duplicates, {stats.bad_version} of another protocol version, "
+        f"{stats.unknown_type} of an unknown type, {link_reconnects} reconnects"
     )
