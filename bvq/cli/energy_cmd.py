@@ -8,10 +8,11 @@ import json
 import click
 
 from bvq.errors import BvqError
+from bvq.experiments import MAX_JOBS
+from bvq.learn.layouts import EVAL_STRIDE
 
 ALL_CONTROLLERS = ("classical_bv", "qbv_int8", "wall_follow", "potential_fields", "dwa", "astar")
 SCENARIOS = ("static", "dynamic", "noisy")
-MAX_JOBS = 64  #: more worker processes than this only thrash a workstation
 
 
 @click.group("energy")
@@ -55,7 +56,7 @@ def _names(text: str, what: str) -> list[str]:
 @command.command("report")
 @click.option("--controllers", default=",".join(ALL_CONTROLLERS), show_default=True)
 @click.option("--scenarios", default=",".join(SCENARIOS), show_default=True)
-@click.option("--trials", type=click.IntRange(2, 100_000), default=30, show_default=True)
+@click.option("--trials", type=click.IntRange(2, EVAL_STRIDE), default=30, show_default=True)
 @click.option("--seed", "eval_seed", type=click.IntRange(min=0), default=0, show_default=True,
               help="evaluation seed (unseen layouts, as bvq evaluate)")
 @click.option("--policy", "policy_paths", type=click.Path(dir_okay=False, exists=True), multiple=True,
@@ -113,7 +114,7 @@ def report_cmd(controllers, scenarios, trials, eval_seed, policy_paths, jobs, pl
 @click.option("--b", "pol_b", type=click.Path(dir_okay=False, exists=True), required=True,
               help="policy file to compare against (e.g. the paper variant)")
 @click.option("--scenarios", default="static", show_default=True)
-@click.option("--trials", type=click.IntRange(2, 100_000), default=100, show_default=True)
+@click.option("--trials", type=click.IntRange(2, EVAL_STRIDE), default=100, show_default=True)
 @click.option("--seed", "eval_seed", type=click.IntRange(min=0), default=0, show_default=True)
 @click.option("--quantized/--float", default=True, show_default=True, help="decide with the int8 table")
 @click.option("--jobs", type=click.IntRange(1, MAX_JOBS), default=1, show_default=True, help="worker processes")

@@ -6,6 +6,8 @@ import json
 
 import click
 
+from bvq.learn.layouts import EVAL_STRIDE
+
 
 def _fmt_ci(m) -> str:
     return "n/a" if m is None else f"{m[0]:.2f} [{m[1]:.2f}, {m[2]:.2f}]"
@@ -15,7 +17,7 @@ def _fmt_ci(m) -> str:
 @click.option("--policy", "policy_path", type=click.Path(dir_okay=False), default=None,
               help="policy file [default: the packaged bvq/data/default_policy.json]")
 @click.option("--scenario", default="static", show_default=True, help="static, dynamic or noisy")
-@click.option("--trials", type=click.IntRange(min=2, max=100_000), default=100, show_default=True)
+@click.option("--trials", type=click.IntRange(2, EVAL_STRIDE), default=100, show_default=True)
 @click.option("--quantized", is_flag=True, help="decide with the int8 table (what the robot runs)")
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
               help="evaluation seed: picks the block of unseen layouts")

@@ -8,6 +8,8 @@ import sys
 
 import click
 
+from bvq.experiments import MAX_JOBS
+
 
 @click.command("experiment")
 @click.option("--config", "config_path", type=click.Path(dir_okay=False), default=None,
@@ -15,8 +17,8 @@ import click
 @click.option("-o", "--output", default="results", show_default=True, type=click.Path(file_okay=False),
               help="output folder (its cache/ subfolder makes a rerun resume)")
 @click.option("--quick", is_flag=True, help="smoke run: the plan's [quick] overrides (a few trials, short training)")
-@click.option("-j", "--jobs", type=click.IntRange(1, 64), default=None,
-              help="worker processes, at most 64 [default: all cores]")
+@click.option("-j", "--jobs", type=click.IntRange(1, MAX_JOBS), default=None,
+              help=f"worker processes, at most {MAX_JOBS} [default: all cores]")
 @click.option("--no-progress", is_flag=True, help="no progress bar")
 def command(config_path, output, quick, jobs, no_progress):
     """Run every controller in every scenario (resumable, in parallel) and write report.md, CSVs, figures."""
