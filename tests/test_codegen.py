@@ -4,13 +4,20 @@ import doctest
 
 import pytest
 
-from bvq.codegen import cemit, core, export as ex, mega
+from bvq.boards import BARE_CORE, BoardOptions, all_boards, get_board, names, target_of
+from bvq.boards.avr import ArduinoAvrBoard
+from bvq.codegen import cemit, core, export as ex
 from bvq.codegen.core import state_label
 from bvq.errors import BvqError
 from bvq.pipeline.actions import ACTION_SETS, Reflex
 from bvq.pipeline.encoders import ENCODERS
 from bvq.verify.random_policy import make as make_random_policy
 from toolchain import require
+
+#: every board with a firmware loop, and every Arduino AVR board (pins, timers), from the registry
+TICKING = names(lambda b: b.ticks)
+ARDUINO = [b for b in all_boards() if isinstance(b, ArduinoAvrBoard)]
+MEGA = get_board("arduino-mega")
 
 VARIANTS = [(e, a, r) for e in ENCODERS for a in ACTION_SETS for r in (None, Reflex(2.0, 300))]
 
@@ -44,55 +51,72 @@ def test_core_doctests():
 @pytest.mark.parametrize("bad", ["", "1abc", "a-b", "int", "while", "__x", "_Foo", "é"])
 def test_names_must_be_c_identifiers(bad):
     with pytest.raises(BvqError):
-        ex.render_files(random_policy(), "c-header", ex.ExportOptions(name=bad))
+        ex.render_files(random_policy(), BARE_CORE, ex.ExportOptions(name=bad))
 
 
-def test_pins_validated():
-    for pins in (mega.MotorPins(pwm_left=22), mega.MotorPins(in1_left=5), mega.MotorPins(stby=54),
-                 mega.MotorPins(pwm_right=99)):
-        with pytest.raises(BvqError):
-            ex.render_files(random_policy(), "arduino-mega", ex.ExportOptions(pins=pins))
+@pytest.mark.parametrize("board", ARDUINO, ids=lambda b: b.name)
+def test_pins_validated(board):
+    d = board.default_pins
+    analog = next(p for p, why in board.reserved.items() if "Sharp" in why)
+    bad = [{"pwm_left": d.in1_left}, {"in1_left": d.pwm_left}, {"stby": analog}, {"pwm_right": 99},
+           {"in2_right": d.in1_right}, {"brake": 3}, {"stby": -2}]
+    for pins in bad:
+        with pytest.raises(BvqError, match=board.name):
+            ex.render_files(random_policy(), board.name, ex.ExportOptions(board=BoardOptions(pins=pins)))
 
 
 @pytest.mark.parametrize("pwm,timer", [((5, 6), "5"), ((44, 45), "4"), ((46, 6), "3"), ((46, 2), "4"),
                                        ((44, 7), "3"), ((11, 12), "5")])
 def test_cycle_counter_is_a_timer_no_motor_uses(pwm, timer):
-    pins = mega.MotorPins(pwm_left=pwm[0], pwm_right=pwm[1])
-    assert mega.cycle_timer(pins) == timer
-    ino = ex.render_files(random_policy(), "arduino-mega", ex.ExportOptions(pins=pins))[0]["bvq_robot/bvq_robot.ino"]
+    opts = ex.ExportOptions(board=BoardOptions(pins={"pwm_left": pwm[0], "pwm_right": pwm[1]}))
+    assert MEGA.cycle_timer(MEGA.motor_pins(opts.board)) == timer
+    ino = ex.render_files(random_policy(), MEGA.name, opts)[0]["bvq_robot/bvq_robot.ino"]
     assert f"TCNT{timer}\n" in ino and f"TCCR{timer}B = _BV(CS{timer}0);" in ino
     assert all(f"TCCR{t}A = " not in ino for t in "1345" if t != timer)
 
 
-def test_cycle_counter_never_takes_a_motor_pin():
-    pwm = [p for p, v in mega.PINS.items() if v[2]]
+@pytest.mark.parametrize("board", ARDUINO, ids=lambda b: b.name)
+def test_cycle_counter_never_takes_a_motor_pin(board):
+    pwm = board.pwm_pins()
+    ok = 0
     for left in pwm:
         for right in pwm:
             if left != right:
-                t = mega.cycle_timer(mega.MotorPins(pwm_left=left, pwm_right=right))
-                assert left not in mega.timer_pins(t) and right not in mega.timer_pins(t)
-    assert mega.timer_pins("5") == [44, 45, 46]
+                pins = board.default_pins.__class__(**{**board.default_pins.all(), "pwm_left": left, "pwm_right": right,
+                                                       "stby": -1})
+                try:
+                    t = board.cycle_timer(pins)
+                except BvqError as e:  # the Uno's one 16-bit timer drives 9 and 10
+                    assert {left, right} & set(board.timer_pins(board.cycle_timers[0])) and "timer" in str(e)
+                    continue
+                assert left not in board.timer_pins(t) and right not in board.timer_pins(t)
+                ok += 1
+    assert ok > 0
+    assert MEGA.timer_pins("5") == [44, 45, 46]
 
 
-def test_export_layouts():
-    mega_files, qz = ex.render_files(random_policy(), "arduino-mega")
-    assert {"bvq_robot/bvq_robot.ino", "bvq_robot/sketch.yaml", "bvq_robot/bvq_policy.h",
-            "bvq_robot/bvq_policy.c"} <= set(mega_files)
-    assert "default_fqbn: arduino:avr:mega:cpu=atmega2560" in mega_files["bvq_robot/sketch.yaml"]
-    stm = ex.render_files(random_policy(), "stm32f103")[0]
-    assert {"Makefile", "README.md", "stm32f103c8.ld", "src/main.c", "src/startup.c", "src/bvq_policy.c"} <= set(stm)
-    assert set(ex.render_files(random_policy(), "c-header")[0]) == {"bvq_policy.h", "bvq_policy.c"}
-    h = mega_files["bvq_robot/bvq_policy.h"]
-    assert qz.rule in h  # the int8 rule is recorded
-    c = mega_files["bvq_robot/bvq_policy.c"]
+@pytest.mark.parametrize("board", TICKING)
+def test_export_layouts(board):
+    files, qz = ex.render_files(random_policy(), board)
+    b = get_board(board)
+    core = b.core_dir("bvq_robot")
+    assert {core + "bvq_policy.h", core + "bvq_policy.c", core + "bvq_hooks.c"} <= set(files)
+    assert set(b.board_files("bvq_robot", True)) <= set(files)
+    assert qz.rule in files[core + "bvq_policy.h"]  # the int8 rule is recorded
+    c = files[core + "bvq_policy.c"]
     assert "float" not in c and "double" not in c
-    ours = [v for k, v in {**mega_files, **stm}.items() if "bvq_link" not in k and "telemetry" not in k and "port_serial" not in k]
+    ours = [v for k, v in files.items() if "bvq_link" not in k and "telemetry" not in k and "port_serial" not in k]
     assert max(len(line) for text in ours for line in text.splitlines()) <= 72  # readable on a phone
+    if isinstance(b, ArduinoAvrBoard):
+        assert f"default_fqbn: {b.build.fqbn}" in files["bvq_robot/sketch.yaml"]
+        assert b.title in files["bvq_robot/bvq_robot.ino"]
+    assert set(ex.render_files(random_policy(), BARE_CORE)[0]) == {"bvq_policy.h", "bvq_policy.c"}
 
 
-def test_export_is_deterministic():
-    a = ex.render_files(random_policy(seed=3), "stm32f103")[0]
-    b = ex.render_files(random_policy(seed=3), "stm32f103")[0]
+@pytest.mark.parametrize("board", TICKING)
+def test_export_is_deterministic(board):
+    a = ex.render_files(random_policy(seed=3), board)[0]
+    b = ex.render_files(random_policy(seed=3), board)[0]
     assert a == b
 
 
@@ -101,17 +125,17 @@ def test_export_refuses_foreign_folder(tmp_path):
     out.mkdir()
     (out / "mine.txt").write_text("precious")
     with pytest.raises(BvqError, match="--force"):
-        ex.export(random_policy(), "c-header", out)
+        ex.export(random_policy(), BARE_CORE, out)
     assert (out / "mine.txt").read_text() == "precious"
-    ex.export(random_policy(), "c-header", out, force=True)
+    ex.export(random_policy(), BARE_CORE, out, force=True)
     assert not (out / "mine.txt").exists() and (out / ex.MARKER).is_file()
-    ex.export(random_policy(seed=1), "c-header", out)  # our own folder: no --force needed
+    ex.export(random_policy(seed=1), BARE_CORE, out)  # our own folder: no --force needed
     assert sorted(p.name for p in out.iterdir()) == sorted([ex.MARKER, "bvq_policy.c", "bvq_policy.h"])
 
 
 def test_export_atomic_on_failure(tmp_path, monkeypatch):
     out = tmp_path / "out"
-    ex.export(random_policy(), "c-header", out)
+    ex.export(random_policy(), BARE_CORE, out)
     before = (out / "bvq_policy.c").read_text()
 
     def boom(*a, **k):
@@ -119,30 +143,30 @@ def test_export_atomic_on_failure(tmp_path, monkeypatch):
 
     monkeypatch.setattr(ex.os, "replace", boom)
     with pytest.raises(OSError):
-        ex.export(random_policy(seed=5), "c-header", out)
+        ex.export(random_policy(seed=5), BARE_CORE, out)
     assert (out / "bvq_policy.c").read_text() == before
     assert [p.name for p in tmp_path.iterdir()] == ["out"]  # no temp folder left behind
 
 
 def test_state_labels():
-    p = random_policy("side-contact").pipeline()
+    p = random_policy("side-contact").pipeline(MEGA.target)
     assert state_label(p, 0) == "c0 s0 d0 b0" and state_label(p, 159) == "c1 s1 d4 b7"
 
 
+#: the host and every distinct cross compiler the registry's boards use
+COMPILERS = [("gcc", ())] + sorted({(b.core_cc.cc, b.core_cc.flags) for b in all_boards() if b.core_cc})
+
+
 @pytest.mark.toolchain
-@pytest.mark.parametrize("cc,flags", [
-    ("gcc", []),
-    ("avr-gcc", ["-mmcu=atmega2560", "-Os"]),
-    ("arm-none-eabi-gcc", ["-mcpu=cortex-m3", "-mthumb", "-Os"]),
-])
+@pytest.mark.parametrize("cc,flags", COMPILERS, ids=lambda x: x if isinstance(x, str) else " ".join(x))
 def test_core_compiles_warning_free_every_variant(tmp_path, cc, flags):
     require(cc)
     import subprocess
 
     for i, (e, a, r) in enumerate(VARIANTS + [v for v, _, _ in REFLEX_PATHS]):
-        for target in ("arduino-mega", "stm32f103"):
+        for target in names(lambda b: b.target):
             d = tmp_path / f"{i}-{target}"
-            files, _ = ex.render_files(random_policy(e, a, r, seed=i), "c-header", ex.ExportOptions(header_target=target))
+            files, _ = ex.render_files(random_policy(e, a, r, seed=i), BARE_CORE, ex.ExportOptions(header_target=target))
             d.mkdir()
             for k, v in files.items():
                 (d / k).write_text(v)
@@ -162,12 +186,12 @@ def test_board_export_refuses_a_policy_that_decides_every_few_ticks(tmp_path):
     p = random_policy()
     p.training = {"decision_ticks": 5}
     save(p, tmp_path / "p.json")
-    for target in ("arduino-mega", "stm32f103"):
+    for target in TICKING:
         r = CliRunner().invoke(main, ["export", "--target", target, "--policy", str(tmp_path / "p.json"),
                                       "-o", str(tmp_path / target)])
         assert r.exit_code == 2 and "decides every 5 ticks" in r.output and len(r.output.strip().splitlines()) == 1
         assert not (tmp_path / target).exists()
-    ex.export(p, "c-header", tmp_path / "core")  # the core alone decides per call
+    ex.export(p, BARE_CORE, tmp_path / "core")  # the core alone decides per call
     assert (tmp_path / "core" / "bvq_policy.h").is_file()
 
 
@@ -178,12 +202,11 @@ def test_board_export_refuses_a_policy_trained_at_another_tick(tmp_path):
 
     p = random_policy()
     p.config = {"sim": {"dt_s": 0.01}}
-    for target in ("arduino-mega", "stm32f103"):
+    for target in TICKING:
         with pytest.raises(BvqError, match="trained at a 10 ms control tick but the .* firmware runs at 20 ms"):
             ex.export(p, target, tmp_path / target)
         assert not (tmp_path / target).exists()
     p.config = {"sim": {"dt_s": TICK_US / 1e6}}
-    files, _ = ex.render_files(p, "arduino-mega", ex.ExportOptions())
-    assert f"#define TICK_US {TICK_US}UL" in files["bvq_robot/bvq_robot.ino"]
-    files, _ = ex.render_files(p, "stm32f103", ex.ExportOptions())
-    assert f"#define TICK_HZ {TICK_HZ}u" in files["src/board.h"]
+    for target in TICKING:  # each board's loop is rendered from the one constant
+        text = "".join(ex.render_files(p, target, ex.ExportOptions())[0].values())
+        assert f"#define TICK_US {TICK_US}UL" in text or f"#define TICK_HZ {TICK_HZ}u" in text, target

@@ -4,7 +4,8 @@ import doctest
 
 import pytest
 
-from bvq.codegen import generated, telemetry
+from bvq.boards import names
+from bvq.codegen import cemit, generated, telemetry
 from bvq.codegen.defaults import DEFAULT_POLICY
 from bvq.pipeline import policy as pf
 from test_codegen import random_policy
@@ -22,7 +23,7 @@ def test_regenerate_round_trip(tmp_path):
     pol = tmp_path / "p.json"
     pf.save(random_policy(seed=8), pol)
     dirs = generated.regenerate_generated(pol, tmp_path / "gen")
-    assert [d.name for d in dirs] == ["arduino-mega", "stm32f103", "c-header"]
+    assert [d.name for d in dirs] == list(names())  # one folder per board in the registry
     assert generated.differences(pf.load(pol), tmp_path / "gen") == []
     (tmp_path / "gen" / "c-header" / "bvq_policy.c").write_text("/* edited */\n")
     assert generated.differences(pf.load(pol), tmp_path / "gen") == ["c-header/bvq_policy.c"]
@@ -38,5 +39,5 @@ def test_generated_lines_fit_a_phone():
 
 def test_telemetry_header_wraps_every_comment():
     assert doctest.testmod(telemetry).failed == 0
-    long = [ln for ln in telemetry.render_telemetry_header().splitlines() if len(ln) > telemetry.WIDTH]
+    long = [ln for ln in telemetry.render_telemetry_header().splitlines() if len(ln) > cemit.WIDTH]
     assert not long, long

@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from bvq.boards import target_of
 from bvq.controllers.dwa import clearance, rollout
 from bvq.controllers.geometry import DriveParams, box_distance, vw_to_pwm
 from bvq.controllers.potential_fields import attraction, repulsion
@@ -64,7 +65,7 @@ def _steer_table():
     """A hand-made Q-table for the paper pipeline: turn toward the goal sector, else forward."""
     from bvq.pipeline.spec import build_pipeline
 
-    p = build_pipeline()
+    p = build_pipeline(target=target_of("arduino-mega"))
     q = []
     for s in range(p.n_states):
         b = s % 8  # bearing sector: 0 ahead, 1..3 left, 4 behind, 5..7 right

@@ -6,6 +6,7 @@ import json
 
 from click.testing import CliRunner
 
+from bvq.boards import target_of
 from bvq.cli import main
 from bvq.pipeline import policy as pf
 
@@ -89,7 +90,7 @@ def test_energy_cost_changes_the_update_but_not_the_logged_reward():
     from bvq.sim.world import World
 
     cfg = apply_overrides(SimConfig(), {"max_steps": 60})
-    pipe = build_pipeline()
+    pipe = build_pipeline(target=target_of("arduino-mega"))
     plain = qlearn.train([World(cfg, pipe)], pipe, qlearn.TrainConfig(episodes=3, eps_end=1.0), seed=1)
     costly = qlearn.train([World(cfg, pipe)], pipe, qlearn.TrainConfig(episodes=3, eps_end=1.0, energy_cost=4.0),
                             seed=1)

@@ -6,6 +6,7 @@ import json
 
 from click.testing import CliRunner
 
+from bvq.boards import target_of
 from bvq.cli import main
 from bvq.controllers.classical_bv import ClassicalBV
 from bvq.controllers.qbv import QBV
@@ -35,7 +36,7 @@ def test_classical_bv_crossed_inhibition_and_goal_bias():
 
 
 def test_qbv_decides_through_the_reference_and_holds_between_decisions():
-    p = build_pipeline()
+    p = build_pipeline(target=target_of("arduino-mega"))
     q = [[(s * 7 + a * 3) % 5 - 2.0 for a in range(4)] for s in range(40)]
     ctl = QBV(p, q, decision_ticks=3)
     ctl.reset(None)
@@ -50,7 +51,7 @@ def test_qbv_decides_through_the_reference_and_holds_between_decisions():
 
 
 def test_qbv_int8_and_reflex_between_decisions():
-    p = build_pipeline(reflex=Reflex(2.0, 300))
+    p = build_pipeline(reflex=Reflex(2.0, 300), target=target_of("arduino-mega"))
     q = [[0.0, 1.0, 0.5, 0.25] for _ in range(40)]
     ctl = QBV(p, q, decision_ticks=2, quantized=True)
     assert ctl.q[0] == [-127, 0, -64, -95] and ctl.memory_bytes() < 1024  # per-row advantages

@@ -1,11 +1,13 @@
-"""The whole firmware: the Mega sketch builds and drives the right registers in simavr, the STM32
-project builds with its Makefile, the footprint is read from the ELF, the CLI ties it together."""
+"""The whole firmware: every Arduino AVR board's sketch builds and drives the right registers in
+simavr, the Makefile projects build, the footprint is read from the ELF for every board with a
+build, the CLI ties it together."""
 
 import pytest
 from click.testing import CliRunner
 
 from bvq.cli import main
-from bvq.codegen import mega
+from bvq.boards import all_boards, get_board
+from bvq.boards.avr import MotorPins
 from bvq.codegen.export import export
 from bvq.pipeline.actions import Reflex
 from bvq.pipeline.policy import save
@@ -20,15 +22,20 @@ def _need_sketch():
     require_file("/usr/include/simavr/sim_avr.h", "libsimavr-dev")
 
 
+BUILT = [b for b in all_boards() if b.build is not None]
+#: (board, variant, pins): the defaults on every sketch board, and L298N-style wiring (no standby)
+#: with reverse-capable actions and the reflex: on the Mega on timer 5's pins, on the Uno on timer 2's
+SKETCH_RUNS = [(b.name, ("paper", "paper", None), None) for b in firmware.sketch_boards()] + [
+    ("arduino-mega", ("side-contact", "spin-reverse", Reflex(3.0, 350)), MotorPins(44, 45, 30, 31, 32, 33, -1)),
+    ("arduino-uno", ("side-contact", "spin-reverse", Reflex(3.0, 350)), MotorPins(3, 11, 4, 7, 8, 12, -1)),
+]
+
+
 @pytest.mark.toolchain
-@pytest.mark.parametrize("variant,pins", [
-    (("paper", "paper", None), mega.MotorPins()),
-    # L298N-style wiring on timer 5 pins, no standby; reverse-capable actions and the reflex
-    (("side-contact", "spin-reverse", Reflex(3.0, 350)), mega.MotorPins(44, 45, 30, 31, 32, 33, -1)),
-])
-def test_sketch_in_simavr_drives_what_reference_decides(tmp_path, variant, pins):
+@pytest.mark.parametrize("board,variant,pins", SKETCH_RUNS, ids=lambda x: x if isinstance(x, str) else None)
+def test_sketch_in_simavr_drives_what_reference_decides(tmp_path, board, variant, pins):
     _need_sketch()
-    ticks, elf = firmware.run_sketch(random_policy(*variant, seed=5), tmp_path, pins)
+    ticks, elf = firmware.run_sketch(random_policy(*variant, seed=5), tmp_path, pins, board=board)
     assert len(ticks) == sum(n for _, _, n in firmware.SCENARIO)
     for t in ticks:
         assert t.decision_ok and t.bearing_ok and t.pins_ok, t
@@ -46,44 +53,59 @@ def test_sketch_in_simavr_drives_what_reference_decides(tmp_path, variant, pins)
 
 
 @pytest.mark.toolchain
-def test_stm32_project_builds_with_its_makefile(tmp_path):
-    require("arm-none-eabi-gcc", "make")
+@pytest.mark.parametrize("board", [b for b in BUILT if b.build.kind == "make"], ids=lambda b: b.name)
+def test_makefile_projects_build(tmp_path, board):
+    require(*board.build.tools)
     out = tmp_path / "stm"
-    export(random_policy("paper-contact", "both-sharp", Reflex(1.0, 250)), "stm32f103", out)
-    elf = firmware.build_stm32(out, "bvq_robot")
+    export(random_policy("paper-contact", "both-sharp", Reflex(1.0, 250)), board.name, out)
+    elf = firmware.build(board, out, "bvq_robot", tmp_path / "obj")
     assert elf.is_file() and (out / "bvq_robot.bin").stat().st_size > 500
-    fp = footprint.read_elf(elf, "stm32f103")
+    fp = footprint.read_elf(elf, board.name)
     assert not fp.problems()
     kinds = {i.symbol: i for i in fp.items}
     assert kinds["bvq_q"].size == 80 * 5 and kinds["bvq_q"].where == "flash"
 
 
 @pytest.mark.toolchain
-def test_footprint_mega_measured_and_budget(tmp_path):
-    require("arduino-builder", "avr-gcc")
+@pytest.mark.parametrize("board", BUILT, ids=lambda b: b.name)
+def test_footprint_measured_and_budget(tmp_path, board):
+    require(*board.build.tools)
     pol = random_policy()
-    fp = footprint.measure(pol, "arduino-mega", tmp_path)
-    assert fp.measured and not fp.problems()
+    fp = footprint.measure(pol, board.name, tmp_path)
+    assert fp.measured and not fp.problems(), fp.problems()
     by = {i.symbol: i for i in fp.items}
     assert by["bvq_q"].size == 160 and by["bvq_q"].where == "flash"
     assert by["bvq_lut"].size == 130 and by["bvq_lut"].where == "flash"
     assert by["bvq_now"].where == "RAM"
     assert fp.controller < 1024 and fp.flash_total > fp.controller
-    # the computed (no compiler) sizes agree with the measured ones
-    comp = {i.symbol: i.size for i in footprint.computed(pol, "arduino-mega").items}
-    assert all(comp[k] == by[k].size for k in comp)
+    assert fp.ram_total + footprint.STACK_RESERVE <= board.mcu.ram_bytes
+    print(f"\n{footprint.report(fp)}")
+    # the computed (no compiler) table and tick-record sizes agree with the measured ones
+    comp = {i.symbol: i.size for i in footprint.computed(pol, board).items}
+    assert all(comp[k] == by[k].size for k in comp if k in by)
 
 
 def test_footprint_flags_tables_in_ram_and_overbudget():
     fp = footprint.Footprint("arduino-mega", True, [footprint.Item("bvq_q", "Q-table", 1200, "RAM")])
     probs = fp.problems()
     assert any("budget" in p for p in probs) and any("PROGMEM" in p for p in probs)
+    assert all(p.startswith("arduino-mega: ") for p in probs)
+
+
+def test_footprint_flags_a_firmware_over_the_unos_ram():
+    """2 KB of RAM: static data that leaves no room for the stack is refused, naming the board and the limit."""
+    fp = footprint.Footprint("arduino-uno", True, [footprint.Item("bvq_q", "Q-table", 160, "flash")],
+                             flash_total=9000, ram_total=1700)
+    (p,) = fp.problems()
+    assert p == "arduino-uno: 1700 B of static RAM leaves less than the 512 B stack reserve of its 2048 B"
+    assert not footprint.Footprint("arduino-mega", True, [], flash_total=9000, ram_total=1700).problems()
 
 
 def test_footprint_without_compiler_says_not_measured(monkeypatch):
     monkeypatch.setattr(footprint.tools, "missing", lambda *t: list(t))
-    fp = footprint.measure(random_policy(), "arduino-mega")
-    assert not fp.measured and "NOT MEASURED" in footprint.report(fp)
+    for b in BUILT:
+        fp = footprint.measure(random_policy(), b.name)
+        assert not fp.measured and "NOT MEASURED" in footprint.report(fp)
 
 
 def test_cli_export_and_refusal(tmp_path):

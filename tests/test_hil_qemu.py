@@ -18,6 +18,7 @@ import time
 import pytest
 from click.testing import CliRunner
 
+from bvq.boards import all_boards
 from bvq.cli import main
 from bvq.codegen.export import export
 from bvq.pipeline import policy as pf
@@ -28,23 +29,29 @@ from toolchain import hil_policy, require
 pytestmark = pytest.mark.toolchain
 
 
-@pytest.fixture(scope="module")
-def board(tmp_path_factory):
-    require("arm-none-eabi-gcc", "make", "qemu-system-arm")
-    from bvq.verify.firmware import build_stm32_emu
+#: the boards whose firmware runs in QEMU, from the registry
+QEMU_BOARDS = [b for b in all_boards() if b.emulator and b.emulator.kind == "qemu"]
 
-    d = tmp_path_factory.mktemp("hilqemu")
+
+@pytest.fixture(scope="module", params=QEMU_BOARDS, ids=lambda b: b.name)
+def board(request, tmp_path_factory):
+    require("arm-none-eabi-gcc", "make", "qemu-system-arm")
+    from bvq.verify.firmware import build_emulator_image
+
+    b = request.param
+    d = tmp_path_factory.mktemp(f"hilqemu-{b.name}")
     pol = hil_policy()
     pf.save(pol, d / "policy.json")
-    export(pol, "stm32f103", d / "fw")
-    return {"dir": d, "policy": pol, "elf": build_stm32_emu(d / "fw")}
+    export(pol, b.name, d / "fw")
+    return {"dir": d, "policy": pol, "elf": build_emulator_image(b, d / "fw"), "board": b,
+            "machine": b.emulator.machine}
 
 
 def test_monitor_reads_500_frames_from_qemu(board, tmp_path):
     from bvq.hil.qemu import QemuBoard
     from bvq.telemetry.csvlog import read_log as read_csv
 
-    with QemuBoard(board["elf"], tmp_path / "qemu.out") as b:
+    with QemuBoard(board["machine"], board["elf"], tmp_path / "qemu.out") as b:
         r = CliRunner().invoke(main, ["monitor", "--port", b.port, "--frames", "500", "--duration", "40",
                                       "--csv", str(tmp_path / "t.csv"), "--no-live"])
     assert r.exit_code == 0, r.output
@@ -52,7 +59,7 @@ def test_monitor_reads_500_frames_from_qemu(board, tmp_path):
     line = next(ln for ln in r.output.splitlines() if "frames (" in ln)
     assert "(500 telemetry)" in line and " 0 CRC errors" in line and " 0 dropped" in line, line
     rows = read_csv(tmp_path / "t.csv")
-    pipe = board["policy"].pipeline("stm32f103")
+    pipe = board["policy"].pipeline(board["board"].target)
     q8 = quantize(board["policy"].q).q8
     for i in range(len(rows["seq"])):  # the board's decisions are the reference's (12-bit ADC, duty 0..1000)
         d = reference.decide(pipe, q8, int(rows["adc_l"][i]), int(rows["adc_r"][i]), int(rows["bearing"][i]),
@@ -73,9 +80,9 @@ def test_monitor_reads_500_frames_from_qemu(board, tmp_path):
 def test_hil_episode_through_qemu_matches_python(board, tmp_path):
     from bvq.hil.qemu import QemuBoard
 
-    with QemuBoard(board["elf"], tmp_path / "qemu.out") as b:
+    with QemuBoard(board["machine"], board["elf"], tmp_path / "qemu.out") as b:
         r = CliRunner().invoke(main, ["hil", "--port", b.port, "--policy", str(board["dir"] / "policy.json"),
-                                      "--target", "stm32f103", "--scenario", "static", "--seed", "3",
+                                      "--target", board["board"].name, "--scenario", "static", "--seed", "3",
                                       "--max-steps", "300"])
     assert r.exit_code == 0, r.output
     print("\n" + r.output)
@@ -92,7 +99,7 @@ def test_hil_timeout_stops_the_motors_in_qemu(board, tmp_path):
     from bvq.telemetry.link import Link
 
     log = tmp_path / "unimp.log"
-    with QemuBoard(board["elf"], tmp_path / "qemu.out", unimp_log=log) as b:
+    with QemuBoard(board["machine"], board["elf"], tmp_path / "qemu.out", unimp_log=log) as b:
         link = Link(b.port, 115200)
         hil = HilController(link, 1000)
         hil.reset(None)

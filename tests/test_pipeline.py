@@ -10,7 +10,9 @@ from bvq.pipeline import sharp
 from bvq.pipeline.actions import Reflex, round_half_away
 from bvq.pipeline.encoders import Encoder, Feature, validate
 from bvq.pipeline.spec import build_pipeline
-from bvq.pipeline.targets import TARGETS
+from bvq.boards import DEFAULT_BOARD, names, target_of
+
+T = target_of(DEFAULT_BOARD)
 
 
 @pytest.mark.parametrize("cm,volts", list(zip(sharp.DATASHEET_CM, sharp.DATASHEET_V)))
@@ -32,9 +34,9 @@ def test_fold_back_makes_close_objects_read_far():
     assert sharp.far_branch_distance(v3) > 10.0  # 3 cm reads as more than 10 cm
 
 
-@pytest.mark.parametrize("name", sorted(TARGETS))
+@pytest.mark.parametrize("name", names(lambda b: b.target))
 def test_lut_monotone_and_close_to_inverse(name):
-    p = build_pipeline(target=name)
+    p = build_pipeline(target=target_of(name))
     t = p.target
     assert len(p.lut) == 65 and all(a >= b for a, b in zip(p.lut, p.lut[1:]))
     worst = 0.0
@@ -67,11 +69,11 @@ def test_bearing_bins_at_every_boundary():
 
 
 def test_paper_state_layout():
-    p = build_pipeline()
+    p = build_pipeline(target=T)
     assert p.n_states == 40 and p.n_actions == 4
     assert ref.encode(p, 150, 900, 8192, 0) == 1 * 8 + 1
     assert ref.encode(p, 900, 450, 0, 1) == 4 * 8 + 0  # contact flag ignored by the paper encoder
-    pc = build_pipeline("paper-contact")
+    pc = build_pipeline("paper-contact", target=T)
     assert ref.encode(pc, 900, 450, 0, 1) == 40 + 32
 
 
@@ -82,20 +84,20 @@ def test_argmax_ties_go_low():
 
 
 def test_duties_and_reflex():
-    p = build_pipeline()
+    p = build_pipeline(target=T)
     assert p.duties == ((204, 204), (128, 204), (204, 128), (77, 204))
     assert round_half_away(-2.5) == -3 and round_half_away(2.5) == 3
-    r = build_pipeline(reflex=Reflex(gain=2.0, range_mm=300))
+    r = build_pipeline(reflex=Reflex(gain=2.0, range_mm=300), target=T)
     assert r.reflex_gain_q8 == round(2.0 * 255 * 256 / 1000)
     # obstacle at 100 mm on the left slows the right wheel only
     left, right = ref.duty(r, 0, 100, 800)
     assert left == 204 and right == 204 - ((r.reflex_gain_q8 * 200) >> 8)
     # saturates at -pwm_max
-    assert ref.duty(build_pipeline(reflex=Reflex(gain=50.0, range_mm=400)), 0, 70, 800)[1] == -255
+    assert ref.duty(build_pipeline(reflex=Reflex(gain=50.0, range_mm=400), target=T), 0, 70, 800)[1] == -255
 
 
 def test_decide_end_to_end():
-    p = build_pipeline()
+    p = build_pipeline(target=T)
     q = [[0.0] * 4 for _ in range(40)]
     q[4 * 8 + 0][2] = 1.0
     d = ref.decide(p, q, 0, 0, 0)
@@ -108,11 +110,11 @@ def test_invalid_encoders_refused():
     with pytest.raises(BvqError):
         validate(Encoder("x", (Feature("dmin", (200, 100)),), ""))
     with pytest.raises(BvqError):
-        build_pipeline(target="esp32")
+        target_of("esp32")
 
 
 def test_adc_code_truncates_and_clips():
-    t = TARGETS["arduino-mega"]
+    t = T
     assert t.adc_code(0.0) == 0 and t.adc_code(-1) == 0
     assert t.adc_code(5.0) == 1023 and t.adc_code(2.5) == 512
     assert t.adc_code(2.5 - 1e-6) == 511

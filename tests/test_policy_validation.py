@@ -11,6 +11,7 @@ import pytest
 from click.testing import CliRunner
 from test_cli_errors import _one_line_error
 
+from bvq.boards import target_of
 from bvq.cli import main
 from bvq.codegen.export import render_files
 from bvq.codegen.core import reflex_mul
@@ -150,12 +151,12 @@ def test_reflex_must_fit_the_c_core(tmp_path, reflex, needle):
 def test_a_negative_gain_reflex_is_still_supported(tmp_path):
     """The C core has a signed 32-bit product for it (an excitatory "lover" reflex)."""
     p = pf.load(_resigned(tmp_path, _set("reflex", {"gain": -100.0, "range_mm": 65535})))
-    assert reflex_mul(p.pipeline("stm32f103")) == "s32"
+    assert reflex_mul(p.pipeline(target_of("stm32f103"))) == "s32"
 
 
 def test_the_c_core_refuses_a_reflex_product_over_32_bits():
     with pytest.raises(BvqError, match="32-bit product"):
-        reflex_mul(build_pipeline("wide", "veer", Reflex(-1e4, 65535), "stm32f103"))
+        reflex_mul(build_pipeline("wide", "veer", Reflex(-1e4, 65535), target=target_of("stm32f103")))
 
 
 @pytest.mark.parametrize("fqbn", ['a"b\nc: [x', "arduino:avr", "arduino:avr:mega:cpu atmega2560"])

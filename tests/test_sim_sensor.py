@@ -8,6 +8,7 @@ from dataclasses import replace
 
 import pytest
 
+from bvq.boards import target_of
 from bvq.pipeline import reference, sharp
 from bvq.sim import World, load_config
 
@@ -24,7 +25,7 @@ def _facing_wall_world(noise_pct=0.0, target="arduino-mega"):
     )
     from bvq.pipeline.spec import build_pipeline
 
-    w = World(cfg, build_pipeline(target=target))
+    w = World(cfg, build_pipeline(target=target_of(target)))
     w.reset(0)
     return w
 

@@ -7,6 +7,7 @@ from dataclasses import replace
 
 import pytest
 
+from bvq.boards import target_of
 from bvq.errors import BvqError
 from bvq.pipeline import reference
 from bvq.pipeline.spec import build_pipeline
@@ -144,9 +145,9 @@ def test_sensors_hold_between_updates_at_the_datasheet_period():
 
 def test_pipeline_target_must_match_config():
     with pytest.raises(BvqError, match="sensor.target"):
-        World(load_config("static"), build_pipeline(target="stm32f103"))
+        World(load_config("static"), build_pipeline(target=target_of("stm32f103")))
     cfg = load_config("static")
-    w = World(replace(cfg, sensor=replace(cfg.sensor, target="stm32f103")), build_pipeline(target="stm32f103"))
+    w = World(replace(cfg, sensor=replace(cfg.sensor, target="stm32f103")), build_pipeline(target=target_of("stm32f103")))
     s = w.reset(0)
     assert 0 <= s.adc_left <= 4095
 
@@ -184,7 +185,7 @@ def test_inlined_adc_equals_target_adc_code():
 
     for target in ("arduino-mega", "stm32f103"):
         cfg = load_config("static")
-        w = World(replace(cfg, sensor=replace(cfg.sensor, target=target)), build_pipeline(target=target))
+        w = World(replace(cfg, sensor=replace(cfg.sensor, target=target)), build_pipeline(target=target_of(target)))
         w.reset(0)
         t = w.pipeline.target
         rnd = random.Random(1)

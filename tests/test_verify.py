@@ -2,6 +2,7 @@
 
 import pytest
 
+from bvq.boards import BARE_CORE, DEFAULT_BOARD, target_of
 from bvq.pipeline import deadreckon
 from bvq.pipeline.actions import Reflex
 from bvq.pipeline.quantize import quantize
@@ -10,14 +11,24 @@ from bvq.verify.expected import Shortcut, random_vectors, self_check
 from test_codegen import REFLEX_PATHS, VARIANTS, random_policy
 from toolchain import require, require_file
 
-SMALL = bitexact.Sizes(full_grid_10bit=False, random_12bit=20_000, random_avr=2_000, random_arm=2_000, self_check=2_000)
+SMALL = bitexact.Sizes(full_grid_10bit=False, random_host=20_000, random_emulated=2_000, self_check=2_000)
+#: one board per distinct pipeline (ADC, PWM), from the registry
+PIPELINES = [boards[0].name for _, boards in bitexact.pipeline_groups()]
+#: one board per distinct (compiler, emulator), from the registry
+EMULATED = [b.name for _, boards in bitexact.pipeline_groups() for b in bitexact.emulated(boards)]
+MEGA = target_of(DEFAULT_BOARD)
 
 
-@pytest.mark.parametrize("target", ["arduino-mega", "stm32f103"])
+def test_the_registry_gives_both_adcs_and_three_emulated_mcus():
+    assert {target_of(b).adc_bits for b in PIPELINES} == {10, 12}
+    assert len(EMULATED) == 3  # atmega2560 and atmega328p in simavr, the Cortex-M3 in QEMU
+
+
+@pytest.mark.parametrize("target", PIPELINES)
 @pytest.mark.parametrize("variant", VARIANTS, ids=lambda v: f"{v[0]}-{v[1]}-{'reflex' if v[2] else 'plain'}")
 def test_shortcut_is_reference_decide(variant, target):
     pol = random_policy(*variant, seed=11)
-    sc = Shortcut(pol.pipeline(target), quantize(pol.q).q8)
+    sc = Shortcut(pol.pipeline(target_of(target)), quantize(pol.q).q8)
     v = random_vectors(sc.p, 1500, seed=2)
     b = bitexact.boundary_vectors(sc.p, sc.mm)
     v += [tuple(x) for x in b[:: max(1, len(b) // 1500)].tolist()]
@@ -25,7 +36,7 @@ def test_shortcut_is_reference_decide(variant, target):
 
 
 def test_boundaries_cover_every_edge():
-    p = random_policy(reflex=Reflex(2.0, 300)).pipeline()
+    p = random_policy(reflex=Reflex(2.0, 300)).pipeline(MEGA)
     sc = Shortcut(p, quantize(random_policy().q).q8)
     codes = set(bitexact.boundary_codes(p, sc.mm))
     for c in range(p.target.adc_max):
@@ -51,8 +62,8 @@ def test_host_c_matches_on_sampled_domain_all_variants(tmp_path):
     _need_host()
     for i, v in enumerate(VARIANTS):
         pol = random_policy(*v, seed=i)
-        for target in ("arduino-mega", "stm32f103"):
-            sc = Shortcut(pol.pipeline(target), quantize(pol.q).q8)
+        for target in PIPELINES:
+            sc = Shortcut(pol.pipeline(target_of(target)), quantize(pol.q).q8)
             w = tmp_path / f"{i}-{target}"
             core = bitexact._core(pol, target, w)
             row = bitexact.check_host_sampled(sc, core, w, 5_000, i, cross=False)
@@ -64,8 +75,8 @@ def test_planted_bug_is_caught(tmp_path):
     """Ties to the highest index instead of the lowest: verify must see it."""
     _need_host()
     pol = random_policy(seed=4)
-    sc = Shortcut(pol.pipeline("arduino-mega"), quantize(pol.q).q8)
-    core = bitexact._core(pol, "arduino-mega", tmp_path)
+    sc = Shortcut(pol.pipeline(MEGA), quantize(pol.q).q8)
+    core = bitexact._core(pol, DEFAULT_BOARD, tmp_path)
     c = (core / "bvq_policy.c").read_text()
     assert "if (v > top) {" in c
     (core / "bvq_policy.c").write_text(c.replace("if (v > top) {", "if (v >= top) {"))
@@ -84,9 +95,10 @@ def test_full_verify_path_paper_policy(tmp_path):
     assert all(r.status == "ok" and r.mismatches == 0 for r in rows), bitexact.table(rows)
     assert by["host gcc, whole domain"].vectors >= 1024 * 1024 * 8
     assert by["host gcc, boundaries + random"].vectors >= 1_000_000
-    avr = by["avr-gcc -Os, simavr atmega2560"]
-    assert avr.vectors >= 10_000 and avr.extra["decide_cycles_max"] <= 20 * 16  # required: <= 20 us
-    arm = by["arm-none-eabi-gcc -Os, qemu cortex-m3"]
+    for mcu in ("atmega2560", "atmega328p"):  # required: decide <= 20 us at 16 MHz
+        avr = by[f"avr-gcc -Os, simavr {mcu}"]
+        assert avr.vectors >= 10_000 and avr.extra["decide_cycles_max"] <= 20 * 16
+    arm = by["arm-none-eabi-gcc -Os, qemu stm32vldiscovery"]
     assert arm.vectors >= 10_000 and 20 < arm.extra["decide_instructions_mean"] < 400
 
 
@@ -100,15 +112,16 @@ def test_variants_on_avr_and_arm(tmp_path):
 
 
 def _host_and_avr(pol, tmp_path):
-    """Sampled host gcc (10- and 12-bit) and simavr rows: the AVR is where int has 16 bits."""
+    """Sampled host gcc (every pipeline) and simavr rows (every AVR): the AVR is where int has 16 bits."""
     rows = []
-    for target in ("arduino-mega", "stm32f103"):
+    for target, boards in bitexact.pipeline_groups():
         sc = Shortcut(pol.pipeline(target), quantize(pol.q).q8)
-        w = tmp_path / target
-        core = bitexact._core(pol, target, w)
+        w = tmp_path / target.name
+        core = bitexact._core(pol, boards[0].name, w)
         rows.append(bitexact.check_host_sampled(sc, core, w, 5_000, 1, cross=False))
-        if target == "arduino-mega":
-            rows.append(bitexact.check_avr(sc, core, w, 2_000, 1))
+        for b in bitexact.emulated(boards):
+            if b.emulator.kind == "simavr":
+                rows.append(bitexact.check_avr(sc, core, w, 2_000, 1, b))
     return rows
 
 
@@ -121,12 +134,14 @@ def test_every_reflex_product_is_bit_exact(tmp_path, variant, mega_mul, stm32_mu
     from bvq.codegen.core import reflex_mul
 
     pol = random_policy(*variant, seed=30)
-    assert (reflex_mul(pol.pipeline("arduino-mega")), reflex_mul(pol.pipeline("stm32f103"))) == (mega_mul, stm32_mul)
+    assert (reflex_mul(pol.pipeline(MEGA)), reflex_mul(pol.pipeline(target_of("stm32f103")))) == (mega_mul, stm32_mul)
     rows = _host_and_avr(pol, tmp_path)
     assert all(r.status == "ok" and r.mismatches == 0 for r in rows), bitexact.table(rows)
     if variant[1] == "veer" and variant[2] == Reflex(3.0, 600):
         # the reflex pipeline likely to ship: issue 3 requires decide <= 20 us at 16 MHz
-        assert rows[1].extra["decide_cycles_max"] <= 20 * 16, rows[1].note
+        for r in rows:
+            if "simavr" in r.check:
+                assert r.extra["decide_cycles_max"] <= 20 * 16, r.note
 
 
 @pytest.mark.toolchain
@@ -142,12 +157,12 @@ def test_steep_lut_falls_back_to_16_bit_interpolation(tmp_path, monkeypatch):
     real = spec.build_lut
     monkeypatch.setattr(spec, "build_lut", lambda t: tuple(3 * v for v in real(t)))
     pol = random_policy("paper", "veer", Reflex(3.0, 600), seed=31)
-    assert max(a - b for a, b in zip(pol.pipeline().lut, pol.pipeline().lut[1:])) > 255
-    files, _ = render_files(pol, "c-header")
+    assert max(a - b for a, b in zip(pol.pipeline(MEGA).lut, pol.pipeline(MEGA).lut[1:])) > 255
+    files, _ = render_files(pol, BARE_CORE)
     assert "lo = BVQ_RD16(k + 1);" in files["bvq_policy.c"]
     rows = _host_and_avr(pol, tmp_path)
     assert all(r.status == "ok" and r.mismatches == 0 for r in rows), bitexact.table(rows)
     for lut in (lambda t: tuple(300 * v for v in real(t)), lambda t: tuple(reversed(real(t)))):
         monkeypatch.setattr(spec, "build_lut", lut)
         with pytest.raises(BvqError, match="LUT"):
-            render_files(pol, "c-header", ExportOptions())
+            render_files(pol, BARE_CORE, ExportOptions())

@@ -29,6 +29,7 @@ def command(policy_path, scenario, trials, quantized, seed, toml, json_path):
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     from bvq import atomic
+    from bvq.boards import target_of
     from bvq.codegen.defaults import resolve_policy
     from bvq.experiments.evaluate import evaluate_policy, load_inputs
     from bvq.learn import layouts
@@ -38,7 +39,7 @@ def command(policy_path, scenario, trials, quantized, seed, toml, json_path):
     path = resolve_policy(policy_path)
     atomic.check_outputs({"--json": json_path}, {"--policy": path, "--config": toml})
     policy, cfg = load_inputs(path, scenario, toml)
-    probe = World(cfg, pipeline=policy.pipeline(cfg.sensor.target))  # an impossible maze fails here, in one line
+    probe = World(cfg, pipeline=policy.pipeline(target_of(cfg.sensor.target)))  # an impossible maze fails here, in one line
     probe.reset(layouts.eval_layout(seed, 0))
     with Progress(TextColumn("[bold]evaluating"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                   console=Console(stderr=True)) as bar:

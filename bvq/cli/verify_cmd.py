@@ -32,7 +32,7 @@ def command(policy_path, quick, firmware, strict, keep) -> None:
     policy = pf.load(path)
     click.echo(f"policy {path}")
     click.echo(quantization_report(quantize(policy.q)))
-    sizes = bitexact.Sizes(full_grid_10bit=not quick, random_12bit=100_000 if quick else 1_000_000)
+    sizes = bitexact.Sizes(full_grid_10bit=not quick, random_host=100_000 if quick else 1_000_000)
     with tempfile.TemporaryDirectory(prefix="bvq-verify-") as tmp:
         work = Path(keep or tmp)
         rows = bitexact.verify(policy, sizes, work / "core")
@@ -46,26 +46,40 @@ def command(policy_path, quick, firmware, strict, keep) -> None:
 
 
 def firmware_rows(policy: pf.Policy, work) -> list[bitexact.Row]:
-    rows = []
-    if m := tools.missing("arduino-builder", "avr-gcc", "gcc", "libsimavr"):
-        rows.append(bitexact.skipped("Mega sketch in simavr", "arduino-mega", m))
-    else:
-        ticks, _ = firmware.run_sketch(policy, work / "sketch")
-        bad = sum(1 for t in ticks if not (t.pins_ok and t.decision_ok and t.bearing_ok))
-        dec = [t.decide_cycles for t in ticks]
-        tk = [t.tick_cycles for t in ticks]
-        note = (f"{len(ticks)} ticks, {sum(t.fault for t in ticks)} in sensor fault; decide {min(dec)}-{max(dec)} cycles "
-                f"({min(dec) / 16:.1f}-{max(dec) / 16:.1f} us), tick {min(tk)}-{max(tk)} cycles "
-                f"({min(tk) / 16:.0f}-{max(tk) / 16:.0f} us) at 16 MHz")
-        rows.append(bitexact.Row("Mega sketch in simavr (OCRnx, pins)", "arduino-mega", len(ticks), bad,
-                                 "ok" if bad == 0 else "FAIL", note))
-    if m := tools.missing("arm-none-eabi-gcc", "make"):
-        rows.append(bitexact.skipped("STM32 project make", "stm32f103", m))
-    else:
-        from bvq.codegen.export import export
+    """Every board's firmware built; on each distinct simavr MCU the sketch also runs, tick by
+    tick against the reference (OCRnx, direction pins, bearing, the fault stop)."""
+    from bvq.boards import all_boards
+    from bvq.codegen.export import export
 
-        out = work / "stm32"
-        export(policy, "stm32f103", out, force=True)
-        elf = firmware.build_stm32(out, "bvq_robot")
-        rows.append(bitexact.Row("STM32 project make", "stm32f103", 0, 0, "ok", f"built {elf.name}"))
+    rows, ran = [], set()
+    runnable = firmware.sketch_boards()
+    for b in all_boards():
+        if b.build is None:
+            continue
+        if b in runnable and b.emulator.mcu not in ran:
+            if m := tools.missing(*b.build.tools, "gcc", "libsimavr"):
+                rows.append(bitexact.skipped(f"sketch in simavr {b.emulator.mcu}", b.name, m))
+                continue
+            ran.add(b.emulator.mcu)
+            rows.append(_sketch_row(policy, work, b))
+        elif m := tools.missing(*b.build.tools):
+            rows.append(bitexact.skipped("firmware build", b.name, m))
+        else:
+            out = work / f"build-{b.name}"
+            export(policy, b.name, out, force=True)
+            elf = firmware.build(b, out, "bvq_robot", work / f"obj-{b.name}")
+            rows.append(bitexact.Row("firmware build", b.name, 0, 0, "ok", f"built {elf.name}"))
     return rows
+
+
+def _sketch_row(policy, work, board) -> bitexact.Row:
+    ticks, _ = firmware.run_sketch(policy, work / f"sketch-{board.name}", board=board.name)
+    bad = sum(1 for t in ticks if not (t.pins_ok and t.decision_ok and t.bearing_ok))
+    dec = [t.decide_cycles for t in ticks]
+    tk = [t.tick_cycles for t in ticks]
+    mhz = board.target.f_cpu_hz / 1e6
+    note = (f"{len(ticks)} ticks, {sum(t.fault for t in ticks)} in sensor fault; decide {min(dec)}-{max(dec)} cycles "
+            f"({min(dec) / mhz:.1f}-{max(dec) / mhz:.1f} us), tick {min(tk)}-{max(tk)} cycles "
+            f"({min(tk) / mhz:.0f}-{max(tk) / mhz:.0f} us) at {mhz:.0f} MHz")
+    return bitexact.Row(f"sketch in simavr {board.emulator.mcu} (OCRnx, pins)", board.name, len(ticks), bad,
+                        "ok" if bad == 0 else "FAIL", note)

@@ -7,6 +7,8 @@ the generator without running it.
 from __future__ import annotations
 
 import re
+import textwrap
+from itertools import combinations
 from typing import Iterable, Sequence
 
 from bvq.errors import BvqError
@@ -21,7 +23,7 @@ C_KEYWORDS = frozenset(
 )
 
 
-def c_ident(name: str, what: str = "name") -> str:
+def c_ident(name: str, what: str = "name", lower: bool = False) -> str:
     """Return ``name`` if it is a usable C identifier, else raise :class:`BvqError`.
 
     >>> c_ident("bvq_robot")
@@ -43,6 +45,8 @@ def c_ident(name: str, what: str = "name") -> str:
         raise BvqError(f"{what} {name!r} is reserved for the C implementation")
     if len(name) > 63:  # C99's guaranteed significant length; also a file and folder name
         raise BvqError(f"{what} {name[:20]!r}...: longer than 63 characters")
+    if lower and name != name.lower():
+        raise BvqError(f"{what} {name!r} must be lower case (its upper-case form names macros)")
     return name
 
 
@@ -136,18 +140,72 @@ def c_define(name: str, value: int | str, comment: str = "") -> str:
     return f"#define {name} {v}" + (f" /* {comment} */" if comment else "")
 
 
-def c_comment(text: str, width: int = 76) -> str:
-    """A block comment wrapped to ``width`` columns; ``*/`` in the text cannot end it early.
+#: Generated C is read on phones too: lines aim at 72 columns.
+WIDTH = 72
 
-    >>> print(c_comment("Q-table scale 12.5: q8 = round(q * scale)"))
-    /* Q-table scale 12.5: q8 = round(q * scale) */
+
+def _break_cost(before: str, after: str) -> int:
+    """How much a line break between two words hurts reading."""
+    if before.endswith("."):
+        return 0
+    if before[-1] in ";:":
+        return 4
+    if before[-1] in ",)" or after.startswith("("):
+        return 8
+    return 20
+
+
+def wrap_text(text: str, room: int, last_room: int | None = None) -> list[str]:
+    """``text`` in as few lines of ``room`` columns as it takes (the last
+    one ``last_room``), broken where it reads best: after a sentence or a
+    clause rather than mid-phrase, and into lines of even length, so a
+    doc does not end in one orphaned word.
+
+    >>> wrap_text("left motor duty, signed counts (Mega 0..255, STM32 0..1000)", 40)
+    ['left motor duty, signed counts', '(Mega 0..255, STM32 0..1000)']
+    """
+    words = text.split()
+    last_room = room if last_room is None else last_room
+    if any(len(w) > last_room for w in words):  # no way to fit: wrap, overlong
+        return textwrap.wrap(text, room, break_long_words=False)
+
+    def lines_at(cuts: tuple[int, ...]) -> list[str]:
+        b = (0, *cuts, len(words))
+        return [" ".join(words[i:j]) for i, j in zip(b, b[1:])]
+
+    def fits(lines: list[str]) -> bool:
+        return all(len(ln) <= room for ln in lines) and len(lines[-1]) <= last_room
+
+    def cost(lines: list[str]) -> float:
+        lens = [len(ln) for ln in lines]
+        breaks = sum(_break_cost(a, b.split()[0]) for a, b in zip(lines, lines[1:]))
+        return (max(lens) - min(lens)) / 4 + breaks
+
+    for n in range(1, len(words) + 1):
+        if n > 4:  # docs are a sentence or two; past that, plain greedy
+            return textwrap.wrap(text, min(room, last_room), break_long_words=False)
+        found = [ln for ln in map(lines_at, combinations(range(1, len(words)), n - 1))
+                 if fits(ln)]
+        if found:
+            return min(found, key=cost)
+    raise AssertionError("unreachable")
+
+
+def c_comment(text: str, indent: str = "", width: int = WIDTH) -> str:
+    """``/* text */``, on one line if it fits in ``width`` columns, else
+    wrapped by :func:`wrap_text`.
+
     >>> print(c_comment("a */ b"))
     /* a * / b */
+    >>> print(c_comment("one two three, four five", "  ", 24))
+      /* one two three,
+       * four five */
     """
-    import textwrap
-
-    text = text.replace("*/", "* /")
-    lines = textwrap.wrap(text, width - 6) or [""]
-    if len(lines) == 1:
-        return f"/* {lines[0]} */"
-    return "/*\n" + "\n".join(f" * {ln}" for ln in lines) + "\n */"
+    text = text.replace("*/", "* /")  # a "*/" in the text must not end the comment early
+    one = f"{indent}/* {text} */"
+    if len(one) <= width:
+        return one
+    room = width - len(indent) - 3  # after "/* " or " * "
+    lines = wrap_text(text, room, room - 3)  # the last one ends in " */"
+    rest = [f"{indent} * {ln}" for ln in lines[1:]]
+    return "\n".join([f"{indent}/* {lines[0]}", *rest]) + " */"

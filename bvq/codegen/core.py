@@ -98,7 +98,6 @@ def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str, opts
         ),
         "action_names": [a.name for a in p.actions.actions],
         "define": cemit.c_define,
-        "comment": cemit.c_comment,
         "state_bytes": None,
     }
 
@@ -135,9 +134,10 @@ def reflex_mul(p: Pipeline) -> str:
     ``u8``: gain < 256 takes 8 x 8 bit products, and with every duty within +-pwm_max
     (and 2 * pwm_max a 16-bit int) only the lower clamp can bite (``bvq_cut``, ``bvq_less``).
 
+    >>> from bvq.boards import target_of
     >>> from bvq.pipeline.actions import Reflex
     >>> from bvq.pipeline.spec import build_pipeline
-    >>> [reflex_mul(build_pipeline("wide", "veer", Reflex(g, r), t))
+    >>> [reflex_mul(build_pipeline("wide", "veer", Reflex(g, r), target=target_of(t)))
     ...  for g, r, t in [(3.0, 600, "arduino-mega"), (4.0, 250, "arduino-mega"),
     ...                  (3.0, 600, "stm32f103"), (-1.0, 300, "arduino-mega")]]
     ['u8', 'u16', 'u32', 's32']

@@ -14,7 +14,8 @@ import sys
 from pathlib import Path
 
 from bvq.codegen.defaults import resolve_policy
-from bvq.codegen.export import EXPORT_TARGETS, MARKER, ExportOptions, render_files, write_tree
+from bvq.boards import names
+from bvq.codegen.export import MARKER, ExportOptions, render_files, write_tree
 from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
 
@@ -22,20 +23,20 @@ GENERATED = Path(__file__).resolve().parents[2] / "generated"
 
 
 def expected_files(policy: pf.Policy) -> dict[str, str]:
-    """{path under generated/: text} for every target, default options."""
+    """{path under generated/: text} for every board, default options."""
     out = {}
-    for target in EXPORT_TARGETS:
+    for target in names():
         files, _ = render_files(policy, target, ExportOptions())
         out.update({f"{target}/{k}": v for k, v in files.items()})
     return out
 
 
 def regenerate_generated(policy_path: str | Path | None = None, root: str | Path = GENERATED) -> list[Path]:
-    """Write ``root/<target>/`` for every target from the policy; returns the folders written."""
+    """Write ``root/<board>/`` for every board from the policy; returns the folders written."""
     policy = pf.load(resolve_policy(str(policy_path) if policy_path else None))
     root = Path(root)
     done = []
-    for target in EXPORT_TARGETS:
+    for target in names():
         files, _ = render_files(policy, target, ExportOptions())
         done.append(write_tree(root / target, files, force=True))
     return done
@@ -45,7 +46,7 @@ def differences(policy: pf.Policy, root: str | Path = GENERATED) -> list[str]:
     """Paths that differ between ``root`` and a fresh render (missing, changed or extra)."""
     root = Path(root)
     want = expected_files(policy)
-    have = {str(p.relative_to(root)): p for t in EXPORT_TARGETS if (root / t).is_dir()
+    have = {str(p.relative_to(root)): p for t in names() if (root / t).is_dir()
             for p in (root / t).rglob("*") if p.is_file() and p.name != MARKER}
     diff = [k for k in want if k not in have or have[k].read_bytes() != want[k].encode()]
     return sorted(diff + [k for k in have if k not in want])

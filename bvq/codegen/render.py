@@ -10,16 +10,23 @@ import jinja2
 
 from bvq.errors import BvqError
 
-#: Templates sit at the project root, beside ``bvq/``, where firmware engineers look for them.
-TEMPLATE_DIR = Path(__file__).resolve().parents[2] / "firmware_templates"
+#: In a wheel the build copies the templates into the package (setup.py) ...
+PACKAGED = Path(__file__).resolve().parents[1] / "firmware_templates"
+#: ... while a checkout keeps them at its root, beside ``bvq/``, where firmware engineers look.
+CHECKOUT = Path(__file__).resolve().parents[2] / "firmware_templates"
+
+
+def template_dir() -> Path:
+    for d in (PACKAGED, CHECKOUT):
+        if (d / "bvq_policy.c.j2").is_file():
+            return d
+    raise BvqError(f"firmware templates not found in {PACKAGED} or {CHECKOUT}: reinstall bvq")
 
 
 @lru_cache(maxsize=1)
 def environment() -> jinja2.Environment:
-    if not TEMPLATE_DIR.is_dir():
-        raise BvqError(f"firmware templates not found at {TEMPLATE_DIR}")
     return jinja2.Environment(
-        loader=jinja2.FileSystemLoader(str(TEMPLATE_DIR)),
+        loader=jinja2.FileSystemLoader(str(template_dir())),
         undefined=jinja2.StrictUndefined,
         trim_blocks=True,
         lstrip_blocks=True,

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from typing import Sequence
 
+from bvq.boards import DEFAULT_BOARD, target_of
 from bvq.controllers.base import Controller
 from bvq.pipeline import reference
 from bvq.pipeline.policy import Policy
@@ -36,8 +37,8 @@ class QBV(Controller):
         self.last: reference.Decision | None = None
 
     @classmethod
-    def from_policy(cls, policy: Policy, quantized: bool = False, target: str = "arduino-mega") -> QBV:
-        return cls(policy.pipeline(target), policy.q, policy.decision_ticks, quantized)
+    def from_policy(cls, policy: Policy, quantized: bool = False, target: str = DEFAULT_BOARD) -> QBV:
+        return cls(policy.pipeline(target_of(target)), policy.q, policy.decision_ticks, quantized)
 
     def reset(self, world) -> None:
         self._tick = 0

@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from bvq import tomlfile
+from bvq.boards import DEFAULT_BOARD
 from bvq.errors import BvqError
 
 #: every controller name the registry knows (bvq.experiments.registry)
@@ -58,7 +59,7 @@ class Plan:
     eval_seed: int = 1  #: trial i uses layout and world seed layouts.eval_layout(eval_seed, i)
     controllers: tuple[str, ...] = CONTROLLERS
     scenarios: tuple[str, ...] = ("static", "dynamic", "noisy", "corridor")
-    target: str = "arduino-mega"
+    target: str = DEFAULT_BOARD
     training: Training = field(default_factory=Training)
     noise_sweep: NoiseSweep = field(default_factory=NoiseSweep)
     generalization: Generalization = field(default_factory=Generalization)

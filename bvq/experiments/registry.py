@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from bvq.boards import DEFAULT_BOARD, target_of
 from bvq.controllers.base import Controller
 from bvq.errors import BvqError
 
@@ -19,7 +20,7 @@ LABELS = {
 NEEDS_POLICY = ("qbv_float", "qbv_int8")
 
 
-def make_controller(name: str, policy=None, target: str = "arduino-mega") -> Controller:
+def make_controller(name: str, policy=None, target: str = DEFAULT_BOARD) -> Controller:
     """A fresh controller; the Q-BVs need the trained :class:`~bvq.pipeline.policy.Policy`."""
     if name == "classical_bv":
         from bvq.controllers.classical_bv import ClassicalBV
@@ -57,5 +58,6 @@ def controller_in_world(name: str, policy, cfg, target: str):
     from bvq.sim.world import World
 
     ctrl = make_controller(name, policy, target)
-    pipe = policy.pipeline(target) if policy is not None else build_pipeline(target=target)
+    t = target_of(target)
+    pipe = policy.pipeline(t) if policy is not None else build_pipeline(target=t)
     return ctrl, World(cfg, pipeline=pipe)

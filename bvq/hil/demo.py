@@ -16,13 +16,14 @@ from pathlib import Path
 
 
 def main(argv=None) -> None:
+    from bvq.boards import DEFAULT_BOARD, get_board
     from bvq.codegen.export import export
     from bvq.hil.simavr import SimavrBoard
     from bvq.pipeline.actions import ACTION_SETS
     from bvq.telemetry.monitor import watch
     from bvq.telemetry.replay import plot_timeline
     from bvq.verify import random_policy
-    from bvq.verify.firmware import build_sketch
+    from bvq.verify.firmware import build
     from bvq.verify.tools import build_simavr_pty
 
     ap = argparse.ArgumentParser()
@@ -33,12 +34,13 @@ def main(argv=None) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         t = Path(tmp)
         # a random table: its turns change the dead-reckoned bearing, so the state moves
-        export(random_policy.make(seed=1), "arduino-mega", t / "fw")
-        elf = build_sketch(t / "fw" / "bvq_robot", t / "build")
+        board = get_board(DEFAULT_BOARD)
+        export(random_policy.make(seed=1), board.name, t / "fw")
+        elf = build(board, t / "fw", "bvq_robot", t / "build")
         harness = build_simavr_pty(t / "simavr_pty")
         names = [x.name for x in ACTION_SETS["paper"].actions]
         log, png = out / "monitor_log.csv", out / "monitor_timeline.png"
-        with SimavrBoard(harness, elf, t / "marks.txt", mv=(900, 1400), realtime=True) as b:
+        with SimavrBoard(harness, board.emulator.mcu, elf, t / "marks.txt", mv=(900, 1400), realtime=True) as b:
             watch(b.port, 115200, str(log), None, a.frames, names, False, str(out / "monitor_screen.svg"),
                   lambda line, err=False: print(line))
         print(f"monitor: plotted {plot_timeline(log, png, names)} frames from {log} to {png}")

@@ -21,12 +21,11 @@ from pathlib import Path
 
 from bvq.errors import BvqError
 
-MACHINE = "stm32vldiscovery"
 _PTY = re.compile(r"char device redirected to (\S+)")
 
 
-def qemu_command(elf: Path, log: Path | None = None) -> list[str]:
-    cmd = ["qemu-system-arm", "-M", MACHINE, "-nographic", "-monitor", "none", "-serial", "pty",
+def qemu_command(machine: str, elf: Path, log: Path | None = None) -> list[str]:
+    cmd = ["qemu-system-arm", "-M", machine, "-nographic", "-monitor", "none", "-serial", "pty",
            "-kernel", str(elf)]
     if log is not None:  # unmodelled-register writes (GPIO, TIM3), one line each
         cmd += ["-d", "unimp", "-D", str(log)]
@@ -34,14 +33,14 @@ def qemu_command(elf: Path, log: Path | None = None) -> list[str]:
 
 
 class QemuBoard:
-    """``with QemuBoard(elf, out) as b: b.port`` is the pty of the emulated USART1.
+    """``with QemuBoard(machine, elf, out) as b: b.port`` is the pty of the emulated USART1.
 
     ``out`` receives QEMU's own stdout/stderr; ``unimp_log`` (optional) the register writes QEMU
     does not model, which is where the motor pins' writes can be seen. The process is stopped by
     its PID on exit."""
 
-    def __init__(self, elf: Path, out: Path, unimp_log: Path | None = None):
-        self.cmd = qemu_command(Path(elf), unimp_log)
+    def __init__(self, machine: str, elf: Path, out: Path, unimp_log: Path | None = None):
+        self.cmd = qemu_command(machine, Path(elf), unimp_log)
         self.out = Path(out)
         self.proc: subprocess.Popen | None = None
         self.port = ""

@@ -1,4 +1,4 @@
-"""Run a Mega sketch ELF in simavr with UART0 on a pseudo-terminal: a board on your desk."""
+"""Run an AVR sketch ELF in simavr with UART0 on a pseudo-terminal: a board on your desk."""
 
 from __future__ import annotations
 
@@ -8,17 +8,19 @@ import time
 from pathlib import Path
 
 from bvq.errors import BvqError
-from bvq.pipeline.targets import TARGETS, TICK_US
+from bvq.pipeline.targets import TICK_US
 
-F_CPU = TARGETS["arduino-mega"].f_cpu_hz
+#: the clock of every AVR board bvq has (simavr_load.h runs its cores at it)
+F_CPU = 16_000_000
 
 
 class SimavrBoard:
-    """``with SimavrBoard(harness, elf, log) as b: b.port`` is the pty to open."""
+    """``with SimavrBoard(harness, mcu, elf, log) as b: b.port`` is the pty to open; ``mcu`` is
+    the simavr core (the board's ``emulator.mcu``)."""
 
-    def __init__(self, harness: Path, elf: Path, log: Path, seconds: float = 0, mv=(1000, 1000),
+    def __init__(self, harness: Path, mcu: str, elf: Path, log: Path, seconds: float = 0, mv=(1000, 1000),
                  realtime: bool = False, watch: tuple[int, ...] = ()):
-        self.cmd = [str(harness), str(elf), str(seconds), str(log), str(mv[0]), str(mv[1]),
+        self.cmd = [str(harness), mcu, str(elf), str(seconds), str(log), str(mv[0]), str(mv[1]),
                     "1" if realtime else "0", *(hex(a) for a in watch)]
         self.log = Path(log)
         self.proc: subprocess.Popen | None = None

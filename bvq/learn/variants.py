@@ -14,6 +14,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
+from bvq.boards import DEFAULT_BOARD, target_of
 from bvq.errors import BvqError
 from bvq.learn.qlearn import TrainConfig
 from bvq.pipeline.actions import Reflex
@@ -34,8 +35,8 @@ class Variant:
     sim: dict[str, Any] = field(default_factory=dict)  #: SimConfig overrides (TOML-shaped), training only
     curriculum: tuple[float, ...] = ()  #: maze densities, one stage each; () = the scenario's only
 
-    def pipeline(self, target: str = "arduino-mega") -> Pipeline:
-        return build_pipeline(self.encoder, self.actions, self.reflex, target)
+    def pipeline(self, target: str = DEFAULT_BOARD) -> Pipeline:
+        return build_pipeline(self.encoder, self.actions, self.reflex, target=target_of(target))
 
     def train_config(self, episodes: int, stop_at_plateau: bool = False) -> TrainConfig:
         return TrainConfig(episodes=episodes, stop_at_plateau=stop_at_plateau, **self.train)

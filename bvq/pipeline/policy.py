@@ -16,7 +16,8 @@ from typing import Any
 
 from bvq import atomic
 from bvq.errors import BvqError
-from bvq.pipeline.actions import Reflex
+from bvq.pipeline.actions import Reflex, get_action_set
+from bvq.pipeline.encoders import get_encoder
 from bvq.pipeline.spec import Pipeline, build_pipeline
 from bvq.pipeline.targets import Target
 
@@ -44,8 +45,9 @@ class Policy:
     config: dict[str, Any] = field(default_factory=dict)  #: simulator/training config used
     training: dict[str, Any] = field(default_factory=dict)  #: seed, episodes, results
 
-    def pipeline(self, target: str | Target = "arduino-mega") -> Pipeline:
-        return build_pipeline(self.encoder, self.actions, self.reflex, target)
+    def pipeline(self, target: Target) -> Pipeline:
+        """The policy's pipeline for one board's ADC and PWM (``bvq.boards.target_of(name)``)."""
+        return build_pipeline(self.encoder, self.actions, self.reflex, target=target)
 
     @property
     def decision_ticks(self) -> int:
@@ -107,10 +109,11 @@ def check(p: Policy) -> None:
     _check_settings(p.config, p.training)
     if not isinstance(p.q, list) or not all(isinstance(r, list) for r in p.q):
         raise BvqError("policy Q-table is not a list of rows")
-    pipe = p.pipeline()
-    if len(p.q) != pipe.n_states or any(len(r) != pipe.n_actions for r in p.q):
+    n_states = get_encoder(p.encoder).n_states
+    n_actions = len(get_action_set(p.actions).actions)
+    if len(p.q) != n_states or any(len(r) != n_actions for r in p.q):
         raise BvqError(
-            f"policy Q-table is not {pipe.n_states}x{pipe.n_actions} as encoder {p.encoder!r} "
+            f"policy Q-table is not {n_states}x{n_actions} as encoder {p.encoder!r} "
             f"and action set {p.actions!r} need"
         )
     for s, row in enumerate(p.q):

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from bvq.pipeline import encoders as enc
 from bvq.pipeline.actions import ActionSet, Reflex, get_action_set, round_half_away
 from bvq.pipeline.lut import build_lut, lut_shift
-from bvq.pipeline.targets import Target, get_target
+from bvq.pipeline.targets import Target
 
 
 @dataclass(frozen=True)
@@ -35,13 +35,15 @@ def build_pipeline(
     encoder: str = "paper",
     actions: str = "paper",
     reflex: Reflex | None = None,
-    target: str | Target = "arduino-mega",
+    *,
+    target: Target,
 ) -> Pipeline:
-    """Resolve names into the integer tables of one pipeline for one target."""
+    """Resolve names into the integer tables of one pipeline for one board's ADC and PWM
+    (``bvq.boards.get_board(name).target``)."""
     e = enc.get_encoder(encoder)
     enc.validate(e)
     a = get_action_set(actions)
-    t = target if isinstance(target, Target) else get_target(target)
+    t = target
     duties = tuple(
         (round_half_away(x.left * t.pwm_max), round_half_away(x.right * t.pwm_max)) for x in a.actions
     )

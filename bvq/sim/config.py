@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from bvq import tomlfile
+from bvq.boards import DEFAULT_BOARD, target_of
 from bvq.errors import BvqError
 from bvq.pipeline.targets import TICK_US
 
@@ -65,8 +66,8 @@ class SensorConfig:
 
     noise_pct: float = 0.0
     """Gaussian noise on each distance reading, sigma as a percent of the true distance."""
-    target: str = "arduino-mega"
-    """Board whose ADC quantizes the sensor voltage (bvq.pipeline.targets)."""
+    target: str = DEFAULT_BOARD
+    """Board whose ADC quantizes the sensor voltage (a name from bvq.boards)."""
     update_period_s: float = 0.0383
     """Mean time between new sensor outputs (datasheet 38.3 ms)."""
     update_jitter_s: float = 0.0096
@@ -222,10 +223,10 @@ def validate(cfg: SimConfig) -> SimConfig:
         _fail("robot.sensor_inset_m", "must be smaller than robot.body_radius_m")
     if s.update_jitter_s >= s.update_period_s:
         _fail("sensor.update_jitter_s", "must be smaller than sensor.update_period_s")
-    from bvq.pipeline.targets import TARGETS
-
-    if s.target not in TARGETS:
-        _fail("sensor.target", f"unknown target {s.target!r} (choose from {', '.join(TARGETS)})")
+    try:
+        target_of(s.target)
+    except BvqError as e:
+        _fail("sensor.target", str(e))
     if m.clearance_m < r.diameter_m:
         _fail("maze.clearance_m", f"({m.clearance_m} m) must be at least the robot diameter ({r.diameter_m} m)")
     if m.aisle_max_m < m.aisle_min_m:

@@ -28,13 +28,19 @@ from typing import Iterable, Sequence
 
 import numpy as np
 
+from bvq.boards import BARE_CORE, Board, all_boards
 from bvq.codegen.export import ExportOptions, render_files
 from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
 from bvq.pipeline.quantize import quantize
 from bvq.pipeline.spec import Pipeline
+from bvq.pipeline.targets import Target
 from bvq.verify import tools
 from bvq.verify.expected import RECORD, Shortcut, compare, random_vectors, self_check
+
+
+#: ADC widths whose every (left, right) pair host gcc checks; wider ones get boundaries + random
+FULL_GRID_BITS = 10
 
 
 @dataclass
@@ -53,9 +59,8 @@ class Sizes:
     """How much of the domain each check covers (``bvq verify`` uses the defaults)."""
 
     full_grid_10bit: bool = True
-    random_12bit: int = 1_000_000
-    random_avr: int = 10_000
-    random_arm: int = 10_000
+    random_host: int = 1_000_000
+    random_emulated: int = 10_000  #: per emulated MCU (simavr, QEMU)
     self_check: int = 50_000
     seed: int = 0
 
@@ -136,10 +141,11 @@ def expect(sc: Shortcut, v: np.ndarray) -> dict[str, np.ndarray]:
 
 # ---------------------------------------------------------------- the checks
 
-def _core(p: pf.Policy, target: str, work: Path) -> Path:
-    d = work / f"core-{target}"
+def _core(p: pf.Policy, board: str, work: Path) -> Path:
+    """The portable core with ``board``'s ADC and PWM, written to ``work/core-<board>``."""
+    d = work / f"core-{board}"
     d.mkdir(parents=True, exist_ok=True)
-    files, _ = render_files(p, "c-header", ExportOptions(header_target=target))
+    files, _ = render_files(p, BARE_CORE, ExportOptions(header_target=board))
     for name, text in files.items():
         (d / name).write_text(text)
     return d
@@ -226,17 +232,19 @@ def check_host_sampled(sc: Shortcut, core: Path, work: Path, n_random: int, seed
     return row
 
 
-def check_avr(sc: Shortcut, core: Path, work: Path, n_random: int, seed: int) -> Row:
-    elf = tools.build_avr_core(core, work / "avr_core.elf")
+def check_avr(sc: Shortcut, core: Path, work: Path, n_random: int, seed: int, board: Board) -> Row:
+    mcu = board.emulator.mcu
+    elf = tools.build_avr_core(board.core_cc, core, work / f"avr_core-{mcu}.elf")
     runner = tools.build_simavr_runner(work / "simavr_runner")
     v = mixed_vectors(sc.p, sc, n_random, seed, cross=False)
     rec = np.zeros(len(v), dtype=[("c", "u1"), ("l", "<u2"), ("r", "<u2"), ("b", "<u2"), ("f", "u1")])
     rec["c"], rec["l"], rec["r"], rec["b"], rec["f"] = 1, v[:, 0], v[:, 1], v[:, 2], v[:, 3]
     (work / "avr.in").write_bytes(rec.tobytes() + b"\0")
-    tools.run([runner, "core", elf, work / "avr.in", work / "avr.out", work / "avr.cyc"], what="simavr run", timeout=900)
+    tools.run([runner, "core", mcu, elf, work / "avr.in", work / "avr.out", work / "avr.cyc"], what="simavr run",
+              timeout=900)
     got = np.fromfile(work / "avr.out", dtype=RECORD)
     cyc = np.fromfile(work / "avr.cyc", dtype="<u4")
-    row = _row_from(sc, v, got, "avr-gcc -Os, simavr atmega2560", f"{len(v) - n_random} boundary + {n_random} random")
+    row = _row_from(sc, v, got, f"{board.core_cc.cc} -Os, simavr {mcu}", f"{len(v) - n_random} boundary + {n_random} random")
     if len(cyc):
         f = sc.p.target.f_cpu_hz / 1e6
         row.extra = {"decide_cycles_min": int(cyc.min()), "decide_cycles_max": int(cyc.max()),
@@ -246,15 +254,16 @@ def check_avr(sc: Shortcut, core: Path, work: Path, n_random: int, seed: int) ->
     return row
 
 
-def check_arm(sc: Shortcut, core: Path, work: Path, n_random: int, seed: int) -> Row:
-    elf = tools.build_arm_vectors(core, work / "arm_vectors.elf")
+def check_arm(sc: Shortcut, core: Path, work: Path, n_random: int, seed: int, board: Board) -> Row:
+    machine = board.emulator.machine
+    elf = tools.build_arm_vectors(board.core_cc, core, work / "arm_vectors.elf")
     v = mixed_vectors(sc.p, sc, n_random, seed, cross=False)
     (work / "vin.bin").write_bytes(vector_file(v))
     (work / "vout.bin").unlink(missing_ok=True)
-    tools.run(tools.qemu_cmd(elf), cwd=work, what="qemu-system-arm run", timeout=900)
+    tools.run(tools.qemu_cmd(machine, elf), cwd=work, what="qemu-system-arm run", timeout=900)
     got = np.fromfile(work / "vout.bin", dtype=RECORD)
-    row = _row_from(sc, v, got, "arm-none-eabi-gcc -Os, qemu cortex-m3", f"{len(v) - n_random} boundary + {n_random} random")
-    n, per = arm_instructions(elf, sc, work)
+    row = _row_from(sc, v, got, f"{board.core_cc.cc} -Os, qemu {machine}", f"{len(v) - n_random} boundary + {n_random} random")
+    n, per = arm_instructions(machine, elf, sc, work)
     row.extra = {"decide_instructions_mean": per, "latency_vectors": n}
     row.note += f"; bvq_decide {per:.1f} instructions (mean of {n} calls, qemu -singlestep exec trace)"
     return row
@@ -264,13 +273,13 @@ def check_arm(sc: Shortcut, core: Path, work: Path, n_random: int, seed: int) ->
 DECIDE_FUNCS = ("bvq_decide", "bvq_mm", "bvq_adc_to_mm")
 
 
-def arm_instructions(elf: Path, sc: Shortcut, work: Path, n: int = 200, seed: int = 7) -> tuple[int, float]:
+def arm_instructions(machine: str, elf: Path, sc: Shortcut, work: Path, n: int = 200, seed: int = 7) -> tuple[int, float]:
     """Instructions per bvq_decide(): qemu runs one instruction per block (-singlestep) and logs
     each with its symbol (-d exec,nochain); we count the lines inside the decide functions."""
     v = mixed_vectors(sc.p, sc, n, seed)[-n:]
     (work / "vin.bin").write_bytes(vector_file(v))
     log = work / "qemu-exec.log"
-    tools.run(tools.qemu_cmd(elf, ["-singlestep", "-d", "exec,nochain", "-D", str(log)]), cwd=work,
+    tools.run(tools.qemu_cmd(machine, elf, ["-singlestep", "-d", "exec,nochain", "-D", str(log)]), cwd=work,
               what="qemu instruction trace", timeout=600)
     count = 0
     with open(log, errors="replace") as fh:
@@ -281,14 +290,14 @@ def arm_instructions(elf: Path, sc: Shortcut, work: Path, n: int = 200, seed: in
     return n, count / n
 
 
-def check_aux(policy: pf.Policy, target: str, core: Path, work: Path, seed: int) -> Row:
+def check_aux(policy: pf.Policy, target: Target, core: Path, work: Path, seed: int) -> Row:
     """Dead reckoning over every duty pair (at 8 headings) and the rail guard on a random walk,
     C against ``pipeline/deadreckon.py`` and the guard rule."""
     from bvq.codegen.core import FAULT_TICKS, RAIL_SHIFT, CoreOptions, dr_gain
     from bvq.pipeline import deadreckon
 
     p = policy.pipeline(target)
-    exe = work / f"aux-{target}"
+    exe = work / f"aux-{target.name}"
     tools.run(["gcc", "-O2", *tools.C_WARN, "-I", core, "-o", exe, tools.HARNESS_DIR / "aux_main.c", core / "bvq_policy.c"],
               what="host gcc build (aux)")
     gain, top = dr_gain(p, CoreOptions()), p.target.pwm_max
@@ -328,36 +337,64 @@ def skipped(check: str, target: str, need: Iterable[str]) -> Row:
     return Row(check, target, status="skipped", note="not installed: " + ", ".join(need))
 
 
+#: emulator kind -> the check that runs the core there
+EMULATOR_CHECKS = {"simavr": check_avr, "qemu": check_arm}
+
+
+def pipeline_groups() -> list[tuple[Target, tuple[Board, ...]]]:
+    """Boards grouped by the ADC and PWM they decide with: one pipeline, one host check each."""
+    groups: dict[tuple, list[Board]] = {}
+    for b in all_boards():
+        if b.target is not None:
+            t = b.target
+            groups.setdefault((t.adc_bits, t.vref_mv, t.pwm_max), []).append(b)
+    return [(bs[0].target, tuple(bs)) for bs in groups.values()]
+
+
+def emulated(boards: Sequence[Board]) -> list[Board]:
+    """One board per distinct (compiler, emulator) among ``boards``: the Uno and the Nano share a core."""
+    seen, out = set(), []
+    for b in boards:
+        if b.core_cc is not None and b.emulator is not None and (b.core_cc, b.emulator) not in seen:
+            seen.add((b.core_cc, b.emulator))
+            out.append(b)
+    return out
+
+
 def verify(policy: pf.Policy, sizes: Sizes = Sizes(), work: Path | None = None) -> list[Row]:
-    """Run every check whose tools are installed; the caller decides what a skip means."""
+    """Run every check whose tools are installed, for every pipeline and emulator the registry
+    has; the caller decides what a skip means."""
     q8 = quantize(policy.q).q8
     rows: list[Row] = []
     with tempfile.TemporaryDirectory(prefix="bvq-verify-") as tmp:
         work = Path(work or tmp)
         work.mkdir(parents=True, exist_ok=True)
-        sc10 = Shortcut(policy.pipeline("arduino-mega"), q8)
-        sc12 = Shortcut(policy.pipeline("stm32f103"), q8)
-        rows.append(check_shortcut(sc10, sizes.self_check, sizes.seed))
-        rows.append(check_shortcut(sc12, sizes.self_check, sizes.seed + 1))
-        core10, core12 = _core(policy, "arduino-mega", work), _core(policy, "stm32f103", work)
-        if m := tools.missing("gcc"):
-            rows.append(skipped("host gcc", "10/12-bit", m))
+        for k, (target, boards) in enumerate(pipeline_groups()):
+            rows += verify_pipeline(policy, q8, target, boards, sizes, work, sizes.seed + k)
+    return rows
+
+
+def verify_pipeline(policy: pf.Policy, q8, target: Target, boards: Sequence[Board], sizes: Sizes, work: Path,
+                    seed: int) -> list[Row]:
+    """The rows of one pipeline: the shortcut, host gcc (the whole domain up to 10 bits), the
+    stateful stages, and the core on each distinct emulated MCU."""
+    sc = Shortcut(policy.pipeline(target), q8)
+    rows = [check_shortcut(sc, sizes.self_check, seed)]
+    core = _core(policy, boards[0].name, work)
+    if m := tools.missing("gcc"):
+        rows.append(skipped("host gcc", target.name, m))
+    else:
+        if sizes.full_grid_10bit and target.adc_bits <= FULL_GRID_BITS:
+            rows.append(check_host_grid(sc, core, work))
         else:
-            if sizes.full_grid_10bit:
-                rows.append(check_host_grid(sc10, core10, work))
-            else:
-                rows.append(check_host_sampled(sc10, core10, work, sizes.random_12bit, sizes.seed))
-            rows.append(check_host_sampled(sc12, core12, work, sizes.random_12bit, sizes.seed))
-            rows.append(check_aux(policy, "arduino-mega", core10, work, sizes.seed))
-            rows.append(check_aux(policy, "stm32f103", core12, work, sizes.seed))
-        if m := tools.missing("avr-gcc", "gcc", "libsimavr"):
-            rows.append(skipped("avr-gcc, simavr", "arduino-mega", m))
-        else:
-            rows.append(check_avr(sc10, core10, work, sizes.random_avr, sizes.seed))
-        if m := tools.missing("arm-none-eabi-gcc", "qemu-system-arm"):
-            rows.append(skipped("arm-none-eabi-gcc, qemu", "stm32f103", m))
-        else:
-            rows.append(check_arm(sc12, core12, work, sizes.random_arm, sizes.seed))
+            rows.append(check_host_sampled(sc, core, work, sizes.random_host, sizes.seed))
+        rows.append(check_aux(policy, target, core, work, sizes.seed))
+    for b in emulated(boards):
+        what = f"{b.core_cc.cc}, {b.emulator.kind}"
+        if m := tools.missing(b.core_cc.cc, *tools.EMULATOR_TOOLS[b.emulator.kind]):
+            rows.append(skipped(what, b.name, m))
+            continue
+        rows.append(EMULATOR_CHECKS[b.emulator.kind](sc, core, work, sizes.random_emulated, sizes.seed, b))
     return rows
 
 

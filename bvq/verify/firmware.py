@@ -1,5 +1,5 @@
-"""The whole firmware: build the Mega sketch and the STM32 project (for verify and for HIL), run
-the sketch in simavr.
+"""The whole firmware: build any board's export (for verify, the footprint and HIL), run an
+AVR sketch in simavr.
 
 The simavr run feeds Sharp voltages on ADC0/ADC1, lets the sketch run its 50 Hz loop, and after
 every tick reads the sketch's ``bvq_now`` record and the timer/port registers. A tick passes
@@ -13,13 +13,14 @@ of the same call (a spare 16-bit timer at clk/1), which telemetry reports from a
 from __future__ import annotations
 
 import struct
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Sequence
 
 from elftools.elf.elffile import ELFFile
 
-from bvq.codegen import mega
+from bvq.boards import DEFAULT_BOARD, Board, get_board
+from bvq.boards.avr import ArduinoAvrBoard, MotorPins
 from bvq.codegen.core import FAULT_TICKS, RAIL_SHIFT, CoreOptions, dr_gain
 from bvq.codegen.export import ExportOptions, export
 from bvq.errors import BvqError
@@ -33,12 +34,24 @@ from bvq.verify import tools
 ARDUINO_HW = "/usr/share/arduino/hardware"
 #: Debian's arduino-builder keeps the ctags recipe in its own platform.txt
 BUILDER_SHARE = "/usr/share/arduino-builder"
-AVR_RAM_BASE = 0x800000
 #: bvq_tick_t on AVR: packed, 23 bytes
 TICK_FMT = "<IHHHBBHHHBhh"
 
 
-def build_sketch(sketch_dir: Path, build_dir: Path, fqbn: str = "arduino:avr:mega:cpu=atmega2560") -> Path:
+def build(board: Board, export_dir: Path, name: str, work: Path) -> Path:
+    """Build ``export_dir`` (a ``bvq export`` of ``board``) into an ELF, by the board's recipe."""
+    if board.build is None:
+        raise BvqError(f"{board.name} has no build of its own")
+    kind = board.build.kind
+    if kind == "arduino":
+        return build_sketch(export_dir / name, work, board.build.fqbn)
+    if kind == "make":
+        tools.run(["make", "-C", export_dir], what=f"{board.name} make", timeout=300)
+        return export_dir / board.elf_name(name)
+    raise BvqError(f"{board.name}: no builder for build kind {kind!r}")
+
+
+def build_sketch(sketch_dir: Path, build_dir: Path, fqbn: str) -> Path:
     """Compile an exported sketch folder with arduino-builder against Debian's AVR core."""
     ino = sketch_dir / f"{sketch_dir.name}.ino"
     if not ino.is_file():
@@ -54,19 +67,14 @@ def build_sketch(sketch_dir: Path, build_dir: Path, fqbn: str = "arduino:avr:meg
     return elf
 
 
-def build_stm32(project_dir: Path, name: str) -> Path:
-    tools.run(["make", "-C", project_dir], what="STM32 make", timeout=300)
-    return project_dir / f"{name}.elf"
-
-
-def build_stm32_emu(project_dir: Path) -> Path:
-    """``make -C project_dir emu``: the QEMU stm32vldiscovery image (``-DBVQ_EMULATOR``)."""
-    if not (project_dir / "Makefile").is_file():
-        raise BvqError(f"{project_dir}: no Makefile (not an STM32 project from bvq export)")
-    tools.run(["make", "-C", project_dir, "emu"], what="STM32 make emu", timeout=300)
-    elfs = sorted(project_dir.glob("*-qemu.elf"))
+def build_emulator_image(board: Board, export_dir: Path) -> Path:
+    """``make -C export_dir emu``: the QEMU image of a Makefile project (``-DBVQ_EMULATOR``)."""
+    if not (export_dir / "Makefile").is_file():
+        raise BvqError(f"{export_dir}: no Makefile (not a {board.name} project from bvq export)")
+    tools.run(["make", "-C", export_dir, "emu"], what=f"{board.name} make emu", timeout=300)
+    elfs = sorted(export_dir.glob("*-qemu.elf"))
     if len(elfs) != 1:
-        raise BvqError(f"{project_dir}: make emu left {len(elfs)} *-qemu.elf files")
+        raise BvqError(f"{export_dir}: make emu left {len(elfs)} *-qemu.elf files")
     return elfs[0]
 
 
@@ -108,32 +116,45 @@ SCENARIO: tuple[tuple[int, int, int], ...] = tuple(
 )
 
 
-def run_sketch(policy: pf.Policy, work: Path, pins: mega.MotorPins = mega.MotorPins(),
-               scenario: Sequence[tuple[int, int, int]] = SCENARIO, core: CoreOptions = CoreOptions()) -> tuple[list[TickResult], Path]:
-    """Export, build and run the Mega sketch in simavr; check every tick against the reference."""
-    out = work / "mega-export"
-    opts = ExportOptions(name="bvq_sim", pins=pins, core=core)
-    export(policy, "arduino-mega", out, opts, force=True)
-    elf = build_sketch(out / opts.name, work / "mega-build")
+def sketch_boards() -> tuple[ArduinoAvrBoard, ...]:
+    """The boards whose sketch :func:`run_sketch` can run: Arduino AVR boards with a simavr core."""
+    from bvq.boards import all_boards
+
+    return tuple(b for b in all_boards() if isinstance(b, ArduinoAvrBoard) and b.emulator and b.emulator.kind == "simavr")
+
+
+def run_sketch(policy: pf.Policy, work: Path, pins: MotorPins | None = None,
+               scenario: Sequence[tuple[int, int, int]] = SCENARIO, core: CoreOptions = CoreOptions(),
+               board: str = DEFAULT_BOARD) -> tuple[list[TickResult], Path]:
+    """Export, build and run an AVR sketch in simavr; check every tick against the reference."""
+    b = get_board(board)
+    if b not in sketch_boards():
+        raise BvqError(f"{board}: not an Arduino AVR board that simavr runs")
+    pins = pins or b.default_pins
+    out = work / f"{board}-export"
+    opts = ExportOptions(name="bvq_sim", board=replace(b.default_options(), pins=asdict(pins)), core=core)
+    export(policy, board, out, opts, force=True)
+    elf = build(b, out, opts.name, work / f"{board}-build")
     runner = tools.build_simavr_runner(work / "simavr_runner")
+    base = b.mcu.ram_base
     now_addr, now_size = symbol(elf, "bvq_now")
     if now_size != struct.calcsize(TICK_FMT):
         raise BvqError(f"bvq_now is {now_size} bytes, expected {struct.calcsize(TICK_FMT)}")
-    regs_l, regs_r = mega.pwm_registers(pins.pwm_left), mega.pwm_registers(pins.pwm_right)
+    regs_l, regs_r = b.pwm_registers(pins.pwm_left), b.pwm_registers(pins.pwm_right)
     addrs = [regs_l["tccra"], regs_l["ocr"], regs_l["port"], regs_r["tccra"], regs_r["ocr"], regs_r["port"]]
-    dir_pins = [pins.in1_left, pins.in2_left, pins.in1_right, pins.in2_right] + ([pins.stby] if pins.stby >= 0 else [])
-    addrs += [mega.port_bit(x)[0] for x in dir_pins]
+    dir_pins = list(pins.direction)
+    addrs += [b.port_bit(x)[0] for x in dir_pins]
     cyc_addr, cyc_size = symbol(elf, "bvq_decide_cycles")
     if cyc_size != 2:
         raise BvqError(f"bvq_decide_cycles is {cyc_size} bytes, expected 2")
-    addrs += [cyc_addr - AVR_RAM_BASE, cyc_addr - AVR_RAM_BASE + 1]
+    addrs += [cyc_addr - base, cyc_addr - base + 1]
     steps = b"".join(struct.pack("<HHH", l, r, n) for l, r, n in scenario)
     (work / "steps.bin").write_bytes(steps)
-    tools.run([runner, "sketch", elf, work / "steps.bin", work / "ticks.bin", hex(now_addr - AVR_RAM_BASE), str(now_size),
-               *map(hex, addrs)], what="simavr sketch run", timeout=600)
+    tools.run([runner, "sketch", b.emulator.mcu, elf, work / "steps.bin", work / "ticks.bin", hex(now_addr - base),
+               str(now_size), *map(hex, addrs)], what="simavr sketch run", timeout=600)
     raw = (work / "ticks.bin").read_bytes()
     rec = now_size + len(addrs) + 12
-    p = policy.pipeline("arduino-mega")
+    p = policy.pipeline(b.target)
     q8 = quantize(policy.q).q8
     gain = dr_gain(p, core)
     heading, guard = 0, 0
@@ -157,7 +178,7 @@ def run_sketch(policy: pf.Policy, work: Path, pins: mega.MotorPins = mega.MotorP
             return 255 if port & (1 << r["bit"]) else 0
 
         pwm = (eff(regs[0], regs[1], regs[2], regs_l), eff(regs[3], regs[4], regs[5], regs_r))
-        bits = [bool(regs[6 + k] & (1 << mega.port_bit(x)[1])) for k, x in enumerate(dir_pins)]
+        bits = [bool(regs[6 + k] & (1 << b.port_bit(x)[1])) for k, x in enumerate(dir_pins)]
         if fault:
             pins_ok = pwm == (0, 0) and not any(bits)
         else:

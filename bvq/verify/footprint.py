@@ -17,11 +17,15 @@ from pathlib import Path
 from elftools.elf.constants import SH_FLAGS
 from elftools.elf.elffile import ELFFile
 
+from bvq.boards import Board, get_board
+from bvq.errors import BvqError
 from bvq.codegen.export import ExportOptions, export
 from bvq.pipeline import policy as pf
 from bvq.verify import firmware, tools
 
 LIMIT = 1024
+#: RAM a board must keep free beyond its static data: the stack of the tick and its interrupts
+STACK_RESERVE = 512
 TABLES = {"bvq_q": "Q-table", "bvq_lut": "LUT", "bvq_duties": "other tables"}
 STATE = ("bvq_now", "bvq_guard", "bvq_heading", "bvq_next_us", "bvq_decide_cycles", "bvq_cycles_decide", "bvq_cycles_tick", "bvq_due")
 
@@ -48,12 +52,20 @@ class Footprint:
         return sum(i.size for i in self.items if i.kind != "code")
 
     def problems(self) -> list[str]:
+        """Every budget the build breaks, each a line naming the board and the limit."""
+        board = get_board(self.target)
         out = []
         if self.controller > LIMIT:
-            out.append(f"controller uses {self.controller} B, over the {LIMIT} B budget")
-        if self.target == "arduino-mega":
-            out += [f"{i.symbol} ({i.kind}) is in RAM: tables must stay in flash (PROGMEM)"
+            out.append(f"{board.name}: controller uses {self.controller} B, over the {LIMIT} B budget")
+        if board.tables_in_flash:
+            out += [f"{board.name}: {i.symbol} ({i.kind}) is in RAM: tables must stay in flash (PROGMEM)"
                     for i in self.items if i.kind not in ("controller state", "code") and i.where == "RAM"]
+        mcu = board.mcu
+        if self.ram_total is not None and mcu is not None and self.ram_total + STACK_RESERVE > mcu.ram_bytes:
+            out.append(f"{board.name}: {self.ram_total} B of static RAM leaves less than the {STACK_RESERVE} B "
+                       f"stack reserve of its {mcu.ram_bytes} B")
+        if self.flash_total is not None and mcu is not None and self.flash_total > mcu.flash_bytes:
+            out.append(f"{board.name}: {self.flash_total} B of program is over its {mcu.flash_bytes} B of flash")
         return out
 
 
@@ -69,7 +81,7 @@ def read_elf(elf: Path, target: str) -> Footprint:
     fp = Footprint(target, True, elf=str(elf))
     with open(elf, "rb") as fh:
         ef = ELFFile(fh)
-        ram_lo = 0x800000 if target == "arduino-mega" else 0x20000000
+        ram_lo = get_board(target).mcu.ram_base
         flash = ram = 0
         for sec in ef.iter_sections():
             if not sec["sh_flags"] & SH_FLAGS.SHF_ALLOC or sec["sh_size"] == 0:
@@ -97,40 +109,36 @@ def read_elf(elf: Path, target: str) -> Footprint:
     return fp
 
 
-def computed(policy: pf.Policy, target: str) -> Footprint:
-    """Sizes from the pipeline alone, when no compiler is at hand."""
-    p = policy.pipeline(target)
-    fp = Footprint(target, False)
+def computed(policy: pf.Policy, board: Board) -> Footprint:
+    """Sizes from the pipeline alone, when no compiler is at hand: the tables exactly, the
+    state as the C structs lay out on the board's MCU (a sum of members, padded to its int)."""
+    p = policy.pipeline(board.target)
+    fp = Footprint(board.name, False)
     fp.items = [
         Item("bvq_q", "Q-table", p.n_states * p.n_actions, "flash"),
         Item("bvq_lut", "LUT", 2 * len(p.lut), "flash"),
         Item("bvq_duties", "other tables", 4 * p.n_actions, "flash"),
     ]
-    tick = 23 if target == "arduino-mega" else 24  # bvq_tick_t: packed on AVR, aligned on ARM
+    align = board.mcu.int_bytes
+    tick = -(-23 // align) * align  # bvq_tick_t: 23 B of members
     fp.items.append(Item("bvq_now", "controller state", tick, "RAM"))
     fp.items += [Item("bvq_guard", "controller state", 1, "RAM"), Item("bvq_heading", "controller state", 2, "RAM")]
-    if target == "arduino-mega":
-        fp.items += [Item("bvq_next_us", "controller state", 4, "RAM"),
-                     Item("bvq_decide_cycles", "controller state", 2, "RAM")]
-    else:
-        fp.items.append(Item("bvq_cycles_*, bvq_due", "controller state", 9, "RAM"))
+    fp.items.append(Item("loop clock and cycle counts", "controller state", 6 if align == 1 else 9, "RAM"))
     return fp
 
 
 def measure(policy: pf.Policy, target: str, work: Path | None = None, opts: ExportOptions | None = None) -> Footprint:
-    need = ("arduino-builder", "avr-gcc") if target == "arduino-mega" else ("arm-none-eabi-gcc", "make")
-    if tools.missing(*need):
-        return computed(policy, target)
+    board = get_board(target)
+    if board.build is None:
+        raise BvqError(f"{board.name} has no build of its own to measure (choose a board with firmware)")
+    if tools.missing(*board.build.tools):
+        return computed(policy, board)
     with tempfile.TemporaryDirectory(prefix="bvq-fp-") as tmp:
         w = Path(work or tmp)
         opts = opts or ExportOptions()
         out = w / f"export-{target}"
         export(policy, target, out, opts, force=True)
-        if target == "arduino-mega":
-            elf = firmware.build_sketch(out / opts.name, w / "build-mega")
-        else:
-            elf = firmware.build_stm32(out, opts.name)
-        return read_elf(elf, target)
+        return read_elf(firmware.build(board, out, opts.name, w / "build"), target)
 
 
 def report(fp: Footprint) -> str:

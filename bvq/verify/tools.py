@@ -8,6 +8,7 @@ import subprocess
 from pathlib import Path
 from typing import Sequence
 
+from bvq.boards import CoreCompiler, Emulator
 from bvq.errors import BvqError
 
 HARNESS_DIR = Path(__file__).resolve().parent / "harness"
@@ -57,8 +58,6 @@ def run(cmd: Sequence[str], cwd: str | os.PathLike | None = None, timeout: float
 
 
 C_WARN = ["-std=c99", "-Wall", "-Wextra", "-Werror"]
-AVR_CFLAGS = ["-mmcu=atmega2560", "-DF_CPU=16000000UL", "-Os"] + C_WARN
-ARM_CFLAGS = ["-mcpu=cortex-m3", "-mthumb", "-Os"] + C_WARN
 
 
 def build_host_vectors(core_dir: Path, out: Path) -> Path:
@@ -67,9 +66,10 @@ def build_host_vectors(core_dir: Path, out: Path) -> Path:
     return out
 
 
-def build_avr_core(core_dir: Path, out: Path) -> Path:
-    run(["avr-gcc", *AVR_CFLAGS, "-I", core_dir, "-o", out, HARNESS_DIR / "avr_main.c", core_dir / "bvq_policy.c"],
-        what="avr-gcc build")
+def build_avr_core(cc: CoreCompiler, core_dir: Path, out: Path) -> Path:
+    """The core in the GPIOR harness (``harness = "avr"``), for simavr."""
+    run([cc.cc, *cc.flags, *C_WARN, "-I", core_dir, "-o", out, HARNESS_DIR / "avr_main.c", core_dir / "bvq_policy.c"],
+        what=f"{cc.cc} build")
     return out
 
 
@@ -85,14 +85,23 @@ def build_simavr_pty(out: Path) -> Path:
     return out
 
 
-def build_arm_vectors(core_dir: Path, out: Path) -> Path:
-    run(["arm-none-eabi-gcc", *ARM_CFLAGS, "-DBVQ_NO_GRID", "--specs=rdimon.specs", "-nostartfiles",
+def build_arm_vectors(cc: CoreCompiler, core_dir: Path, out: Path) -> Path:
+    """The core in the vector harness with newlib's semihosting (``harness = "arm-semihost"``), for QEMU."""
+    run([cc.cc, *cc.flags, *C_WARN, "-DBVQ_NO_GRID", "--specs=rdimon.specs", "-nostartfiles",
          "-T", HARNESS_DIR / "arm_qemu.ld", "-I", core_dir, "-o", out,
          HARNESS_DIR / "arm_start.c", HARNESS_DIR / "vectors_main.c", core_dir / "bvq_policy.c"],
-        what="arm-none-eabi-gcc build")
+        what=f"{cc.cc} build")
     return out
 
 
-def qemu_cmd(elf: Path, extra: Sequence[str] = ()) -> list[str]:
-    return ["qemu-system-arm", "-M", "stm32vldiscovery", "-nographic", "-monitor", "none", "-serial", "null",
+def qemu_cmd(machine: str, elf: Path, extra: Sequence[str] = ()) -> list[str]:
+    return ["qemu-system-arm", "-M", machine, "-nographic", "-monitor", "none", "-serial", "null",
             "-semihosting-config", "enable=on,target=native", *extra, "-kernel", str(elf)]
+
+
+#: executables each kind of emulator needs ("libsimavr" stands for its headers)
+EMULATOR_TOOLS = {"simavr": ("gcc", "libsimavr"), "qemu": ("qemu-system-arm",)}
+
+
+def emulator_missing(emu: Emulator) -> list[str]:
+    return missing(*EMULATOR_TOOLS[emu.kind])

@@ -1,8 +1,9 @@
 /*
- * simavr_pty.c -- run an ATmega2560 sketch ELF in libsimavr with UART0 on a pseudo-terminal
+ * simavr_pty.c -- run an AVR sketch ELF in libsimavr with UART0 on a pseudo-terminal
  * (simavr's uart_pty), for `bvq monitor` and `bvq hil` to talk to as if it were a board.
  *
- * simavr_pty ELF SECONDS LOG MV_LEFT MV_RIGHT REALTIME [ADDR...]
+ * simavr_pty MCU ELF SECONDS LOG MV_LEFT MV_RIGHT REALTIME [ADDR...]
+ *   MCU is the simavr core name (atmega2560, atmega328p).
  *   Prints "pty /dev/pts/N" on stdout once the UART is connected, then runs SECONDS of
  *   simulated time (0: until SIGTERM/SIGINT). Sharp voltages MV_LEFT/MV_RIGHT sit on
  *   ADC0/ADC1. REALTIME 1 paces simulated time to the wall clock (HIL timeouts then mean
@@ -43,7 +44,7 @@ static void fail(const char *why)
   exit(3);
 }
 
-#include "simavr_mega.h"
+#include "simavr_load.h"
 
 static void wr_gpior0(struct avr_t *a, avr_io_addr_t addr, uint8_t v, void *p)
 {
@@ -65,19 +66,19 @@ int main(int argc, char **argv)
   int realtime, i, s;
   avr_cycle_count_t end, next_pace = 0;
 
-  if (argc < 7)
-    fail("usage: ELF SECONDS LOG MV_LEFT MV_RIGHT REALTIME [ADDR...]");
-  seconds = atof(argv[2]);
-  realtime = atoi(argv[6]);
-  for (i = 7; i < argc && n_watch < 16; i++)
+  if (argc < 8)
+    fail("usage: MCU ELF SECONDS LOG MV_LEFT MV_RIGHT REALTIME [ADDR...]");
+  seconds = atof(argv[3]);
+  realtime = atoi(argv[7]);
+  for (i = 8; i < argc && n_watch < 16; i++)
     watch[n_watch++] = (unsigned)strtoul(argv[i], NULL, 0);
-  logf = fopen(argv[3], "w");
+  logf = fopen(argv[4], "w");
   if (!logf)
     fail("cannot open LOG");
-  avr = load_mega(argv[1]);
+  avr = load_avr(argv[2], argv[1]);
   avr_register_io_write(avr, GPIOR0_ADDR, wr_gpior0, NULL);
-  avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0), (uint32_t)atoi(argv[4]));
-  avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC1), (uint32_t)atoi(argv[5]));
+  avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0), (uint32_t)atoi(argv[5]));
+  avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC1), (uint32_t)atoi(argv[6]));
 
   uart_pty_init(avr, &pty);
   uart_pty_connect(&pty, '0');
@@ -86,7 +87,7 @@ int main(int argc, char **argv)
 
   signal(SIGTERM, on_signal);
   signal(SIGINT, on_signal);
-  end = seconds > 0 ? (avr_cycle_count_t)(seconds * (double)MEGA_HZ) : 0;
+  end = seconds > 0 ? (avr_cycle_count_t)(seconds * (double)AVR_HZ) : 0;
   t0 = wall();
   for (i = 0; i < (int)n_watch; i++)
     last[i] = avr->data[watch[i]];
@@ -104,8 +105,8 @@ int main(int argc, char **argv)
     if (end && avr->cycle >= end)
       break;
     if (realtime && avr->cycle >= next_pace) {
-      double ahead = (double)avr->cycle / (double)MEGA_HZ - (wall() - t0);
-      next_pace = avr->cycle + MEGA_HZ / 2000; /* every 0.5 ms of sim time */
+      double ahead = (double)avr->cycle / (double)AVR_HZ - (wall() - t0);
+      next_pace = avr->cycle + AVR_HZ / 2000; /* every 0.5 ms of sim time */
       if (ahead > 0.0005) {
         struct timespec d = {0, (long)(ahead * 1e9)};
         nanosleep(&d, NULL);

@@ -1,11 +1,12 @@
 /*
- * simavr_runner.c -- host program that runs an ATmega2560 ELF in libsimavr.
+ * simavr_runner.c -- host program that runs an AVR ELF in libsimavr.
+ * MCU is the simavr core name (atmega2560, atmega328p).
  *
- * core ELF IN OUT CYC
+ * core MCU ELF IN OUT CYC
  *   Feeds IN byte by byte to the firmware's reads of GPIOR2 (0 after the
  *   end), appends its GPIOR1 writes to OUT, and writes the cycle count of
  *   every GPIOR0 2 -> 3 region (one bvq_decide) to CYC as u32.
- * sketch ELF STEPS OUT NOW_ADDR NOW_SIZE ADDR...
+ * sketch MCU ELF STEPS OUT NOW_ADDR NOW_SIZE ADDR...
  *   STEPS: u16 mv_left, u16 mv_right, u16 ticks, repeated. For each step
  *   the Sharp voltages go on ADC0/ADC1 and the sketch runs that many ticks
  *   (GPIOR0 = 4 ends one). After every tick OUT gets: NOW_SIZE bytes of
@@ -39,7 +40,7 @@ static void fail(const char *why)
   exit(3);
 }
 
-#include "simavr_mega.h"
+#include "simavr_load.h"
 
 static void put32(FILE *f, uint32_t v)
 {
@@ -95,11 +96,11 @@ static int step(void)
 
 int main(int argc, char **argv)
 {
-  if (argc >= 6 && !strcmp(argv[1], "core")) {
-    avr = load_mega(argv[2]);
-    in = fopen(argv[3], "rb");
-    out = fopen(argv[4], "wb");
-    cyc = fopen(argv[5], "wb");
+  if (argc >= 7 && !strcmp(argv[1], "core")) {
+    avr = load_avr(argv[3], argv[2]);
+    in = fopen(argv[4], "rb");
+    out = fopen(argv[5], "wb");
+    cyc = fopen(argv[6], "wb");
     if (!in || !out || !cyc)
       fail("cannot open files");
     avr_register_io_read(avr, GPIOR2_ADDR, rd_gpior2, NULL);
@@ -109,19 +110,19 @@ int main(int argc, char **argv)
     }
     if (avr->state == cpu_Crashed)
       fail("firmware crashed");
-  } else if (argc >= 7 && !strcmp(argv[1], "sketch")) {
+  } else if (argc >= 8 && !strcmp(argv[1], "sketch")) {
     unsigned char st[6];
     int i;
     avr_irq_t *adc0, *adc1;
     sketch_mode = 1;
-    avr = load_mega(argv[2]);
-    in = fopen(argv[3], "rb");
-    out = fopen(argv[4], "wb");
+    avr = load_avr(argv[3], argv[2]);
+    in = fopen(argv[4], "rb");
+    out = fopen(argv[5], "wb");
     if (!in || !out)
       fail("cannot open files");
-    now_addr = (unsigned)strtoul(argv[5], NULL, 0);
-    now_size = (unsigned)strtoul(argv[6], NULL, 0);
-    for (i = 7; i < argc && n_regs < 32; i++)
+    now_addr = (unsigned)strtoul(argv[6], NULL, 0);
+    now_size = (unsigned)strtoul(argv[7], NULL, 0);
+    for (i = 8; i < argc && n_regs < 32; i++)
       regs[n_regs++] = (unsigned)strtoul(argv[i], NULL, 0);
     avr_register_io_write(avr, GPIOR0_ADDR, wr_gpior0, NULL);
     adc0 = avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0);
@@ -143,7 +144,7 @@ int main(int argc, char **argv)
       }
     }
   } else {
-    fail("usage: core ELF IN OUT CYC | sketch ELF STEPS OUT NOW_ADDR NOW_SIZE ADDR...");
+    fail("usage: core MCU ELF IN OUT CYC | sketch MCU ELF STEPS OUT NOW_ADDR NOW_SIZE ADDR...");
   }
   fclose(out);
   return 0;

@@ -1,0 +1,113 @@
+"""What a board is: the facts and recipes every other layer asks of it, and nothing else.
+
+A :class:`Board` is data plus a few small methods that a board module overrides. Export,
+verification, the footprint, firmware in the loop and the CLI read these fields instead of
+comparing board names: a recipe (``Build``, ``Emulator``, ``CoreCompiler``) names the kind of
+tool it needs, and the layer that runs tools keeps one runner per kind.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+from bvq.errors import BvqError
+from bvq.pipeline.targets import Target
+
+
+@dataclass(frozen=True)
+class Mcu:
+    """The microcontroller: what the footprint and the emulators need to know."""
+
+    name: str  #: the part, as avr-gcc's -mmcu or the datasheet names it ("atmega2560")
+    flash_bytes: int  #: program flash the application may use (after any bootloader)
+    ram_bytes: int  #: static RAM
+    ram_base: int  #: ELF address from which a symbol lives in RAM (AVR data space: 0x800000)
+    int_bytes: int  #: alignment of a 32-bit member in a struct (1 on AVR, 4 on Cortex-M)
+
+
+@dataclass(frozen=True)
+class Build:
+    """How the exported folder becomes an ELF: ``kind`` "arduino" (arduino-builder against
+    Debian's AVR core, ``fqbn``) or "make" (the project's own Makefile)."""
+
+    kind: str
+    fqbn: str = ""
+    tools: tuple[str, ...] = ()  #: executables the build needs (for a clear "not installed")
+
+
+@dataclass(frozen=True)
+class Emulator:
+    """Where the built firmware runs without hardware: ``kind`` "simavr" (libsimavr, ``mcu``)
+    or "qemu" (``machine``, from the project's ``make emu`` image)."""
+
+    kind: str
+    mcu: str = ""
+    machine: str = ""
+    package: str = ""  #: the Debian package to install when it is missing
+
+
+@dataclass(frozen=True)
+class CoreCompiler:
+    """How the portable core is compiled for the bit-exact harness on this MCU: ``harness``
+    "avr" (GPIOR vectors in simavr) or "arm-semihost" (files through QEMU's semihosting)."""
+
+    cc: str
+    flags: tuple[str, ...]
+    harness: str
+
+
+@dataclass(frozen=True)
+class Board:
+    """One board bvq can export for. Subclasses add pins and their own files."""
+
+    name: str  #: the CLI and profile name ("arduino-mega")
+    title: str  #: for people ("Arduino Mega 2560")
+    #: ADC, PWM and clock: all the decision pipeline depends on (None: a bare core, which
+    #: borrows another board's)
+    target: Target | None
+    mcu: Mcu | None = None  #: None: a bare C core with no MCU of its own
+    build: Build | None = None
+    emulator: Emulator | None = None
+    core_cc: CoreCompiler | None = None
+    #: tables must sit in flash (an 8-bit AVR copies ``const`` data to RAM unless PROGMEM)
+    tables_in_flash: bool = False
+    #: the firmware runs its own 20 ms loop (a bare core decides once per call)
+    ticks: bool = True
+    doc: str = ""
+    extra: Mapping[str, Any] = field(default_factory=dict)
+
+    # ------------------------------------------------------------ what an export holds
+
+    def core_dir(self, name: str) -> str:
+        """Folder, inside the export, of the portable core, hooks and link files."""
+        return ""
+
+    def board_files(self, name: str, telemetry: bool) -> dict[str, str]:
+        """``{output path: template}`` of the board's own files (sketch, main.c, Makefile)."""
+        return {}
+
+    def context(self, options: "BoardOptions") -> dict[str, Any]:
+        """Template values of this board's options (pins, timers), checked: a bad option
+        is a :class:`BvqError` naming the board."""
+        if options.pins:
+            raise BvqError(f"{self.name}: its pins are fixed, no pin options (got {', '.join(sorted(options.pins))})")
+        return {}
+
+    def elf_name(self, name: str) -> str:
+        """File name of the ELF the build leaves, relative to the build folder."""
+        return f"{name}.elf"
+
+    def default_options(self) -> "BoardOptions":
+        return BoardOptions()
+
+    def fail(self, msg: str) -> None:
+        raise BvqError(f"{self.name}: {msg}")
+
+
+@dataclass(frozen=True)
+class BoardOptions:
+    """What a user may set per export: pin numbers by role, and the board name for a sketch."""
+
+    pins: Mapping[str, int] = field(default_factory=dict)
+    fqbn: str = ""  #: "" = the board's own
