@@ -5,13 +5,18 @@ The declared order, read from what each layer needs (``a → b``: b may import a
 
 * leaves ``errors``, ``atomic``, ``stats``, ``tomlfile``: each imports at most the leaves listed
   before it (``tomlfile`` raises ``errors``' BvqError; ``stats`` is numpy/scipy);
-* ``pipeline → sim → controllers → learn → experiments``: the simulator runs the integer
-  pipeline, controllers drive the simulator (``controllers.episode`` runs one episode), learning
-  trains in it, experiments evaluate and compare everything below;
-* ``pipeline → codegen → verify``: firmware is rendered from the pipeline and verified against it;
+* ``pipeline → boards``: a board carries the ADC/PWM facts (``pipeline.targets.Target``) the
+  pipeline is built for; the registry is the only place that resolves a board name;
+* ``boards → sim → controllers → learn → experiments``: the simulator runs the integer
+  pipeline on the robot's board's ADC, controllers drive the simulator (``controllers.episode``
+  runs one episode), learning trains in it, experiments evaluate and compare everything below;
+* ``boards → codegen → verify``: firmware is rendered for a board from the pipeline and verified
+  against it;
 * ``telemetry → codegen``: codegen renders the C encoder from telemetry's field description;
 * ``telemetry, controllers, verify → hil``: the HIL controller speaks the telemetry protocol,
   is a controller, and runs firmware that verify builds;
+* ``experiments, telemetry → viz``: an episode is drawn from a simulation (any controller,
+  ``experiments.registry``) or a telemetry log; nothing but ``cli`` imports ``viz``;
 * ``cli`` on top imports anything; nothing imports ``cli``.
 
 A new subpackage fails here until it is given a place in ``EDGES``.
@@ -29,10 +34,12 @@ PKG = Path(__file__).resolve().parent.parent / "bvq"
 LEAVES = ("errors", "atomic", "stats", "tomlfile")
 #: (lower, upper): upper may import lower and everything lower may import
 EDGES = (
-    ("pipeline", "sim"), ("sim", "controllers"), ("controllers", "learn"), ("learn", "experiments"),
-    ("pipeline", "codegen"), ("codegen", "verify"),
+    ("pipeline", "boards"), ("boards", "sim"), ("sim", "controllers"), ("controllers", "learn"),
+    ("learn", "experiments"),
+    ("boards", "codegen"), ("codegen", "verify"),
     ("telemetry", "codegen"),
     ("telemetry", "hil"), ("controllers", "hil"), ("verify", "hil"),
+    ("experiments", "viz"), ("telemetry", "viz"),
 )
 TOP = "cli"
 

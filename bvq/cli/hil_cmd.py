@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from bvq.pipeline.targets import TARGETS
+from bvq.boards import DEFAULT_BOARD, names
 
 
 @click.command("hil")
@@ -14,21 +14,25 @@ from bvq.pipeline.targets import TARGETS
               help="the policy file the board's firmware was exported from")
 @click.option("--scenario", default="static", show_default=True)
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="episode seed (same seed: same world)")
-@click.option("--target", type=click.Choice(sorted(TARGETS)), default="arduino-mega", show_default=True)
+@click.option("--target", type=click.Choice(names(lambda b: b.target and b.ticks)), default=DEFAULT_BOARD,
+              show_default=True, help="the board the firmware runs on")
 @click.option("--max-steps", type=int, help="cap the episode (default: the scenario's)")
 @click.option("--compare/--no-compare", default=True, show_default=True,
               help="also run the pure-Python controller and demand identical decisions, tick for tick")
-def command(port, baud, policy_path, scenario, seed, target, max_steps, compare):
+@click.option("--gif", "gif_path", metavar="FILE.gif", help="also draw the board's episode (as bvq render does)")
+def command(port, baud, policy_path, scenario, seed, target, max_steps, compare, gif_path):
     """Firmware in the loop: the board decides, the simulator moves."""
+    from bvq.cli.render_cmd import EVERY, hil_recorder, save
     from bvq.hil.episode import hil_config, run_hil
     from bvq.pipeline import policy as pf
     from bvq.telemetry.link import Link
 
     pol = pf.load(policy_path)
     cfg = hil_config(pol, scenario, target, max_steps)  # a bad input fails before the port opens
+    recorder = hil_recorder(gif_path, policy_path)
     link = Link(port, baud)
     try:
-        run = run_hil(link, pol, cfg, seed, compare)
+        run = run_hil(link, pol, cfg, seed, compare, recorder.around if recorder else None)
     finally:
         link.close()
     res, rt, cyc = run.result, run.round_trip_s, run.cycles
@@ -39,3 +43,6 @@ def command(port, baud, policy_path, scenario, seed, target, max_steps, compare)
     if run.python_ticks is not None:
         click.echo(f"hil: identical to the pure-Python run: {run.python_ticks}/{run.ticks} ticks, same decisions "
                    f"(state, action, duty, distances) and same trajectory")
+    if recorder:
+        n, size = save(gif_path, recorder.recording(f"HIL on {port}: {scenario}, seed {seed}"), EVERY)
+        click.echo(f"hil: drew {n} frames to {gif_path}, {size / 1e6:.2f} MB")

@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import Callable
 
+from bvq.boards import target_of
+from bvq.controllers.base import Controller
 from bvq.controllers.episode import EpisodeResult, run_episode
 from bvq.errors import BvqError
 from bvq.hil.controller import HilController, RecordingQBV, compare_runs
@@ -37,12 +40,14 @@ def hil_config(policy: Policy, scenario: str, target: str, max_steps: int | None
     return cfg
 
 
-def run_hil(link, policy: Policy, cfg: SimConfig, seed: int, compare: bool = True) -> HilRun:
+def run_hil(link, policy: Policy, cfg: SimConfig, seed: int, compare: bool = True,
+            wrap: Callable[[Controller], Controller] | None = None) -> HilRun:
     """Drive one seeded episode with the board's decisions; with ``compare``, demand that the
-    pure-Python int8 controller makes the same decisions and the same trajectory."""
-    pipe = policy.pipeline(cfg.sensor.target)
+    pure-Python int8 controller makes the same decisions and the same trajectory. ``wrap``
+    (e.g. a frame recorder) drives the episode around the board's controller."""
+    pipe = policy.pipeline(target_of(cfg.sensor.target))
     hil = HilController(link, pipe.target.pwm_max)
-    res_h = run_episode(World(cfg, pipe, record=True), hil, seed, record=True)
+    res_h = run_episode(World(cfg, pipe, record=True), hil if wrap is None else wrap(hil), seed, record=True)
     hil.close()
     run = HilRun(res_h, len(hil.steps), sorted(hil.round_trip_s), sorted(hil.cycles), hil.resends)
     if compare:

@@ -33,6 +33,7 @@ try:  # pymunk's cffi bindings: the per-tick calls skip the Python wrappers (sam
 except ImportError:  # pragma: no cover - other pymunk builds fall back to the public API
     _HAVE_CFFI = False
 
+from bvq.boards import target_of
 from bvq.errors import BvqError
 from bvq.pipeline import reference, sharp
 from bvq.pipeline.spec import Pipeline, build_pipeline
@@ -88,7 +89,7 @@ class World:
         self.cfg = validate(cfg)
         self.fast = bool(fast and _HAVE_CFFI)
         if pipeline is None:
-            pipeline = build_pipeline(target=cfg.sensor.target)
+            pipeline = build_pipeline(target=target_of(cfg.sensor.target))
         elif pipeline.target.name != cfg.sensor.target:
             raise BvqError(
                 f"pipeline target {pipeline.target.name!r} differs from config sensor.target {cfg.sensor.target!r}"
@@ -580,3 +581,8 @@ class World:
     @property
     def contact(self) -> bool:
         return self._active > 0
+
+    def sensor_rays(self) -> tuple[tuple[tuple[float, float], tuple[float, float]], ...]:
+        """Body-frame ((x, y) of the sensor face, unit look direction (dx, dy)) of every ray, the
+        left sensor's rays first, then the right's: for drawing beams (ranges start at the face)."""
+        return tuple(((ox + dx * back, oy + dy * back), (dx, dy)) for ox, oy, dx, dy, back, _ in self._rays)
