@@ -7,6 +7,7 @@ import csv
 import io
 import os
 import random
+import struct
 import threading
 import time
 import tty
@@ -93,6 +94,56 @@ def test_monitor_reads_500_frames_from_a_pty_with_garbage_and_a_reconnect(tmp_pa
     assert len(rows) == 500
     assert [int(r["seq"]) for r in rows[:5]] == [60000, 60001, 60002, 60003, 60004]
     assert not (tmp_path / ".log.csv.part").exists()
+
+
+def _wait_for_open(master: int, timeout: float = 10.0) -> None:
+    """Block until the slave side is opened: pyserial's open flushes the slave's input, which a
+    master in packet mode (TIOCPKT) reads as a status byte with TIOCPKT_FLUSHREAD."""
+    import fcntl
+    import select
+    import termios
+
+    fcntl.ioctl(master, termios.TIOCPKT, struct.pack("i", 1))
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if select.select([master], [], [], 0.05)[0]:
+            pkt = os.read(master, 64)
+            if pkt and pkt[0] & termios.TIOCPKT_FLUSHREAD:
+                fcntl.ioctl(master, termios.TIOCPKT, struct.pack("i", 0))
+                return
+    raise AssertionError("the monitor never opened the port")
+
+
+def test_a_backlog_delivered_after_the_open_is_not_counted_as_dropped(tmp_path):
+    """A board that ran 25 s before the monitor attached: right after the open its USB bridge
+    (or emulator) hands over an old stretch of frames it held, then the live stream follows,
+    625 sequence numbers later. Only gaps after the first live frame count: before the fix
+    this reported 625 dropped on a clean link."""
+    master, slave = os.openpty()
+    tty.setraw(slave)
+    rng = random.Random(3)
+
+    def board():
+        _wait_for_open(master)
+        os.write(master, b"".join(codec.encode(TELEMETRY, frame_values(s, rng)) for s in range(40)))
+        time.sleep(0.2)
+        for seq in range(665, 665 + 200):
+            os.write(master, codec.encode(TELEMETRY, frame_values(seq, rng)))
+            time.sleep(0.002)
+
+    t = threading.Thread(target=board, daemon=True)
+    t.start()
+    try:
+        r = CliRunner().invoke(main, ["monitor", "--port", os.ttyname(slave), "--frames", "150", "--duration", "10",
+                                      "--no-live", "--csv", str(tmp_path / "l.csv")])
+    finally:
+        t.join()
+        os.close(master)
+        os.close(slave)
+    assert r.exit_code == 0, r.output
+    line = next(ln for ln in r.output.splitlines() if "frames (" in ln)
+    assert "(150 telemetry)" in line and " 0 dropped" in line, line
+    assert int(next(csv.DictReader(open(tmp_path / "l.csv")))["seq"]) >= 665  # nothing from the backlog
 
 
 def test_monitor_port_error_is_one_line(tmp_path):

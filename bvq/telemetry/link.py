@@ -15,14 +15,44 @@ import serial
 from bvq.errors import BvqError
 
 
+#: after opening, bytes that keep arriving without a pause this long are a backlog, not live frames
+STALE_QUIET_S = 0.01
+#: ... but the discarding stops after this long whatever comes (a 50 Hz board is never quiet long)
+STALE_MAX_S = 0.1
+
+
 def open_port(port: str, baud: int, timeout: float = 0.05) -> serial.Serial:
-    """Open ``port`` or raise a :class:`BvqError` saying why in one line."""
+    """Open ``port`` or raise a :class:`BvqError` saying why in one line.
+
+    A board that ran before the port was opened has a backlog waiting: an old stretch of
+    frames (as much as a buffer holds) followed by a gap where its writes were refused.
+    pyserial flushes what the OS holds, but a USB-serial bridge or an emulator delivers its
+    own buffer right after the open; counting sequence numbers from it would report the gap as
+    frames dropped on a clean link. So what arrives in that first burst is discarded."""
     try:
-        return serial.Serial(port, baudrate=baud, timeout=timeout)
+        ser = serial.Serial(port, baudrate=baud, timeout=timeout)
+        _discard_backlog(ser)
+        return ser
     except (serial.SerialException, OSError, ValueError) as e:
         errno_ = getattr(e, "errno", None)
         reason = os.strerror(errno_) if isinstance(errno_, int) else (str(e).splitlines() or [type(e).__name__])[0]
         raise BvqError(f"cannot open serial port {port} at {baud} baud: {reason}") from None
+
+
+def _discard_backlog(ser: serial.Serial) -> None:
+    """Read and drop bytes until the line is quiet for :data:`STALE_QUIET_S` (or
+    :data:`STALE_MAX_S` have passed)."""
+    end = time.monotonic() + STALE_MAX_S
+    quiet_since = time.monotonic()
+    while time.monotonic() < end:
+        n = ser.in_waiting
+        if n:
+            ser.read(n)
+            quiet_since = time.monotonic()
+        elif time.monotonic() - quiet_since >= STALE_QUIET_S:
+            return
+        else:
+            time.sleep(0.001)
 
 
 class Link:

@@ -1,0 +1,59 @@
+"""``bvq emulate``: run a board's firmware in its emulator, UART on a pty, until Ctrl-C."""
+
+from __future__ import annotations
+
+import signal
+import tempfile
+import threading
+from pathlib import Path
+
+import click
+
+from bvq.boards import DEFAULT_BOARD, names
+from bvq.errors import BvqError
+
+
+@click.command("emulate")
+@click.option("--target", type=click.Choice(names(lambda b: b.emulator)), default=DEFAULT_BOARD, show_default=True,
+              help="the board whose firmware to run")
+@click.option("--policy", "policy_path", type=click.Path(dir_okay=False), default=None,
+              help="policy file [default: the shipped one]")
+@click.option("--mv", type=(click.IntRange(0, 5000), click.IntRange(0, 5000)), default=None,
+              help="Sharp output voltages on the left and right ADC inputs, mV (simavr boards) [920 600]")
+@click.option("--keep", type=click.Path(file_okay=False), default=None,
+              help="build in this folder (a new or empty one) and keep it")
+def command(target, policy_path, mv, keep):
+    """A robot without hardware: export, build and run the firmware, print its serial port.
+
+    Point `bvq monitor --port PORT` or `bvq hil --port PORT --target TARGET` at the port; stop
+    with Ctrl-C."""
+    from bvq import atomic
+    from bvq.boards import get_board
+    from bvq.codegen.defaults import resolve_policy
+    from bvq.hil import emulate
+    from bvq.pipeline import policy as pf
+
+    board = get_board(target)
+    path = resolve_policy(policy_path)
+    if keep is not None:
+        atomic.check_folder_output("--keep", keep, {"--policy": path}, empty=True)
+    policy = pf.load(path)
+    emulate.check_tools(board)
+    if mv is not None and board.emulator.kind != "simavr":
+        raise BvqError(f"--mv sets simavr's ADC inputs; {board.name} runs in {board.emulator.kind}, "
+                       "whose image sweeps its ADC")
+    stop = threading.Event()
+    if threading.current_thread() is threading.main_thread():  # Ctrl-C or kill: stop, clean up
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, lambda *_: stop.set())
+    with tempfile.TemporaryDirectory(prefix="bvq-emulate-") as tmp:
+        work = Path(keep or tmp)
+        work.mkdir(parents=True, exist_ok=True)
+        click.echo(f"emulate: building {board.title} firmware from {path} ...", err=True)
+        with emulate.running(board, policy, work, mv or emulate.DEFAULT_MV) as port:
+            click.echo(f"port {port}")
+            click.echo(f"emulate: {board.name} in {board.emulator.kind}; try `bvq monitor --port {port}` or "
+                       f"`bvq hil --port {port} --target {board.name} --policy {path}`; Ctrl-C stops", err=True)
+            while not stop.wait(0.2):
+                pass
+    click.echo("emulate: stopped", err=True)
