@@ -31,7 +31,11 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
+from dataclasses import replace  # noqa: E402
+
 from bvq.pipeline import reference  # noqa: E402
+from bvq.robot import DEFAULT as DEFAULT_ROBOT  # noqa: E402
+from bvq.robot import RobotProfile  # noqa: E402
 from bvq.sim import World, load_config  # noqa: E402
 
 
@@ -40,8 +44,8 @@ def random_q(n_states: int, n_actions: int, seed: int = 0) -> list[list[int]]:
     return rng.integers(-128, 128, size=(n_states, n_actions)).tolist()
 
 
-def run_qbv(scenario: str, steps: int, layout_seed: int = 0) -> dict:
-    world = World(load_config(scenario))
+def run_qbv(scenario: str, steps: int, layout_seed: int = 0, robot: RobotProfile = DEFAULT_ROBOT) -> dict:
+    world = World(load_config(scenario), robot=robot)
     p = world.pipeline
     q = random_q(p.n_states, p.n_actions)
     pwm = float(p.target.pwm_max)
@@ -56,7 +60,7 @@ def run_qbv(scenario: str, steps: int, layout_seed: int = 0) -> dict:
         step, sense = world.step, world.sense
         for _ in range(max_steps):
             a = argmax(q[encode(p, s.mm_left, s.mm_right, s.bearing, s.flags)])
-            dl, dr = duty(p, a, s.mm_left, s.mm_right)
+            dl, dr = duty(p, a, s.mm_left, s.mm_right, s.bearing)
             tick = step(dl / pwm, dr / pwm)
             s = sense()
             done += 1
@@ -66,9 +70,9 @@ def run_qbv(scenario: str, steps: int, layout_seed: int = 0) -> dict:
     return {"steps": done, "seconds": dt, "cpu_s": cpu, "steps_per_s": done / cpu, "wall_steps_per_s": done / dt, "episodes": episodes}
 
 
-def run_raw(scenario: str, steps: int) -> dict:
+def run_raw(scenario: str, steps: int, robot: RobotProfile = DEFAULT_ROBOT) -> dict:
     """World.step alone with constant wheel commands (the simulator's own ceiling)."""
-    world = World(load_config(scenario))
+    world = World(load_config(scenario), robot=robot)
     world.reset(0)
     t0, c0 = time.perf_counter(), time.process_time()
     step = world.step
@@ -79,7 +83,7 @@ def run_raw(scenario: str, steps: int) -> dict:
 
 
 def _irsim_yaml(world: World) -> str:
-    lay, cfg = world.layout, world.cfg
+    lay, cfg, robot = world.layout, world.cfg, world.robot
     w, h = lay.size
     sx, sy, sth = lay.start
     gx, gy = lay.goal
@@ -94,15 +98,15 @@ def _irsim_yaml(world: World) -> str:
         "  control_mode: 'auto'",
         "robot:",
         "  - kinematics: {name: 'diff'}",
-        f"    shape: {{name: 'circle', radius: {cfg.robot.body_radius_m}}}",
+        f"    shape: {{name: 'circle', radius: {robot.radius_m}}}",
         f"    state: [{sx}, {sy}, {sth}]",
         f"    goal: [{gx}, {gy}, 0]",
-        f"    vel_max: [{cfg.robot.max_speed_mps}, 4.0]",
+        f"    vel_max: [{robot.drive.max_speed_mps}, 4.0]",
         "    sensors:",
         "      - name: 'lidar2d'",
         "        range_min: 0",
         f"        range_max: {cfg.sensor.max_range_m}",
-        f"        angle_range: {math.radians(2 * cfg.robot.sensor_angle_deg)}",
+        f"        angle_range: {math.radians(robot.sensors.left.look_deg - robot.sensors.right.look_deg)}",
         "        number: 2",
         "obstacle:",
         f"  - shape: {{name: 'linestring', vertices: [[0, 0], [{w}, 0], [{w}, {h}], [0, {h}], [0, 0]]}}",
@@ -129,7 +133,7 @@ def run_irsim(world: World, steps: int) -> dict:
         env = irsim.make(path, display=False, disable_all_plot=True, log_level="ERROR")
     q = random_q(40, 4)
     acts = [(0.8, 0.8), (0.5, 0.8), (0.8, 0.5), (0.3, 0.8)]
-    vmax, wb = world.cfg.robot.max_speed_mps, world.cfg.robot.wheelbase_m
+    vmax, wb = world.robot.drive.max_speed_mps, world.robot.drive.wheelbase_mm / 1000.0
     gx, gy = world.layout.goal
     t0, c0 = time.perf_counter(), time.process_time()
     done = 0
@@ -162,7 +166,7 @@ def run_train(scenario: str, episodes: int) -> None:
     t0, c0 = time.perf_counter(), time.process_time()
     policy, result, variant = train_policy(scenario, episodes, 0, None, None)
     dt, cpu = time.perf_counter() - t0, time.process_time() - c0
-    ticks = sum(row[4] for row in result.log)  # LOG_FIELDS "steps"
+    ticks = sum(row.steps for row in result.log)
     print(
         f"bvq train --scenario {scenario} --episodes {episodes} --seed 0 (variant {variant.name}): "
         f"{dt:.0f} s wall, {cpu:.0f} s CPU, {ticks:,} ticks ({ticks / cpu:,.0f} ticks per CPU s)"
@@ -175,6 +179,10 @@ def main(argv=None) -> int:
     ap.add_argument("--irsim-steps", type=int, default=5_000)
     ap.add_argument("--scenario", default="static")
     ap.add_argument("--no-irsim", action="store_true")
+    ap.add_argument("--repeat", type=int, default=1, metavar="N",
+                    help="run each loop N times and report the fastest (this VM varies by +-20%% run to run)")
+    ap.add_argument("--cone", type=int, metavar="RAYS", default=0,
+                    help="also run the Q-BV loop with the shipped robot's sensors as cones of RAYS rays over 30 deg")
     ap.add_argument(
         "--train",
         type=int,
@@ -189,16 +197,24 @@ def main(argv=None) -> int:
         f"python {platform.python_version()} on {platform.machine()}, {os.cpu_count()} cpus, "
         f"load average {load:.1f}; one process; rates per CPU second (wall-clock rate in brackets)"
     )
-    raw = run_raw(args.scenario, args.steps)
+    def best(run, *a, **k):
+        return max((run(*a, **k) for _ in range(max(1, args.repeat))), key=lambda r: r["steps_per_s"])
+
+    raw = best(run_raw, args.scenario, args.steps)
     print(f"world.step alone        [{args.scenario}]: {raw['steps_per_s']:10,.0f} steps/s [{raw['wall_steps_per_s']:,.0f}]")
     res = {}
     for sc in dict.fromkeys([args.scenario, "static", "dynamic", "noisy"]):
-        res[sc] = run_qbv(sc, args.steps)
+        res[sc] = best(run_qbv, sc, args.steps)
         r = res[sc]
         print(
             f"Q-BV controller in loop [{sc}]: {r['steps_per_s']:10,.0f} steps/s [{r['wall_steps_per_s']:,.0f}] "
             f"({r['steps']:,} steps, {r['episodes']} episodes, {r['cpu_s']:.2f} s CPU)"
         )
+    if args.cone:
+        coned = replace(DEFAULT_ROBOT, sensors=replace(DEFAULT_ROBOT.sensors, beam="cone", cone_rays=args.cone))
+        c = best(run_qbv, args.scenario, args.steps, robot=coned)
+        print(f"Q-BV controller in loop [{args.scenario}, {args.cone}-ray 30 deg cones]: {c['steps_per_s']:10,.0f} steps/s "
+              f"[{c['wall_steps_per_s']:,.0f}] ({c['steps_per_s'] / res[args.scenario]['steps_per_s']:.2f}x the ray's)")
     ours = res[args.scenario]["steps_per_s"]
     cfg = load_config(args.scenario)
     worst = cfg.max_steps * 5000 / min(r["steps_per_s"] for r in res.values())

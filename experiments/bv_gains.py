@@ -25,7 +25,15 @@ import numpy as np
 from bvq.controllers.classical_bv import BVGains, ClassicalBV
 from bvq.controllers.episode import run_episode
 from bvq.learn import layouts
+from dataclasses import replace as _replace  # noqa: E402
+
+from bvq.robot import DEFAULT as DEFAULT_ROBOT  # noqa: E402
 from bvq.sim.config import load_config
+
+#: the world these trials ran in before the robot profile: the true bearing, and the episode over
+#: at the first tick inside the 0.2 m goal zone (no odometry, no closest-approach stop)
+ENTRY_CFG = _replace(load_config("static"), bearing="true")
+ENTRY_ROBOT = _replace(DEFAULT_ROBOT, goal=_replace(DEFAULT_ROBOT.goal, stop_mm=DEFAULT_ROBOT.goal.radius_mm))
 from bvq.sim.world import World
 
 GRID = {"base": (0.5, 0.8, 1.0), "k_inh": (1.8, 2.6, 3.6), "k_goal": (0.05, 0.1, 0.2), "range_mm": (600, 800)}
@@ -33,7 +41,7 @@ GRID = {"base": (0.5, 0.8, 1.0), "k_inh": (1.8, 2.6, 3.6), "k_goal": (0.05, 0.1,
 
 def job(args: tuple[BVGains, int, int]) -> tuple[BVGains, list]:
     gains, first, n = args
-    world = World(load_config("static"))
+    world = World(ENTRY_CFG, robot=ENTRY_ROBOT)
     bv = ClassicalBV(gains)
     seeds = [layouts.train_layout(first + i) for i in range(n)]
     return gains, [run_episode(world, bv, seed=s, layout_seed=s) for s in seeds]

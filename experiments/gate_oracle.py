@@ -50,8 +50,17 @@ from bvq.controllers.base import Controller  # noqa: E402
 from bvq.controllers.classical_bv import ClassicalBV  # noqa: E402
 from bvq.controllers.episode import run_episode  # noqa: E402
 from bvq.learn import layouts  # noqa: E402
+from dataclasses import replace as _replace  # noqa: E402
+
+from bvq.robot import DEFAULT as DEFAULT_ROBOT  # noqa: E402
 from bvq.sim.config import load_config  # noqa: E402
-from bvq.sim.world import RAY_FILTER, World  # noqa: E402
+
+#: the world these trials ran in before the robot profile: the true bearing, and the episode over
+#: at the first tick inside the 0.2 m goal zone (no odometry, no closest-approach stop)
+ENTRY_CFG = _replace(load_config("static"), bearing="true")
+ENTRY_ROBOT = _replace(DEFAULT_ROBOT, goal=_replace(DEFAULT_ROBOT.goal, stop_mm=DEFAULT_ROBOT.goal.radius_mm))
+from bvq.sim.space import RAY_FILTER  # noqa: E402
+from bvq.sim.world import World  # noqa: E402
 from bvq.stats import welch  # noqa: E402
 
 TICKS = 10  #: ticks per decision, as the memory trials' gate
@@ -94,7 +103,7 @@ def true_ranges(w, s) -> tuple[float, ...]:
     """The body's true clearance along 45, 90 and 135 deg off the heading on each side (goal
     side first) and to the nearest obstacle in any direction, with that direction."""
     x, y, th = w.pose
-    r = w.cfg.robot.body_radius_m
+    r = w.robot.radius_m
     side = 1 if signed_bearing(s) > 0 else -1  # +1: the goal lies to the left
     out = []
     for deg in (45, 90, 135):
@@ -113,7 +122,7 @@ class Replay:
     """One layout, driven again from its start along a list of per-decision drive choices."""
 
     def __init__(self, seed: int, alt: str, truth: bool = False):
-        self.world, self.seed, self.truth = World(load_config("static")), seed, truth
+        self.world, self.seed, self.truth = World(ENTRY_CFG, robot=ENTRY_ROBOT), seed, truth
         self.drives = (ClassicalBV(), ClassicalBV(ALTS[alt]))
         self.mem = Memory()
 
@@ -251,7 +260,7 @@ class RuleGate(Controller):
 
 
 def bv_job(seed: int):
-    return run_episode(World(load_config("static")), ClassicalBV(), seed=seed, layout_seed=seed)
+    return run_episode(World(ENTRY_CFG, robot=ENTRY_ROBOT), ClassicalBV(), seed=seed, layout_seed=seed)
 
 
 def row(name: str, res: list, base: list) -> str:

@@ -48,7 +48,15 @@ from bvq.controllers.classical_bv import BVGains, ClassicalBV
 from bvq.controllers.episode import run_episode
 from bvq.learn import layouts
 from bvq.pipeline.reference import bearing_bin, distance_bin
+from dataclasses import replace as _replace  # noqa: E402
+
+from bvq.robot import DEFAULT as DEFAULT_ROBOT  # noqa: E402
 from bvq.sim.config import load_config
+
+#: the world these trials ran in before the robot profile: the true bearing, and the episode over
+#: at the first tick inside the 0.2 m goal zone (no odometry, no closest-approach stop)
+ENTRY_CFG = _replace(load_config("static"), bearing="true")
+ENTRY_ROBOT = _replace(DEFAULT_ROBOT, goal=_replace(DEFAULT_ROBOT.goal, stop_mm=DEFAULT_ROBOT.goal.radius_mm))
 from bvq.sim.world import World
 from bvq.stats import welch
 
@@ -136,7 +144,7 @@ def train(mem: Memory, gains: tuple[BVGains, ...], episodes: int, seed: int, tic
     """
     feats = shared_features() if linear else np.eye(N_STATES)
     gram = feats @ feats.T
-    world = World(load_config("static"))
+    world = World(ENTRY_CFG, robot=ENTRY_ROBOT)
     bvs = [ClassicalBV(g) for g in gains]
     q = np.zeros((N_STATES, len(gains)))
     acc = np.zeros_like(q)
@@ -184,7 +192,7 @@ def train(mem: Memory, gains: tuple[BVGains, ...], episodes: int, seed: int, tic
 
 def evaluate(ctrl: Controller, trials: int, eval_seed: int | str) -> list:
     """Episodes on the evaluation layouts of ``eval_seed``, or ``"val"``: the validation layouts."""
-    world = World(load_config("static"))
+    world = World(ENTRY_CFG, robot=ENTRY_ROBOT)
     if eval_seed == "val":
         seeds = list(VALIDATION[:trials])
     else:

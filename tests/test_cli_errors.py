@@ -73,7 +73,7 @@ def _good_policy(tmp_path):
     "mangle,needle",
     [
         (lambda t: t[: len(t) // 2], "corrupt or truncated"),
-        (lambda t: t.replace('"version": 1', '"version": 7'), "version 7"),
+        (lambda t: t.replace('"version": 2', '"version": 7'), "version 7"),
         (lambda t: t.replace("0.1", "NaN", 1), "non-finite"),
         (lambda t: t.replace("0.1", "0.2", 1), "checksum mismatch"),
         (lambda t: "", "corrupt or truncated"),

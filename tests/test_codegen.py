@@ -1,16 +1,18 @@
 """Code generation: C helpers, identifiers, export folder rules, every pipeline variant compiles."""
 
 import doctest
+from dataclasses import replace
 
 import pytest
 
-from bvq.boards import BARE_CORE, BoardOptions, all_boards, get_board, names, target_of
+from bvq.boards import BARE_CORE, all_boards, get_board, names
 from bvq.boards.avr import ArduinoAvrBoard
 from bvq.codegen import cemit, core, export as ex
 from bvq.codegen.core import state_label
 from bvq.errors import BvqError
 from bvq.pipeline.actions import ACTION_SETS, Reflex
 from bvq.pipeline.encoders import ENCODERS
+from bvq.robot import DEFAULT
 from bvq.verify.random_policy import make as make_random_policy
 from toolchain import require
 
@@ -19,7 +21,15 @@ TICKING = names(lambda b: b.ticks)
 ARDUINO = [b for b in all_boards() if isinstance(b, ArduinoAvrBoard)]
 MEGA = get_board("arduino-mega")
 
-VARIANTS = [(e, a, r) for e in ENCODERS for a in ACTION_SETS for r in (None, Reflex(2.0, 300))]
+def on(board: str, encoders: str = "quadrature"):
+    """The shipped robot on ``board`` with ``encoders``."""
+    return replace(DEFAULT, board=replace(DEFAULT.board, name=board), encoders=replace(DEFAULT.encoders, kind=encoders))
+
+
+#: every encoder x action set x (no reflex, a reflex); a goal bias needs a reflex (it fades over
+#: its range), so the gate without one is left out (test_pipeline checks that it is refused)
+VARIANTS = [(e, a, r) for e in ENCODERS for a in ACTION_SETS for r in (None, Reflex(2.0, 300))
+            if r is not None or not any(x.goal for x in ACTION_SETS[a].actions)]
 
 #: one pipeline per C product of the reflex (bvq.codegen.core.reflex_mul) and proximity
 #: width, with the product each target gets; Reflex(2.0, 300) (Mega u8 with a byte-wide
@@ -62,14 +72,15 @@ def test_pins_validated(board):
            {"in2_right": d.in1_right}, {"brake": 3}, {"stby": -2}]
     for pins in bad:
         with pytest.raises(BvqError, match=board.name):
-            ex.render_files(random_policy(), board.name, ex.ExportOptions(board=BoardOptions(pins=pins)))
+            ex.render_files(random_policy(), board.name, ex.ExportOptions(robot=on(board.name), pins=pins))
 
 
 @pytest.mark.parametrize("pwm,timer", [((5, 6), "5"), ((44, 45), "4"), ((46, 6), "3"), ((46, 2), "4"),
                                        ((44, 7), "3"), ((11, 12), "5")])
 def test_cycle_counter_is_a_timer_no_motor_uses(pwm, timer):
-    opts = ex.ExportOptions(board=BoardOptions(pins={"pwm_left": pwm[0], "pwm_right": pwm[1]}))
-    assert MEGA.cycle_timer(MEGA.motor_pins(opts.board)) == timer
+    """(Without encoders: D2 and D3 are the encoders' by default.)"""
+    opts = ex.ExportOptions(robot=on(MEGA.name, "none"), pins={"pwm_left": pwm[0], "pwm_right": pwm[1]})
+    assert MEGA.cycle_timer(MEGA.motor_pins(opts.board_options(MEGA))) == timer
     ino = ex.render_files(random_policy(), MEGA.name, opts)[0]["bvq_robot/bvq_robot.ino"]
     assert f"TCNT{timer}\n" in ino and f"TCCR{timer}B = _BV(CS{timer}0);" in ino
     assert all(f"TCCR{t}A = " not in ino for t in "1345" if t != timer)
@@ -153,6 +164,9 @@ def test_state_labels():
     assert state_label(p, 0) == "c0 s0 d0 b0" and state_label(p, 159) == "c1 s1 d4 b7"
 
 
+#: one board per distinct ADC/PWM (the Uno and Nano decide as the Mega does)
+PIPELINE_BOARDS = sorted({(b.target.adc_bits, b.target.vref_mv, b.target.pwm_max): b.name
+                          for b in all_boards() if b.target}.values())
 #: the host and every distinct cross compiler the registry's boards use
 COMPILERS = [("gcc", ())] + sorted({(b.core_cc.cc, b.core_cc.flags) for b in all_boards() if b.core_cc})
 
@@ -164,7 +178,7 @@ def test_core_compiles_warning_free_every_variant(tmp_path, cc, flags):
     import subprocess
 
     for i, (e, a, r) in enumerate(VARIANTS + [v for v, _, _ in REFLEX_PATHS]):
-        for target in names(lambda b: b.target):
+        for target in PIPELINE_BOARDS:
             d = tmp_path / f"{i}-{target}"
             files, _ = ex.render_files(random_policy(e, a, r, seed=i), BARE_CORE, ex.ExportOptions(header_target=target))
             d.mkdir()
@@ -176,23 +190,17 @@ def test_core_compiles_warning_free_every_variant(tmp_path, cc, flags):
             assert r_.returncode == 0, (e, a, r, target, r_.stderr)
 
 
-def test_board_export_refuses_a_policy_that_decides_every_few_ticks(tmp_path):
-    """The board firmware decides every tick, so a period policy would drive differently there."""
-    from click.testing import CliRunner
-
-    from bvq.cli import main
-    from bvq.pipeline.policy import save
-
+def test_a_policy_that_decides_every_few_ticks_exports_its_hold(tmp_path):
+    """The board holds a decision for decision_ticks ticks (pipeline/tick.py): the period is
+    printed and the hold state exists only when the period is above 1."""
     p = random_policy()
     p.training = {"decision_ticks": 5}
-    save(p, tmp_path / "p.json")
     for target in TICKING:
-        r = CliRunner().invoke(main, ["export", "--target", target, "--policy", str(tmp_path / "p.json"),
-                                      "-o", str(tmp_path / target)])
-        assert r.exit_code == 2 and "decides every 5 ticks" in r.output and len(r.output.strip().splitlines()) == 1
-        assert not (tmp_path / target).exists()
-    ex.export(p, BARE_CORE, tmp_path / "core")  # the core alone decides per call
-    assert (tmp_path / "core" / "bvq_policy.h").is_file()
+        text = "".join(ex.render_files(p, target, ex.ExportOptions())[0].values())
+        assert "#define BVQ_DECIDE_TICKS 5" in text and "uint8_t hold;" in text, target
+    p.training = {"decision_ticks": 1}
+    text = "".join(ex.render_files(p, TICKING[0], ex.ExportOptions())[0].values())
+    assert "BVQ_DECIDE_TICKS" not in text and "s->hold" not in text and "uint8_t hold;" not in text
 
 
 def test_board_export_refuses_a_policy_trained_at_another_tick(tmp_path):

@@ -53,10 +53,10 @@ max_steps = 99999999999999999999 | must be within [1, 100000]
 maze.arena_m = 1e6 | must be within [1e-06, 30] m
 dynamic.count = 100000 | must be within [0, 50]
 physics_iterations = 100000000 | must be within [1, 100]
-robot.max_speed_mps = 1e300 | must be within [1e-06, 5] m/s
-robot.mass_kg = 1e300 | must be within [1e-06, 50] kg
+surface.ground_friction = 1e300 | must be within [1e-06, 2]
+dynamic.speed_mps = 1e300 | must be within [0, 5] m/s
 dt_s = 5e-324 | must be within [1e-06, 0.1] s
-robot.wheelbase_m = 5e-324 | must be within [1e-06, 2] m
+sensor.max_range_m = 5e-324 | must be within [1e-06, 10] m
 maze.cell_m = 5e-324 | must be within [1e-06, 30] m
 maze.cell_m = 0.01 | more than 200 maze cells per side
 """.strip().splitlines()

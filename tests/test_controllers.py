@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from bvq.boards import target_of
+from bvq.robot import DEFAULT
 from bvq.controllers.dwa import clearance, rollout
 from bvq.controllers.geometry import DriveParams, box_distance, vw_to_pwm
 from bvq.controllers.potential_fields import attraction, repulsion
@@ -109,8 +110,8 @@ def test_corridor_layout_aisles():
 
     cfg = load_config("corridor")
     for seed in range(5):
-        lay = generate_layout(cfg.maze, cfg.robot, np.random.default_rng(seed))
-        assert is_solvable(lay, cfg.robot.body_radius_m)
+        lay = generate_layout(cfg.maze, DEFAULT.radius_m, np.random.default_rng(seed))
+        assert is_solvable(lay, DEFAULT.radius_m)
         shelves = sorted((r for r in lay.rects if r[0] == 0.0), key=lambda r: r[1])
         edges = [0.0] + [v for r in shelves for v in (r[1], r[3])] + [cfg.maze.arena_m]
         widths = [edges[i + 1] - edges[i] for i in range(0, len(edges), 2)]

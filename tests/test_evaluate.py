@@ -36,9 +36,9 @@ def test_classical_bv_crossed_inhibition_and_goal_bias():
 
 
 def test_qbv_decides_through_the_reference_and_holds_between_decisions():
-    p = build_pipeline(target=target_of("arduino-mega"))
+    p = build_pipeline(target=target_of("arduino-mega"), decision_ticks=3)
     q = [[(s * 7 + a * 3) % 5 - 2.0 for a in range(4)] for s in range(40)]
-    ctl = QBV(p, q, decision_ticks=3)
+    ctl = QBV(p, q)
     ctl.reset(None)
     s1 = _sense(adc=(400, 120), bearing=20000)
     d = reference.decide(p, q, 400, 120, 20000, 0)
@@ -51,15 +51,18 @@ def test_qbv_decides_through_the_reference_and_holds_between_decisions():
 
 
 def test_qbv_int8_and_reflex_between_decisions():
-    p = build_pipeline(reflex=Reflex(2.0, 300), target=target_of("arduino-mega"))
+    p = build_pipeline(reflex=Reflex(2.0, 300), target=target_of("arduino-mega"), decision_ticks=2)
     q = [[0.0, 1.0, 0.5, 0.25] for _ in range(40)]
-    ctl = QBV(p, q, decision_ticks=2, quantized=True)
+    ctl = QBV(p, q, quantized=True)
     assert ctl.q[0] == [-127, 0, -64, -95] and ctl.memory_bytes() < 1024  # per-row advantages
     ctl.reset(None)
     ctl.act(None, _sense())
-    near = _sense(mm_l=100, mm_r=800)
-    dl, dr = reference.duty(p, 1, 100, 800)
+    near = _sense(adc=(600, 100))  # something close on the left
+    mm_l, mm_r = reference.adc_to_mm(p, 600), reference.adc_to_mm(p, 100)
+    assert mm_l < 300 <= mm_r
+    dl, dr = reference.duty(p, 1, mm_l, mm_r)
     assert ctl.act(None, near) == (dl / 255, dr / 255)  # reflex follows the distances mid-decision
+    assert ctl.last.action == 1 and dr < dl  # the held action; the left reading slows the right wheel
 
 
 def test_evaluate_prints_both_controllers_and_welch(tmp_path):

@@ -28,9 +28,9 @@ class InlineExecutor:
 
 
 def test_key_depends_on_the_resolved_world_not_the_name():
-    a = tr.trial_spec("astar", tr.sim_dict("static"), 1, 1, None, "arduino-mega")
-    b = tr.trial_spec("astar", tr.sim_dict("static", {"sensor": {"noise_pct": 0.0}}), 1, 1, None, "arduino-mega")
-    c = tr.trial_spec("astar", tr.sim_dict("noisy"), 1, 1, None, "arduino-mega")
+    a = tr.trial_spec("astar", tr.sim_dict("static"), 1, 1, None, {})
+    b = tr.trial_spec("astar", tr.sim_dict("static", {"sensor": {"noise_pct": 0.0}}), 1, 1, None, {})
+    c = tr.trial_spec("astar", tr.sim_dict("noisy"), 1, 1, None, {})
     assert tr.key_of(a) == tr.key_of(b) != tr.key_of(c)
 
 
@@ -45,7 +45,7 @@ def test_runner_waits_for_training_and_caches(tmp_path, monkeypatch):
         return {"metrics": {"seed": spec["seed"]}, "timing": {"decide_us": 1.0}}
 
     monkeypatch.setattr(tr, "run", fake_run)
-    tspec = tr.training_spec("paper", "static", 3, 0)
+    tspec = tr.training_spec("paper", "static", 3, 0, {})
     pid = runner.policy_id(tr.key_of(tspec))
     specs = [{"kind": "trial", "seed": i, "policy": pid if i % 2 else None} for i in range(6)]
     specs.append(dict(specs[0]))  # a duplicate runs once
@@ -85,7 +85,9 @@ def test_plan_errors_are_one_line(tmp_path):
 def test_paper_toml_is_the_paper_plan():
     plan = load_plan(Path(__file__).parent.parent / "experiments" / "paper.toml")
     assert plan.trials == 100 and plan.training.episodes == 5000
-    assert plan.training.variant == Training().variant == "hybrid-careful"  # the shipped policy's variant
+    from bvq.learn.variants import DEFAULT_VARIANT
+
+    assert plan.training.variant == Training().variant == DEFAULT_VARIANT  # the shipped policy's variant
     assert set(plan.scenarios) == {"static", "dynamic", "noisy", "corridor"}
     assert plan.noise_sweep.levels_pct[0] == 0 and plan.noise_sweep.levels_pct[-1] == 10
     assert plan.generalization.unseen_layouts == 5

@@ -2,16 +2,19 @@
 simavr, the Makefile projects build, the footprint is read from the ELF for every board with a
 build, the CLI ties it together."""
 
+from dataclasses import replace
+
 import pytest
 from click.testing import CliRunner
 
 from bvq.cli import main
-from bvq.boards import all_boards, get_board
+from bvq.boards import all_boards
 from bvq.boards.avr import MotorPins
 from bvq.codegen.export import export
 from bvq.pipeline.actions import Reflex
 from bvq.pipeline.policy import save
-from bvq.verify import firmware, footprint
+from bvq.robot import DEFAULT
+from bvq.verify import firmware, footprint, sketch
 from test_codegen import random_policy
 from toolchain import require, require_file
 
@@ -23,29 +26,40 @@ def _need_sketch():
 
 
 BUILT = [b for b in all_boards() if b.build is not None]
-#: (board, variant, pins): the defaults on every sketch board, and L298N-style wiring (no standby)
-#: with reverse-capable actions and the reflex: on the Mega on timer 5's pins, on the Uno on timer 2's
-SKETCH_RUNS = [(b.name, ("paper", "paper", None), None) for b in firmware.sketch_boards()] + [
-    ("arduino-mega", ("side-contact", "spin-reverse", Reflex(3.0, 350)), MotorPins(44, 45, 30, 31, 32, 33, -1)),
-    ("arduino-uno", ("side-contact", "spin-reverse", Reflex(3.0, 350)), MotorPins(3, 11, 4, 7, 8, 12, -1)),
+#: (board, variant, pins, encoders): the defaults on every sketch board with quadrature encoders;
+#: L298N-style wiring (no standby) with reverse-capable actions and the reflex, a single-channel
+#: encoder on the Mega (timer 5's pins) and none on the Uno (timer 2's pins, open-loop odometry)
+SKETCH_RUNS = [(b.name, ("paper", "paper", None), None, "quadrature") for b in sketch.sketch_boards()] + [
+    ("arduino-mega", ("side-contact", "spin-reverse", Reflex(3.0, 350)), MotorPins(44, 45, 30, 31, 32, 33, -1), "single"),
+    ("arduino-uno", ("side-contact", "spin-reverse", Reflex(3.0, 350)), MotorPins(3, 11, 4, 7, 8, 12, -1), "none"),
 ]
 
 
 @pytest.mark.toolchain
-@pytest.mark.parametrize("board,variant,pins", SKETCH_RUNS, ids=lambda x: x if isinstance(x, str) else None)
-def test_sketch_in_simavr_drives_what_reference_decides(tmp_path, board, variant, pins):
+@pytest.mark.parametrize("board,variant,pins,encoders", SKETCH_RUNS, ids=lambda x: x if isinstance(x, str) else None)
+def test_sketch_in_simavr_computes_what_the_twin_does(tmp_path, board, variant, pins, encoders):
     _need_sketch()
-    ticks, elf = firmware.run_sketch(random_policy(*variant, seed=5), tmp_path, pins, board=board)
-    assert len(ticks) == sum(n for _, _, n in firmware.SCENARIO)
+    robot = replace(DEFAULT, encoders=replace(DEFAULT.encoders, kind=encoders))
+    ticks, elf = sketch.run_sketch(random_policy(*variant, seed=5), tmp_path, pins, robot=robot, board=board)
+    assert len(ticks) == sum(s.ticks for s in sketch.SCENARIO)
     for t in ticks:
-        assert t.decision_ok and t.bearing_ok and t.pins_ok, t
+        assert t.enc_ok and t.twin_ok and t.pins_ok, t
     assert sum(t.fault for t in ticks) >= 4  # both rails tripped the guard and stopped the motors
-    assert any(t.bearing != 0 for t in ticks)  # dead reckoning turned
-    # latency (required: decide <= 20 us, tick <= 300 us at 16 MHz); the minimum is the
-    # uninterrupted cost, the maximum may include a timer-0 interrupt
-    if variant[0] == "paper" and variant[2] is None:  # the requirement is for the paper pipeline
+    assert len({t.bearing for t in ticks}) > 10  # the odometry moved the bearing
+    if encoders != "none":  # open loop, this policy's duties do not reach the goal in the scenario's ticks
+        # (arrival with open-loop odometry: test_verify's open-loop tick sequences)
+        assert any(t.arrived for t in ticks) and ticks[-1].arrived and ticks[-1].driven == (0, 0)  # stopped
+        assert max(t.isr_count for t in ticks) >= 40  # every edge counted (enc_ok: to the count)
+    if encoders == "quadrature":
+        assert ticks[-1].enc[0] > 500
+        isr = max(t.isr_cycles for t in ticks)
+        print(f"\n{board} {encoders}: encoder interrupt {isr} cycles vector to reti")
+        assert 20 < isr < 120
+    # latency (required: decide <= 20 us, the whole tick with odometry and atan2 <= 300 us at 16 MHz);
+    # the maximum may include a timer-0 interrupt
+    if variant[0] == "paper" and variant[2] is None:  # the decide requirement is for the paper pipeline
         assert min(t.decide_cycles for t in ticks) <= 20 * 16
-    assert sorted(t.tick_cycles for t in ticks)[len(ticks) // 2] <= 300 * 16
+    assert max(t.tick_cycles for t in ticks if not t.isr_count) <= 300 * 16
     # the sketch's own cycle count (a free timer: 5, or 4 when the motors use timer 5's pins) is
     # simavr's count plus the fixed cost of the two timer reads and the marks, on every tick
     extra = {t.board_cycles - t.decide_cycles for t in ticks}

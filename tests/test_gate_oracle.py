@@ -19,7 +19,7 @@ def test_the_replay_is_exact_so_an_oracle_without_an_alternative_is_the_bv():
     go = scripts.load("gate_oracle")
     for seed in (go.VALIDATION[0], go.VALIDATION[2]):
         success, contacts, taken, n, log = go.oracle_episode((seed, "none", 50, 100, 0.1, False))
-        bv = run_episode(go.World(go.load_config("static")), ClassicalBV(), seed=seed, layout_seed=seed)
+        bv = run_episode(go.World(go.ENTRY_CFG, robot=go.ENTRY_ROBOT), ClassicalBV(), seed=seed, layout_seed=seed)
         assert (success, contacts, taken) == (bv.success, bv.collisions, 0)
         assert n == len(log) == -(-bv.steps // go.TICKS)  # a decision every 10 ticks until the end
         assert all(saved == 0 and ok for _, _, saved, ok in log)
@@ -59,7 +59,7 @@ def test_true_ranges_measure_the_body_clearance_goal_side_first():
     from bvq.sim.config import apply_overrides
 
     go = scripts.load("gate_oracle")
-    w = go.World(apply_overrides(go.load_config("static"), {"maze": {"density": 0.0}}))
+    w = go.World(apply_overrides(go.ENTRY_CFG, {"maze": {"density": 0.0}}), robot=go.ENTRY_ROBOT)
     w.reset(0, 0)
     w.place(0.5, 2.0, math.pi / 2)
 

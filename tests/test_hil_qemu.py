@@ -108,7 +108,7 @@ def test_hil_timeout_stops_the_motors_in_qemu(board, tmp_path):
             hil.act(None, s)
         time.sleep(0.5)  # the host goes quiet
         link.close()
-    assert hil.steps[-1].duty_left > 0 and hil.steps[-1].duty_right > 0
+    assert hil.steps[-1].decision.duty_left > 0 and hil.steps[-1].decision.duty_right > 0
     writes = re.findall(r"(GPIOB|timer\[3\]): unimplemented device write \(size 4, offset (0x[0-9a-f]+), "
                         r"value (0x[0-9a-f]+)\)", log.read_text(errors="replace"))
     writes = [(dev, int(off, 16), int(v, 16)) for dev, off, v in writes]

@@ -5,6 +5,8 @@ motors stop when the HIL host goes quiet."""
 
 from __future__ import annotations
 
+from collections import Counter
+
 import time
 
 import pytest
@@ -12,7 +14,7 @@ from click.testing import CliRunner
 
 from bvq.cli import main
 from bvq.codegen.export import ExportOptions, export
-from bvq.verify.firmware import sketch_boards
+from bvq.verify.sketch import sketch_boards
 from bvq.pipeline import policy as pf
 from bvq.pipeline import reference
 from toolchain import hil_policy, require, require_file
@@ -60,9 +62,12 @@ def test_monitor_reads_500_frames_from_simavr(board, tmp_path):
     spans = [c3 - c2 for (v2, c2), (v3, c3) in zip(marks, marks[1:]) if (v2, v3) == (2, 3)]
     board_cycles, seq = [int(c) for c in rows["decide_cycles"]], [int(k) for k in rows["seq"]]
     # the board's own cycle count (timer at clk/1) is simavr's exact count plus the fixed cost
-    # of the two timer reads and the marks, on every frame
-    extra = {c - spans[k] for k, c in zip(seq, board_cycles)}
-    assert len(extra) == 1 and 0 < min(extra) <= 8, extra
+    # of the two timer reads and the marks; on a few frames the two differ by about +-90
+    # cycles, the length of timer 0's millis interrupt, which one window caught and the other not
+    extra = Counter(c - spans[k] for k, c in zip(seq, board_cycles))
+    fixed, n = extra.most_common(1)[0]
+    assert 0 < fixed <= 8 and n >= 0.95 * len(seq), extra
+    assert all(v == fixed or 80 <= abs(v - fixed) <= 110 for v in extra), extra
     j = tick_jitter(marks)
     print(f"\n50 Hz loop with telemetry on, simavr: {j}")
     assert j["ticks"] >= 500

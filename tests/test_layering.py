@@ -3,15 +3,17 @@ function-local ones included, must point to a layer below the importer's.
 
 The declared order, read from what each layer needs (``a → b``: b may import a, and all a may):
 
-* leaves ``errors``, ``atomic``, ``stats``, ``tomlfile``: each imports at most the leaves listed
-  before it (``tomlfile`` raises ``errors``' BvqError; ``stats`` is numpy/scipy);
+* leaves ``errors``, ``atomic``, ``stats``, ``tomlfile``, ``settings``: each imports at most the
+  leaves listed before it (``tomlfile`` and ``settings`` raise ``errors``' BvqError; ``stats`` is numpy/scipy);
 * ``pipeline → boards``: a board carries the ADC/PWM facts (``pipeline.targets.Target``) the
   pipeline is built for; the registry is the only place that resolves a board name;
-* ``boards → sim → controllers → learn → experiments``: the simulator runs the integer
-  pipeline on the robot's board's ADC, controllers drive the simulator (``controllers.episode``
-  runs one episode), learning trains in it, experiments evaluate and compare everything below;
-* ``boards → codegen → verify``: firmware is rendered for a board from the pipeline and verified
-  against it;
+* ``boards → robot``: the robot profile names a board and checks its pins;
+* ``robot → sim → controllers → learn → experiments``: the simulator runs the profile's robot
+  and the integer pipeline on its board's ADC, controllers drive the simulator
+  (``controllers.episode`` runs one episode), learning trains in it, experiments evaluate and
+  compare everything below;
+* ``robot → codegen → verify``: firmware is rendered for a board and a robot from the pipeline
+  and verified against it;
 * ``telemetry → codegen``: codegen renders the C encoder from telemetry's field description;
 * ``telemetry, controllers, verify → hil``: the HIL controller speaks the telemetry protocol,
   is a controller, and runs firmware that verify builds;
@@ -31,12 +33,12 @@ import pytest
 
 PKG = Path(__file__).resolve().parent.parent / "bvq"
 
-LEAVES = ("errors", "atomic", "stats", "tomlfile")
+LEAVES = ("errors", "atomic", "stats", "tomlfile", "settings")
 #: (lower, upper): upper may import lower and everything lower may import
 EDGES = (
-    ("pipeline", "boards"), ("boards", "sim"), ("sim", "controllers"), ("controllers", "learn"),
-    ("learn", "experiments"),
-    ("boards", "codegen"), ("codegen", "verify"),
+    ("pipeline", "boards"), ("boards", "robot"), ("robot", "sim"), ("sim", "controllers"),
+    ("controllers", "learn"), ("learn", "experiments"),
+    ("robot", "codegen"), ("codegen", "verify"),
     ("telemetry", "codegen"),
     ("telemetry", "hil"), ("controllers", "hil"), ("verify", "hil"),
     ("experiments", "viz"), ("telemetry", "viz"),
@@ -63,7 +65,10 @@ def allowed() -> dict[str, set[str]]:
 
 
 def layer_of(path: Path) -> str:
+    """The subpackage a module is in; ``bvq/__main__.py`` (``python -m bvq``) is the CLI's."""
     rel = path.relative_to(PKG)
+    if rel.parts == ("__main__.py",):
+        return TOP
     return rel.parts[0] if len(rel.parts) > 1 else rel.stem
 
 

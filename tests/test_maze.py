@@ -15,6 +15,8 @@ from bvq.errors import BvqError
 from bvq.sim import generate_layout, load_config
 from bvq.sim import maze as maze_mod
 
+from bvq.robot import DEFAULT as ROBOT
+
 CFG = load_config("static")
 
 
@@ -67,8 +69,8 @@ def _check(layout, maze, robot):
         for b in layout.rects[i + 1 :]:
             assert _gap(a, b) >= c - eps, "clearance between obstacles"
     for px, py in (layout.start[:2], layout.goal):
-        assert all(_point_rect(px, py, r) > robot.body_radius_m for r in layout.rects), "start/goal free"
-        assert robot.body_radius_m < px < w - robot.body_radius_m and robot.body_radius_m < py < h - robot.body_radius_m
+        assert all(_point_rect(px, py, r) > robot.radius_m for r in layout.rects), "start/goal free"
+        assert robot.radius_m < px < w - robot.radius_m and robot.radius_m < py < h - robot.radius_m
     n_cells = int((maze.arena_m - c) / maze.cell_m + 1e-9) ** 2
     assert len(layout.rects) == round(maze.density * n_cells)
     # the grid covers the arena; float noise in its size (2.0000000000000004 m) adds no cell
@@ -82,16 +84,16 @@ def _check(layout, maze, robot):
 @settings(max_examples=150, deadline=None)
 @given(seed=st.integers(0, 2**63 - 1))
 def test_default_maze_properties_over_seeds(seed):
-    layout = generate_layout(CFG.maze, CFG.robot, np.random.default_rng(seed))
-    _check(layout, CFG.maze, CFG.robot)
-    assert maze_mod.is_solvable(layout, CFG.robot.body_radius_m)
+    layout = generate_layout(CFG.maze, ROBOT.radius_m, np.random.default_rng(seed))
+    _check(layout, CFG.maze, ROBOT)
+    assert maze_mod.is_solvable(layout, ROBOT.radius_m)
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(0, 2**32 - 1))
 def test_solvable_by_an_independent_search(seed):
-    layout = generate_layout(CFG.maze, CFG.robot, np.random.default_rng(seed))
-    assert _bfs_solvable(layout, CFG.robot.body_radius_m)
+    layout = generate_layout(CFG.maze, ROBOT.radius_m, np.random.default_rng(seed))
+    assert _bfs_solvable(layout, ROBOT.radius_m)
 
 
 @settings(max_examples=80, deadline=None)
@@ -104,10 +106,10 @@ def test_solvable_by_an_independent_search(seed):
     frac=st.floats(0.1, 1.0),
 )
 def test_maze_properties_over_configs(seed, density, arena, cell, extra, frac):
-    robot = CFG.robot
+    robot = ROBOT
     maze = replace(CFG.maze, density=density, arena_m=arena, cell_m=cell, clearance_m=robot.diameter_m + extra, min_size_frac=frac)
     try:
-        layout = generate_layout(maze, robot, np.random.default_rng(seed))
+        layout = generate_layout(maze, robot.radius_m, np.random.default_rng(seed))
     except BvqError as e:  # only the documented impossible cases
         msg = str(e)
         if "no solvable" in msg:
@@ -119,13 +121,13 @@ def test_maze_properties_over_configs(seed, density, arena, cell, extra, frac):
             assert "start and goal need 2 free cells" in msg or "fewer than 2 cells" in msg
         return
     _check(layout, maze, robot)
-    assert maze_mod.is_solvable(layout, robot.body_radius_m)
+    assert maze_mod.is_solvable(layout, robot.radius_m)
 
 
 def test_same_seed_same_layout():
-    a = generate_layout(CFG.maze, CFG.robot, np.random.default_rng(42))
-    b = generate_layout(CFG.maze, CFG.robot, np.random.default_rng(42))
-    c = generate_layout(CFG.maze, CFG.robot, np.random.default_rng(43))
+    a = generate_layout(CFG.maze, ROBOT.radius_m, np.random.default_rng(42))
+    b = generate_layout(CFG.maze, ROBOT.radius_m, np.random.default_rng(42))
+    c = generate_layout(CFG.maze, ROBOT.radius_m, np.random.default_rng(43))
     assert a.rects == b.rects and a.start == b.start and a.goal == b.goal and (a.grid == b.grid).all()
     assert a.rects != c.rects
 
@@ -141,7 +143,7 @@ def test_same_seed_same_layout():
 )
 def test_impossible_configs_fail_with_one_clear_line(change, msg):
     with pytest.raises(BvqError, match=msg) as e:
-        generate_layout(replace(CFG.maze, **change), CFG.robot, np.random.default_rng(0))
+        generate_layout(replace(CFG.maze, **change), ROBOT.radius_m, np.random.default_rng(0))
     assert "\n" not in str(e.value)
 
 
@@ -149,13 +151,13 @@ def test_unsolvable_draws_are_retried_then_rejected(monkeypatch):
     calls = []
     monkeypatch.setattr(maze_mod, "is_solvable", lambda layout, r: calls.append(1) or False)
     with pytest.raises(BvqError, match=r"no solvable 'grid' layout in 7 tries"):
-        generate_layout(replace(CFG.maze, max_tries=7), CFG.robot, np.random.default_rng(0))
+        generate_layout(replace(CFG.maze, max_tries=7), ROBOT.radius_m, np.random.default_rng(0))
     assert len(calls) == 7
 
 
 def test_free_space_blocks_walls_and_obstacles():
-    layout = generate_layout(CFG.maze, CFG.robot, np.random.default_rng(1))
-    free = layout.free_space(CFG.robot.body_radius_m)
+    layout = generate_layout(CFG.maze, ROBOT.radius_m, np.random.default_rng(1))
+    free = layout.free_space(ROBOT.radius_m)
     assert not free[layout.grid].any()  # occupied cells never fit the robot
     assert not free[0, :].any() and not free[:, -1].any()
     assert free[layout.cell_of(*layout.start[:2])] and free[layout.cell_of(*layout.goal)]
@@ -168,7 +170,7 @@ def test_layout_kinds_are_pluggable():
 
     maze_mod.register_layout_kind("test-empty", tiny)
     try:
-        layout = generate_layout(replace(CFG.maze, kind="test-empty"), CFG.robot, np.random.default_rng(0))
+        layout = generate_layout(replace(CFG.maze, kind="test-empty"), ROBOT.radius_m, np.random.default_rng(0))
         assert layout.rects == () and layout.goal == (1.5, 1.5)
     finally:
         del maze_mod.LAYOUT_KINDS["test-empty"]

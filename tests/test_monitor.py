@@ -25,9 +25,11 @@ from bvq.telemetry.view import MonitorState, render
 def frame_values(seq: int, rng: random.Random) -> dict[str, int]:
     adc_l, adc_r = rng.randint(60, 700), rng.randint(60, 700)
     return {
-        "seq": seq & 0xFFFF, "time_ms": 20 * seq, "adc_l": adc_l, "adc_r": adc_r, "bearing": rng.randrange(65536),
-        "mm_l": 80000 // adc_l, "mm_r": 80000 // adc_r, "state": rng.randrange(40), "action": rng.choice([0, 0, 0, 1, 2, 3]),
-        "pwm_l": 204, "pwm_r": 204, "decide_cycles": rng.randint(300, 400), "flags": rng.choice([0, 0, 0, 1]),
+        "seq": seq & 0xFFFF, "time_ms": 20 * seq, "adc_l": adc_l, "adc_r": adc_r, "enc_l": (5 * seq) & 0xFFFF,
+        "enc_r": (5 * seq + 3) & 0xFFFF, "bearing": rng.randrange(65536), "x_mm": min(32767, seq), "y_mm": -7,
+        "heading": (seq * 40) & 0xFFFF, "mm_l": 80000 // adc_l, "mm_r": 80000 // adc_r, "state": rng.randrange(40),
+        "action": rng.choice([0, 0, 0, 1, 2, 3]), "mem_l": rng.choice([0, 50, 49]), "mem_r": 0, "pwm_l": 204, "pwm_r": 204, "decide_cycles": rng.randint(300, 400),
+        "rx_errors": 0, "flags": rng.choice([0, 0, 0, 1]),
     }
 
 
@@ -96,20 +98,26 @@ def test_monitor_reads_500_frames_from_a_pty_with_garbage_and_a_reconnect(tmp_pa
     assert not (tmp_path / ".log.csv.part").exists()
 
 
+def _packet_mode(master: int, on: bool) -> None:
+    import fcntl
+    import termios
+
+    fcntl.ioctl(master, termios.TIOCPKT, struct.pack("i", int(on)))
+
+
 def _wait_for_open(master: int, timeout: float = 10.0) -> None:
     """Block until the slave side is opened: pyserial's open flushes the slave's input, which a
-    master in packet mode (TIOCPKT) reads as a status byte with TIOCPKT_FLUSHREAD."""
-    import fcntl
+    master in packet mode (TIOCPKT, switched on before the monitor starts, or a fast open is
+    missed) reads as a status byte with TIOCPKT_FLUSHREAD."""
     import select
     import termios
 
-    fcntl.ioctl(master, termios.TIOCPKT, struct.pack("i", 1))
     end = time.monotonic() + timeout
     while time.monotonic() < end:
         if select.select([master], [], [], 0.05)[0]:
             pkt = os.read(master, 64)
             if pkt and pkt[0] & termios.TIOCPKT_FLUSHREAD:
-                fcntl.ioctl(master, termios.TIOCPKT, struct.pack("i", 0))
+                _packet_mode(master, False)
                 return
     raise AssertionError("the monitor never opened the port")
 
@@ -131,6 +139,7 @@ def test_a_backlog_delivered_after_the_open_is_not_counted_as_dropped(tmp_path):
             os.write(master, codec.encode(TELEMETRY, frame_values(seq, rng)))
             time.sleep(0.002)
 
+    _packet_mode(master, True)
     t = threading.Thread(target=board, daemon=True)
     t.start()
     try:
@@ -238,3 +247,52 @@ def test_frames_of_another_protocol_are_counted_and_shown():
     con = Console(file=io.StringIO(), width=110)
     con.print(render(ms, Stats(bad_version=2, unknown_type=3), "/dev/ttyACM0", 115200, None))
     assert "other protocol 5" in con.file.getvalue()
+
+
+def _monitor_with_hello(tmp_path, policy_id: int, *args: str) -> str:
+    """The final screen and output of a monitor whose board announces ``policy_id`` and then
+    sends frames whose action is 1."""
+    from bvq.telemetry.fields import HELLO
+
+    master, slave = os.openpty()
+    tty.setraw(slave)
+    rng = random.Random(4)
+
+    def board():
+        _wait_for_open(master)
+        time.sleep(0.2)  # past the burst the link drops as a backlog
+        os.write(master, codec.encode(HELLO, {"policy": policy_id, "robot": 0, "n_states": 80, "n_actions": 2}))
+        for seq in range(60):
+            os.write(master, codec.encode(TELEMETRY, {**frame_values(seq, rng), "action": 1}))
+            time.sleep(0.002)
+
+    _packet_mode(master, True)
+    t = threading.Thread(target=board, daemon=True)
+    t.start()
+    shot = tmp_path / f"screen{policy_id}.txt"
+    try:
+        r = CliRunner().invoke(main, ["monitor", "--port", os.ttyname(slave), "--frames", "50", "--duration", "10",
+                                      "--no-live", "--screenshot", str(shot), *args])
+    finally:
+        t.join()
+        os.close(master)
+        os.close(slave)
+    assert r.exit_code == 0, r.output
+    return shot.read_text() + r.output
+
+
+def test_the_monitor_names_actions_by_the_policy_the_board_announces(tmp_path):
+    """The shipped policy is the gate (actions bv, bv_no_goal): a board announcing it gets
+    those names; one announcing another policy gets numbers and a note, never wrong names."""
+    import json
+
+    from bvq.codegen.defaults import DEFAULT_POLICY
+
+    shipped = int(json.loads(DEFAULT_POLICY.read_text())["sha256"][:8], 16)
+    mine = _monitor_with_hello(tmp_path, shipped)
+    assert "bv_no_goal" in mine and "#1" not in mine
+    other = _monitor_with_hello(tmp_path, shipped ^ 1)
+    assert "bv_no_goal" not in other and "#1" in other
+    assert f"the board runs policy {shipped ^ 1:08x}, not the one given" in other
+    fixed = _monitor_with_hello(tmp_path, shipped ^ 1, "--actions", "paper")
+    assert "slight_left" in fixed and "#1" not in fixed

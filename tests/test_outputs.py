@@ -114,7 +114,7 @@ def test_replay_names_and_bad_logs(runner, tmp_path):
     (["monitor", "-p", "/dev/null", "-d", "nan"], "--duration nan"),
     (["monitor", "-p", "/dev/null", "-d", "1", "--screenshot", "s.bmp"], "--screenshot s.bmp"),
     (["monitor", "-p", "/dev/null", "-d", "1", "-o", "x.png"], "-o is the PNG of --replay"),
-    (["export", "--target", "arduino-mega", "-o", "fw", "--stby", "-2"], "--stby -2"),
+    (["export", "--target", "arduino-mega", "-o", "fw", "--stby", "-2"], "pins.stby -2"),
     (["export", "--target", "arduino-mega", "-o", "fw/deep", "--name", "a" * 300], "longer than 63"),
     (["evaluate", "--policy", "", "--trials", "2"], "--policy is empty"),
     (["export", "--target", "c-header", "--policy", "", "-o", "fw"], "--policy is empty"),
@@ -211,13 +211,13 @@ def test_generated_refuses_what_export_refuses(tmp_path):
     from bvq.pipeline import policy as pf
 
     p = pf.load(DEFAULT_POLICY)
-    p.training = dict(p.training, decision_ticks=2)
+    p.config = dict(p.config, sim=dict(p.config["sim"], dt_s=0.01))
     pf.save(p, tmp_path / "p.json")
-    with pytest.raises(BvqError, match="decides every 2 ticks"):
+    with pytest.raises(BvqError, match="trained at a 10 ms control tick"):
         regenerate_generated(tmp_path / "p.json", root=tmp_path / "gen")
     assert not (tmp_path / "gen").exists()
     body = json.loads((tmp_path / "p.json").read_text())
-    assert body["training"]["decision_ticks"] == 2  # the file was what the test meant
+    assert body["config"]["sim"]["dt_s"] == 0.01  # the file was what the test meant
 
 
 def test_unknown_policy_field_and_quick_plan_are_checked(runner, tmp_path):

@@ -27,7 +27,7 @@ def test_round_trip_and_bytes_stable(tmp_path):
     "mangle,msg",
     [
         (lambda t: t[: len(t) // 2], "corrupt or truncated"),
-        (lambda t: t.replace('"version": 1', '"version": 9'), "version 9"),
+        (lambda t: t.replace('"version": 2', '"version": 9'), "version 9"),
         (lambda t: t.replace('"format": "bvq-policy"', '"format": "other"'), "not a bvq policy"),
         (lambda t: t.replace("-3.0", "-2.0", 1), "checksum mismatch"),
         (lambda t: t.replace("-3.0", "NaN", 1), "non-finite"),

@@ -11,9 +11,12 @@ from bvq.sim import SCENARIOS, config_from_dict, config_to_dict, load_config
 
 
 def test_scenarios_carry_the_paper_values():
+    from bvq.robot import DEFAULT as r
+
     s, d, n = load_config("static"), load_config("dynamic"), load_config("noisy")
-    assert (s.robot.mass_kg, s.robot.wheel_radius_m, s.robot.max_speed_mps) == (0.5, 0.06, 0.3)
-    assert s.dt_s == 0.02 and s.maze.density == 0.4 and s.maze.clearance_m >= s.robot.diameter_m
+    assert (r.body.mass_kg, r.drive.wheel_radius_mm, r.drive.max_speed_mps) == (0.5, 60.0, 0.3)
+    assert s.dt_s == 0.02 and s.maze.density == 0.4 and s.maze.clearance_m >= r.diameter_m
+    assert s.bearing == "odometry"  # the simulator measures what the board computes
     assert (s.sensor.update_period_s, s.sensor.update_jitter_s) == (0.0383, 0.0096)
     assert s.dynamic.count == 0 and (d.dynamic.count, d.dynamic.diameter_m, d.dynamic.speed_mps) == (3, 0.15, 0.2)
     assert n.sensor.noise_pct == 5.0 and s.sensor.noise_pct == 0.0
@@ -22,9 +25,11 @@ def test_scenarios_carry_the_paper_values():
 
 def test_toml_overrides_apply(tmp_path):
     p = tmp_path / "c.toml"
-    p.write_text('max_steps = 500\ncontact = "stick"\n[robot]\nbody_radius_m = 0.08\n[sensor]\nnoise_pct = 8\n[maze]\ndensity = 0.3\n')
+    p.write_text('max_steps = 500\ncontact = "stick"\nbearing = "true"\n[surface]\nground_friction = 0.5\n[sensor]\n'
+                 'noise_pct = 8\n[maze]\ndensity = 0.3\n')
     c = load_config("dynamic", p)
-    assert (c.max_steps, c.contact, c.robot.body_radius_m, c.sensor.noise_pct, c.maze.density) == (500, "stick", 0.08, 8.0, 0.3)
+    assert (c.max_steps, c.contact, c.bearing, c.surface.ground_friction, c.sensor.noise_pct, c.maze.density) == (
+        500, "stick", "true", 0.5, 8.0, 0.3)
     assert c.dynamic.count == 3  # the rest comes from the scenario
     assert isinstance(c.sensor.noise_pct, float)
 
@@ -32,19 +37,20 @@ def test_toml_overrides_apply(tmp_path):
 @pytest.mark.parametrize(
     "text, key",
     [
-        ("[robot]\nmass = 1\n", "robot.mass"),
+        ("[surface]\nfriction = 1\n", "surface.friction"),
         ("bogus = 1\n", "bogus"),
         ("[warp]\nx = 1\n", "warp"),
-        ('[robot]\nmass_kg = "heavy"\n', "robot.mass_kg"),
+        ("[robot]\nmass_kg = 1\n", "robot"),  # the robot is the profile's (--robot), not the world's
+        ('[surface]\nground_friction = "grippy"\n', "surface.ground_friction"),
         ("max_steps = 2.5\n", "max_steps"),
         ("[dynamic]\ncount = true\n", "dynamic.count"),
-        ("robot = 3\n", "robot"),
-        ("[robot.mass_kg]\nx = 1\n", "robot.mass_kg"),
-        ("[robot]\nmass_kg = -1\n", "robot.mass_kg"),
+        ("surface = 3\n", "surface"),
+        ("[surface.ground_friction]\nx = 1\n", "surface.ground_friction"),
+        ("[surface]\nground_friction = -1\n", "surface.ground_friction"),
         ("[maze]\ndensity = 1.5\n", "maze.density"),
-        ("[maze]\nclearance_m = 0.1\n", "maze.clearance_m"),
         ('contact = "glue"\n', "contact"),
-        ('[sensor]\ntarget = "pdp11"\n', "sensor.target"),
+        ('bearing = "compass"\n', "bearing"),
+        ("[reality]\nwheel_scale_left = 0.9\n", "reality.wheel_scale_left"),
         ("[sensor]\nupdate_jitter_s = 0.05\n", "sensor.update_jitter_s"),
         ("dt_s = nan\n", "dt_s"),
     ],
@@ -67,6 +73,15 @@ def test_unreadable_or_broken_toml(tmp_path):
         load_config("static", p)
 
 
+def test_a_maze_too_tight_for_the_robot_fails_when_the_world_is_made(tmp_path):
+    from bvq.sim import World
+
+    p = tmp_path / "c.toml"
+    p.write_text("[maze]\nclearance_m = 0.1\n")
+    with pytest.raises(BvqError, match=r"config: maze.clearance_m \(0.1 m\) must be at least the robot diameter"):
+        World(load_config("static", p))
+
+
 def test_unknown_scenario():
     with pytest.raises(BvqError, match="unknown scenario 'moon'"):
         load_config("moon")
@@ -83,12 +98,12 @@ def test_every_config_field_is_documented():
     import dataclasses
     from pathlib import Path
 
-    from bvq.sim.config import DynamicConfig, MazeConfig, RobotConfig, SensorConfig, SimConfig
+    from bvq.sim.config import DynamicConfig, MazeConfig, RealityConfig, SensorConfig, SimConfig, SurfaceConfig
 
     doc = (Path(__file__).parent.parent / "docs" / "simulation.md").read_text()
-    for cls in (RobotConfig, SensorConfig, MazeConfig, DynamicConfig, SimConfig):
+    for cls in (SurfaceConfig, SensorConfig, MazeConfig, DynamicConfig, RealityConfig, SimConfig):
         for f in dataclasses.fields(cls):
-            if f.name in ("robot", "sensor", "maze", "dynamic"):
+            if dataclasses.is_dataclass(f.type) or f.name in ("surface", "sensor", "maze", "dynamic", "reality"):
                 assert f"[{f.name}]" in doc
                 continue
             assert f"`{f.name}`" in doc, f"{cls.__name__}.{f.name} missing from docs/simulation.md"

@@ -8,31 +8,31 @@ from dataclasses import replace
 
 import pytest
 
-from bvq.boards import target_of
+from bvq.robot import DEFAULT
+from bvq.robot.profile import Sensor
 from bvq.pipeline import reference, sharp
 from bvq.sim import World, load_config
 
 DATASHEET = dict(zip(sharp.DATASHEET_CM, sharp.DATASHEET_V))
 
 
+def robot_with(mount=15.0, look=15.0, inset=0.0, board="arduino-mega", **sensors):
+    """The shipped robot with symmetric sensors (left at +mount/+look, right mirrored)."""
+    s = replace(DEFAULT.sensors, left=Sensor(mount, look, inset), right=Sensor(-mount, -look, inset), **sensors)
+    return replace(DEFAULT, sensors=s, board=replace(DEFAULT.board, name=board))
+
+
 def _facing_wall_world(noise_pct=0.0, target="arduino-mega"):
     cfg = load_config("static")
-    cfg = replace(
-        cfg,
-        robot=replace(cfg.robot, sensor_angle_deg=0.0, sensor_mount_deg=0.0),  # both beams straight ahead
-        maze=replace(cfg.maze, density=0.0),
-        sensor=replace(cfg.sensor, noise_pct=noise_pct, target=target),
-    )
-    from bvq.pipeline.spec import build_pipeline
-
-    w = World(cfg, build_pipeline(target=target_of(target)))
+    cfg = replace(cfg, maze=replace(cfg.maze, density=0.0), sensor=replace(cfg.sensor, noise_pct=noise_pct))
+    w = World(cfg, robot=robot_with(0.0, 0.0, board=target))  # both beams straight ahead from the nose
     w.reset(0)
     return w
 
 
 def _at(w, cm):
     """Place the robot so that its sensor faces sit ``cm`` from the left wall, facing it."""
-    return w.place(w.cfg.robot.body_radius_m + cm / 100.0, 2.0, math.pi)
+    return w.place(w.robot.radius_m + cm / 100.0, 2.0, math.pi)
 
 
 @pytest.mark.parametrize("target", ["arduino-mega", "stm32f103"])
@@ -91,7 +91,7 @@ def test_beams_are_plus_minus_15_degrees():
     # facing the left wall head-on from x: the beams at +-15 deg see the wall at d/cos(15)
     x = 1.0
     s = w.place(x, 2.0, math.pi)
-    r = cfg.robot.body_radius_m
+    r = w.robot.radius_m
     face_x = x - r * math.cos(math.radians(15))
     expect = face_x / math.cos(math.radians(15))
     assert s.range_left_m == pytest.approx(expect, abs=1e-9) and s.range_right_m == pytest.approx(expect, abs=1e-9)
@@ -99,15 +99,40 @@ def test_beams_are_plus_minus_15_degrees():
 
 def test_off_axis_mount_measures_from_the_sensor_face():
     cfg = load_config("static")
-    cfg = replace(
-        cfg,
-        robot=replace(cfg.robot, sensor_angle_deg=0.0, sensor_mount_deg=40.0, sensor_inset_m=0.01),
-        maze=replace(cfg.maze, density=0.0),
-    )
-    w = World(cfg)
+    cfg = replace(cfg, maze=replace(cfg.maze, density=0.0))
+    w = World(cfg, robot=robot_with(40.0, 0.0, 10.0))
     w.reset(0)
     x = 1.0
     s = w.place(x, 2.0, math.pi)  # facing the left wall, beams parallel to the heading
-    face = cfg.robot.body_radius_m - 0.01
+    face = w.robot.radius_m - 0.01
     expect = x - face * math.cos(math.radians(40))
     assert s.range_left_m == pytest.approx(expect, abs=1e-9) and s.range_right_m == pytest.approx(expect, abs=1e-9)
+
+
+def _empty_world(**sensors):
+    cfg = load_config("static")
+    w = World(replace(cfg, maze=replace(cfg.maze, density=0.0)),
+              robot=replace(DEFAULT, sensors=replace(DEFAULT.sensors, **sensors)))
+    w.reset(0)
+    return w
+
+
+def test_a_cone_sees_a_wall_the_ray_misses():
+    """Driving along the bottom wall 60 cm from it: the right ray (-15 deg) would meet it 2.2 m
+    ahead, beyond the 1.5 m cast; a 30 deg cone's outer ray (-30 deg) meets it at 1.15 m."""
+    ray, cone = _empty_world(), _empty_world(beam="cone", cone_deg=30.0, cone_rays=5)
+    r = ray.robot.radius_m
+    face_y = 0.6 - r * math.sin(math.radians(15))
+    s_ray, s_cone = ray.place(1.0, 0.6, 0.0), cone.place(1.0, 0.6, 0.0)
+    assert face_y / math.sin(math.radians(15)) > ray.cfg.sensor.max_range_m
+    assert s_ray.range_right_m == ray.cfg.sensor.max_range_m  # nothing in reach
+    assert s_cone.range_right_m == pytest.approx(face_y / math.sin(math.radians(30)), abs=1e-9)
+    assert s_cone.adc_right > s_ray.adc_right  # 1.15 m still reads above the floor voltage
+
+
+def test_a_one_ray_cone_is_the_ray():
+    ray, one = _empty_world(), _empty_world(beam="cone", cone_deg=30.0, cone_rays=1)
+    rng = __import__("random").Random(5)
+    for _ in range(50):
+        x, y, th = rng.uniform(0.3, 3.7), rng.uniform(0.3, 3.7), rng.uniform(-math.pi, math.pi)
+        assert ray.place(x, y, th)[:8] == one.place(x, y, th)[:8]  # codes, bearing, flags, mm, ranges

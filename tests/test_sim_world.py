@@ -8,6 +8,7 @@ from dataclasses import replace
 import pytest
 
 from bvq.boards import target_of
+from bvq.robot import DEFAULT
 from bvq.errors import BvqError
 from bvq.pipeline import reference
 from bvq.pipeline.spec import build_pipeline
@@ -76,7 +77,7 @@ def test_driving_into_a_wall_counts_one_event_and_goes_on(contact):
     assert len(w.impact_speeds) == 1 and 0.2 < w.impact_speeds[0] <= 0.3 + 1e-9
     assert t.contact and w.sense().flags & reference.FLAG_CONTACT
     x, _, _ = w.pose
-    assert x == pytest.approx(w.cfg.robot.body_radius_m, abs=0.003)  # held by the wall, no tunnelling
+    assert x == pytest.approx(w.robot.radius_m, abs=0.003)  # held by the wall, no tunnelling
     for _ in range(100):  # back off: contact ends, episode still running
         t = w.step(-1.0, -1.0)
     assert not t.contact and w.steps == 500
@@ -143,13 +144,19 @@ def test_sensors_hold_between_updates_at_the_datasheet_period():
     assert period == pytest.approx(0.0383, rel=0.03)
 
 
-def test_pipeline_target_must_match_config():
-    with pytest.raises(BvqError, match="sensor.target"):
+def _on(board: str):
+    """The shipped robot on another board."""
+    return replace(DEFAULT, board=replace(DEFAULT.board, name=board))
+
+
+def test_pipeline_must_be_for_the_robots_board():
+    with pytest.raises(BvqError, match="not the robot's board's"):
         World(load_config("static"), build_pipeline(target=target_of("stm32f103")))
-    cfg = load_config("static")
-    w = World(replace(cfg, sensor=replace(cfg.sensor, target="stm32f103")), build_pipeline(target=target_of("stm32f103")))
+    w = World(load_config("static"), build_pipeline(target=target_of("stm32f103")), robot=_on("stm32f103"))
     s = w.reset(0)
-    assert 0 <= s.adc_left <= 4095
+    assert 0 <= s.adc_left <= 4095 and w.pipeline.target.adc_max == 4095 and w.mm_table[s.adc_left] == s.mm_left
+    # the Uno has the Mega's ADC and PWM: one pipeline serves both
+    World(load_config("static"), build_pipeline(target=target_of("arduino-mega")), robot=_on("arduino-uno"))
 
 
 def test_wheel_views_follow_the_body():
@@ -184,8 +191,7 @@ def test_inlined_adc_equals_target_adc_code():
     from bvq.pipeline import sharp
 
     for target in ("arduino-mega", "stm32f103"):
-        cfg = load_config("static")
-        w = World(replace(cfg, sensor=replace(cfg.sensor, target=target)), build_pipeline(target=target_of(target)))
+        w = World(load_config("static"), robot=_on(target))
         w.reset(0)
         t = w.pipeline.target
         rnd = random.Random(1)
@@ -204,7 +210,7 @@ def test_no_tunnelling_under_random_driving_and_crowding_movers():
     cfg = replace(cfg, dynamic=replace(cfg.dynamic, count=8))
     w = World(cfg)
     rnd = random.Random(0)
-    r = cfg.robot.body_radius_m
+    r = w.robot.radius_m
     for ep in range(4):
         w.reset(ep)
         W, H = w.layout.size

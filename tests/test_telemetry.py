@@ -218,31 +218,18 @@ def test_fuzz_corrupted_frame_never_accepted(v, where, burst, xor, junk):
 
 
 def test_hil_refuses_a_duty_beyond_the_target_even_without_compare():
-    """A stand-in link, because no firmware here answers out of range: it replies to each
-    HIL_INPUT with a decision carrying 128 x the Mega's full duty."""
+    """A stand-in board (tests/twin_board.py), because no firmware here answers out of range: it
+    reports 128 x the duties it drives."""
     import pytest
 
+    from bvq.codegen.defaults import DEFAULT_POLICY
     from bvq.errors import BvqError
     from bvq.hil.controller import HilController
+    from bvq.pipeline import policy as pf
     from bvq.sim.world import Sensing
-    from bvq.telemetry.fields import HIL_DECISION, HIL_INPUT
+    from twin_board import TwinBoard
 
-    class Board:
-        def __init__(self):
-            self.out = b""
-
-        def write(self, data):
-            for p in codec.StreamDecoder().feed(data):
-                if p.message is HIL_INPUT:
-                    self.out += codec.encode(HIL_DECISION, {"seq": p.values["seq"], "mm_l": 100, "mm_r": 100,
-                                                            "state": 0, "action": 0, "pwm_l": 32767, "pwm_r": 0,
-                                                            "decide_cycles": 300})
-
-        def read(self):
-            out, self.out = self.out, b""
-            return out
-
-    hil = HilController(Board(), pwm_max=255, reply_timeout_s=0.2)
+    hil = HilController(TwinBoard(pf.load(DEFAULT_POLICY), duty_scale=128), pwm_max=255, reply_timeout_s=0.2)
     hil.reset(None)
     with pytest.raises(BvqError, match="beyond this target's"):
         hil.act(None, Sensing(300, 300, 0, 0, 260, 260, 0.26, 0.26, False))

@@ -121,3 +121,16 @@ def test_training_log_csv_round_trips():
     assert trainlog.from_csv(text) == rows
     with pytest.raises(ValueError):
         trainlog.from_csv("episode,reward\n1,2\n")
+
+
+def test_log_rows_are_named_records():
+    from bvq.learn.qlearn import EpisodeLog
+
+    text = trainlog.to_csv([(0, -230.0, 6, 6.648944, 2000, 0, 1.0, 0.0, -0.081473, 1e-05, 0, 7)])
+    (row,) = trainlog.from_csv(text)
+    assert isinstance(row, EpisodeLog) and EpisodeLog._fields == LOG_FIELDS
+    assert (row.collisions, row.steps, row.layout_seed, row.q_delta) == (6, 2000, 7, 1e-05)
+    with pytest.raises(ValueError, match="line 2 has 11 fields"):
+        trainlog.from_csv(text.rsplit(",", 1)[0] + "\n")
+    with pytest.raises(ValueError):
+        trainlog.from_csv(text.replace(",2000,", ",2000.5,"))  # a tick count is a whole number

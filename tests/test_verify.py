@@ -3,19 +3,19 @@
 import pytest
 
 from bvq.boards import BARE_CORE, DEFAULT_BOARD, target_of
-from bvq.pipeline import deadreckon
 from bvq.pipeline.actions import Reflex
 from bvq.pipeline.quantize import quantize
-from bvq.verify import bitexact
+from bvq.verify import bitexact, emulated
 from bvq.verify.expected import Shortcut, random_vectors, self_check
 from test_codegen import REFLEX_PATHS, VARIANTS, random_policy
 from toolchain import require, require_file
 
-SMALL = bitexact.Sizes(full_grid_10bit=False, random_host=20_000, random_emulated=2_000, self_check=2_000)
+SMALL = bitexact.Sizes(full_grid_10bit=False, random_host=20_000, random_emulated=2_000, self_check=2_000,
+                       atan2_stride=257)  # one dx column in 257: the whole domain is test_full_verify_path_paper_policy
 #: one board per distinct pipeline (ADC, PWM), from the registry
 PIPELINES = [boards[0].name for _, boards in bitexact.pipeline_groups()]
 #: one board per distinct (compiler, emulator), from the registry
-EMULATED = [b.name for _, boards in bitexact.pipeline_groups() for b in bitexact.emulated(boards)]
+EMULATED = [b.name for _, boards in bitexact.pipeline_groups() for b in bitexact.emulated_boards(boards)]
 MEGA = target_of(DEFAULT_BOARD)
 
 
@@ -44,13 +44,6 @@ def test_boundaries_cover_every_edge():
             if (sc.mm[c] >= e) != (sc.mm[c + 1] >= e):
                 assert {c, c + 1} <= codes
     assert len(bitexact.bearing_edges(p)) == 17
-
-
-def test_heading_step_wraps_and_floors():
-    g = 419
-    assert deadreckon.heading_step(g, 0, 204, 128) == (-((76 * g + 255) // 256)) & 0xFFFF
-    assert deadreckon.heading_step(g, 65535, 0, 1) == (65535 + (g >> 8)) & 0xFFFF
-    assert deadreckon.bearing_to_goal(0, 100) == 65436
 
 
 def _need_host():
@@ -86,18 +79,22 @@ def test_planted_bug_is_caught(tmp_path):
 
 @pytest.mark.toolchain
 def test_full_verify_path_paper_policy(tmp_path):
-    """The real `bvq verify` path: whole 10-bit domain on host gcc, >= 10^6 12-bit vectors, simavr
-    and qemu with >= 10,000 vectors each."""
+    """The real `bvq verify` path: whole 10-bit domain on host gcc, >= 10^6 12-bit vectors and
+    10^6 tick sequences, simavr and qemu with >= 10,000 vectors each."""
     require("gcc", "avr-gcc", "arm-none-eabi-gcc", "qemu-system-arm")
     require_file("/usr/include/simavr/sim_avr.h", "libsimavr-dev")
-    rows = bitexact.verify(random_policy(seed=9), bitexact.Sizes(), tmp_path)
+    # atan2 on every 64th dx column and all within 300 of the axis, x every dy: the whole int16 x
+    # int16 range takes 193 s here (`bvq verify` runs it; docs/firmware.md has the run)
+    rows = bitexact.verify(random_policy(seed=9), bitexact.Sizes(atan2_stride=64), tmp_path)
     by = {r.check: r for r in rows}
     assert all(r.status == "ok" and r.mismatches == 0 for r in rows), bitexact.table(rows)
     assert by["host gcc, whole domain"].vectors >= 1024 * 1024 * 8
     assert by["host gcc, boundaries + random"].vectors >= 1_000_000
+    seqs = [r for r in rows if r.check == "host gcc, tick sequences"]
+    assert len(seqs) == 2 and all(r.vectors >= 1_000_000 for r in seqs)  # both pipelines, 10^6 ticks each
     for mcu in ("atmega2560", "atmega328p"):  # required: decide <= 20 us at 16 MHz
         avr = by[f"avr-gcc -Os, simavr {mcu}"]
-        assert avr.vectors >= 10_000 and avr.extra["decide_cycles_max"] <= 20 * 16
+        assert avr.vectors >= 10_000 and avr.extra["bvq_decide_cycles_max"] <= 20 * 16
     arm = by["arm-none-eabi-gcc -Os, qemu stm32vldiscovery"]
     assert arm.vectors >= 10_000 and 20 < arm.extra["decide_instructions_mean"] < 400
 
@@ -111,6 +108,23 @@ def test_variants_on_avr_and_arm(tmp_path):
         assert all(r.status == "ok" for r in rows), bitexact.table(rows)
 
 
+@pytest.mark.toolchain
+def test_open_loop_odometry_is_bit_exact_and_arrives(tmp_path):
+    """A robot without encoders: the board integrates its own duties (the labelled fallback)."""
+    from dataclasses import replace
+
+    from bvq.robot import DEFAULT
+
+    require("gcc", "avr-gcc", "arm-none-eabi-gcc", "qemu-system-arm")
+    require_file("/usr/include/simavr/sim_avr.h", "libsimavr-dev")
+    robot = replace(DEFAULT, encoders=replace(DEFAULT.encoders, kind="none"))
+    rows = bitexact.verify(random_policy("wide-memory", "gate", Reflex(1.8, 600), seed=4), SMALL, tmp_path, robot)
+    assert all(r.status == "ok" and r.mismatches == 0 for r in rows), bitexact.table(rows)
+    seq = [r for r in rows if "tick sequences" in r.check]
+    assert len(seq) >= 4 and all("open-loop odometry" in r.note and " 0 arrived" not in r.note for r in seq), \
+        [r.note for r in seq]
+
+
 def _host_and_avr(pol, tmp_path):
     """Sampled host gcc (every pipeline) and simavr rows (every AVR): the AVR is where int has 16 bits."""
     rows = []
@@ -119,9 +133,10 @@ def _host_and_avr(pol, tmp_path):
         w = tmp_path / target.name
         core = bitexact._core(pol, boards[0].name, w)
         rows.append(bitexact.check_host_sampled(sc, core, w, 5_000, 1, cross=False))
-        for b in bitexact.emulated(boards):
+        for b in bitexact.emulated_boards(boards):
             if b.emulator.kind == "simavr":
-                rows.append(bitexact.check_avr(sc, core, w, 2_000, 1, b))
+                v = bitexact.mixed_vectors(sc.p, sc, 2_000, 1, cross=False)
+                rows.append(emulated.check_avr(sc, v, core, w, b, "boundary + 2000 random"))
     return rows
 
 
@@ -141,7 +156,7 @@ def test_every_reflex_product_is_bit_exact(tmp_path, variant, mega_mul, stm32_mu
         # the reflex pipeline likely to ship: issue 3 requires decide <= 20 us at 16 MHz
         for r in rows:
             if "simavr" in r.check:
-                assert r.extra["decide_cycles_max"] <= 20 * 16, r.note
+                assert r.extra["bvq_decide_cycles_max"] <= 20 * 16, r.note
 
 
 @pytest.mark.toolchain
@@ -166,3 +181,29 @@ def test_steep_lut_falls_back_to_16_bit_interpolation(tmp_path, monkeypatch):
         monkeypatch.setattr(spec, "build_lut", lut)
         with pytest.raises(BvqError, match="LUT"):
             render_files(pol, BARE_CORE, ExportOptions())
+
+
+@pytest.mark.toolchain
+@pytest.mark.parametrize("reflex", [None, Reflex(3.0, 600)], ids=["no-reflex", "reflex"])
+def test_a_decision_period_is_bit_exact_and_a_broken_hold_is_caught(tmp_path, reflex):
+    """decision_ticks 5: the C holds the action as pipeline/tick.py does, on host gcc over random
+    tick sequences and in simavr; a hold that never counts down is seen."""
+    require("gcc", "avr-gcc")
+    require_file("/usr/include/simavr/sim_avr.h", "libsimavr-dev")
+    from bvq.robot import DEFAULT as ROBOT
+    from bvq.robot.profile import odo_params
+    from bvq.verify import sequences, tools
+
+    pol = random_policy("wide", "veer", reflex, seed=41)
+    pol.training = {"decision_ticks": 5}
+    rows = [r for r in bitexact.verify(pol, SMALL, tmp_path / "ok") if "sequences" in r.check]
+    assert rows and all(r.status == "ok" and r.mismatches == 0 for r in rows), bitexact.table(rows)
+    core = bitexact._core(pol, DEFAULT_BOARD, tmp_path / "bug", ROBOT)
+    c = (core / "bvq_policy.c").read_text()
+    assert "s->hold--;" in c
+    (core / "bvq_policy.c").write_text(c.replace("s->hold--;", ""))
+    sc = Shortcut(pol.pipeline(MEGA), quantize(pol.q).q8)
+    ctx = sequences.SeqContext(sc.p, sc.q8, odo_params(ROBOT, 255), (3000, 0), ROBOT.name)
+    exe = tools.build_host_vectors(core, tmp_path / "bug-exe")
+    row = sequences.check_host(ctx, exe, tmp_path / "bug", 20_000, 0)
+    assert row.status == "FAIL" and row.mismatches > 0

@@ -1,11 +1,14 @@
-"""Shared by the firmware tests: :func:`require` for tools, :func:`hil_policy` for HIL runs.
+"""Shared by the firmware and cluster tests: :func:`require` for tools and packages,
+:func:`hil_policy` for HIL runs.
 
-In CI (``CI=true``) a missing tool FAILS the test: a green CI must mean the firmware really
-built and ran. On a developer's machine the test skips and says which tool is missing.
+In CI (``CI=true``) a missing tool or package FAILS the test: a green CI must mean the firmware
+really built and ran (and the cluster really ran). On a developer's machine the test skips and
+says what is missing.
 """
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import shutil
 
@@ -19,19 +22,23 @@ def in_ci() -> bool:
 def require(*tools: str) -> None:
     """Fail (CI) or skip (elsewhere) unless every executable in ``tools`` is on PATH."""
     missing = [t for t in tools if shutil.which(t) is None]
-    if not missing:
-        return
-    msg = f"needs {', '.join(missing)} (apt-get install as in .ci/run)"
-    if in_ci():
-        pytest.fail(msg)
-    pytest.skip(msg)
+    if missing:
+        _missing(f"needs {', '.join(missing)} (apt-get install as in .ci/run)")
 
 
 def require_file(path: str, what: str) -> None:
     """Like :func:`require` for a header or library, e.g. simavr's ``sim_avr.h``."""
-    if os.path.exists(path):
-        return
-    msg = f"needs {what} ({path}; apt-get install as in .ci/run)"
+    if not os.path.exists(path):
+        _missing(f"needs {what} ({path}; apt-get install as in .ci/run)")
+
+
+def require_module(name: str, extra: str) -> None:
+    """Like :func:`require` for a Python package of one of bvq's extras, e.g. ``distributed``."""
+    if importlib.util.find_spec(name) is None:
+        _missing(f"needs the {name} package (pip install -e '.[{extra}]'; .ci/run installs it)")
+
+
+def _missing(msg: str) -> None:
     if in_ci():
         pytest.fail(msg)
     pytest.skip(msg)

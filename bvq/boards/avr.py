@@ -58,11 +58,29 @@ class MotorPins:
         return (self.in1_left, self.in2_left, self.in1_right, self.in2_right) + ((self.stby,) if self.stby >= 0 else ())
 
 
-ROLES = tuple(f.name for f in fields(MotorPins))
+@dataclass(frozen=True)
+class EncoderPins:
+    """Wheel encoders: channel A on an external-interrupt pin (both edges), channel B on any
+    digital pin (read in the interrupt for the direction; unused by a single-channel encoder)."""
+
+    enc_left_a: int
+    enc_left_b: int
+    enc_right_a: int
+    enc_right_b: int
+
+    def used(self, kind: str) -> dict[str, int]:
+        d = {f.name: getattr(self, f.name) for f in fields(self)}
+        if kind == "single":
+            del d["enc_left_b"], d["enc_right_b"]
+        return d if kind != "none" else {}
+
+
+ROLES = tuple(f.name for f in fields(MotorPins)) + tuple(f.name for f in fields(EncoderPins))
 
 
 def _opt(role: str) -> str:
-    return "--" + role.replace("_", "-")
+    """How a message names a pin role: the robot profile's key (an export option overrides it)."""
+    return f"pins.{role}"
 
 
 @dataclass(frozen=True)
@@ -73,6 +91,8 @@ class ArduinoAvrBoard(Board):
     reserved: Mapping[int, str] = None  # type: ignore[assignment]
     cycle_timers: tuple[str, ...] = ()  #: 16-bit timers that may count cycles, preferred first
     default_pins: MotorPins = None  # type: ignore[assignment]
+    interrupts: Mapping[int, int] = None  # type: ignore[assignment]  #: pin -> external interrupt number
+    default_encoders: EncoderPins = None  # type: ignore[assignment]
     serial: str = "Serial"  #: the UART the link uses (USB on pins 0/1)
 
     def core_dir(self, name: str) -> str:
@@ -90,24 +110,45 @@ class ArduinoAvrBoard(Board):
     def default_options(self) -> BoardOptions:
         return BoardOptions(pins=self.default_pins.all(), fqbn=self.build.fqbn)
 
-    def motor_pins(self, options: BoardOptions) -> MotorPins:
-        """The board's default pins with the options' roles replaced, checked."""
+    def pin_defaults(self, encoders: str) -> dict[str, int]:
+        return {**self.default_pins.all(), **self.default_encoders.used(encoders)}
+
+    def _split(self, options: BoardOptions) -> tuple[MotorPins, EncoderPins]:
         unknown = sorted(set(options.pins) - set(ROLES))
         if unknown:
             self.fail(f"unknown pin role {unknown[0]!r} (roles: {', '.join(ROLES)})")
-        return self.check_pins(replace(self.default_pins, **dict(options.pins)))
+        motor = {k: v for k, v in options.pins.items() if hasattr(self.default_pins, k)}
+        if options.driver == "l298n":
+            motor.setdefault("stby", -1)
+        enc = {k: v for k, v in options.pins.items() if hasattr(self.default_encoders, k)}
+        return replace(self.default_pins, **motor), replace(self.default_encoders, **enc)
 
-    def check_pins(self, pins: MotorPins) -> MotorPins:
+    def motor_pins(self, options: BoardOptions) -> MotorPins:
+        """The board's default pins with the options' roles replaced, checked."""
+        motor, enc = self._split(options)
+        return self.check_pins(motor, enc.used(options.encoders))
+
+    def encoder_pins(self, options: BoardOptions) -> EncoderPins:
+        motor, enc = self._split(options)
+        self.check_pins(motor, enc.used(options.encoders))
+        return enc
+
+    def check_pins(self, pins: MotorPins, encoders: Mapping[str, int] | None = None) -> MotorPins:
+        """Every pin exists, is free and can do its job; no pin twice; ``encoders``: role -> pin
+        of the encoder inputs in use (channel A needs an external interrupt)."""
         if pins.stby < -1:
             self.fail(f"{_opt('stby')} {pins.stby}: a pin number, or -1 for none")
         used: dict[int, str] = {}
-        for role, pin in pins.all().items():
+        for role, pin in {**pins.all(), **(encoders or {})}.items():
             if pin not in self.pins:
                 self.fail(f"{_opt(role)} {pin}: no such pin (digital pins {min(self.pins)}..{max(self.pins)})")
             if pin in self.reserved:
                 self.fail(f"{_opt(role)} {pin}: pin is taken by {self.reserved[pin]}")
             if role.startswith("pwm") and self.pins[pin][2] is None:
                 self.fail(f"{_opt(role)} {pin}: not a PWM pin (PWM pins: {', '.join(map(str, self.pwm_pins()))})")
+            if role.endswith("_a") and pin not in self.interrupts:
+                self.fail(f"{_opt(role)} {pin}: encoder channel A needs an external-interrupt pin "
+                          f"({', '.join(map(str, sorted(self.interrupts)))})")
             if pin in used:
                 self.fail(f"pin {pin} given twice ({used[pin]} and {role})")
             used[pin] = role
@@ -143,13 +184,19 @@ class ArduinoAvrBoard(Board):
         return PORT_ADDR[port], bit
 
     def context(self, options: BoardOptions) -> dict[str, Any]:
+        if options.encoders not in self.encoder_kinds:
+            self.fail(f"{options.encoders} encoders are not supported (choose from {', '.join(self.encoder_kinds)})")
         pins = self.motor_pins(options)
+        enc = self.encoder_pins(options)
         timer = self.cycle_timer(pins)
         fqbn = options.fqbn or self.build.fqbn
         if not isinstance(fqbn, str) or not FQBN.match(fqbn):
             self.fail(f"--fqbn {fqbn!r} is not a board name like {self.build.fqbn}")
         return {"pins": pins, "cycle_timer": timer, "cycle_timer_pins": self.timer_pins(timer), "fqbn": fqbn,
-                "board_title": self.title, "serial": self.serial}
+                "board_title": self.title, "serial": self.serial, "encoders": options.encoders,
+                "enc_pins": enc, "enc_ints": {r: self.interrupts.get(p) for r, p in enc.used(options.encoders).items()},
+                "enc_ports": {r: self.pins[p][:2] for r, p in enc.used(options.encoders).items()},
+                "pin_ports": {r: self.pins[p][:2] for r, p in pins.all().items()}}
 
 
 def avr_core_flags(mcu: str, f_cpu_hz: int) -> tuple[str, ...]:

@@ -75,7 +75,8 @@ class Board:
     #: the firmware runs its own 20 ms loop (a bare core decides once per call)
     ticks: bool = True
     doc: str = ""
-    extra: Mapping[str, Any] = field(default_factory=dict)
+    #: the wheel-encoder kinds its firmware can count
+    encoder_kinds: tuple[str, ...] = ("none",)
 
     # ------------------------------------------------------------ what an export holds
 
@@ -92,7 +93,10 @@ class Board:
         is a :class:`BvqError` naming the board."""
         if options.pins:
             raise BvqError(f"{self.name}: its pins are fixed, no pin options (got {', '.join(sorted(options.pins))})")
-        return {}
+        if options.encoders not in self.encoder_kinds:
+            raise BvqError(f"{self.name}: {options.encoders} encoders are not supported "
+                           f"(choose from {', '.join(self.encoder_kinds)})")
+        return {"encoders": options.encoders}
 
     def elf_name(self, name: str) -> str:
         """File name of the ELF the build leaves, relative to the build folder."""
@@ -101,13 +105,20 @@ class Board:
     def default_options(self) -> "BoardOptions":
         return BoardOptions()
 
+    def pin_defaults(self, encoders: str) -> dict[str, int]:
+        """Role -> pin the board uses when the profile names none (empty: its pins are fixed)."""
+        return {}
+
     def fail(self, msg: str) -> None:
         raise BvqError(f"{self.name}: {msg}")
 
 
 @dataclass(frozen=True)
 class BoardOptions:
-    """What a user may set per export: pin numbers by role, and the board name for a sketch."""
+    """What a user may set per export: pin numbers by role, the board name for a sketch, and
+    the wheel encoders the firmware reads (the robot profile's ``encoders.kind``)."""
 
     pins: Mapping[str, int] = field(default_factory=dict)
     fqbn: str = ""  #: "" = the board's own
+    encoders: str = "none"  #: "quadrature", "single" or "none"
+    driver: str = "tb6612"  #: "l298n" has no standby input: a board with a STBY pin leaves it out

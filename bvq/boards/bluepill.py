@@ -37,6 +37,8 @@ BOARD = BluePill(
     emulator=Emulator("qemu", machine="stm32vldiscovery", package="qemu-system-arm"),
     core_cc=CoreCompiler("arm-none-eabi-gcc", ("-mcpu=cortex-m3", "-mthumb", "-Os"), harness="arm-semihost"),
     doc="register-level Makefile project, fixed pins (board.h), USART1 telemetry",
+    # encoder mode on TIM4 (PB6/PB7) and TIM2 remapped (PA15/PB3) counts a quadrature pair only
+    encoder_kinds=("quadrature", "none"),
 )
 
 BOARDS = (BOARD,)

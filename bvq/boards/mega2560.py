@@ -6,7 +6,7 @@ channel or None). Wiring and defaults: docs/firmware.md.
 
 from __future__ import annotations
 
-from bvq.boards.avr import ArduinoAvrBoard, MotorPins, avr_core_flags
+from bvq.boards.avr import ArduinoAvrBoard, EncoderPins, MotorPins, avr_core_flags
 from bvq.boards.base import Build, CoreCompiler, Emulator, Mcu
 from bvq.pipeline.targets import Target
 
@@ -46,6 +46,9 @@ BOARD = ArduinoAvrBoard(
     reserved={0: "USART0 RX (USB serial)", 1: "USART0 TX (USB serial)", 54: "A0 (left Sharp)", 55: "A1 (right Sharp)"},
     cycle_timers=("5", "4", "3", "1"),  # 5 drives only pins 44-46
     default_pins=MotorPins(pwm_left=5, pwm_right=6, in1_left=22, in2_left=23, in1_right=24, in2_right=25, stby=26),
+    interrupts={2: 4, 3: 5, 18: 3, 19: 2, 20: 1, 21: 0},
+    default_encoders=EncoderPins(enc_left_a=2, enc_left_b=28, enc_right_a=3, enc_right_b=29),
+    encoder_kinds=("quadrature", "single", "none"),
 )
 
 BOARDS = (BOARD,)

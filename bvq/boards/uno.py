@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from bvq.boards.avr import ArduinoAvrBoard, MotorPins, avr_core_flags
+from bvq.boards.avr import ArduinoAvrBoard, EncoderPins, MotorPins, avr_core_flags
 from bvq.boards.base import Build, CoreCompiler, Emulator, Mcu
 from bvq.pipeline.targets import Target
 
@@ -37,6 +37,9 @@ UNO = ArduinoAvrBoard(
     reserved={0: "USART RX (USB serial)", 1: "USART TX (USB serial)", 14: "A0 (left Sharp)", 15: "A1 (right Sharp)"},
     cycle_timers=("1",),
     default_pins=MotorPins(pwm_left=5, pwm_right=6, in1_left=7, in2_left=8, in1_right=12, in2_right=13, stby=4),
+    interrupts={2: 0, 3: 1},
+    default_encoders=EncoderPins(enc_left_a=2, enc_left_b=16, enc_right_a=3, enc_right_b=17),
+    encoder_kinds=("quadrature", "single", "none"),
 )
 
 NANO = replace(

@@ -11,6 +11,25 @@ import click
 from bvq.experiments import MAX_JOBS
 
 
+#: options that say where the jobs run, not what they compute: left out of the figures' titles,
+#: so a cluster run's figures are byte for byte the local run's
+_WHERE_OPTIONS = ("--scheduler", "--scheduler-timeout")
+
+
+def recorded_command(args: list[str]) -> str:
+    """The command line the figures print, as typed but without :data:`_WHERE_OPTIONS`."""
+    kept: list[str] = []
+    skip = False
+    for a in args:
+        if skip:
+            skip = False
+        elif a in _WHERE_OPTIONS:
+            skip = True  # its value follows
+        elif a.split("=", 1)[0] not in _WHERE_OPTIONS:
+            kept.append(a)
+    return "bvq experiment " + " ".join(shlex.quote(a) for a in kept)
+
+
 @click.command("experiment")
 @click.option("--config", "config_path", type=click.Path(dir_okay=False), default=None,
               help="experiment plan (TOML) [default: the built-in paper plan, as experiments/paper.toml]")
@@ -19,30 +38,42 @@ from bvq.experiments import MAX_JOBS
 @click.option("--quick", is_flag=True, help="smoke run: the plan's [quick] overrides (a few trials, short training)")
 @click.option("-j", "--jobs", type=click.IntRange(1, MAX_JOBS), default=None,
               help=f"worker processes, at most {MAX_JOBS} [default: all cores]")
+@click.option("--scheduler", metavar="tcp://HOST:PORT", default=None,
+              help="run the jobs on this Dask cluster (`dask scheduler`, `dask worker`) instead of local processes")
+@click.option("--scheduler-timeout", type=click.FloatRange(0, min_open=True), default=10.0, show_default=True,
+              help="seconds to wait for the scheduler to answer, then as long for its first worker")
 @click.option("--no-progress", is_flag=True, help="no progress bar")
-def command(config_path, output, quick, jobs, no_progress):
+def command(config_path, output, quick, jobs, scheduler, scheduler_timeout, no_progress):
     """Run every controller in every scenario (resumable, in parallel) and write report.md, CSVs, figures."""
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
     from bvq import atomic
+    from bvq.errors import BvqError
     from bvq.experiments.config import load_plan
     from bvq.experiments.experiment import run_experiment
 
+    if scheduler is not None and jobs is not None:
+        raise BvqError("--scheduler runs the jobs on the cluster's workers; leave out --jobs (local processes)")
     atomic.check_folder_output("-o", output, {"--config": config_path})
     plan = load_plan(config_path, quick=quick)
-    cmd = "bvq experiment " + " ".join(shlex.quote(a) for a in sys.argv[2:]) if len(sys.argv) > 1 else "bvq experiment"
+    cmd = recorded_command(sys.argv[2:]) if len(sys.argv) > 1 else "bvq experiment"
+    where = {"workers": jobs, "scheduler": scheduler, "scheduler_timeout": scheduler_timeout}
     console = Console(stderr=True)
     if no_progress:
-        info = run_experiment(plan, output, workers=jobs, command=cmd)
+        info = run_experiment(plan, output, command=cmd, **where)
     else:
-        with Progress(TextColumn("[bold]experiment"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                      TimeRemainingColumn(), console=console) as bar:
-            task = bar.add_task("run", total=None)
+        bar = Progress(TextColumn("[bold]experiment"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                       TimeRemainingColumn(), console=console)
+        task = bar.add_task("run", total=None)
 
-            def on_progress(done, total):
-                bar.update(task, completed=done, total=total)
+        def on_progress(done, total):
+            bar.start()  # at the first report: a run that fails its checks (plan, cluster) shows no bar
+            bar.update(task, completed=done, total=total)
 
-            info = run_experiment(plan, output, workers=jobs, on_progress=on_progress, command=cmd)
+        try:
+            info = run_experiment(plan, output, on_progress=on_progress, command=cmd, **where)
+        finally:
+            bar.stop()
     click.echo(f"{info['jobs']} trials planned: {info['ran']} jobs run, {info['cached']} from the cache, "
                f"{info['elapsed_s']:.0f} s; report: {os.path.join(output, 'report.md')}")

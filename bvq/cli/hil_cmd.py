@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from bvq.boards import DEFAULT_BOARD, names
+from bvq.boards import names
 
 
 @click.command("hil")
@@ -14,25 +14,29 @@ from bvq.boards import DEFAULT_BOARD, names
               help="the policy file the board's firmware was exported from")
 @click.option("--scenario", default="static", show_default=True)
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="episode seed (same seed: same world)")
-@click.option("--target", type=click.Choice(names(lambda b: b.target and b.ticks)), default=DEFAULT_BOARD,
-              show_default=True, help="the board the firmware runs on")
+@click.option("--robot", "robot_path", type=click.Path(dir_okay=False), default=None,
+              help="robot profile (robot.toml) [default: the shipped robot]; its geometry must be the policy's")
+@click.option("--target", type=click.Choice(names(lambda b: b.target and b.ticks)), default=None,
+              help="the board the firmware runs on [default: the robot profile's]")
 @click.option("--max-steps", type=int, help="cap the episode (default: the scenario's)")
 @click.option("--compare/--no-compare", default=True, show_default=True,
               help="also run the pure-Python controller and demand identical decisions, tick for tick")
 @click.option("--gif", "gif_path", metavar="FILE.gif", help="also draw the board's episode (as bvq render does)")
-def command(port, baud, policy_path, scenario, seed, target, max_steps, compare, gif_path):
+def command(port, baud, policy_path, scenario, seed, robot_path, target, max_steps, compare, gif_path):
     """Firmware in the loop: the board decides, the simulator moves."""
     from bvq.cli.render_cmd import EVERY, hil_recorder, save
     from bvq.hil.episode import hil_config, run_hil
     from bvq.pipeline import policy as pf
+    from bvq.robot import robot_for
     from bvq.telemetry.link import Link
 
     pol = pf.load(policy_path)
-    cfg = hil_config(pol, scenario, target, max_steps)  # a bad input fails before the port opens
+    robot = robot_for(pol, robot_path, policy_path, target)
+    cfg = hil_config(pol, scenario, max_steps)  # a bad input fails before the port opens
     recorder = hil_recorder(gif_path, policy_path)
     link = Link(port, baud)
     try:
-        run = run_hil(link, pol, cfg, seed, compare, recorder.around if recorder else None)
+        run = run_hil(link, pol, cfg, robot, seed, compare, recorder.around if recorder else None)
     finally:
         link.close()
     res, rt, cyc = run.result, run.round_trip_s, run.cycles
@@ -42,7 +46,7 @@ def command(port, baud, policy_path, scenario, seed, target, max_steps, compare,
                + (f"; {run.resends} resends" if run.resends else ""))
     if run.python_ticks is not None:
         click.echo(f"hil: identical to the pure-Python run: {run.python_ticks}/{run.ticks} ticks, same decisions "
-                   f"(state, action, duty, distances) and same trajectory")
+                   f"(state, action, duty, distances), same odometry (pose, bearing, arrival) and same trajectory")
     if recorder:
         n, size = save(gif_path, recorder.recording(f"HIL on {port}: {scenario}, seed {seed}"), EVERY)
         click.echo(f"hil: drew {n} frames to {gif_path}, {size / 1e6:.2f} MB")

@@ -11,6 +11,8 @@ from pathlib import Path
 
 import click
 
+from bvq.cli.options import robot_option
+
 from bvq.boards import DEFAULT_BOARD, names
 from bvq.errors import BvqError
 from bvq.experiments.registry import LABELS
@@ -27,46 +29,61 @@ EVERY = 8  #: ticks per drawn frame: at 25 fps the 50 Hz episode plays 6.25x as 
               help="episode seed (same seed: same bytes)")
 @click.option("--controller", type=click.Choice(sorted(LABELS)), default=None,
               help="who drives [default: qbv_int8, the policy's int8 table as the robot runs it]")
-@click.option("--target", type=click.Choice(names(lambda b: b.target)), default=DEFAULT_BOARD, show_default=True,
+@robot_option
+@click.option("--target", type=click.Choice(names(lambda b: b.target)), default=None,
               help="board whose ADC the world uses (for --csv: whose duty counts the log holds)")
 @click.option("--max-steps", type=int, help="cap the episode (default: the scenario's)")
 @click.option("--csv", "csv_path", metavar="LOG.csv", help="draw a `bvq monitor --csv` log instead")
-@click.option("--actions", "action_set", type=click.Choice(sorted(ACTION_SETS)), default="paper", show_default=True,
-              help="action set naming a --csv log's actions")
+@click.option("--actions", "action_set", type=click.Choice(sorted(ACTION_SETS)),
+              help="action set naming a --csv log's actions [the --policy's: the shipped one's]")
 @click.option("--every", type=click.IntRange(min=1), default=EVERY, show_default=True,
               help="draw every N-th tick; frames play at 25 fps")
 @click.option("-o", "--output", required=True, metavar="FILE", help="*.gif, or *.mp4 (needs ffmpeg)")
-def command(policy_path, scenario, seed, controller, target, max_steps, csv_path, action_set, every, output):
+def command(policy_path, scenario, seed, controller, robot_path, target, max_steps, csv_path, action_set, every,
+            output):
     """Draw an episode: maze, robot, beams, contacts, goal, state and action on every frame."""
     from bvq import atomic
     from bvq.viz import encode
 
-    atomic.check_outputs({"-o": output}, {"--policy": policy_path, "--csv": csv_path})
+    atomic.check_outputs({"-o": output}, {"--policy": policy_path, "--csv": csv_path, "--robot": robot_path})
     encode.check_format("-o", output)
     if csv_path:
-        if policy_path or controller or max_steps is not None:
-            raise BvqError("--csv draws a recorded log; --policy, --controller and --max-steps are for a simulation")
-        rec = _log(csv_path, scenario, target, action_set)
+        if controller or max_steps is not None:
+            raise BvqError("--csv draws a recorded log; --controller and --max-steps are for a simulation")
+        if action_set and policy_path:
+            raise BvqError("--actions names a log's actions itself; give it or --policy, not both")
+        rec = _log(csv_path, scenario, target, action_set or _policy_actions(policy_path))
     else:
-        rec = _simulation(policy_path, scenario, seed, controller or "qbv_int8", target, max_steps)
+        rec = _simulation(policy_path, scenario, seed, controller or "qbv_int8", target, max_steps, robot_path)
     n, size = save(output, rec, every)
     end = rec.frames[-1]
     click.echo(f"render: {n} frames ({len(rec.frames)} ticks, 1 frame per {every} ticks, {encode.FPS} fps) "
                f"to {output}, {size / 1e6:.2f} MB; {'goal reached, ' if end.reached else ''}{end.contacts} contacts")
 
 
-def _simulation(policy_path, scenario, seed, controller, target, max_steps):
+def _simulation(policy_path, scenario, seed, controller, target, max_steps, robot_path):
     from bvq.codegen.defaults import resolve_policy
     from bvq.experiments.registry import NEEDS_POLICY, controller_in_world
     from bvq.hil.episode import hil_config
     from bvq.pipeline import policy as pf
+    from bvq.robot import robot_for
     from bvq.viz.sources import simulate
 
-    pol = pf.load(resolve_policy(policy_path))
-    cfg = hil_config(pol, scenario, target, max_steps)
-    ctrl, world = controller_in_world(controller, pol, cfg, target)
+    path = resolve_policy(policy_path)
+    pol = pf.load(path)
+    robot = robot_for(pol, robot_path, str(path), target)
+    cfg = hil_config(pol, scenario, max_steps)
+    ctrl, world = controller_in_world(controller, pol, cfg, robot)
     who = LABELS[controller] + (f", policy {pol.variant}" if controller in NEEDS_POLICY else "")
     return simulate(ctrl, world, seed, f"{scenario}, seed {seed}: {who}")
+
+
+def _policy_actions(policy_path: str | None) -> str:
+    """The action set of the policy that ran (``--policy``, or the shipped one)."""
+    from bvq.codegen.defaults import resolve_policy
+    from bvq.pipeline import policy as pf
+
+    return pf.load(resolve_policy(policy_path)).actions
 
 
 def _log(csv_path, scenario, target, action_set):
@@ -76,19 +93,19 @@ def _log(csv_path, scenario, target, action_set):
     from bvq.viz.sources import from_log, log_scene
 
     action_names = tuple(a.name for a in ACTION_SETS[action_set].actions)
-    scene = log_scene(World(load_config(scenario)), action_names, target_of(target).pwm_max,
+    scene = log_scene(World(load_config(scenario)), action_names, target_of(target or DEFAULT_BOARD).pwm_max,
                       f"telemetry log {Path(csv_path).name}")
     return from_log(csv_path, scene)
 
 
 def save(output: str, rec, every: int) -> tuple[int, int]:
     """Draw and write ``rec`` with a progress bar on stderr; returns (frames, bytes)."""
-    from bvq.cli.train_cmd import _progress
+    from bvq.cli.options import progress
     from bvq.viz import encode
     from bvq.viz.render import pick
 
     total = len(pick(len(rec.frames), every))
-    with _progress(total, "rendering") as bar:
+    with progress("rendering") as bar:
         task = bar.add_task("render", total=total, info="")
         return encode.save(output, rec, every, lambda: bar.advance(task))
 
@@ -103,4 +120,4 @@ def hil_recorder(gif_path: str | None, policy_path: str):
         return None
     atomic.check_outputs({"--gif": gif_path}, {"--policy": policy_path})
     atomic.check_suffix("--gif", gif_path, ".gif")
-    return Recorder(lambda board: board.steps[-1])
+    return Recorder(lambda board: board.steps[-1].decision)

@@ -11,21 +11,7 @@ from pathlib import Path
 
 import click
 
-
-def _progress(episodes: int, label: str):
-    from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
-
-    return Progress(
-        TextColumn(f"[bold]{label}"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TextColumn("{task.fields[info]}"),
-        TimeElapsedColumn(),
-        TimeRemainingColumn(),
-        console=Console(stderr=True),
-        transient=False,
-    )
+from bvq.cli.options import progress, robot_option
 
 
 @click.command("train")
@@ -35,6 +21,7 @@ def _progress(episodes: int, label: str):
 @click.option("-o", "--output", type=click.Path(dir_okay=False), required=True, help="policy file to write")
 @click.option("--variant", default=None, help="training variant (default: see `bvq train --list-variants`)")
 @click.option("--config", "toml", type=click.Path(dir_okay=False), default=None, help="TOML overrides of the scenario")
+@robot_option
 @click.option("--log", "log_path", type=click.Path(dir_okay=False), default=None, help="per-episode CSV log")
 @click.option("--plot", "plot_path", type=click.Path(dir_okay=False), default=None,
               help="training-curve PNG [default: next to the policy, <name>.curves.png]")
@@ -42,33 +29,36 @@ def _progress(episodes: int, label: str):
 @click.option("--stop-at-plateau", is_flag=True, help="stop at the detected reward plateau instead of running all episodes")
 @click.option("--list-variants", is_flag=True, is_eager=True, expose_value=False,
               callback=lambda ctx, _p, v: _list_variants(ctx) if v else None, help="list variants and exit")
-def command(scenario, episodes, seed, output, variant, toml, log_path, plot_path, no_plot, stop_at_plateau):
+def command(scenario, episodes, seed, output, variant, toml, robot_path, log_path, plot_path, no_plot, stop_at_plateau):
     """Train a Q-table (the paper's Q-learning) and write a versioned policy file."""
     from bvq import atomic
     from bvq.learn import curves, trainlog
     from bvq.learn.train import prepare, train_policy
     from bvq.pipeline import policy as pf
+    from bvq.robot import load as load_robot
 
     if plot_path is None and not no_plot and output:
         plot_path = str(Path(output).with_name(Path(output).stem + ".curves.png"))
-    atomic.check_outputs({"-o": output, "--log": log_path, "--plot": plot_path}, {"--config": toml})
+    atomic.check_outputs({"-o": output, "--log": log_path, "--plot": plot_path}, {"--config": toml, "--robot": robot_path})
     out = Path(output)
     atomic.check_suffix("--plot", plot_path, ".png")
-    prepared = prepare(scenario, episodes, seed, variant, toml, stop_at_plateau)
+    robot = load_robot(robot_path)
+    prepared = prepare(scenario, episodes, seed, variant, toml, stop_at_plateau, robot)
 
-    with _progress(episodes, "training") as bar:
+    with progress("training") as bar:
         task = bar.add_task("train", total=episodes, info="")
         stats = {"succ": 0, "n": 0}
 
         def on_episode(ep, row):
             stats["n"] += 1
-            stats["succ"] += row[5]
+            stats["succ"] += row.success
             if ep % 25 == 24 or ep == episodes - 1:
                 bar.update(task, completed=ep + 1,
-                           info=f"eps {row[6]:.2f} success {100 * stats['succ'] / stats['n']:.0f}%")
+                           info=f"eps {row.epsilon:.2f} success {100 * stats['succ'] / stats['n']:.0f}%")
                 stats["succ"] = stats["n"] = 0
 
-        policy, result, v = train_policy(scenario, episodes, seed, variant, toml, stop_at_plateau, on_episode, prepared)
+        policy, result, v = train_policy(scenario, episodes, seed, variant, toml, stop_at_plateau, on_episode, prepared,
+                                         robot)
         bar.update(task, completed=episodes if not result.stopped_at_plateau else result.episodes_run)
 
     text = pf.dumps(policy)

@@ -1,85 +1,98 @@
-"""``bvq verify``: prove the generated C decides exactly as the Python reference, everywhere."""
+"""``bvq verify``: prove the generated C computes exactly what the Python reference does, everywhere."""
 
 from __future__ import annotations
 
 import click
 
+from bvq.cli.options import robot_option
 from bvq.codegen.defaults import resolve_policy
 from bvq.codegen.export import quantization_report
 from bvq.pipeline import policy as pf
 from bvq.pipeline.quantize import quantize
-from bvq.verify import bitexact, firmware, tools
+from bvq.verify import bitexact, firmware, sketch, tools
+from bvq.verify.rows import Row, skipped, table
 
 
 @click.command("verify")
 @click.option("--policy", "policy_path", type=click.Path(dir_okay=False), default=None,
               help="policy JSON (default: the shipped one)")
-@click.option("--quick", is_flag=True, help="sampled 10-bit domain and 10^5 12-bit vectors instead of the full run")
+@robot_option
+@click.option("--quick", is_flag=True,
+              help="sampled domains (10^5 vectors and ticks, atan2 on every 64th column) instead of the full run")
 @click.option("--firmware/--no-firmware", default=True, show_default=True,
-              help="also build the Mega sketch (run it in simavr) and the STM32 project")
+              help="also build every board's firmware and run each AVR sketch in simavr")
 @click.option("--strict", is_flag=True, help="a check skipped for a missing tool is a failure")
 @click.option("--keep", type=click.Path(file_okay=False), default=None, help="keep build files in this folder (a new or empty one)")
-def command(policy_path, quick, firmware, strict, keep) -> None:
-    """Run the generated core on host gcc, simavr (ATmega2560) and qemu (Cortex-M3) against the reference."""
-    from pathlib import Path
+def command(policy_path, robot_path, quick, firmware, strict, keep) -> None:
+    """Run the generated core (decisions and the whole tick: odometry, atan2, arrival, guard) on host
+    gcc, in simavr and in QEMU against the Python reference; build and run the firmware."""
     import tempfile
+    from pathlib import Path
 
     from bvq import atomic
+    from bvq.robot import robot_for
 
     path = resolve_policy(policy_path)
     if keep is not None:
-        atomic.check_folder_output("--keep", keep, {"--policy": path}, empty=True)
+        atomic.check_folder_output("--keep", keep, {"--policy": path, "--robot": robot_path}, empty=True)
     policy = pf.load(path)
-    click.echo(f"policy {path}")
+    robot = robot_for(policy, robot_path, str(path))
+    click.echo(f"policy {path}, robot {robot.name} ({robot.encoders.kind} encoders)")
     click.echo(quantization_report(quantize(policy.q)))
-    sizes = bitexact.Sizes(full_grid_10bit=not quick, random_host=100_000 if quick else 1_000_000)
+    sizes = bitexact.Sizes(full_grid_10bit=not quick, random_host=100_000 if quick else 1_000_000,
+                           ticks_host=100_000 if quick else 1_000_000, atan2_stride=64 if quick else 1)
     with tempfile.TemporaryDirectory(prefix="bvq-verify-") as tmp:
         work = Path(keep or tmp)
-        rows = bitexact.verify(policy, sizes, work / "core")
+        rows = bitexact.verify(policy, sizes, work / "core", robot)
         if firmware:
-            rows += firmware_rows(policy, work)
+            rows += firmware_rows(policy, robot, work)
     click.echo("")
-    click.echo(bitexact.table(rows))
+    click.echo(table(rows))
     bad = [r for r in rows if r.status == "FAIL" or (strict and r.status == "skipped")]
     if bad:
         raise SystemExit(1)
 
 
-def firmware_rows(policy: pf.Policy, work) -> list[bitexact.Row]:
+def firmware_rows(policy: pf.Policy, robot, work) -> list[Row]:
     """Every board's firmware built; on each distinct simavr MCU the sketch also runs, tick by
-    tick against the reference (OCRnx, direction pins, bearing, the fault stop)."""
+    tick against the twin (encoder counts, pose, bearing, arrival, OCRnx, direction pins, the stops)."""
+    from dataclasses import replace
+
     from bvq.boards import all_boards
-    from bvq.codegen.export import export
+    from bvq.codegen.export import ExportOptions, export
 
     rows, ran = [], set()
-    runnable = firmware.sketch_boards()
+    runnable = sketch.sketch_boards()
     for b in all_boards():
         if b.build is None:
             continue
         if b in runnable and b.emulator.mcu not in ran:
             if m := tools.missing(*b.build.tools, "gcc", "libsimavr"):
-                rows.append(bitexact.skipped(f"sketch in simavr {b.emulator.mcu}", b.name, m))
+                rows.append(skipped(f"sketch in simavr {b.emulator.mcu}", b.name, m))
                 continue
             ran.add(b.emulator.mcu)
-            rows.append(_sketch_row(policy, work, b))
+            rows.append(_sketch_row(policy, robot, work, b))
         elif m := tools.missing(*b.build.tools):
-            rows.append(bitexact.skipped("firmware build", b.name, m))
+            rows.append(skipped("firmware build", b.name, m))
         else:
             out = work / f"build-{b.name}"
-            export(policy, b.name, out, force=True)
+            on_b = replace(robot, board=replace(robot.board, name=b.name, pins={}))
+            export(policy, b.name, out, ExportOptions(robot=on_b), force=True)
             elf = firmware.build(b, out, "bvq_robot", work / f"obj-{b.name}")
-            rows.append(bitexact.Row("firmware build", b.name, 0, 0, "ok", f"built {elf.name}"))
+            rows.append(Row("firmware build", b.name, 0, 0, "ok", f"built {elf.name}"))
     return rows
 
 
-def _sketch_row(policy, work, board) -> bitexact.Row:
-    ticks, _ = firmware.run_sketch(policy, work / f"sketch-{board.name}", board=board.name)
-    bad = sum(1 for t in ticks if not (t.pins_ok and t.decision_ok and t.bearing_ok))
+def _sketch_row(policy, robot, work, board) -> Row:
+    ticks, _ = sketch.run_sketch(policy, work / f"sketch-{board.name}", robot=robot, board=board.name)
+    bad = sum(1 for t in ticks if not t.ok)
     dec = [t.decide_cycles for t in ticks]
     tk = [t.tick_cycles for t in ticks]
+    isr = [t.isr_cycles for t in ticks if t.isr_count]
     mhz = board.target.f_cpu_hz / 1e6
-    note = (f"{len(ticks)} ticks, {sum(t.fault for t in ticks)} in sensor fault; decide {min(dec)}-{max(dec)} cycles "
-            f"({min(dec) / mhz:.1f}-{max(dec) / mhz:.1f} us), tick {min(tk)}-{max(tk)} cycles "
-            f"({min(tk) / mhz:.0f}-{max(tk) / mhz:.0f} us) at {mhz:.0f} MHz")
-    return bitexact.Row(f"sketch in simavr {board.emulator.mcu} (OCRnx, pins)", board.name, len(ticks), bad,
-                        "ok" if bad == 0 else "FAIL", note)
+    note = (f"{len(ticks)} ticks, {sum(t.fault for t in ticks)} in sensor fault, {sum(t.arrived for t in ticks)} "
+            f"arrived; decide {min(dec)}-{max(dec)} cycles ({min(dec) / mhz:.1f}-{max(dec) / mhz:.1f} us), tick "
+            f"{min(tk)}-{max(tk)} cycles ({min(tk) / mhz:.0f}-{max(tk) / mhz:.0f} us) at {mhz:.0f} MHz"
+            + (f"; encoder interrupt {max(isr)} cycles vector to reti" if isr else ""))
+    return Row(f"sketch in simavr {board.emulator.mcu} (counts, odometry, OCRnx, pins)", board.name, len(ticks), bad,
+               "ok" if bad == 0 else "FAIL", note)

@@ -6,33 +6,23 @@ tables the templates print. Every number here is the one the Python reference us
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any, Sequence
 
 from bvq.codegen import cemit
 from bvq.errors import BvqError
-from bvq.pipeline import deadreckon
+from bvq.pipeline import reference, trig
+from bvq.pipeline.actions import round_half_away
 from bvq.pipeline.quantize import Quantized
 from bvq.pipeline.spec import Pipeline
-
-#: ADC codes this close to either rail are a wiring fault: a Sharp output spans ~0.3-3.2 V.
-RAIL_SHIFT = 7
-#: ticks in a row at a rail before the motors stop (a real reading never sits there).
-FAULT_TICKS = 3
-
-
-@dataclass(frozen=True)
-class CoreOptions:
-    track_mm: int = deadreckon.TRACK_MM
-    vmax_mm_s: int = deadreckon.VMAX_MM_S
-    goal_heading: int = 0  #: binary angle of the goal direction at reset
+from bvq.pipeline.tick import FAULT_TICKS, RAIL_SHIFT
+from bvq.robot import DEFAULT as DEFAULT_ROBOT
+from bvq.robot import RobotProfile
+from bvq.robot.profile import odo_params
 
 
-def dr_gain(p: Pipeline, opts: CoreOptions) -> int:
-    return deadreckon.gain_q8(p.target, opts.vmax_mm_s, opts.track_mm)
-
-
-def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str, opts: CoreOptions) -> dict[str, Any]:
+def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str,
+                 robot: RobotProfile = DEFAULT_ROBOT) -> dict[str, Any]:
+    """Everything the core's templates print, for one pipeline, table and robot."""
     t = p.target
     if p.n_states > 65535 or p.n_actions > 255:
         raise BvqError(f"{p.n_states} states x {p.n_actions} actions is too large for the C core")
@@ -62,7 +52,7 @@ def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str, opts
     # each row records how to read it back: q ~= q8 / scale + offset (per-state quantization)
     labels = [f"{state_label(p, s)}: /{sc:.4g} {off:+.4g}" for s, (sc, off) in enumerate(zip(qz.scales, qz.offsets))]
     rail = t.adc_max >> RAIL_SHIFT
-    return {
+    return {**robot_context(robot, t.pwm_max), **stage_context(p),
         "target": t,
         "variant": variant,
         "policy_sha": policy_sha,
@@ -80,6 +70,7 @@ def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str, opts
         # a byte-wide proximity only with the 8-bit product: in the others a
         # uint8_t would promote to (16-bit, signed) int and gain * prox overflow
         "reflex_prox8": mul == "u8" and prox_max <= 0xFF,
+        "decision_ticks": p.decision_ticks,
         "cut_type": {"u32": "uint32_t", "s32": "int32_t"}.get(mul, "uint16_t"),
         "state_type": "uint8_t" if p.n_states <= 256 else "uint16_t",
         "lut_shift": p.lut_shift,
@@ -89,8 +80,6 @@ def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str, opts
         "q_src": q_src,
         "rail": rail,
         "fault_ticks": FAULT_TICKS,
-        "dr_gain_q8": dr_gain(p, opts),
-        "goal_heading": opts.goal_heading,
         "lut_table": cemit.c_table("uint16_t", "bvq_lut", p.lut, per_line=8),
         "q_table": cemit.c_table2("int8_t", "bvq_q", qz.q8, labels=labels),
         "duty_table": cemit.c_table2(
@@ -99,6 +88,47 @@ def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str, opts
         "action_names": [a.name for a in p.actions.actions],
         "define": cemit.c_define,
         "state_bytes": None,
+    }
+
+
+def stage_context(p: Pipeline) -> dict[str, Any]:
+    """The goal bias's gains and the memory's threshold, when the pipeline has them."""
+    mem = p.memory
+    return {
+        "goal": bool(p.goal_q),
+        "goal_shift": p.goal_shift,
+        "goal_table": cemit.c_table("uint8_t", "bvq_goal_k", p.goal_q, per_line=8) if p.goal_q else "",
+        "memory": mem,
+        "memory_near_adc": near_code(p, mem.near_mm) if mem else 0,
+    }
+
+
+def near_code(p: Pipeline, near_mm: int) -> int:
+    """The least ADC code that reads nearer than ``near_mm``: the C's one compare is the
+    reference's ``adc_to_mm(code) < near_mm`` for every code (checked here; the LUT falls)."""
+    codes = range(p.target.adc_max + 1)
+    near = [reference.adc_to_mm(p, c) < near_mm for c in codes]
+    first = near.index(True) if True in near else p.target.adc_max + 1
+    if any(n != (c >= first) for c, n in zip(codes, near)):
+        raise BvqError(f"the LUT is not monotonic around {near_mm} mm: the memory's threshold is not one code")
+    return first
+
+
+def robot_context(robot: RobotProfile, pwm_max: int) -> dict[str, Any]:
+    """The odometry constants, the goal and the trig tables the core prints for a robot."""
+    e = robot.encoders
+    return {
+        "robot_name": robot.name,
+        "robot_sha": robot.geometry_sha,
+        "encoders_doc": (f"{e.kind} encoders, {e.counts_per_rev:g} counts/rev" if robot.has_encoders
+                         else "no encoders: open-loop odometry"),
+        "odo": odo_params(robot, pwm_max),
+        "odo_units": ("each wheel's encoder counts since the last tick" if robot.has_encoders
+                      else "the duties driven in the last tick (no encoders)"),
+        "goal_x": round_half_away(robot.goal.x_mm),
+        "goal_y": round_half_away(robot.goal.y_mm),
+        "sin_table": cemit.c_table("int16_t", "bvq_sin_t", trig.SIN_Q14, per_line=8),
+        "atan_table": cemit.c_table("uint16_t", "bvq_atan_t", trig.ATAN_BAM, per_line=8),
     }
 
 
@@ -131,8 +161,9 @@ def row_reads(n_actions: int, quads: bool = True) -> tuple[list[dict], list[dict
 def reflex_mul(p: Pipeline) -> str:
     """The cheapest C product that is exact for every proximity 0..range_mm.
 
-    ``u8``: gain < 256 takes 8 x 8 bit products, and with every duty within +-pwm_max
-    (and 2 * pwm_max a 16-bit int) only the lower clamp can bite (``bvq_cut``, ``bvq_less``).
+    ``u8``: gain < 256 takes 8 x 8 bit products, and with every duty, turned by its largest
+    goal bias, within +-pwm_max (and 2 * pwm_max a 16-bit int) only the lower clamp can bite
+    (``bvq_cut``, ``bvq_less``).
 
     >>> from bvq.boards import target_of
     >>> from bvq.pipeline.actions import Reflex
@@ -144,7 +175,8 @@ def reflex_mul(p: Pipeline) -> str:
     """
     g, top = p.reflex_gain_q8, p.reflex_range_mm
     pwm = p.target.pwm_max
-    if 0 <= g <= 0xFF and pwm <= 0x3FFF and all(abs(d) <= pwm for lr in p.duties for d in lr):
+    turn = [abs(reference.goal_turn(p, a, 0xFFFF, 0xFFFF, 16384)) for a in range(p.n_actions)]
+    if 0 <= g <= 0xFF and pwm <= 0x3FFF and all(abs(d) + turn[a] <= pwm for a, lr in enumerate(p.duties) for d in lr):
         return "u8"
     if 0 <= g and g * top <= 0xFFFF:
         return "u16"
@@ -161,7 +193,7 @@ def state_label(p: Pipeline, s: int) -> str:
     for f in reversed(p.encoder.features):
         digits.append((f.kind, s % f.size))
         s //= f.size
-    short = {"dmin": "d", "dleft": "dl", "dright": "dr", "bearing": "b", "contact": "c", "side": "s"}
+    short = {"dmin": "d", "dleft": "dl", "dright": "dr", "bearing": "b", "contact": "c", "side": "s", "memory": "m"}
     return " ".join(f"{short[k]}{v}" for k, v in reversed(digits))
 
 

@@ -14,15 +14,18 @@ import shutil
 import tempfile
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import Mapping
 
 from bvq.boards import DEFAULT_BOARD, Board, BoardOptions, get_board, target_of
 from bvq.codegen import cemit, render
-from bvq.codegen.core import CoreOptions, core_context
+from bvq.codegen.core import core_context
 from bvq.codegen.telemetry import TelemetryOptions
 from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
 from bvq.pipeline.quantize import Quantized, quantize
 from bvq.pipeline.targets import TICK_HZ, TICK_US, Target
+from bvq.robot import DEFAULT as DEFAULT_ROBOT
+from bvq.robot import RobotProfile
 
 MARKER = ".bvq-export"
 MARKER_TEXT = "written by `bvq export`; bvq may replace this folder on the next export\n"
@@ -32,13 +35,22 @@ DEFAULT_NAME = "bvq_robot"
 @dataclass(frozen=True)
 class ExportOptions:
     name: str = DEFAULT_NAME
-    #: pins by role and the sketch's board name, over the board's defaults
-    board: BoardOptions = field(default_factory=BoardOptions)
-    core: CoreOptions = field(default_factory=CoreOptions)
+    #: the robot: odometry constants, encoders, goal, and (on its own board) its pins
+    robot: RobotProfile = DEFAULT_ROBOT
+    #: pins by role over the profile's (the CLI's pin flags)
+    pins: Mapping[str, int] = field(default_factory=dict)
+    fqbn: str = ""  #: the sketch's board name ("" = the board's own)
     #: the board whose ADC/PWM a bare-core (c-header) export is built for
     header_target: str = DEFAULT_BOARD
     #: serial telemetry + HIL (docs/telemetry.md); None builds without Serial
     telemetry: TelemetryOptions | None = field(default_factory=TelemetryOptions)
+
+    def board_options(self, board: Board) -> BoardOptions:
+        """Pins for ``board``: the profile's if it is the profile's board (else the board's
+        defaults), then the overrides; the profile's encoders."""
+        mine = self.robot.board.pins if get_board(self.robot.board.name) is board else {}
+        return BoardOptions(pins={**mine, **self.pins}, fqbn=self.fqbn, encoders=self.robot.encoders.kind,
+                            driver=self.robot.drive.driver)
 
 
 def pipeline_target(board: Board, opts: ExportOptions) -> Target:
@@ -56,21 +68,18 @@ def render_files(p: pf.Policy, target: str, opts: ExportOptions | None = None) -
     board = get_board(target)
     cemit.c_ident(opts.name, "--name")
     sha = policy_sha(p)  # checks every field first (the variant goes into C comments)
-    if board.ticks:  # the board firmware decides every TICK_US tick
-        ticks = p.decision_ticks
-        if ticks != 1:
-            raise BvqError(f"policy decides every {ticks} ticks but the {target} firmware decides every tick: "
-                           "train a variant that decides every tick (decision_ticks 1)")
+    if board.ticks:  # the board firmware runs a TICK_US tick (and holds a decision for decision_ticks)
         p.require_tick(TICK_US / 1e6, f"the {target} firmware", f"train with dt_s = {TICK_US / 1e6:g}")
     pipe = p.pipeline(pipeline_target(board, opts))
     qz = quantize(p.q)
-    ctx = core_context(pipe, qz, sha, p.variant, opts.core)
+    ctx = core_context(pipe, qz, sha, p.variant, opts.robot)
     here = board.core_dir(opts.name)
     files = {here + "bvq_policy.h": render.render("bvq_policy.h.j2", ctx),
              here + "bvq_policy.c": render.render("bvq_policy.c.j2", ctx)}
     if not board.ticks:
         return files, qz
-    ctx = dict(ctx, **board.context(opts.board), board=board, name=opts.name, telemetry=opts.telemetry is not None,
+    ctx = dict(ctx, **board.context(opts.board_options(board)), board=board, name=opts.name,
+               telemetry=opts.telemetry is not None,
                tick_us=TICK_US, tick_hz=TICK_HZ)
     for name in ("bvq_hooks.h", "bvq_hooks.c"):
         files[here + name] = render.render(name + ".j2", ctx)

@@ -14,20 +14,28 @@ import sys
 from pathlib import Path
 
 from bvq.codegen.defaults import resolve_policy
-from bvq.boards import names
+from bvq.boards import get_board, names
 from bvq.codegen.export import MARKER, ExportOptions, render_files, write_tree
 from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
+from bvq.robot import robot_for
 
 GENERATED = Path(__file__).resolve().parents[2] / "generated"
+
+
+def _files(policy: pf.Policy, target: str) -> dict[str, str]:
+    """One board's export with the policy's robot on that board (its default pins)."""
+    board = get_board(target)
+    robot = robot_for(policy, None, "policy", board=target if board.ticks else None)
+    files, _ = render_files(policy, target, ExportOptions(robot=robot))
+    return files
 
 
 def expected_files(policy: pf.Policy) -> dict[str, str]:
     """{path under generated/: text} for every board, default options."""
     out = {}
     for target in names():
-        files, _ = render_files(policy, target, ExportOptions())
-        out.update({f"{target}/{k}": v for k, v in files.items()})
+        out.update({f"{target}/{k}": v for k, v in _files(policy, target).items()})
     return out
 
 
@@ -37,8 +45,7 @@ def regenerate_generated(policy_path: str | Path | None = None, root: str | Path
     root = Path(root)
     done = []
     for target in names():
-        files, _ = render_files(policy, target, ExportOptions())
-        done.append(write_tree(root / target, files, force=True))
+        done.append(write_tree(root / target, _files(policy, target), force=True))
     return done
 
 

@@ -3,7 +3,7 @@
 In codegen, not telemetry: one template environment, and telemetry never imports codegen.
 
 >>> h = render_telemetry_header()
->>> "#define BVQ_TLM_VERSION 1" in h and "bvq_tlm_encode_telemetry" in h
+>>> "#define BVQ_TLM_VERSION 2" in h and "bvq_tlm_encode_telemetry" in h
 True
 """
 

@@ -57,14 +57,14 @@ class AStarController(Controller):
             if path is not None:
                 path = shortcut(self.grid, path)
                 break
-        if path is None:  # no route on any inflation: drive straight at the goal
+        if path is None or len(path) < 2:  # no route, or already in the goal's cell: straight at it
+            # (a replan in the goal's cell happens when the board has not yet stopped there)
             self.path = np.array([[x, y], [gx, gy]])
             return
         pts = [((c + 0.5) * self.res_m, (r + 0.5) * self.res_m) for r, c in path]
         pts[0] = (x, y)
         pts[-1] = (gx, gy)
         self.path = np.asarray(pts, float)
-        self._cells_planned = len(path)
 
     def reset(self, world) -> None:
         self.p = robot_params(world)

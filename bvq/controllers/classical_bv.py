@@ -26,14 +26,18 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from bvq.controllers.base import Controller
+from bvq.pipeline.actions import BV_BASE, BV_GOAL, BV_INH, BV_RANGE_MM
 
 
 @dataclass(frozen=True)
 class BVGains:
-    base: float = 0.8  #: forward PWM fraction with nothing in range (the paper's "forward")
-    k_inh: float = 1.8  #: crossed inhibition at full proximity (PWM fraction)
-    k_goal: float = 0.1  #: goal-seeking turn at 90 deg or more off the goal (PWM fraction)
-    range_mm: int = 600  #: proximity starts below this distance
+    """Defaults: the tuned gains, kept in :mod:`bvq.pipeline.actions` (the ``gate`` actions are
+    their integer twin)."""
+
+    base: float = BV_BASE  #: forward PWM fraction with nothing in range (the paper's "forward")
+    k_inh: float = BV_INH  #: crossed inhibition at full proximity (PWM fraction)
+    k_goal: float = BV_GOAL  #: goal-seeking turn at 90 deg or more off the goal (PWM fraction)
+    range_mm: int = BV_RANGE_MM  #: proximity starts below this distance
 
 
 class ClassicalBV(Controller):

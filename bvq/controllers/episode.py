@@ -29,6 +29,7 @@ class EpisodeResult:
     peak_current_a: float = 0.0  #: highest |armature current| of either motor
     motor_energy_j: float = 0.0  #: the part of energy_j the wheels cost beyond the electronics
     high_load_s: float = 0.0  #: time a motor drew over half its stall current
+    odometry_error_m: float = 0.0  #: at the end: the board's estimated position against the true one
 
     @property
     def low_speed_share(self) -> float:
@@ -61,7 +62,8 @@ def curvature_variance(poses: list[tuple[float, float, float]], min_step_m: floa
 
 def run_episode(world, controller: Controller, seed: int, layout_seed: int | None = None,
                 record: bool = False) -> EpisodeResult:
-    """Reset ``world`` with the seeds, let ``controller`` drive until the goal or the step cap."""
+    """Reset ``world`` with the seeds, let ``controller`` drive until it arrives (by the board's
+    odometry, or truly: ``cfg.bearing``) or the step cap; a success is an arrival in the goal zone."""
     sensing = world.reset(seed, layout_seed)
     controller.reset(world)
     meter = EnergyMeter.for_world(world)
@@ -80,7 +82,7 @@ def run_episode(world, controller: Controller, seed: int, layout_seed: int | Non
         sensing = world.sense()
         poses.append(world.pose)
     return EpisodeResult(
-        success=bool(world.reached),
+        success=bool(world.success),
         collisions=int(world.collisions),
         path_length_m=float(world.path_length),
         time_s=float(world.time_s),
@@ -95,4 +97,5 @@ def run_episode(world, controller: Controller, seed: int, layout_seed: int | Non
         peak_current_a=meter.peak_current_a,
         motor_energy_j=meter.motor_energy_j,
         high_load_s=meter.high_load_s,
+        odometry_error_m=float(world.odometry_error_m),
     )

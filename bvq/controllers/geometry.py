@@ -20,9 +20,9 @@ class DriveParams:
 
 
 def robot_params(world) -> DriveParams:
-    """Drive parameters from the world's robot config."""
-    r = world.cfg.robot
-    return DriveParams(float(r.max_speed_mps), float(r.wheelbase_m), float(r.body_radius_m))
+    """Drive parameters from the world's robot profile."""
+    r = world.robot
+    return DriveParams(float(r.drive.max_speed_mps), r.drive.wheelbase_mm / 1000.0, r.radius_m)
 
 
 def world_rects(world) -> np.ndarray:

@@ -1,26 +1,29 @@
 """The experiment plan (``experiments/paper.toml``): which controllers, scenarios and trials.
 
 Everything a run does is decided here and passed on explicitly; a ``[quick]`` table holds
-overrides for the smoke run (``bvq experiment --quick``). Unknown keys fail with one line.
+overrides for the smoke run (``bvq experiment --quick``). The file is read by the same loader as
+the simulator's and the robot's (:func:`bvq.settings.apply`): unknown keys and wrong types fail
+with one line.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields, is_dataclass, replace
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 from bvq import tomlfile
-from bvq.boards import DEFAULT_BOARD
 from bvq.errors import BvqError
+from bvq.settings import apply
+from bvq.experiments.registry import LABELS
+from bvq.learn.variants import DEFAULT_VARIANT
 
-#: every controller name the registry knows (bvq.experiments.registry)
-CONTROLLERS = ("classical_bv", "qbv_float", "qbv_int8", "wall_follow", "astar", "potential_fields", "dwa")
+#: every controller name the registry knows
+CONTROLLERS = tuple(LABELS)
 
 
 @dataclass(frozen=True)
 class Training:
-    variant: str = "hybrid-careful"  #: bvq.learn.variants name; the shipped one, as experiments/paper.toml
+    variant: str = DEFAULT_VARIANT  #: bvq.learn.variants name; the shipped one, as experiments/paper.toml
     episodes: int = 5000
     seed: int = 0  #: training seed; the single training layout is layouts.train_layout(seed)
     scenario: str = "static"
@@ -59,7 +62,7 @@ class Plan:
     eval_seed: int = 1  #: trial i uses layout and world seed layouts.eval_layout(eval_seed, i)
     controllers: tuple[str, ...] = CONTROLLERS
     scenarios: tuple[str, ...] = ("static", "dynamic", "noisy", "corridor")
-    target: str = DEFAULT_BOARD
+    robot: str = ""  #: a robot profile (robot.toml) to run; "" = the shipped robot
     training: Training = field(default_factory=Training)
     noise_sweep: NoiseSweep = field(default_factory=NoiseSweep)
     generalization: Generalization = field(default_factory=Generalization)
@@ -70,52 +73,11 @@ class Plan:
         return self.noise_sweep.trials or self.trials
 
 
-def _coerce(key: str, default: Any, val: Any) -> Any:
-    if isinstance(default, bool):
-        ok = isinstance(val, bool)
-    elif isinstance(default, int):
-        ok = isinstance(val, int) and not isinstance(val, bool)
-    elif isinstance(default, float):
-        ok = isinstance(val, (int, float)) and not isinstance(val, bool)
-        val = float(val) if ok else val
-    elif isinstance(default, str):
-        ok = isinstance(val, str)
-    elif isinstance(default, tuple):
-        ok = isinstance(val, list)
-        if ok:
-            kind = type(default[0]) if default else None
-            if kind is float:
-                ok = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in val)
-                val = [float(v) for v in val] if ok else val
-            elif kind is not None:
-                ok = all(isinstance(v, kind) and not isinstance(v, bool) for v in val)
-            val = tuple(val)
-    else:  # pragma: no cover
-        ok = False
-    if not ok:
-        raise BvqError(f"experiment config: {key} has the wrong type ({type(val).__name__} {val!r})")
-    return val
-
-
-def _apply(obj: Any, data: dict, prefix: str) -> Any:
-    names = {f.name for f in fields(obj)}
-    changes = {}
-    for k, v in data.items():
-        key = prefix + k
-        if k not in names:
-            raise BvqError(f"experiment config: {key} is not a known setting (known: {', '.join(sorted(names))})")
-        cur = getattr(obj, k)
-        if is_dataclass(cur):
-            if not isinstance(v, dict):
-                raise BvqError(f"experiment config: {key} must be a [table]")
-            changes[k] = _apply(cur, v, key + ".")
-        else:
-            changes[k] = _coerce(key, cur, v)
-    return replace(obj, **changes)
+WHERE = "experiment config"  #: how an error names the file
 
 
 def _fail(msg: str) -> None:
-    raise BvqError(f"experiment config: {msg}")
+    raise BvqError(f"{WHERE}: {msg}")
 
 
 def validate(plan: Plan) -> Plan:
@@ -163,12 +125,12 @@ def load_plan(path: str | Path | None, quick: bool = False) -> Plan:
     A ``[quick]`` table is checked (keys and types) even when not used, so a typo shows at once."""
     data: dict = {}
     if path is not None:
-        data = tomlfile.read(path, "experiment config")
+        data = tomlfile.read(path, WHERE)
     quick_data = data.pop("quick", {})
     if not isinstance(quick_data, dict):
         _fail("quick must be a [table]")
-    plan = _apply(Plan(), data, "")
-    quick_plan = validate(_apply(plan, quick_data or QUICK, "quick."))
+    plan = apply(Plan(), data, WHERE)
+    quick_plan = validate(apply(plan, quick_data or QUICK, WHERE, "quick."))
     return quick_plan if quick else validate(plan)
 
 

@@ -15,6 +15,8 @@ from bvq.errors import BvqError
 from bvq.experiments.evaluate import Summary, run_trials, summarize, welch_fields
 from bvq.experiments.registry import LABELS, NEEDS_POLICY, controller_in_world
 from bvq.pipeline import policy as pf
+from bvq.robot import DEFAULT as DEFAULT_ROBOT
+from bvq.robot import trained_for
 from bvq.sim.config import load_config
 from bvq.stats import Welch
 
@@ -31,7 +33,7 @@ def run_cell(controller: str, scenario: str, policy_path: str | None, trials: in
     Plain arguments, so a process pool can ship it."""
     cfg = load_config(scenario)
     policy = pf.load(policy_path) if controller in NEEDS_POLICY else None
-    ctrl, world = controller_in_world(controller, policy, cfg, cfg.sensor.target)
+    ctrl, world = controller_in_world(controller, policy, cfg, trained_for(policy) if policy else DEFAULT_ROBOT)
     return run_trials(world, [ctrl], eval_seed, trials)[ctrl.name], ctrl.memory_bytes()
 
 

@@ -18,6 +18,7 @@ from bvq.controllers.episode import EpisodeResult, run_episode
 from bvq.controllers.qbv import QBV
 from bvq.learn import layouts
 from bvq.pipeline import policy as pf
+from bvq.robot import RobotProfile, trained_for
 from bvq.sim.config import SimConfig, load_config
 from bvq.sim.world import World
 from bvq.stats import Welch, mean_ci95, welch, wilson_ci95
@@ -40,6 +41,7 @@ class Summary:
     motor_energy_j: float = 0.0  #: per episode, mean: the part the wheels cost beyond the electronics
     high_load_s: float = 0.0  #: per episode, mean time a motor drew over half its stall current
     j_per_m: float = math.nan  #: total energy / total path length (nan if the robot never moved)
+    odometry_error_mm: tuple[float, float] = (0.0, 0.0)  #: at episode end: mean, 95th percentile
 
     @property
     def battery_life_h(self) -> float:
@@ -83,7 +85,16 @@ def summarize(name: str, results: list[EpisodeResult], memory_bytes: int) -> Sum
         motor_energy_j=sum(r.motor_energy_j for r in results) / n,
         high_load_s=sum(r.high_load_s for r in results) / n,
         j_per_m=sum(r.energy_j for r in results) / dist if dist > 0 else math.nan,
+        odometry_error_mm=odometry_error(results),
     )
+
+
+def odometry_error(results: list[EpisodeResult]) -> tuple[float, float]:
+    """(mean, 95th percentile) of the board's position error at the end of each episode, mm."""
+    import numpy as np
+
+    e = np.array([1000.0 * r.odometry_error_m for r in results]) if results else np.zeros(1)
+    return float(e.mean()), float(np.percentile(e, 95))
 
 
 def welch_fields(a: list[EpisodeResult], b: list[EpisodeResult], fields: Sequence[str]) -> dict[str, Welch]:
@@ -111,11 +122,14 @@ def load_inputs(policy_path, scenario: str, toml) -> tuple[pf.Policy, SimConfig]
     return policy, cfg
 
 
-def evaluate_policy(policy: pf.Policy, cfg: SimConfig, trials, quantized, seed, on_trial=None):
-    """Run both controllers (``bvq evaluate`` and the sweep); returns ``(summaries, tests)``."""
-    qbv = QBV.from_policy(policy, quantized=quantized, target=cfg.sensor.target)
+def evaluate_policy(policy: pf.Policy, cfg: SimConfig, trials, quantized, seed, on_trial=None,
+                    robot: RobotProfile | None = None):
+    """Run both controllers (``bvq evaluate`` and the sweep) on ``robot`` (default: the one the
+    policy was trained for); returns ``(summaries, tests)``."""
+    robot = robot or trained_for(policy)
+    qbv = QBV.from_policy(policy, quantized=quantized, target=robot.board.name)
     bv = ClassicalBV()
-    world = World(cfg, pipeline=qbv.pipeline)
+    world = World(cfg, pipeline=qbv.pipeline, robot=robot)
     runs = run_trials(world, [qbv, bv], seed, trials, on_trial)
     sums = [summarize(c.name, runs[c.name], c.memory_bytes()) for c in (qbv, bv)]
     return sums, compare(runs[qbv.name], runs[bv.name])

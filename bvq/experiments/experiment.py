@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import time
 from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Callable
 
@@ -15,6 +16,7 @@ from bvq.experiments import trials as tr
 from bvq.experiments.config import Plan
 from bvq.experiments.registry import make_controller
 from bvq.experiments.runner import Cache, run_all
+from bvq.learn import trainlog
 
 OUTPUTS = ("report.md", "trials.csv", "timing.csv", "summary.csv", "energy.csv", "claims.csv", "failures.csv",
            "table1.csv", "table2.csv", "table2_timing.csv", "noise_sweep.csv", "generalization.csv", "training_log.csv",
@@ -23,28 +25,43 @@ OUTPUTS = ("report.md", "trials.csv", "timing.csv", "summary.csv", "energy.csv",
 
 def run_experiment(plan: Plan, out: str | Path, executor=None, workers: int | None = None,
                    on_progress: Callable[[int, int], None] | None = None,
-                   command: str = "bvq experiment") -> dict:
-    """Run (or resume) the plan, write every output into ``out``; returns run counts and time."""
+                   command: str = "bvq experiment", scheduler: str | None = None,
+                   scheduler_timeout: float = 10.0) -> dict:
+    """Run (or resume) the plan, write every output into ``out``; returns run counts and time.
+
+    The jobs run on ``executor`` (any ``concurrent.futures``-style one) if given, else on the Dask
+    cluster at ``scheduler``, else in a local pool of ``workers`` processes."""
     out = Path(out)
     t0 = time.perf_counter()
     jobs = planmod.build(plan)  # a bad plan, policy or log fails here, before the folder exists
-    out.mkdir(parents=True, exist_ok=True)
-    cache = Cache(out / "cache")
-    own = executor is None
-    if own:
-        executor = ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1)
-    try:
-        results, trained, stats = run_all(jobs.trainings, (j.spec for j in jobs.jobs), cache, executor,
+    with _executor(executor, workers, scheduler, scheduler_timeout) as ex:  # and a bad cluster here
+        out.mkdir(parents=True, exist_ok=True)
+        results, trained, stats = run_all(jobs.trainings, (j.spec for j in jobs.jobs), Cache(out / "cache"), ex,
                                           on_progress, jobs.policy_texts)
-    finally:
-        if own:
-            executor.shutdown(wait=True, cancel_futures=True)
     elapsed = time.perf_counter() - t0
     policy_text = trained[jobs.policy]["policy"] if jobs.policy in trained else jobs.policy_texts[jobs.policy]
     log_text = trained[jobs.policy]["log"] if jobs.policy in trained else jobs.log_text
     write_outputs(plan, jobs, results, policy_text, log_text, out, elapsed,
                   {"ran": stats.ran, "cached": stats.cached}, command)
     return {"ran": stats.ran, "cached": stats.cached, "elapsed_s": elapsed, "jobs": len(jobs.jobs)}
+
+
+@contextmanager
+def _executor(given, workers: int | None, scheduler: str | None, timeout: float):
+    """The run's executor; one opened here is closed when the run ends, its queued jobs cancelled."""
+    if given is not None:
+        yield given
+    elif scheduler is not None:
+        from bvq.experiments import cluster
+
+        with cluster.executor(scheduler, timeout) as ex:
+            yield ex
+    else:
+        pool = ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1)
+        try:
+            yield pool
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
 
 
 def write_outputs(plan, jobs, results, policy_text, log_text, out: Path, elapsed, counts, command) -> None:
@@ -95,7 +112,7 @@ def write_outputs(plan, jobs, results, policy_text, log_text, out: Path, elapsed
     # figures
     cmd = command
     if log_text:
-        log_rows, _ = report.parse_log(log_text)
+        log_rows = trainlog.from_csv(log_text)
         files["fig1_training.png"] = figures.training_png(
             log_rows, f"Fig. 1 Q-BV training ({plan.training.variant}, {len(log_rows)} episodes); {cmd}")
     for fig, name, draw in (("fig2", "fig2_dynamic.png", figures.dynamic_png),
@@ -112,7 +129,7 @@ def write_outputs(plan, jobs, results, policy_text, log_text, out: Path, elapsed
     if sweep:
         files["fig3_noise.png"] = figures.noise_png(sweep, cmd)
     policy = loads(policy_text)
-    knows = {c: make_controller(c, policy, plan.target).knows for c in plan.controllers}
+    knows = {c: make_controller(c, policy, jobs.robot).knows for c in plan.controllers}
     files["report.md"] = report.markdown(plan, groups, t1, t2, t2t, claims, fails, sweep, gen, knows, elapsed,
                                          counts, energy)
     atomic.write_all({out / name: data for name, data in files.items()})  # the report and its tables agree

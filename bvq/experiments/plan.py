@@ -21,6 +21,8 @@ from bvq.experiments.config import Plan
 from bvq.experiments.registry import NEEDS_POLICY
 from bvq.experiments.runner import policy_id
 from bvq.learn import layouts
+from bvq.robot import RobotProfile, load, robot_for
+from bvq.settings import to_dict
 
 
 @dataclass(frozen=True)
@@ -36,6 +38,7 @@ class Jobs:
     policy: str  #: the id every Q-BV trial uses
     jobs: list[Job]
     log_text: str | None  #: the given policy's training log, if any
+    robot: RobotProfile  #: the robot every trial simulates
 
 
 def _read(path: str, key: str) -> str:
@@ -60,17 +63,17 @@ def _check_log(text: str, path: str) -> None:
     from bvq.learn import trainlog
 
     try:
-        rows = trainlog.from_csv(text)
+        trainlog.from_csv(text)
     except ValueError as e:
         raise BvqError(f"experiment config: training.log: {path}: {e}") from None
-    if any(len(r) != len(trainlog.LOG_FIELDS) for r in rows):
-        raise BvqError(f"experiment config: training.log: {path} has rows of the wrong length")
 
 
 def build(plan: Plan) -> Jobs:
     """Every job of the plan; reads and checks the given policy and log, so a bad plan fails here,
     before a run creates its output folder."""
     t = plan.training
+    robot = _robot(plan)
+    rdict = to_dict(robot)
     trainings: dict[str, dict] = {}
     texts: dict[str, str] = {}
     log_text = None
@@ -80,6 +83,7 @@ def build(plan: Plan) -> Jobs:
         from bvq.pipeline.policy import loads
 
         given = loads(text, where=t.policy)
+        robot_for(given, plan.robot or None, f"experiment config: training.policy {t.policy}")
         pid = "file:" + hashlib.sha256(text.encode()).hexdigest()
         texts[pid] = text
         if t.log:
@@ -89,16 +93,16 @@ def build(plan: Plan) -> Jobs:
         from bvq.learn.variants import get_variant
 
         get_variant(t.variant)  # an unknown one fails now, not in the training worker
-        spec = tr.training_spec(t.variant, t.scenario, t.episodes, t.seed)
+        spec = tr.training_spec(t.variant, t.scenario, t.episodes, t.seed, rdict)
         pid = policy_id(tr.key_of(spec))
         trainings[pid] = spec
 
     def trial(ctrl: str, sim: dict, seed: int, layout_seed: int, record: bool = False) -> dict:
         return tr.trial_spec(ctrl, sim, seed, layout_seed, pid if ctrl in NEEDS_POLICY else None,
-                             plan.target, record)
+                             rdict, record)
 
     jobs: list[Job] = []
-    sims = {s: _sim("scenarios", s, {"sensor": {"target": plan.target}}) for s in plan.scenarios}
+    sims = {s: _sim("scenarios", s, {}) for s in plan.scenarios}
     for scen in plan.scenarios:
         for ctrl in plan.controllers:
             for i in range(plan.trials):
@@ -106,13 +110,13 @@ def build(plan: Plan) -> Jobs:
                 jobs.append(Job(("main", scen, ctrl, i), trial(ctrl, sims[scen], s, s)))
     ns = plan.noise_sweep
     for level in ns.levels_pct:
-        sim = _sim("noise_sweep", ns.scenario, {"sensor": {"target": plan.target, "noise_pct": float(level)}})
+        sim = _sim("noise_sweep", ns.scenario, {"sensor": {"noise_pct": float(level)}})
         for ctrl in ns.controllers:
             for i in range(plan.sweep_trials):
                 s = layouts.eval_layout(plan.eval_seed, i)
                 jobs.append(Job(("sweep", float(level), ctrl, i), trial(ctrl, sim, s, s)))
     g = plan.generalization
-    gsim = _sim("training.scenario", t.scenario, {"sensor": {"target": plan.target}})
+    gsim = _sim("training.scenario", t.scenario, {})
     seen = layouts.train_layout(t.seed)
     try:
         for ctrl in g.controllers:
@@ -142,4 +146,12 @@ def build(plan: Plan) -> Jobs:
         for dt in sorted({j.spec["sim"]["dt_s"] for j in jobs if j.spec["policy"]}):
             given.require_tick(dt, "this experiment", f"give a training.policy trained at {1e3 * dt:g} ms "
                                                       "(or none, to train it here)")
-    return Jobs(trainings, texts, pid, jobs, log_text)
+    return Jobs(trainings, texts, pid, jobs, log_text, robot)
+
+
+def _robot(plan: Plan) -> RobotProfile:
+    """The plan's robot profile (a bad one names the plan key)."""
+    try:
+        return load(plan.robot or None)
+    except BvqError as e:
+        raise BvqError(f"experiment config: robot: {e}") from None

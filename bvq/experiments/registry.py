@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
-from bvq.boards import DEFAULT_BOARD, target_of
+from bvq.boards import target_of
 from bvq.controllers.base import Controller
 from bvq.errors import BvqError
+from bvq.robot import DEFAULT as DEFAULT_ROBOT
+from bvq.robot import RobotProfile
 
 #: display names for reports
 LABELS = {
@@ -20,7 +22,7 @@ LABELS = {
 NEEDS_POLICY = ("qbv_float", "qbv_int8")
 
 
-def make_controller(name: str, policy=None, target: str = DEFAULT_BOARD) -> Controller:
+def make_controller(name: str, policy=None, robot: RobotProfile = DEFAULT_ROBOT) -> Controller:
     """A fresh controller; the Q-BVs need the trained :class:`~bvq.pipeline.policy.Policy`."""
     if name == "classical_bv":
         from bvq.controllers.classical_bv import ClassicalBV
@@ -31,7 +33,7 @@ def make_controller(name: str, policy=None, target: str = DEFAULT_BOARD) -> Cont
             raise BvqError(f"controller {name} needs a trained policy")
         from bvq.controllers.qbv import QBV
 
-        return QBV.from_policy(policy, quantized=(name == "qbv_int8"), target=target)
+        return QBV.from_policy(policy, quantized=(name == "qbv_int8"), target=robot.board.name)
     if name == "wall_follow":
         from bvq.controllers.wall_follow import WallFollowController
 
@@ -51,13 +53,13 @@ def make_controller(name: str, policy=None, target: str = DEFAULT_BOARD) -> Cont
     raise BvqError(f"unknown controller {name!r} (choose from {', '.join(LABELS)})")
 
 
-def controller_in_world(name: str, policy, cfg, target: str):
-    """``(controller, world)``: the world senses through the policy's pipeline (its state encoder),
-    or the default pipeline for the controllers without one."""
+def controller_in_world(name: str, policy, cfg, robot: RobotProfile = DEFAULT_ROBOT):
+    """``(controller, world)``: the world simulates ``robot`` and senses through the policy's
+    pipeline (its state encoder), or the default pipeline for the controllers without one."""
     from bvq.pipeline.spec import build_pipeline
     from bvq.sim.world import World
 
-    ctrl = make_controller(name, policy, target)
-    t = target_of(target)
+    ctrl = make_controller(name, policy, robot)
+    t = target_of(robot.board.name)
     pipe = policy.pipeline(t) if policy is not None else build_pipeline(target=t)
-    return ctrl, World(cfg, pipeline=pipe)
+    return ctrl, World(cfg, pipeline=pipe, robot=robot)

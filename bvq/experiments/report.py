@@ -18,6 +18,7 @@ from typing import Sequence
 import numpy as np
 
 from bvq.experiments.registry import LABELS
+from bvq.learn import trainlog
 from bvq.pipeline.targets import TICK_US
 from bvq.stats import format_p, mean_ci95, welch, wilson_ci95
 
@@ -203,28 +204,9 @@ FAILURE_HEADER = ["scenario", "controller", "failures", "failures_with_contact",
 
 # --------------------------------------------------------------------------- Table 1
 
-def parse_log(text: str) -> list[tuple]:
-    rows = []
-    lines = text.strip().splitlines()
-    header = lines[0].split(",")
-    for line in lines[1:]:
-        vals = []
-        for h, v in zip(header, line.split(",")):
-            try:
-                vals.append(int(v))
-            except ValueError:
-                try:
-                    vals.append(float(v))
-                except ValueError:
-                    vals.append(v)
-        rows.append(tuple(vals))
-    return rows, header
-
-
 def table1_rows(log_text: str) -> list[list]:
     """The paper's episode ranges (scaled to the episodes actually run when fewer than 5,000)."""
-    rows, header = parse_log(log_text)
-    col = {h: i for i, h in enumerate(header)}
+    rows = trainlog.from_csv(log_text)
     n = len(rows)
     out = []
     for first, last, *paper in PAPER_TABLE1:
@@ -234,11 +216,11 @@ def table1_rows(log_text: str) -> list[list]:
             continue
         k = len(part)
         out.append([f"{lo + 1}-{hi}", k,
-                    sum(r[col["collisions"]] for r in part) / k,
-                    sum(r[col["path_length_m"]] for r in part) / k,
-                    float(part[-1][col["stability_pct"]]),
-                    sum(r[col["success"]] for r in part) / k,
-                    sum(r[col["reward"]] for r in part) / k,
+                    sum(r.collisions for r in part) / k,
+                    sum(r.path_length_m for r in part) / k,
+                    float(part[-1].stability_pct),
+                    sum(r.success for r in part) / k,
+                    sum(r.reward for r in part) / k,
                     *paper])
     return out
 

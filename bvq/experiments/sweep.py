@@ -44,7 +44,7 @@ def run_one(name: str, episodes: int, seed: int, trials: int, out: str, scenario
     wall = time.perf_counter() - t0
     atomic.write_text(d / f"{name}.json", pf.dumps(policy))
     atomic.write_text(d / f"{name}.csv", trainlog.to_csv(result.log))
-    row = {"variant": name, **run, "train_wall_s": round(wall, 1), "train_steps": sum(r[4] for r in result.log),
+    row = {"variant": name, **run, "train_wall_s": round(wall, 1), "train_steps": sum(r.steps for r in result.log),
            "plateau": result.plateau_episode}
     policy, cfg = load_inputs(d / f"{name}.json", scenario, None)
     for quant in (False, True):

@@ -37,7 +37,7 @@ def sim_dict(scenario: str, overrides: dict | None = None) -> dict:
 
 
 def trial_spec(controller: str, sim: dict, seed: int, layout_seed: int, policy_sha: str | None,
-               target: str, record: bool = False) -> dict:
+               robot: dict, record: bool = False) -> dict:
     return {
         "kind": "trial",
         "metrics": 2,  #: what a result holds; 2 added the energy fields, so older cached results rerun
@@ -46,14 +46,14 @@ def trial_spec(controller: str, sim: dict, seed: int, layout_seed: int, policy_s
         "seed": int(seed),
         "layout_seed": int(layout_seed),
         "policy": policy_sha,
-        "target": target,
+        "robot": robot,
         "record": bool(record),
     }
 
 
-def training_spec(variant: str, scenario: str, episodes: int, seed: int) -> dict:
+def training_spec(variant: str, scenario: str, episodes: int, seed: int, robot: dict) -> dict:
     return {"kind": "training", "variant": variant, "scenario": scenario, "episodes": int(episodes),
-            "seed": int(seed)}
+            "seed": int(seed), "robot": robot}
 
 
 # --------------------------------------------------------------------------- workers
@@ -96,11 +96,12 @@ def run_trial(spec: dict, policy_text: str | None = None) -> dict:
     """Run one trial spec; returns ``{"metrics": ..., "timing": ..., ["trajectory": ...]}``."""
     from bvq.controllers.episode import run_episode
     from bvq.experiments.registry import controller_in_world
+    from bvq.robot import from_dict
     from bvq.sim.config import config_from_dict
 
     cfg = config_from_dict(spec["sim"])
     policy = _policy(spec["policy"], policy_text) if spec.get("policy") else None
-    ctrl, world = controller_in_world(spec["controller"], policy, cfg, spec["target"])
+    ctrl, world = controller_in_world(spec["controller"], policy, cfg, from_dict(spec["robot"]))
     rec = _Recorder(ctrl) if spec["record"] else None
     res = run_episode(world, rec or ctrl, spec["seed"], spec["layout_seed"], record=spec["record"])
     out = {
@@ -128,7 +129,7 @@ def run_trial(spec: dict, policy_text: str | None = None) -> dict:
             "rects": [list(r) for r in lay.rects],
             "size": list(lay.size),
             "goal": list(world.goal[:2]),
-            "goal_radius": float(cfg.maze.goal_radius_m),
+            "goal_radius": world.robot.goal.radius_mm / 1000.0,
         }
     return out
 
@@ -138,9 +139,10 @@ def run_training(spec: dict) -> dict:
     from bvq.learn import trainlog
     from bvq.learn.train import train_policy
     from bvq.pipeline.policy import dumps
+    from bvq.robot import from_dict
 
     policy, result, _ = train_policy(spec["scenario"], spec["episodes"], spec["seed"], spec["variant"],
-                                     None, False)
+                                     None, False, robot=from_dict(spec["robot"]))
     return {"policy": dumps(policy), "log": trainlog.to_csv(result.log)}
 
 

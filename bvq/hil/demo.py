@@ -2,7 +2,9 @@
 
     python -m bvq.hil.demo --out docs
 
-Exports a fixed demo policy (a seeded random table), builds it with arduino-builder, runs
+Exports a fixed demo policy (a seeded random table) for the shipped robot without encoders (the
+board's open-loop odometry integrates its own duties, so the pose and the bearing move while
+the wheels stand still in simavr), builds it with arduino-builder, runs
 it in simavr with UART0 on a pty and the Sharp inputs at 900 / 1400 mV, and runs what
 ``bvq monitor`` runs on the pty for 300 frames: ``monitor_screen.svg`` (the final screen),
 ``monitor_log.csv`` and ``monitor_timeline.png`` (``bvq monitor --replay``).
@@ -17,9 +19,12 @@ from pathlib import Path
 
 def main(argv=None) -> None:
     from bvq.boards import DEFAULT_BOARD, get_board
-    from bvq.codegen.export import export
+    from dataclasses import replace
+
+    from bvq.codegen.export import ExportOptions, export
     from bvq.hil.simavr import SimavrBoard
     from bvq.pipeline.actions import ACTION_SETS
+    from bvq.robot import DEFAULT as DEFAULT_ROBOT
     from bvq.telemetry.monitor import watch
     from bvq.telemetry.replay import plot_timeline
     from bvq.verify import random_policy
@@ -33,9 +38,10 @@ def main(argv=None) -> None:
     out = Path(a.out)
     with tempfile.TemporaryDirectory() as tmp:
         t = Path(tmp)
-        # a random table: its turns change the dead-reckoned bearing, so the state moves
+        # a random table: its turns change the odometric bearing, so the state moves
         board = get_board(DEFAULT_BOARD)
-        export(random_policy.make(seed=1), board.name, t / "fw")
+        robot = replace(DEFAULT_ROBOT, encoders=replace(DEFAULT_ROBOT.encoders, kind="none"))
+        export(random_policy.make(seed=1), board.name, t / "fw", ExportOptions(robot=robot))
         elf = build(board, t / "fw", "bvq_robot", t / "build")
         harness = build_simavr_pty(t / "simavr_pty")
         names = [x.name for x in ACTION_SETS["paper"].actions]

@@ -11,6 +11,7 @@ from bvq.controllers.episode import EpisodeResult, run_episode
 from bvq.errors import BvqError
 from bvq.hil.controller import HilController, RecordingQBV, compare_runs
 from bvq.pipeline.policy import Policy
+from bvq.robot import RobotProfile
 from bvq.sim.config import SimConfig, load_config, validate
 from bvq.sim.world import World
 
@@ -25,13 +26,11 @@ class HilRun:
     python_ticks: int | None = None  #: ticks of the identical pure-Python run (None: not compared)
 
 
-def hil_config(policy: Policy, scenario: str, target: str, max_steps: int | None = None) -> SimConfig:
-    """The scenario's world with the board's ADC, and the episode cap if given; the board
-    decides every firmware tick, so the policy must have been trained at it."""
-    cfg = load_config(scenario)
+def hil_config(policy: Policy, scenario: str, max_steps: int | None = None) -> SimConfig:
+    """The scenario's world, measured by the board's own odometry, with the episode cap if
+    given; the board decides every firmware tick, so the policy must have been trained at it."""
+    cfg = replace(load_config(scenario), bearing="odometry")
     policy.require_tick(cfg.dt_s, "the board's firmware", f"train with dt_s = {cfg.dt_s:g}")
-    if cfg.sensor.target != target:
-        cfg = replace(cfg, sensor=replace(cfg.sensor, target=target))
     if max_steps is not None:
         try:
             cfg = validate(replace(cfg, max_steps=max_steps))
@@ -40,19 +39,21 @@ def hil_config(policy: Policy, scenario: str, target: str, max_steps: int | None
     return cfg
 
 
-def run_hil(link, policy: Policy, cfg: SimConfig, seed: int, compare: bool = True,
+def run_hil(link, policy: Policy, cfg: SimConfig, robot: RobotProfile, seed: int, compare: bool = True,
             wrap: Callable[[Controller], Controller] | None = None) -> HilRun:
     """Drive one seeded episode with the board's decisions; with ``compare``, demand that the
-    pure-Python int8 controller makes the same decisions and the same trajectory. ``wrap``
-    (e.g. a frame recorder) drives the episode around the board's controller."""
-    pipe = policy.pipeline(target_of(cfg.sensor.target))
+    pure-Python int8 controller and the world's odometry twin make the same decisions, poses,
+    bearings and arrival, and the same trajectory. ``wrap`` (e.g. a frame recorder) drives the
+    episode around the board's controller."""
+    pipe = policy.pipeline(target_of(robot.board.name))
     hil = HilController(link, pipe.target.pwm_max)
-    res_h = run_episode(World(cfg, pipe, record=True), hil if wrap is None else wrap(hil), seed, record=True)
+    res_h = run_episode(World(cfg, pipe, record=True, robot=robot), hil if wrap is None else wrap(hil), seed,
+                        record=True)
     hil.close()
     run = HilRun(res_h, len(hil.steps), sorted(hil.round_trip_s), sorted(hil.cycles), hil.resends)
     if compare:
-        py = RecordingQBV(pipe, policy.q, decision_ticks=1, quantized=True)
-        res_p = run_episode(World(cfg, pipe, record=True), py, seed, record=True)
+        py = RecordingQBV(pipe, policy.q, quantized=True)
+        res_p = run_episode(World(cfg, pipe, record=True, robot=robot), py, seed, record=True)
         first, detail, traj_eq = compare_runs(py.steps, hil.steps, res_p.trajectory, res_h.trajectory)
         if first is not None:
             raise BvqError(f"HIL and Python runs differ at {detail}")

@@ -11,7 +11,7 @@ from __future__ import annotations
 import io
 from typing import Sequence
 
-from bvq.learn.qlearn import LOG_FIELDS
+from bvq.learn.qlearn import EpisodeLog
 
 
 def _moving(xs: Sequence[float], w: int) -> list[float]:
@@ -24,20 +24,19 @@ def _moving(xs: Sequence[float], w: int) -> list[float]:
     return out
 
 
-def render_png(rows: Sequence[Sequence], title: str, window: int = 200,
+def render_png(rows: Sequence[EpisodeLog], title: str, window: int = 200,
                plateau: int | None = None) -> bytes:
     import matplotlib
 
     matplotlib.use("Agg")
     from matplotlib.figure import Figure
 
-    col = {k: i for i, k in enumerate(LOG_FIELDS)}
-    ep = [r[col["episode"]] for r in rows]
-    reward = [r[col["reward"]] for r in rows]
-    success = [100.0 * r[col["success"]] for r in rows]
-    qmean = [r[col["q_mean"]] for r in rows]
-    qdelta = [max(1e-9, r[col["q_delta"]]) for r in rows]
-    stab = [r[col["stability_pct"]] for r in rows]
+    ep = [r.episode for r in rows]
+    reward = [r.reward for r in rows]
+    success = [100.0 * r.success for r in rows]
+    qmean = [r.q_mean for r in rows]
+    qdelta = [max(1e-9, r.q_delta) for r in rows]
+    stab = [r.stability_pct for r in rows]
 
     fig = Figure(figsize=(11, 4.2), dpi=110)
     ax1, ax2 = fig.subplots(1, 2)
@@ -74,7 +73,7 @@ def render_png(rows: Sequence[Sequence], title: str, window: int = 200,
 
 
 
-def render_comparison(logs: dict[str, Sequence[Sequence]], title: str, window: int = 200,
+def render_comparison(logs: dict[str, Sequence[EpisodeLog]], title: str, window: int = 200,
                       bold: Sequence[str] = ()) -> bytes:
     """Success rate and collisions per episode over training, one line per variant (docs/training.md).
 
@@ -87,16 +86,15 @@ def render_comparison(logs: dict[str, Sequence[Sequence]], title: str, window: i
     matplotlib.use("Agg")
     from matplotlib.figure import Figure
 
-    col = {k: i for i, k in enumerate(LOG_FIELDS)}
     fig = Figure(figsize=(11, 4.6), dpi=110)
     ax1, ax2 = fig.subplots(1, 2)
     for i, (name, rows) in enumerate(logs.items()):
-        ep = [r[col["episode"]] for r in rows][window - 1:]
+        ep = [r.episode for r in rows][window - 1:]
         thick = name in bold
         style = {"lw": 1.8 if thick else 0.9, "alpha": 1.0 if thick else 0.75, "color": f"C{i % 10}",
                  "ls": "-" if i < 10 else "--", "label": name}
-        ax1.plot(ep, _moving([100.0 * r[col["success"]] for r in rows], window)[window - 1:], **style)
-        ax2.plot(ep, _moving([float(r[col["collisions"]]) for r in rows], window)[window - 1:], **style)
+        ax1.plot(ep, _moving([100.0 * r.success for r in rows], window)[window - 1:], **style)
+        ax2.plot(ep, _moving([float(r.collisions) for r in rows], window)[window - 1:], **style)
     ax1.set_ylim(0, 100)
     ax1.set_xlabel("episode")
     ax1.set_ylabel(f"success rate, % ({window}-episode mean)")

@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import math
 
+from bvq.pipeline.reference import argmax
+
 
 class Plateau:
     def __init__(self, window: int = 200):
@@ -59,10 +61,7 @@ class Stability:
         for s, row in enumerate(q):
             if visited[s]:
                 seen[s] = True
-            best = 0
-            for a in range(1, len(row)):
-                if row[a] > row[best]:
-                    best = a
+            best = argmax(row)
             if best != greedy[s]:
                 greedy[s] = best
                 last[s] = episode

@@ -6,12 +6,15 @@ from __future__ import annotations
 from bvq.learn import layouts, qlearn
 from bvq.learn.variants import get_variant, training_configs
 from bvq.pipeline.policy import Policy
+from bvq.robot import DEFAULT as DEFAULT_ROBOT
+from bvq.robot import RobotProfile
+from bvq.settings import to_dict
 from bvq.sim.config import config_to_dict, load_config
 from bvq.sim.world import World
 
 
 def prepare(scenario: str, episodes: int, seed: int, variant_name: str | None, toml: str | None,
-            stop_at_plateau: bool = False):
+            stop_at_plateau: bool = False, robot: RobotProfile = DEFAULT_ROBOT):
     """Resolve and check everything training needs, before any episode runs.
 
     Each training world is reset once on the first training layout, so an impossible maze
@@ -20,24 +23,26 @@ def prepare(scenario: str, episodes: int, seed: int, variant_name: str | None, t
     variant = get_variant(variant_name)
     cfg = load_config(scenario, toml)
     tcfg = variant.train_config(episodes, stop_at_plateau)
-    pipe = variant.pipeline(cfg.sensor.target)
-    worlds = [World(c, pipeline=pipe) for c in training_configs(variant, cfg)]
+    pipe = variant.pipeline(robot.board.name)
+    worlds = [World(c, pipeline=pipe, robot=robot) for c in training_configs(variant, cfg)]
     for w in worlds:
         w.reset(0, layouts.train_layout(seed))
     return variant, cfg, tcfg, pipe, worlds
 
 
 def train_policy(scenario: str, episodes: int, seed: int, variant_name: str | None,
-                 toml: str | None, stop_at_plateau: bool = False, on_episode=None, prepared=None):
-    """Train and return ``(policy, result, variant)``; raises BvqError on bad input."""
-    variant, cfg, tcfg, pipe, worlds = prepared or prepare(scenario, episodes, seed, variant_name, toml, stop_at_plateau)
+                 toml: str | None, stop_at_plateau: bool = False, on_episode=None, prepared=None,
+                 robot: RobotProfile = DEFAULT_ROBOT):
+    """Train and return ``(policy, result, variant)`` for ``robot``; raises BvqError on bad input."""
+    variant, cfg, tcfg, pipe, worlds = prepared or prepare(scenario, episodes, seed, variant_name, toml,
+                                                           stop_at_plateau, robot)
     result = qlearn.train(worlds, pipe, tcfg, seed, on_episode=on_episode)
     training = {
         "seed": seed,
         "episodes": episodes,
         "scenario": scenario,
         "decision_ticks": tcfg.decision_ticks,
-        "target": cfg.sensor.target,
+        "board": robot.board.name,
         "train_config": {k: getattr(tcfg, k) for k in sorted(tcfg.__dataclass_fields__)},
         "variant": variant.describe(),
         "result": result.summary(tcfg.window),
@@ -48,6 +53,7 @@ def train_policy(scenario: str, episodes: int, seed: int, variant_name: str | No
         actions=variant.actions,
         reflex=variant.reflex,
         variant=variant.name,
+        robot=to_dict(robot),
         config={"scenario": scenario, "sim": config_to_dict(cfg)},
         training=training,
     )

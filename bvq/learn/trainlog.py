@@ -3,9 +3,13 @@
 from __future__ import annotations
 
 import io
+import typing
 from typing import Iterable, Sequence
 
-from bvq.learn.qlearn import LOG_FIELDS
+from bvq.learn.qlearn import LOG_FIELDS, EpisodeLog
+
+#: each column's type, from the record's annotations (a float column is written with repr)
+_TYPES = tuple(typing.get_type_hints(EpisodeLog).values())
 
 
 def to_csv(rows: Iterable[Sequence]) -> str:
@@ -16,10 +20,15 @@ def to_csv(rows: Iterable[Sequence]) -> str:
     return out.getvalue()
 
 
-
-def from_csv(text: str) -> list[tuple]:
-    """Rows of :func:`to_csv` back as tuples (ints stay ints, floats floats)."""
+def from_csv(text: str) -> list[EpisodeLog]:
+    """Rows of :func:`to_csv` back as records; ValueError if it is not such a log."""
     lines = text.splitlines()
     if not lines or lines[0] != ",".join(LOG_FIELDS):
         raise ValueError("not a bvq training log (header differs)")
-    return [tuple(float(v) if any(c in v for c in ".en") else int(v) for v in ln.split(",")) for ln in lines[1:]]
+    rows = []
+    for n, line in enumerate(lines[1:], start=2):
+        values = line.split(",")
+        if len(values) != len(_TYPES):
+            raise ValueError(f"line {n} has {len(values)} fields, not {len(_TYPES)}")
+        rows.append(EpisodeLog(*(kind(v) for kind, v in zip(_TYPES, values))))
+    return rows

@@ -17,7 +17,7 @@ from typing import Any
 from bvq.boards import DEFAULT_BOARD, target_of
 from bvq.errors import BvqError
 from bvq.learn.qlearn import TrainConfig
-from bvq.pipeline.actions import Reflex
+from bvq.pipeline.actions import BV_REFLEX, Reflex
 from bvq.pipeline.spec import Pipeline, build_pipeline
 
 #: int8 table plus LUT and tables must stay under 1 kB: the table itself gets at most this.
@@ -36,7 +36,8 @@ class Variant:
     curriculum: tuple[float, ...] = ()  #: maze densities, one stage each; () = the scenario's only
 
     def pipeline(self, target: str = DEFAULT_BOARD) -> Pipeline:
-        return build_pipeline(self.encoder, self.actions, self.reflex, target=target_of(target))
+        return build_pipeline(self.encoder, self.actions, self.reflex, target=target_of(target),
+                              decision_ticks=self.train.get("decision_ticks", 1))
 
     def train_config(self, episodes: int, stop_at_plateau: bool = False) -> TrainConfig:
         return TrainConfig(episodes=episodes, stop_at_plateau=stop_at_plateau, **self.train)
@@ -57,16 +58,16 @@ class Variant:
 
 
 _REFLEX = Reflex(gain=2.0, range_mm=300)
-#: The classical BV's own inhibition (k_inh 1.8 over 600 mm = 3.0 per metre), so the hybrid's
-#: learned layer sits on the same reflex as the baseline it is compared with.
-_BV_REFLEX = Reflex(gain=3.0, range_mm=600)
 _HYBRID_TRAIN = {"layouts": "many", "shaping": 1.0, "shaping_kind": "progress", "average_last": 500}
 _CAREFUL_TRAIN = {**_HYBRID_TRAIN, "collision_reward": -20.0, "gamma": 0.95}
+#: the memory gate's learning: a decision every 10 ticks (0.2 s), gamma 0.99 per decision (20 s
+#: ahead: far enough to see the goal behind a turn), alpha 0.1 -> 0.01
+_GATE_TRAIN = {**_CAREFUL_TRAIN, "gamma": 0.99, "decision_ticks": 10, "alpha_end": 0.01}
 
 
 def _hybrid(name: str, doc: str, train: dict[str, Any]) -> Variant:
     """One of the hybrids: a learned drive (the veer set, wide bins) over the classical BV's reflex."""
-    return Variant(name, doc, encoder="wide", actions="veer", reflex=_BV_REFLEX, train=train)
+    return Variant(name, doc, encoder="wide", actions="veer", reflex=BV_REFLEX, train=train)
 
 
 VARIANTS: dict[str, Variant] = {
@@ -164,6 +165,15 @@ VARIANTS: dict[str, Variant] = {
             {**_CAREFUL_TRAIN, "energy_cost": 4.0},
         ),
         Variant(
+            "memory-gate",
+            "The classical BV itself (its reflex, base speed and goal bias, in integers) with a learned "
+            "gate on its goal bias, deciding every 10 ticks from the wide distance bins, the bearing "
+            "and a 1 s memory of a near reading on the goal's side (80 states x 2 actions); the zero "
+            "table is the BV, so learning starts at the baseline. hybrid-careful's rewards, gamma 0.99, "
+            "alpha 0.1 -> 0.01.",
+            encoder="wide-memory", actions="gate", reflex=BV_REFLEX, train=_GATE_TRAIN,
+        ),
+        Variant(
             "curriculum",
             "paper trained over maze densities 10% -> 25% -> 40% (equal thirds of the episodes).",
             curriculum=(0.1, 0.25, 0.4),
@@ -172,7 +182,7 @@ VARIANTS: dict[str, Variant] = {
 }
 
 #: What ``bvq train`` trains without ``--variant`` (see docs/training.md for why).
-DEFAULT_VARIANT = "hybrid-careful"
+DEFAULT_VARIANT = "memory-gate"
 
 
 def get_variant(name: str | None) -> Variant:

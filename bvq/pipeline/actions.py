@@ -12,6 +12,10 @@ class Action:
     name: str
     left: float  #: PWM fraction of full scale, -1..1 (negative drives backwards)
     right: float
+    goal: float = 0.0
+    """The classical BV's goal bias: turn towards the goal by this PWM fraction when it is 90 deg
+    or more off the nose, less towards the nose and near obstacles (needs a reflex: the bias fades
+    over its range; :func:`bvq.pipeline.reference.goal_turn`)."""
 
 
 @dataclass(frozen=True)
@@ -36,6 +40,14 @@ class Reflex:
     def gain_q8(self, pwm_max: int) -> int:
         """Integer gain in duty counts per mm, Q8 fixed point, for a target's PWM scale."""
         return round_half_away(self.gain * pwm_max * 256 / 1000)
+
+
+#: The classical BV's gains (tuned by grid search: bvq.controllers.classical_bv), shared by the
+#: float baseline and the integer ``gate`` actions: base duty, goal bias at 90 deg, crossed
+#: inhibition at contact and the range it starts at.
+BV_BASE, BV_GOAL, BV_INH, BV_RANGE_MM = 0.8, 0.1, 1.8, 600
+#: the classical BV's inhibition as a reflex: 1.8 of full scale over 0.6 m, 3.0 per metre
+BV_REFLEX = Reflex(BV_INH * 1000 / BV_RANGE_MM, BV_RANGE_MM)
 
 
 def round_half_away(x: float) -> int:
@@ -91,6 +103,15 @@ ACTION_SETS: dict[str, ActionSet] = {
             ),
             "for a BV reflex underneath: forward, half speed, gentle veers (the classical BV's goal "
             "bias) and the paper's slight turns, both ways",
+        ),
+        ActionSet(
+            "gate",
+            (
+                Action("bv", BV_BASE, BV_BASE, goal=BV_GOAL),
+                Action("bv_no_goal", BV_BASE, BV_BASE),
+            ),
+            "with the BV reflex underneath (BV_REFLEX), the classical BV itself and the same BV with "
+            "its goal bias off: a learned gate over the BV, whose zero table (ties to action 0) is the BV",
         ),
         ActionSet(
             "veer",

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 from bvq.errors import BvqError
 
-FEATURE_KINDS = ("dmin", "dleft", "dright", "bearing", "contact", "side")
+FEATURE_KINDS = ("dmin", "dleft", "dright", "bearing", "contact", "side", "memory")
 
 
 @dataclass(frozen=True)
@@ -19,12 +19,17 @@ class Feature:
 
     kinds: ``dmin`` / ``dleft`` / ``dright`` bin a distance (mm) by ``edges``; ``bearing``
     splits the circle into ``sectors`` (a power of two) centred on 0; ``contact`` is flag bit 0
-    (bumper or wheel stall); ``side`` is 1 when the right reading is nearer than the left.
+    (bumper or wheel stall); ``side`` is 1 when the right reading is nearer than the left;
+    ``memory`` is flag bit 1, which the board's memory stage sets when the goal lies on a side
+    that read nearer than ``near_mm`` within the last ``hold`` ticks
+    (:func:`bvq.pipeline.tick.memory_update`: "the way to the goal was blocked a moment ago").
     """
 
     kind: str
     edges: tuple[int, ...] = ()
     sectors: int = 0
+    near_mm: int = 0
+    hold: int = 0
 
     @property
     def size(self) -> int:
@@ -82,6 +87,12 @@ ENCODERS: dict[str, Encoder] = {
             "sectors: 40 states",
         ),
         Encoder(
+            "wide-memory",
+            (Feature("dmin", _WIDE_EDGES), Feature("bearing", sectors=8), Feature("memory", near_mm=600, hold=50)),
+            "the wide encoder plus a memory bit: the goal's side read under 60 cm (the reflex's "
+            "range) within the last 50 ticks (1 s): 80 states",
+        ),
+        Encoder(
             "wide-contact",
             (Feature("contact"), Feature("dmin", _WIDE_EDGES), Feature("bearing", sectors=8)),
             "the wide encoder plus the contact/stall bit: 80 states",
@@ -97,10 +108,21 @@ def validate(encoder: Encoder) -> None:
             raise BvqError(f"encoder {encoder.name!r}: unknown feature kind {f.kind!r}")
         if f.kind == "bearing" and (f.sectors < 2 or f.sectors > 256 or f.sectors & (f.sectors - 1)):
             raise BvqError(f"encoder {encoder.name!r}: bearing sectors must be a power of two 2..256")
+        if f.kind == "memory" and not (0 < f.near_mm < 65536 and 1 <= f.hold <= 255):
+            raise BvqError(f"encoder {encoder.name!r}: a memory needs near_mm 1..65535 and hold 1..255 ticks")
         if f.kind.startswith("d") and (
             not f.edges or list(f.edges) != sorted(set(f.edges)) or not 0 < f.edges[0] <= f.edges[-1] < 65536
         ):
             raise BvqError(f"encoder {encoder.name!r}: distance edges must rise strictly within 1..65535 mm")
+
+
+    if sum(f.kind == "memory" for f in encoder.features) > 1:
+        raise BvqError(f"encoder {encoder.name!r}: one memory at most (the board keeps one pair of counters)")
+
+
+def memory_of(encoder: Encoder) -> Feature | None:
+    """The encoder's memory feature, if it has one."""
+    return next((f for f in encoder.features if f.kind == "memory"), None)
 
 
 def get_encoder(name: str) -> Encoder:

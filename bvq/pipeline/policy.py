@@ -1,4 +1,5 @@
-"""The versioned policy file: float Q-table, pipeline names, config, training metadata, checksum.
+"""The versioned policy file: float Q-table, pipeline names, the robot profile it was trained
+for, config, training metadata, checksum.
 
 JSON, written atomically, with a SHA-256 over the canonical body so a corrupt or edited file
 is refused. No wall-clock data goes in, so the same training seed writes the same bytes.
@@ -18,12 +19,13 @@ from bvq import atomic
 from bvq.errors import BvqError
 from bvq.pipeline.actions import Reflex, get_action_set
 from bvq.pipeline.encoders import get_encoder
-from bvq.pipeline.spec import Pipeline, build_pipeline
+from bvq.pipeline.spec import MAX_DECISION_TICKS, Pipeline, build_pipeline
 from bvq.pipeline.targets import Target
 
 FORMAT = "bvq-policy"
-VERSION = 1
-FIELDS = ("variant", "encoder", "actions", "reflex", "q", "config", "training")
+#: 2: the robot profile is recorded (``robot``); version 1 files predate it
+VERSION = 2
+FIELDS = ("variant", "encoder", "actions", "reflex", "q", "robot", "config", "training")
 #: Variant, encoder and action-set names: printed into C comments, READMEs and reports.
 NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]{0,63}\Z")
 #: The C reflex keeps range_mm - mm in a uint16_t.
@@ -42,12 +44,15 @@ class Policy:
     actions: str = "paper"
     reflex: Reflex | None = None
     variant: str = "paper"
+    #: the robot profile trained for, TOML-shaped (``{}``: the shipped default); bvq.robot reads it
+    robot: dict[str, Any] = field(default_factory=dict)
     config: dict[str, Any] = field(default_factory=dict)  #: simulator/training config used
     training: dict[str, Any] = field(default_factory=dict)  #: seed, episodes, results
 
     def pipeline(self, target: Target) -> Pipeline:
         """The policy's pipeline for one board's ADC and PWM (``bvq.boards.target_of(name)``)."""
-        return build_pipeline(self.encoder, self.actions, self.reflex, target=target)
+        return build_pipeline(self.encoder, self.actions, self.reflex, target=target,
+                              decision_ticks=self.decision_ticks)
 
     @property
     def decision_ticks(self) -> int:
@@ -78,6 +83,7 @@ def _body(p: Policy) -> dict[str, Any]:
         "actions": p.actions,
         "reflex": None if p.reflex is None else {"gain": p.reflex.gain, "range_mm": p.reflex.range_mm},
         "q": [[float(v) for v in row] for row in p.q],
+        "robot": p.robot,
         "config": p.config,
         "training": p.training,
     }
@@ -106,6 +112,8 @@ def check(p: Policy) -> None:
         if not isinstance(name, str) or not NAME.match(name):
             raise BvqError(f"policy {what} {_show(name)} is not a name (letters, digits, . _ + -; at most 64)")
     _check_reflex(p.reflex)
+    if not isinstance(p.robot, dict):
+        raise BvqError("policy robot is not a JSON object (a robot profile)")
     _check_settings(p.config, p.training)
     if not isinstance(p.q, list) or not all(isinstance(r, list) for r in p.q):
         raise BvqError("policy Q-table is not a list of rows")
@@ -146,8 +154,8 @@ def _check_settings(config: Any, training: Any) -> None:
     if _real(dt) is None or dt <= 0:
         raise BvqError(f"policy config.sim.dt_s {_show(dt)} is not a positive number of seconds")
     ticks = training.get("decision_ticks", 1)
-    if type(ticks) is not int or ticks < 1:
-        raise BvqError(f"policy training.decision_ticks {_show(ticks)} is not a whole number >= 1")
+    if type(ticks) is not int or not 1 <= ticks <= MAX_DECISION_TICKS:
+        raise BvqError(f"policy training.decision_ticks {_show(ticks)} is not a whole number 1..{MAX_DECISION_TICKS}")
 
 
 def _real(v: Any) -> float | None:
@@ -228,6 +236,7 @@ def loads(text: str, where: str = "policy") -> Policy:
         actions=body["actions"],
         reflex=None if reflex is None else Reflex(reflex["gain"], reflex["range_mm"]),
         variant=body["variant"],
+        robot=body["robot"],
         config=body["config"],
         training=body["training"],
     )

@@ -9,9 +9,10 @@ from __future__ import annotations
 
 from typing import NamedTuple, Sequence
 
-from bvq.pipeline.spec import Pipeline
+from bvq.pipeline.spec import GOAL_G_MAX, GOAL_G_SHIFT, GOAL_W_SHIFT, Pipeline
 
 FLAG_CONTACT = 1  #: flags bit 0: bumper pressed or wheel stalled
+FLAG_BLOCKED = 2  #: flags bit 1: the memory stage's "the goal's side read near a moment ago"
 
 
 class Decision(NamedTuple):
@@ -60,6 +61,8 @@ def encode(p: Pipeline, mm_left: int, mm_right: int, bearing: int, flags: int) -
             digit = bearing_bin(f.sectors, bearing)
         elif f.kind == "contact":
             digit = flags & FLAG_CONTACT
+        elif f.kind == "memory":
+            digit = (flags & FLAG_BLOCKED) >> 1
         else:  # side
             digit = 1 if mm_right < mm_left else 0
         state = state * f.size + digit
@@ -75,14 +78,37 @@ def argmax(row: Sequence) -> int:
     return best
 
 
-def duty(p: Pipeline, action: int, mm_left: int, mm_right: int) -> tuple[int, int]:
-    """Signed PWM duty (left, right) of an action, after the optional crossed BV reflex."""
+def cut(p: Pipeline, mm: int) -> int:
+    """The reflex's cut of the *other* wheel's duty for one sensor's distance: gain x proximity."""
+    prox = p.reflex_range_mm - mm if mm < p.reflex_range_mm else 0
+    return (p.reflex_gain_q8 * prox) >> 8
+
+
+def goal_turn(p: Pipeline, action: int, mm_left: int, mm_right: int, bearing: int) -> int:
+    """The classical BV's goal bias of an action in duty counts, + turns left:
+    ``(((w * g) >> 8) * k) >> s`` with ``w = min(mm_l, mm_r, range) >> 2`` (it fades near
+    obstacles), ``g = min(|b|, 16384) >> 7``
+    for the bearing ``b`` as a signed angle (90 deg or more: full), negated for a goal on the
+    right (b < 0; 180 deg, -32768, is on the right)."""
+    k = p.goal_q[action] if p.goal_q else 0
+    if not k:
+        return 0
+    near = mm_left if mm_left < mm_right else mm_right
+    w = (near if near < p.reflex_range_mm else p.reflex_range_mm) >> GOAL_W_SHIFT
+    sb = bearing - 65536 if bearing >= 32768 else bearing
+    g = (GOAL_G_MAX if abs(sb) > GOAL_G_MAX else abs(sb)) >> GOAL_G_SHIFT
+    turn = (((w * g) >> 8) * k) >> p.goal_shift
+    return -turn if sb < 0 else turn
+
+
+def duty(p: Pipeline, action: int, mm_left: int, mm_right: int, bearing: int = 0) -> tuple[int, int]:
+    """Signed PWM duty (left, right) of an action: its duties less the goal bias's turn, less the
+    crossed reflex's cuts (the right sensor slows the left wheel), each clamped once."""
     left, right = p.duties[action]
     if p.reflex_gain_q8:
-        prox_l = max(0, p.reflex_range_mm - mm_left)
-        prox_r = max(0, p.reflex_range_mm - mm_right)
-        left = _clamp(left - ((p.reflex_gain_q8 * prox_r) >> 8), p.target.pwm_max)
-        right = _clamp(right - ((p.reflex_gain_q8 * prox_l) >> 8), p.target.pwm_max)
+        turn = goal_turn(p, action, mm_left, mm_right, bearing)
+        left = _clamp(left - turn - cut(p, mm_right), p.target.pwm_max)
+        right = _clamp(right + turn - cut(p, mm_left), p.target.pwm_max)
     return left, right
 
 
@@ -96,5 +122,5 @@ def decide(p: Pipeline, q: Sequence[Sequence], adc_left: int, adc_right: int, be
     mm_r = adc_to_mm(p, adc_right)
     state = encode(p, mm_l, mm_r, bearing, flags)
     action = argmax(q[state])
-    d_l, d_r = duty(p, action, mm_l, mm_r)
+    d_l, d_r = duty(p, action, mm_l, mm_r, bearing)
     return Decision(mm_l, mm_r, state, action, d_l, d_r)

@@ -17,11 +17,11 @@ from dataclasses import replace
 import numpy as np
 
 from bvq.errors import BvqError
-from bvq.sim.config import SCENARIOS, MazeConfig, RobotConfig, SimConfig, register_scenario
+from bvq.sim.config import SCENARIOS, MazeConfig, SimConfig, register_scenario
 from bvq.sim.maze import Layout, is_solvable, occupancy_grid, register_layout_kind
 
 
-def corridor_layout(maze: MazeConfig, robot: RobotConfig, rng: np.random.Generator) -> Layout:
+def corridor_layout(maze: MazeConfig, robot_radius_m: float, rng: np.random.Generator) -> Layout:
     a = maze.arena_m
     lo, hi = maze.aisle_min_m, maze.aisle_max_m
     min_shelf = max(maze.clearance_m, 0.2)
@@ -63,12 +63,12 @@ def corridor_layout(maze: MazeConfig, robot: RobotConfig, rng: np.random.Generat
         i = int(rng.integers(n))
         j = i + int(rng.choice([-1, 0, 1]))
         j = min(max(j, 0), n - 1)
-        start = (max(0.3, robot.body_radius_m + 0.15), centres[i], 0.0)
+        start = (max(0.3, robot_radius_m + 0.15), centres[i], 0.0)
         goal = (x_end - 0.3, centres[j])
         rt = tuple(rects)
         layout = Layout(rects=rt, start=start, goal=goal, grid=occupancy_grid(rt, size, maze.grid_res_m),
                         grid_res_m=maze.grid_res_m, size=size)
-        if is_solvable(layout, robot.body_radius_m):
+        if is_solvable(layout, robot_radius_m):
             return layout
     raise BvqError(f"config: no solvable 'corridor' layout in {maze.max_tries} tries")  # pragma: no cover
 

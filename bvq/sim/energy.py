@@ -17,10 +17,15 @@ from functools import lru_cache
 from bvq.sim.power import PowerModel
 
 
-@lru_cache(maxsize=32)
 def model_for_robot(robot) -> PowerModel:
-    """The default parts, calibrated to a (frozen, hashable) RobotConfig; cached."""
-    return PowerModel.for_robot(robot)
+    """The default parts, calibrated to a robot profile's top speed, wheel and mass; cached."""
+    d = robot.drive
+    return _calibrated(d.max_speed_mps, d.wheel_radius_mm / 1000.0, robot.body.mass_kg)
+
+
+@lru_cache(maxsize=32)
+def _calibrated(max_speed_mps: float, wheel_radius_m: float, mass_kg: float) -> PowerModel:
+    return PowerModel.calibrated(max_speed_mps, wheel_radius_m, mass_kg)
 
 
 class EnergyMeter:
@@ -41,7 +46,7 @@ class EnergyMeter:
     @classmethod
     def for_world(cls, world) -> "EnergyMeter":
         """A meter whose motors are calibrated to the world's robot (top speed, wheel, mass)."""
-        return cls(model_for_robot(world.cfg.robot))
+        return cls(model_for_robot(world.robot))
 
     def reset(self, omega_l: float = 0.0, omega_r: float = 0.0) -> None:
         self.energy_j = 0.0

@@ -2,14 +2,14 @@
 
 Observation: the decision pipeline's state index (``reference.encode`` of the held ADC codes'
 millimetres, the goal bearing and the contact flag). Action: an index into the pipeline's
-action set, turned into PWM duty by ``reference.duty`` (so an optional BV reflex acts on every
-tick, as it does on the robot) and applied as ``duty / pwm_max`` fractions. gymnasium is an
+action set, held for ``decision_ticks`` ticks by :func:`bvq.sim.decision.decision_step`, the
+trainer's own decision step (so an optional BV reflex acts on every tick, as it does on the
+robot, and the reward is the one training sums). gymnasium is an
 optional dependency: without it a tiny stand-in base class and ``Discrete`` space are used.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -17,6 +17,7 @@ import numpy as np
 from bvq.pipeline import reference
 from bvq.pipeline.spec import Pipeline
 from bvq.sim.config import SimConfig, load_config
+from bvq.sim.decision import RewardConfig, decision_step
 from bvq.sim.world import World
 
 try:  # pragma: no cover - exercised by whichever is installed
@@ -67,18 +68,6 @@ except ImportError:  # pragma: no cover
             pass
 
 
-@dataclass(frozen=True)
-class RewardConfig:
-    """Rewards per decision step (paper: +10 goal, -5 per collision, -0.1 per step)."""
-
-    goal: float = 10.0
-    """Once, on the step that reaches the goal."""
-    collision: float = -5.0
-    """Per contact event that began during the step."""
-    step: float = -0.1
-    """Per decision step (one env.step, whatever decision_ticks is)."""
-
-
 class BvqEnv(_Base):
     """One robot, one goal; ``reset(seed=..., options={"layout_seed": k})``."""
 
@@ -100,7 +89,7 @@ class BvqEnv(_Base):
         self.decision_ticks = int(decision_ticks)
         self.observation_space = Discrete(self.pipeline.n_states)
         self.action_space = Discrete(self.pipeline.n_actions)
-        self._inv_pwm = 1.0 / self.pipeline.target.pwm_max
+        self._decide = decision_step(self.world, ticks=self.decision_ticks, rewards=rewards)
         self._sensing = None
 
     def _obs(self, s) -> np.int64:
@@ -114,7 +103,7 @@ class BvqEnv(_Base):
             "path_length": w.path_length,
             "steps": w.steps,
             "time_s": w.time_s,
-            "success": w.reached,
+            "success": w.in_goal_zone(),
         }
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -131,20 +120,7 @@ class BvqEnv(_Base):
         a = int(action)
         if not 0 <= a < self.pipeline.n_actions:
             raise ValueError(f"action {action!r} outside 0..{self.pipeline.n_actions - 1}")
-        p, w, inv = self.pipeline, self.world, self._inv_pwm
-        s = self._sensing
-        max_steps = self.cfg.max_steps
-        new = 0
-        for _ in range(self.decision_ticks):
-            dl, dr = reference.duty(p, a, s.mm_left, s.mm_right)
-            tick = w.step(dl * inv, dr * inv)
-            new += tick.new_collisions
-            s = w.sense()
-            if tick.reached or w.steps >= max_steps:
-                break
+        s, reward, new, terminated = self._decide(self._sensing, a)
         self._sensing = s
-        rw = self.rewards
-        terminated = w.reached
-        truncated = not terminated and w.steps >= max_steps
-        reward = rw.step + rw.collision * new + (rw.goal if terminated else 0.0)
+        truncated = not terminated and self.world.steps >= self.cfg.max_steps
         return self._obs(s), float(reward), terminated, truncated, self._info(new)

@@ -1,6 +1,6 @@
 """Static layouts: the arena's obstacle rectangles, start pose, goal and occupancy grid.
 
-A layout kind is a function ``(MazeConfig, RobotConfig, np.random.Generator) -> Layout``
+A layout kind is a function ``(MazeConfig, np.random.Generator) -> Layout``
 registered in :data:`LAYOUT_KINDS`; :func:`generate_layout` dispatches on ``MazeConfig.kind``.
 The default ``"grid"`` kind draws a fraction ``density`` of the cells of a square grid and puts
 one axis-aligned rectangle inside each, inset by half the clearance from every cell side (and
@@ -19,7 +19,7 @@ from typing import Callable
 import numpy as np
 
 from bvq.errors import BvqError
-from bvq.sim.config import MazeConfig, RobotConfig
+from bvq.sim.config import MazeConfig
 
 Rect = tuple[float, float, float, float]  #: (x0, y0, x1, y1), metres, x0 < x1, y0 < y1
 
@@ -45,7 +45,7 @@ class Layout:
         return free_space(self.rects, self.size, self.grid_res_m, radius_m)
 
 
-LayoutFn = Callable[[MazeConfig, RobotConfig, np.random.Generator], Layout]
+LayoutFn = Callable[[MazeConfig, np.random.Generator], Layout]
 LAYOUT_KINDS: dict[str, LayoutFn] = {}
 
 
@@ -54,12 +54,12 @@ def register_layout_kind(name: str, fn: LayoutFn) -> None:
     LAYOUT_KINDS[name] = fn
 
 
-def generate_layout(maze: MazeConfig, robot: RobotConfig, rng: np.random.Generator) -> Layout:
+def generate_layout(maze: MazeConfig, robot_radius_m: float, rng: np.random.Generator) -> Layout:
     """A solvable layout of ``maze.kind`` drawn from ``rng``; impossible configs raise BvqError."""
     fn = LAYOUT_KINDS.get(maze.kind)
     if fn is None:
         raise BvqError(f"config: maze.kind {maze.kind!r} is unknown (choose from {', '.join(LAYOUT_KINDS)})")
-    return fn(maze, robot, rng)
+    return fn(maze, robot_radius_m, rng)
 
 
 # --------------------------------------------------------------------------- grid helpers
@@ -122,7 +122,7 @@ def is_solvable(layout: Layout, radius_m: float) -> bool:
 # --------------------------------------------------------------------------- "grid" kind
 
 
-def grid_layout(maze: MazeConfig, robot: RobotConfig, rng: np.random.Generator) -> Layout:
+def grid_layout(maze: MazeConfig, robot_radius_m: float, rng: np.random.Generator) -> Layout:
     """The paper's static maze: ``density`` of the grid cells hold one rectangle each."""
     c = maze.clearance_m
     n = int((maze.arena_m - c) / maze.cell_m + 1e-9)
@@ -170,11 +170,11 @@ def grid_layout(maze: MazeConfig, robot: RobotConfig, rng: np.random.Generator) 
             grid_res_m=maze.grid_res_m,
             size=size,
         )
-        if is_solvable(layout, robot.body_radius_m):
+        if is_solvable(layout, robot_radius_m):
             return layout
     raise BvqError(
         f"config: no solvable {maze.kind!r} layout in {maze.max_tries} tries "
-        f"(density {maze.density}, cell {maze.cell_m} m, clearance {c} m, robot radius {robot.body_radius_m} m)"
+        f"(density {maze.density}, cell {maze.cell_m} m, clearance {c} m, robot radius {robot_radius_m} m)"
     )
 
 

@@ -210,12 +210,6 @@ class PowerModel:
         i_cruise = m.motor.no_load_current_a + rolling_nm / (m.k_w * m.motor.gearbox_efficiency)
         return replace(m, v_full=m.k_w * omega_max + i_cruise * m.r_total)
 
-    @classmethod
-    def for_robot(cls, robot, **specs) -> "PowerModel":
-        """:meth:`calibrated` from a :class:`bvq.sim.config.RobotConfig` (any object with
-        ``max_speed_mps``, ``wheel_radius_m``, ``mass_kg``)."""
-        return cls.calibrated(robot.max_speed_mps, robot.wheel_radius_m, robot.mass_kg, **specs)
-
     # ---- per wheel -------------------------------------------------------------------
 
     def motor_current(self, duty: float, omega: float) -> float:

@@ -14,7 +14,7 @@ from __future__ import annotations
 import struct
 from dataclasses import dataclass
 
-PROTOCOL_VERSION = 1
+PROTOCOL_VERSION = 2  #: 2: pose, encoders and arrival; GOAL/ACK; HELLO; HIL sends encoder counts
 
 #: C type and :mod:`struct` code of each wire type (all little-endian on the wire).
 WIRE_TYPES: dict[str, tuple[str, str]] = {
@@ -34,6 +34,7 @@ FLAG_SENSOR_FAULT = 0x02  #: an ADC reading is out of the sensor's plausible ran
 FLAG_HIL = 0x04  #: the decision came from host-supplied inputs (HIL mode), not the robot's ADC
 FLAG_MOTORS_STOPPED = 0x08  #: motors forced off (HIL host went quiet, or not started)
 FLAG_TX_OVERFLOW = 0x10  #: at least one earlier telemetry frame was skipped (serial TX buffer full)
+FLAG_ARRIVED = 0x20  #: the board's odometry says it is at the goal: the motors are off
 
 FLAG_NAMES: dict[int, str] = {
     FLAG_CONTACT: "contact",
@@ -41,6 +42,7 @@ FLAG_NAMES: dict[int, str] = {
     FLAG_HIL: "hil",
     FLAG_MOTORS_STOPPED: "motors_stopped",
     FLAG_TX_OVERFLOW: "tx_overflow",
+    FLAG_ARRIVED: "arrived",
 }
 
 
@@ -106,27 +108,46 @@ class Message:
 
 TELEMETRY = Message(
     "telemetry", 0x01, "robot->host",
-    "One control tick: what the robot read, decided and drove. Sent every N-th tick.",
+    "One control tick: what the robot read, estimated, decided and drove. Sent every N-th tick.",
     (
         Field("seq", "u16", "frame sequence number, +1 per telemetry frame sent, wraps at 65536"),
         Field("time_ms", "u32", "robot clock (millis()) at the start of the tick"),
-        Field("adc_l", "u16", "left Sharp sensor, raw ADC counts (10-bit Mega, 12-bit STM32)"),
+        Field("adc_l", "u16", "left Sharp sensor, raw ADC counts (10-bit AVR, 12-bit STM32)"),
         Field("adc_r", "u16", "right Sharp sensor, raw ADC counts"),
-        Field("bearing", "u16", "bearing to goal, binary angle (65536 = 360 deg)"),
+        Field("enc_l", "u16", "left wheel-encoder counter (0 without encoders)"),
+        Field("enc_r", "u16", "right wheel-encoder counter"),
+        Field("bearing", "u16", "bearing to the goal from the odometry, binary angle (65536 = 360 deg)"),
+        Field("x_mm", "i16", "odometric position ahead of the start pose, mm"),
+        Field("y_mm", "i16", "odometric position left of the start pose, mm"),
+        Field("heading", "u16", "odometric heading from the start pose, binary angle"),
         Field("mm_l", "u16", "left distance after the LUT, mm"),
         Field("mm_r", "u16", "right distance after the LUT, mm"),
         Field("state", "u16", "encoded state index"),
-        Field("action", "u8", "chosen action index (argmax of the int8 Q row)"),
-        Field("pwm_l", "i16", "left motor duty, signed counts (Mega 0..255, STM32 0..1000)"),
-        Field("pwm_r", "i16", "right motor duty, signed counts"),
+        Field("action", "u8", "action index: the argmax of the int8 Q row, or the held one (decision period)"),
+        Field("mem_l", "u8", "memory counter, left: ticks a near reading is still remembered (0 without a memory)"),
+        Field("mem_r", "u8", "memory counter, right"),
+        Field("pwm_l", "i16", "left motor duty driven, signed counts (0 on a fault or after arrival)"),
+        Field("pwm_r", "i16", "right motor duty driven, signed counts"),
         Field("decide_cycles", "u32", "CPU cycles bvq_decide() took this tick (0 if not measured)"),
-        Field("flags", "u8", "bit 0 contact, 1 sensor fault, 2 HIL, 3 motors stopped, 4 TX overflow"),
+        Field("rx_errors", "u16", "frames the robot refused so far (bad CRC, length, version), wraps"),
+        Field("flags", "u8", "bit 0 contact, 1 sensor fault, 2 HIL, 3 motors stopped, 4 TX overflow, 5 arrived"),
+    ),
+)
+
+HELLO = Message(
+    "hello", 0x02, "robot->host",
+    "Who is talking: sent at boot and then once a second, so a monitor attaching later knows the policy.",
+    (
+        Field("policy", "u32", "the first 32 bits of the policy file's sha256"),
+        Field("robot", "u32", "the first 32 bits of the robot profile's geometry sha256"),
+        Field("n_states", "u16", "states of the policy's encoder"),
+        Field("n_actions", "u8", "actions of its action set"),
     ),
 )
 
 HIL_ENTER = Message(
     "hil_enter", 0x10, "host->robot",
-    "Enter HIL mode: the robot stops reading its ADC and decides on HIL_INPUT frames only.",
+    "Enter HIL mode: the robot decides on HIL_INPUT frames only, from the start pose (odometry reset, counters from 0).",
     (Field("timeout_ms", "u16", "stop the motors if no HIL_INPUT arrives for this long (0 = firmware default, 90)"),),
 )
 
@@ -143,27 +164,54 @@ HIL_INPUT = Message(
         Field("seq", "u16", "host tick number, echoed in the answer"),
         Field("adc_l", "u16", "left ADC counts the simulator's sensor produced"),
         Field("adc_r", "u16", "right ADC counts"),
-        Field("bearing", "u16", "bearing to goal, binary angle"),
+        Field("enc_l", "u16", "left wheel-encoder counter the simulator's wheel produced"),
+        Field("enc_r", "u16", "right wheel-encoder counter"),
         Field("flags", "u8", "pipeline flags (bit 0 contact)"),
+    ),
+)
+
+GOAL = Message(
+    "goal", 0x13, "host->robot",
+    "A new goal, mm from the start pose; clears the arrival. The robot answers with ACK.",
+    (
+        Field("x_mm", "i16", "ahead of the start pose, mm"),
+        Field("y_mm", "i16", "left of the start pose, mm"),
     ),
 )
 
 HIL_DECISION = Message(
     "hil_decision", 0x21, "robot->host",
-    "The robot's decision for one HIL_INPUT.",
+    "The robot's tick for one HIL_INPUT: its estimate, its decision, what it drove.",
     (
         Field("seq", "u16", "seq of the HIL_INPUT answered"),
+        Field("bearing", "u16", "bearing to the goal from the robot's odometry"),
+        Field("x_mm", "i16", "odometric position, mm"),
+        Field("y_mm", "i16", "odometric position, mm"),
+        Field("heading", "u16", "odometric heading, binary angle"),
         Field("mm_l", "u16", "left distance after the LUT, mm"),
         Field("mm_r", "u16", "right distance after the LUT, mm"),
         Field("state", "u16", "encoded state index"),
-        Field("action", "u8", "chosen action index"),
-        Field("pwm_l", "i16", "left motor duty, signed counts"),
-        Field("pwm_r", "i16", "right motor duty, signed counts"),
+        Field("action", "u8", "action index (the held one between decisions)"),
+        Field("mem_l", "u8", "memory counter, left"),
+        Field("mem_r", "u8", "memory counter, right"),
+        Field("pwm_l", "i16", "left motor duty driven, signed counts"),
+        Field("pwm_r", "i16", "right motor duty driven, signed counts"),
+        Field("status", "u8", "bit 0 sensor fault, bit 1 arrived"),
         Field("decide_cycles", "u32", "CPU cycles bvq_decide() took"),
     ),
 )
 
-MESSAGES: tuple[Message, ...] = (TELEMETRY, HIL_ENTER, HIL_EXIT, HIL_INPUT, HIL_DECISION)
+ACK = Message(
+    "ack", 0x22, "robot->host",
+    "The answer to a command frame (GOAL).",
+    (
+        Field("of_type", "u8", "the type byte of the command answered"),
+        Field("status", "u8", "0: done"),
+        Field("rx_errors", "u16", "frames the robot refused so far"),
+    ),
+)
+
+MESSAGES: tuple[Message, ...] = (TELEMETRY, HELLO, HIL_ENTER, HIL_EXIT, HIL_INPUT, GOAL, HIL_DECISION, ACK)
 BY_TYPE: dict[int, Message] = {m.type_id: m for m in MESSAGES}
 BY_NAME: dict[str, Message] = {m.name: m for m in MESSAGES}
 

@@ -18,7 +18,9 @@ def _stop(_signum, _frame) -> None:
 
 
 def watch(port, baud, csv_path, duration, max_frames, names, live, screenshot,
-          echo: Callable[..., None]) -> None:
+          echo: Callable[..., None], known: dict[int, list[str]] | None = None) -> None:
+    """``names`` label the actions until the board's ``hello`` says which policy it runs;
+    ``known`` (see :class:`~bvq.telemetry.view.MonitorState`) then picks the names."""
     from rich.console import Console
     from rich.live import Live
 
@@ -27,7 +29,7 @@ def watch(port, baud, csv_path, duration, max_frames, names, live, screenshot,
     from bvq.telemetry.link import Link
     from bvq.telemetry.view import MonitorState, render, summary_line
 
-    ms = MonitorState(names)
+    ms = MonitorState(names, known=known)
     events_out = (lambda m: None) if live else (lambda m: echo(f"monitor: {m}", err=True))
 
     def event(msg: str) -> None:

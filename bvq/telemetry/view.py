@@ -16,8 +16,13 @@ from bvq.telemetry.fields import FLAG_NAMES
 
 
 class MonitorState:
-    def __init__(self, action_names: list[str], clock=time.monotonic):
+    def __init__(self, action_names: list[str], clock=time.monotonic, known: dict[int, list[str]] | None = None):
+        """``known``: action names by policy id (the first 32 bits of its sha256, as the board's
+        ``hello`` announces it); with it, a board that announces another policy is shown with
+        numbered actions instead of names that would be wrong. Without it the names are fixed."""
         self.action_names = action_names
+        self.known = known
+        self.board_policy: int | None = None
         self.clock = clock
         self.t0 = clock()
         self.last: dict[str, int] | None = None
@@ -29,6 +34,8 @@ class MonitorState:
         self.status = "connected"
 
     def add(self, pkt: Packet) -> None:
+        if pkt.name == "hello":
+            self._hello(pkt.values)
         if pkt.name != "telemetry":
             return
         v = pkt.values
@@ -37,6 +44,17 @@ class MonitorState:
         self.actions[v["action"]] += 1
         self.states[v["state"]] += 1
         self._arrivals.append(self.clock())
+
+    def _hello(self, v: dict[str, int]) -> None:
+        pid = v["policy"]
+        if self.known is None or pid == self.board_policy:
+            return
+        self.board_policy = pid
+        names = self.known.get(pid)
+        if names is None or len(names) != v["n_actions"]:
+            names = [f"#{a}" for a in range(v["n_actions"])]
+            self.event(f"the board runs policy {pid:08x}, not the one given: actions by number")
+        self.action_names = names
 
     def event(self, msg: str) -> None:
         self.events.append(f"{self.clock() - self.t0:7.1f}s  {msg}")

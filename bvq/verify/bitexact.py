@@ -1,15 +1,18 @@
 """``bvq verify``: the generated C against the Python reference, bit for bit, on every compiler.
 
-Checks, each a row of the summary:
+Checks, each a row of the summary, for every pipeline (ADC and PWM) the registry's boards have:
 
 1. the array shortcut (:mod:`bvq.verify.expected`) against ``reference.decide`` call by call;
-2. host gcc, 10-bit pipeline: every ADC pair x two angles per bearing sector (the first and
-   last of the sector) x every flag value the encoder reads, plus all 65,536 bearings on a few
-   ADC pairs;
-3. host gcc, 12-bit pipeline: >= 10^6 random vectors plus every boundary combination;
-4. avr-gcc for the ATmega2560, run in simavr: boundaries plus random, >= 10,000 vectors, with
-   the cycles of every ``bvq_decide()`` call;
-5. arm-none-eabi-gcc for the Cortex-M3, run in qemu-system-arm: the same kind of set.
+2. host gcc, ``bvq_decide``: up to 10-bit ADCs every ADC pair x two angles per bearing sector
+   (the first and last of the sector) x every flag value the encoder reads, plus all 65,536
+   bearings on a few ADC pairs; wider ADCs >= 10^6 random vectors plus every boundary combination;
+3. host gcc, the board's whole tick (:mod:`bvq.verify.sequences`): >= 10^6 random ticks;
+4. on each distinct emulated MCU (:mod:`bvq.verify.emulated`: avr-gcc in simavr, arm-none-eabi-gcc
+   in QEMU): boundaries plus random decision vectors, >= 10,000, with the cycles of every
+   ``bvq_decide()``, and >= 10,000 random ticks;
+
+and once: ``bvq_atan2`` over every int16 pair and ``bvq_sin_q14`` over every angle
+(:mod:`bvq.verify.trigcheck`).
 
 "Boundaries" are the ADC codes where any stage changes its output (a LUT knot, a distance-bin
 edge, the reflex range, the rails), with their neighbours, crossed with the sector edges: the
@@ -22,9 +25,9 @@ from __future__ import annotations
 import struct
 import subprocess
 import tempfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable, Sequence
+from typing import Sequence
 
 import numpy as np
 
@@ -32,26 +35,19 @@ from bvq.boards import BARE_CORE, Board, all_boards
 from bvq.codegen.export import ExportOptions, render_files
 from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
+from bvq.pipeline.actions import round_half_away
 from bvq.pipeline.quantize import quantize
 from bvq.pipeline.spec import Pipeline
 from bvq.pipeline.targets import Target
-from bvq.verify import tools
+from bvq.robot import RobotProfile, trained_for
+from bvq.robot.profile import odo_params
+from bvq.verify import emulated, sequences, tools, trigcheck
 from bvq.verify.expected import RECORD, Shortcut, compare, random_vectors, self_check
+from bvq.verify.rows import Row, skipped, table  # noqa: F401  (re-exported for the CLI)
 
 
 #: ADC widths whose every (left, right) pair host gcc checks; wider ones get boundaries + random
 FULL_GRID_BITS = 10
-
-
-@dataclass
-class Row:
-    check: str
-    target: str
-    vectors: int = 0
-    mismatches: int = 0
-    status: str = "ok"  #: ok | FAIL | skipped
-    note: str = ""
-    extra: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -61,6 +57,9 @@ class Sizes:
     full_grid_10bit: bool = True
     random_host: int = 1_000_000
     random_emulated: int = 10_000  #: per emulated MCU (simavr, QEMU)
+    ticks_host: int = 1_000_000  #: random ticks through the whole tick, per pipeline
+    ticks_emulated: int = 10_000
+    atan2_stride: int = 1  #: every this many dx columns of the int16 x int16 domain (1: all)
     self_check: int = 50_000
     seed: int = 0
 
@@ -141,11 +140,13 @@ def expect(sc: Shortcut, v: np.ndarray) -> dict[str, np.ndarray]:
 
 # ---------------------------------------------------------------- the checks
 
-def _core(p: pf.Policy, board: str, work: Path) -> Path:
-    """The portable core with ``board``'s ADC and PWM, written to ``work/core-<board>``."""
+def _core(p: pf.Policy, board: str, work: Path, robot: RobotProfile | None = None) -> Path:
+    """The portable core with ``board``'s ADC and PWM, for ``robot`` (default: the policy's),
+    written to ``work/core-<board>``."""
     d = work / f"core-{board}"
     d.mkdir(parents=True, exist_ok=True)
-    files, _ = render_files(p, BARE_CORE, ExportOptions(header_target=board))
+    robot = robot or trained_for(p)
+    files, _ = render_files(p, BARE_CORE, ExportOptions(header_target=board, robot=robot))
     for name, text in files.items():
         (d / name).write_text(text)
     return d
@@ -210,17 +211,19 @@ def run_vectors_host(sc: Shortcut, exe: Path, v: np.ndarray, work: Path, tag: st
     fin.write_bytes(vector_file(v))
     tools.run([exe, fin, fout], what="host harness")
     got = np.fromfile(fout, dtype=RECORD)
-    return _row_from(sc, v, got, "host gcc", tag)
+    return row_from(sc, v, got, "host gcc", tag)
 
 
-def _row_from(sc: Shortcut, v: np.ndarray, got: np.ndarray, check: str, note: str) -> Row:
+def row_from(sc: Shortcut, v: np.ndarray, got: np.ndarray, check: str, note: str, target: str = "") -> Row:
+    """The row of a vector check: ``got`` against the shortcut's answers for ``v``."""
+    where = f"{target or sc.p.target.name} ({sc.p.target.adc_bits}-bit)"
     if len(got) != len(v):
-        return Row(check, sc.p.target.name, len(v), len(v), "FAIL", f"harness returned {len(got)} of {len(v)} records")
+        return Row(check, where, len(v), len(v), "FAIL", f"harness returned {len(got)} of {len(v)} records")
     mask = compare(expect(sc, v), got)
     bad = int(mask.sum())
     if bad:
         note += f"; first mismatch at {tuple(int(x) for x in v[int(np.argmax(mask))])}"
-    return Row(check, f"{sc.p.target.name} ({sc.p.target.adc_bits}-bit)", len(v), bad, "ok" if bad == 0 else "FAIL", note)
+    return Row(check, where, len(v), bad, "ok" if bad == 0 else "FAIL", note)
 
 
 def check_host_sampled(sc: Shortcut, core: Path, work: Path, n_random: int, seed: int, cross: bool = True) -> Row:
@@ -230,115 +233,6 @@ def check_host_sampled(sc: Shortcut, core: Path, work: Path, n_random: int, seed
     row.check = "host gcc, boundaries + random"
     row.note = f"{len(v) - n_random} boundary + {n_random} random vectors" + row.note.split(f"host{sc.p.target.adc_bits}", 1)[-1]
     return row
-
-
-def check_avr(sc: Shortcut, core: Path, work: Path, n_random: int, seed: int, board: Board) -> Row:
-    mcu = board.emulator.mcu
-    elf = tools.build_avr_core(board.core_cc, core, work / f"avr_core-{mcu}.elf")
-    runner = tools.build_simavr_runner(work / "simavr_runner")
-    v = mixed_vectors(sc.p, sc, n_random, seed, cross=False)
-    rec = np.zeros(len(v), dtype=[("c", "u1"), ("l", "<u2"), ("r", "<u2"), ("b", "<u2"), ("f", "u1")])
-    rec["c"], rec["l"], rec["r"], rec["b"], rec["f"] = 1, v[:, 0], v[:, 1], v[:, 2], v[:, 3]
-    (work / "avr.in").write_bytes(rec.tobytes() + b"\0")
-    tools.run([runner, "core", mcu, elf, work / "avr.in", work / "avr.out", work / "avr.cyc"], what="simavr run",
-              timeout=900)
-    got = np.fromfile(work / "avr.out", dtype=RECORD)
-    cyc = np.fromfile(work / "avr.cyc", dtype="<u4")
-    row = _row_from(sc, v, got, f"{board.core_cc.cc} -Os, simavr {mcu}", f"{len(v) - n_random} boundary + {n_random} random")
-    if len(cyc):
-        f = sc.p.target.f_cpu_hz / 1e6
-        row.extra = {"decide_cycles_min": int(cyc.min()), "decide_cycles_max": int(cyc.max()),
-                     "decide_cycles_mean": float(cyc.mean()), "mhz": f}
-        row.note += (f"; bvq_decide {int(cyc.min())}-{int(cyc.max())} cycles = "
-                     f"{cyc.min() / f:.1f}-{cyc.max() / f:.1f} us at {f:.0f} MHz")
-    return row
-
-
-def check_arm(sc: Shortcut, core: Path, work: Path, n_random: int, seed: int, board: Board) -> Row:
-    machine = board.emulator.machine
-    elf = tools.build_arm_vectors(board.core_cc, core, work / "arm_vectors.elf")
-    v = mixed_vectors(sc.p, sc, n_random, seed, cross=False)
-    (work / "vin.bin").write_bytes(vector_file(v))
-    (work / "vout.bin").unlink(missing_ok=True)
-    tools.run(tools.qemu_cmd(machine, elf), cwd=work, what="qemu-system-arm run", timeout=900)
-    got = np.fromfile(work / "vout.bin", dtype=RECORD)
-    row = _row_from(sc, v, got, f"{board.core_cc.cc} -Os, qemu {machine}", f"{len(v) - n_random} boundary + {n_random} random")
-    n, per = arm_instructions(machine, elf, sc, work)
-    row.extra = {"decide_instructions_mean": per, "latency_vectors": n}
-    row.note += f"; bvq_decide {per:.1f} instructions (mean of {n} calls, qemu -singlestep exec trace)"
-    return row
-
-
-#: functions whose executed instructions make up one bvq_decide() call on the Cortex-M3
-DECIDE_FUNCS = ("bvq_decide", "bvq_mm", "bvq_adc_to_mm")
-
-
-def arm_instructions(machine: str, elf: Path, sc: Shortcut, work: Path, n: int = 200, seed: int = 7) -> tuple[int, float]:
-    """Instructions per bvq_decide(): qemu runs one instruction per block (-singlestep) and logs
-    each with its symbol (-d exec,nochain); we count the lines inside the decide functions."""
-    v = mixed_vectors(sc.p, sc, n, seed)[-n:]
-    (work / "vin.bin").write_bytes(vector_file(v))
-    log = work / "qemu-exec.log"
-    tools.run(tools.qemu_cmd(machine, elf, ["-singlestep", "-d", "exec,nochain", "-D", str(log)]), cwd=work,
-              what="qemu instruction trace", timeout=600)
-    count = 0
-    with open(log, errors="replace") as fh:
-        for line in fh:
-            if line.startswith("Trace") and line.rstrip().rsplit(" ", 1)[-1] in DECIDE_FUNCS:
-                count += 1
-    log.unlink()
-    return n, count / n
-
-
-def check_aux(policy: pf.Policy, target: Target, core: Path, work: Path, seed: int) -> Row:
-    """Dead reckoning over every duty pair (at 8 headings) and the rail guard on a random walk,
-    C against ``pipeline/deadreckon.py`` and the guard rule."""
-    from bvq.codegen.core import FAULT_TICKS, RAIL_SHIFT, CoreOptions, dr_gain
-    from bvq.pipeline import deadreckon
-
-    p = policy.pipeline(target)
-    exe = work / f"aux-{target.name}"
-    tools.run(["gcc", "-O2", *tools.C_WARN, "-I", core, "-o", exe, tools.HARNESS_DIR / "aux_main.c", core / "bvq_policy.c"],
-              what="host gcc build (aux)")
-    gain, top = dr_gain(p, CoreOptions()), p.target.pwm_max
-    duty = np.arange(-top, top + 1, max(1, (2 * top + 1) // 512))
-    dl, dr, hd = (a.reshape(-1) for a in np.meshgrid(duty, duty, np.arange(0, 65536, 8192) + 5, indexing="ij"))
-    rec = np.zeros(len(dl), dtype=[("h", "<u2"), ("l", "<i2"), ("r", "<i2")])
-    rec["h"], rec["l"], rec["r"] = hd, dl, dr
-    (work / "aux-h.in").write_bytes(b"H" + struct.pack("<I", len(rec)) + rec.tobytes())
-    tools.run([exe, work / "aux-h.in", work / "aux-h.out"], what="aux harness")
-    got = np.fromfile(work / "aux-h.out", dtype="<u2").astype(np.int64)
-    want = np.array([deadreckon.heading_step(gain, int(h), int(a), int(b)) for h, a, b in zip(hd, dl, dr)])
-    bad = int((got != want).sum()) if len(got) == len(want) else len(want)
-    # the guard: random walk that dwells at and near both rails
-    rng = np.random.default_rng(seed)
-    rail, mx = p.target.adc_max >> RAIL_SHIFT, p.target.adc_max
-    choices = np.array([0, rail, rail + 1, mx // 2, mx - rail - 1, mx - rail, mx])
-    walk = choices[rng.integers(0, len(choices), (20_000, 2))]
-    walk = np.repeat(walk, rng.integers(1, 6, len(walk)), axis=0)
-    g_in = np.zeros(len(walk), dtype=[("l", "<u2"), ("r", "<u2")])
-    g_in["l"], g_in["r"] = walk[:, 0], walk[:, 1]
-    (work / "aux-g.in").write_bytes(b"G" + struct.pack("<I", len(g_in)) + g_in.tobytes())
-    tools.run([exe, work / "aux-g.in", work / "aux-g.out"], what="aux harness")
-    g_got = np.fromfile(work / "aux-g.out", dtype="u1")
-    count, g_want = 0, []
-    for l, r in walk.tolist():
-        at = any(a <= rail or a >= mx - rail for a in (l, r))
-        count = min(count + 1, FAULT_TICKS) if at else 0
-        g_want.append(int(count >= FAULT_TICKS))
-    bad_g = int((g_got != np.array(g_want)).sum()) if len(g_got) == len(g_want) else len(g_want)
-    n = len(want) + len(g_want)
-    return Row("host gcc, dead reckoning + rail guard", f"{p.target.name} ({p.target.adc_bits}-bit)", n, bad + bad_g,
-               "ok" if bad + bad_g == 0 else "FAIL",
-               f"{len(want)} heading steps (duty pairs x 8 headings) + {len(g_want)}-tick guard walk")
-
-
-def skipped(check: str, target: str, need: Iterable[str]) -> Row:
-    return Row(check, target, status="skipped", note="not installed: " + ", ".join(need))
-
-
-#: emulator kind -> the check that runs the core there
-EMULATOR_CHECKS = {"simavr": check_avr, "qemu": check_arm}
 
 
 def pipeline_groups() -> list[tuple[Target, tuple[Board, ...]]]:
@@ -351,7 +245,7 @@ def pipeline_groups() -> list[tuple[Target, tuple[Board, ...]]]:
     return [(bs[0].target, tuple(bs)) for bs in groups.values()]
 
 
-def emulated(boards: Sequence[Board]) -> list[Board]:
+def emulated_boards(boards: Sequence[Board]) -> list[Board]:
     """One board per distinct (compiler, emulator) among ``boards``: the Uno and the Nano share a core."""
     seen, out = set(), []
     for b in boards:
@@ -361,26 +255,32 @@ def emulated(boards: Sequence[Board]) -> list[Board]:
     return out
 
 
-def verify(policy: pf.Policy, sizes: Sizes = Sizes(), work: Path | None = None) -> list[Row]:
+def verify(policy: pf.Policy, sizes: Sizes = Sizes(), work: Path | None = None,
+           robot: RobotProfile | None = None) -> list[Row]:
     """Run every check whose tools are installed, for every pipeline and emulator the registry
-    has; the caller decides what a skip means."""
+    has, for ``robot`` (default: the one the policy was trained for); the caller decides what
+    a skip means."""
     q8 = quantize(policy.q).q8
+    robot = robot or trained_for(policy)
     rows: list[Row] = []
     with tempfile.TemporaryDirectory(prefix="bvq-verify-") as tmp:
         work = Path(work or tmp)
         work.mkdir(parents=True, exist_ok=True)
         for k, (target, boards) in enumerate(pipeline_groups()):
-            rows += verify_pipeline(policy, q8, target, boards, sizes, work, sizes.seed + k)
+            rows += verify_pipeline(policy, q8, robot, target, boards, sizes, work, sizes.seed + k)
+        rows.append(check_trig(work / f"core-{pipeline_groups()[0][1][0].name}", work, sizes.atan2_stride))
     return rows
 
 
-def verify_pipeline(policy: pf.Policy, q8, target: Target, boards: Sequence[Board], sizes: Sizes, work: Path,
-                    seed: int) -> list[Row]:
-    """The rows of one pipeline: the shortcut, host gcc (the whole domain up to 10 bits), the
-    stateful stages, and the core on each distinct emulated MCU."""
+def verify_pipeline(policy: pf.Policy, q8, robot: RobotProfile, target: Target, boards: Sequence[Board],
+                    sizes: Sizes, work: Path, seed: int) -> list[Row]:
+    """The rows of one pipeline: the shortcut, host gcc (decisions, the whole tick), and the
+    core on each distinct emulated MCU."""
     sc = Shortcut(policy.pipeline(target), q8)
+    ctx = sequences.SeqContext(sc.p, q8, odo_params(robot, target.pwm_max),
+                               (round_half_away(robot.goal.x_mm), round_half_away(robot.goal.y_mm)), robot.name)
     rows = [check_shortcut(sc, sizes.self_check, seed)]
-    core = _core(policy, boards[0].name, work)
+    core = _core(policy, boards[0].name, work, robot)
     if m := tools.missing("gcc"):
         rows.append(skipped("host gcc", target.name, m))
     else:
@@ -388,21 +288,34 @@ def verify_pipeline(policy: pf.Policy, q8, target: Target, boards: Sequence[Boar
             rows.append(check_host_grid(sc, core, work))
         else:
             rows.append(check_host_sampled(sc, core, work, sizes.random_host, sizes.seed))
-        rows.append(check_aux(policy, target, core, work, sizes.seed))
-    for b in emulated(boards):
-        what = f"{b.core_cc.cc}, {b.emulator.kind}"
+        exe = tools.build_host_vectors(core, work / f"vectors-host{target.adc_bits}")
+        rows.append(sequences.check_host(ctx, exe, work, sizes.ticks_host, seed))
+    for b in emulated_boards(boards):
         if m := tools.missing(b.core_cc.cc, *tools.EMULATOR_TOOLS[b.emulator.kind]):
-            rows.append(skipped(what, b.name, m))
+            rows.append(skipped(f"{b.core_cc.cc}, {b.emulator.kind}", b.name, m))
             continue
-        rows.append(EMULATOR_CHECKS[b.emulator.kind](sc, core, work, sizes.random_emulated, sizes.seed, b))
+        v = mixed_vectors(sc.p, sc, sizes.random_emulated, sizes.seed, cross=False)
+        note = f"{len(v) - sizes.random_emulated} boundary + {sizes.random_emulated} random"
+        check = emulated.check_avr if b.emulator.kind == "simavr" else emulated.check_arm
+        rows.append(check(sc, v, core, work, b, note))
+        rows.append(emulated.check_sequences(ctx, core, work, b, sizes.ticks_emulated, seed))
     return rows
 
 
-def table(rows: Sequence[Row]) -> str:
-    head = ("check", "pipeline", "vectors", "mismatches", "status")
-    body = [(r.check, r.target, f"{r.vectors:,}", f"{r.mismatches:,}", r.status) for r in rows]
-    w = [max(len(x[i]) for x in [head, *body]) for i in range(5)]
-    line = lambda cells: "  ".join(c.ljust(w[i]) if i < 2 or i == 4 else c.rjust(w[i]) for i, c in enumerate(cells))
-    out = [line(head), line(tuple("-" * x for x in w))] + [line(b) for b in body]
-    notes = [f"  {r.check} [{r.target}]: {r.note}" for r in rows if r.note]
-    return "\n".join(out + ([""] + notes if notes else []))
+def check_trig(core: Path, work: Path, stride: int) -> Row:
+    """bvq_atan2 over every dy of every ``stride``-th dx (all: the whole int16 x int16 range) and
+    bvq_sin_q14 over every angle, host gcc against :mod:`bvq.pipeline.trig`."""
+    if m := tools.missing("gcc"):
+        return skipped("host gcc, atan2 and sin", "any", m)
+    exe = tools.build_host_vectors(core, work / "vectors-trig")
+    cols = np.arange(-32768, 32768, stride, dtype=np.int32)
+    if stride > 1:  # the edges always: the clamp, and every column near the axes and the origin
+        cols = np.unique(np.concatenate([cols, [-32768, -32767, 32767], np.arange(-300, 301)]))
+    twin = trigcheck.self_check()
+    n, bad = trigcheck.check_atan2(exe, work, cols)
+    bad_sin = trigcheck.check_sin(exe, work)
+    total = twin + bad + bad_sin
+    note = (f"atan2 on {len(cols):,} of 65,536 dx columns x every dy{' (the whole range)' if stride == 1 else ''}, "
+            f"largest error {trigcheck.worst_error(cols[:: max(1, len(cols) // 512)]):.2f} binary-angle units; "
+            f"sin on all 65,536 angles; numpy twin = trig.atan2_bam on 1.36 M pairs")
+    return Row("host gcc, atan2 and sin", "any", n + 65536, total, "ok" if total == 0 else "FAIL", note)

@@ -9,10 +9,13 @@ distinct input of that stage and combine the results with array indexing:
 - ``bearing_bin`` once per bearing angle (65,536) per bearing feature;
 - ``argmax`` once per state row of the int8 table;
 - ``duty`` once per (action, mm): its left output depends only on the right distance and its
-  right output only on the left one (the crossed reflex), so ``duty(a, m, m)`` gives both.
+  right output only on the left one (the crossed reflex), so ``duty(a, m, m)`` gives both;
+- with a goal bias, ``goal_turn`` once per (action, w, g) of its inputs and ``cut`` once per mm
+  instead, joined by the duty's sum and clamp.
 
-Only the mixed-radix glue of ``encode`` (min, ``<``, flag bit, ``s * size + digit``) is
-repeated here in numpy. :func:`self_check` compares this shortcut with ``reference.decide``
+Only glue is repeated here in numpy: the mixed-radix sum of ``encode`` (min, ``<``, flag bits,
+``s * size + digit``) and, with a goal bias, how its inputs come from the distances and the
+bearing and the duty's ``clamp(base - turn - cut)``. :func:`self_check` compares this shortcut with ``reference.decide``
 call by call on random and boundary inputs; ``bvq verify`` runs it every time.
 """
 
@@ -25,7 +28,7 @@ from typing import Sequence
 import numpy as np
 
 from bvq.pipeline import reference as ref
-from bvq.pipeline.spec import Pipeline
+from bvq.pipeline.spec import GOAL_G_MAX, GOAL_G_SHIFT, GOAL_W_SHIFT, Pipeline
 
 FIELDS = ("mm_left", "mm_right", "state", "action", "duty_left", "duty_right")
 #: the harnesses' output record: u16 mm_l, u16 mm_r, u16 state, u8 action, i16 duty_l, i16 duty_r
@@ -50,12 +53,35 @@ class Shortcut:
             elif f.kind == "bearing":
                 self.bbins[k] = np.array([ref.bearing_bin(f.sectors, b) for b in range(65536)], dtype=np.int64)
         self.best = np.array([ref.argmax(row) for row in self.q8], dtype=np.int64)
+        if p.goal_q:
+            self._goal_tables(top)
+            return
         dl = np.zeros((p.n_actions, top), dtype=np.int64)
         dr = np.zeros((p.n_actions, top), dtype=np.int64)
         for a in range(p.n_actions):
             for m in range(top):
                 dl[a, m], dr[a, m] = ref.duty(p, a, m, m)
         self.duty_l_by_mm_r, self.duty_r_by_mm_l = dl, dr
+
+    def _goal_tables(self, top: int) -> None:
+        p = self.p
+        wmax, gmax = p.reflex_range_mm >> GOAL_W_SHIFT, GOAL_G_MAX >> GOAL_G_SHIFT
+        self.turn = np.array([[[ref.goal_turn(p, a, w << GOAL_W_SHIFT, w << GOAL_W_SHIFT, g << GOAL_G_SHIFT)
+                                for g in range(gmax + 1)] for w in range(wmax + 1)] for a in range(p.n_actions)],
+                             dtype=np.int64)
+        self.cut = np.array([ref.cut(p, m) for m in range(top)], dtype=np.int64)
+        self.base = np.array(p.duties, dtype=np.int64)
+
+    def _goal_duties(self, action, mm_l, mm_r, bearing) -> tuple[np.ndarray, np.ndarray]:
+        p = self.p
+        w = np.minimum(np.minimum(mm_l, mm_r), p.reflex_range_mm) >> GOAL_W_SHIFT
+        neg = bearing >= 32768
+        g = np.minimum(np.where(neg, 65536 - bearing, bearing), GOAL_G_MAX) >> GOAL_G_SHIFT
+        turn = np.where(neg, -1, 1) * self.turn[action, w, g]
+        top = p.target.pwm_max
+        left = np.clip(self.base[action, 0] - turn - self.cut[mm_r], -top, top)
+        right = np.clip(self.base[action, 1] + turn - self.cut[mm_l], -top, top)
+        return left, right
 
     def decide(self, adc_l, adc_r, bearing, flags) -> dict[str, np.ndarray]:
         """Vectorised :func:`reference.decide` over equal-length integer arrays."""
@@ -73,17 +99,23 @@ class Shortcut:
                 digit = self.bbins[k][bearing]
             elif f.kind == "contact":
                 digit = flags & ref.FLAG_CONTACT
+            elif f.kind == "memory":
+                digit = (flags & ref.FLAG_BLOCKED) >> 1
             else:  # side
                 digit = (mm_r < mm_l).astype(np.int64)
             state = state * f.size + digit
         action = self.best[state]
+        if self.p.goal_q:
+            duty_l, duty_r = self._goal_duties(action, mm_l, mm_r, np.broadcast_to(bearing, state.shape))
+        else:
+            duty_l, duty_r = self.duty_l_by_mm_r[action, mm_r], self.duty_r_by_mm_l[action, mm_l]
         return {
             "mm_left": mm_l,
             "mm_right": mm_r,
             "state": state,
             "action": action,
-            "duty_left": self.duty_l_by_mm_r[action, mm_r],
-            "duty_right": self.duty_r_by_mm_l[action, mm_l],
+            "duty_left": duty_l,
+            "duty_right": duty_r,
         }
 
 

@@ -1,9 +1,10 @@
 """``bvq verify-footprint``: what the controller costs in flash and RAM, read from the ELF.
 
 Controller bytes are the symbols the generated code owns: the Q-table ``bvq_q``, the LUT
-``bvq_lut``, the other tables (``bvq_duties``) and the controller state (``bvq_now``, the
-rail guard, the dead-reckoning heading, the loop deadline, the decide cycle count). A symbol is in flash or RAM by
-its address. The decision code is reported beside them, not counted in the 1 kB budget (the
+``bvq_lut``, the other tables (the duties and goal gains; the odometry's sine and arctangent) and
+the controller state (the tick record ``bvq_now``, the board's state ``bvq_st``: odometry, rail
+guard, memory, decision hold; the encoder counters, the loop deadline, the cycle counts). A
+symbol is in flash or RAM by its address. The decision code is reported beside them, not counted in the 1 kB budget (the
 paper's "<1 kB" is the table memory). Without a compiler the sizes are computed from the
 pipeline and labelled "not measured".
 """
@@ -21,13 +22,20 @@ from bvq.boards import Board, get_board
 from bvq.errors import BvqError
 from bvq.codegen.export import ExportOptions, export
 from bvq.pipeline import policy as pf
+from bvq.pipeline import trig
+from bvq.robot import trained_for
 from bvq.verify import firmware, tools
 
 LIMIT = 1024
 #: RAM a board must keep free beyond its static data: the stack of the tick and its interrupts
 STACK_RESERVE = 512
-TABLES = {"bvq_q": "Q-table", "bvq_lut": "LUT", "bvq_duties": "other tables"}
-STATE = ("bvq_now", "bvq_guard", "bvq_heading", "bvq_next_us", "bvq_decide_cycles", "bvq_cycles_decide", "bvq_cycles_tick", "bvq_due")
+TABLES = {"bvq_q": "Q-table", "bvq_lut": "LUT", "bvq_duties": "other tables", "bvq_goal_k": "other tables",
+          "bvq_sin_t": "odometry tables", "bvq_atan_t": "odometry tables"}
+#: the core's functions, reported beside the budget (LTO may inline some into others)
+CODE = ("bvq_decide", "bvq_adc_to_mm", "bvq_mm", "bvq_sense", "bvq_settle", "bvq_odo", "bvq_atan2", "bvq_sin_q14",
+        "bvq_reset", "bvq_set_goal")
+STATE = ("bvq_now", "bvq_st", "bvq_enc_l", "bvq_enc_r", "bvq_dir_l", "bvq_dir_r", "bvq_next_us", "bvq_decide_cycles",
+         "bvq_cycles_decide", "bvq_cycles_tick", "bvq_due")
 
 
 @dataclass
@@ -100,7 +108,7 @@ def read_elf(elf: Path, target: str) -> Footprint:
             seen.add((base, s["st_value"]))
             where = "RAM" if s["st_value"] >= ram_lo else "flash"
             if s["st_info"]["type"] == "STT_FUNC":
-                if base.startswith(("bvq_decide", "bvq_adc_to_mm", "bvq_mm", "bvq_heading_step", "bvq_guard_update")):
+                if base.startswith(CODE):
                     fp.items.append(Item(base, "code", s["st_size"], where))
             elif base in TABLES:
                 fp.items.append(Item(base, TABLES[base], s["st_size"], where))
@@ -111,20 +119,53 @@ def read_elf(elf: Path, target: str) -> Footprint:
 
 def computed(policy: pf.Policy, board: Board) -> Footprint:
     """Sizes from the pipeline alone, when no compiler is at hand: the tables exactly, the
-    state as the C structs lay out on the board's MCU (a sum of members, padded to its int)."""
+    state as the C structs lay out on the board's MCU (members at their natural alignment up
+    to its int, as gcc lays them out)."""
     p = policy.pipeline(board.target)
+    kind = trained_for(policy).encoders.kind
     fp = Footprint(board.name, False)
     fp.items = [
         Item("bvq_q", "Q-table", p.n_states * p.n_actions, "flash"),
         Item("bvq_lut", "LUT", 2 * len(p.lut), "flash"),
         Item("bvq_duties", "other tables", 4 * p.n_actions, "flash"),
+        Item("bvq_sin_t", "odometry tables", 2 * len(trig.SIN_Q14), "flash"),
+        Item("bvq_atan_t", "odometry tables", 2 * len(trig.ATAN_BAM), "flash"),
     ]
-    align = board.mcu.int_bytes
-    tick = -(-23 // align) * align  # bvq_tick_t: 23 B of members
-    fp.items.append(Item("bvq_now", "controller state", tick, "RAM"))
-    fp.items += [Item("bvq_guard", "controller state", 1, "RAM"), Item("bvq_heading", "controller state", 2, "RAM")]
-    fp.items.append(Item("loop clock and cycle counts", "controller state", 6 if align == 1 else 9, "RAM"))
+    if p.goal_q:
+        fp.items.append(Item("bvq_goal_k", "other tables", p.n_actions, "flash"))
+    a = board.mcu.int_bytes
+    decision = (2, 2, 2, 1, 2, 2)
+    tick = (4,) + (2,) * 8 + (1,) * 5 + (decision,) + (2, 2)
+    odo = (4, 4, 4, 4, 2, 2, 2, 2, 1)
+    state = (odo, 2, 2, 1) + ((1, 1) if p.memory else ()) + ((1, 1) if p.decision_ticks > 1 else ())
+    fp.items += [Item("bvq_now", "controller state", struct_size(tick, a), "RAM"),
+                 Item("bvq_st", "controller state", struct_size(state, a), "RAM")]
+    if kind != "none":
+        fp.items += [Item(f"bvq_enc_{s}", "controller state", 2, "RAM") for s in "lr"]
+    if kind == "single":
+        fp.items += [Item(f"bvq_dir_{s}", "controller state", 1, "RAM") for s in "lr"]
+    fp.items.append(Item("loop clock and cycle counts", "controller state", 6 if a == 1 else 9, "RAM"))
     return fp
+
+
+def struct_size(members: tuple, align: int) -> int:
+    """The size of a C struct of scalar sizes and nested structs (tuples) on an MCU whose
+    scalars align to their size up to ``align`` (1 on AVR: packed).
+
+    >>> struct_size((4, 2, 1), 4), struct_size((4, 2, 1), 1), struct_size((1, (2, 1)), 4)
+    (8, 7, 6)
+    """
+    def walk(m) -> tuple[int, int]:
+        if isinstance(m, int):
+            return m, min(m, align)
+        off, most = 0, 1
+        for x in m:
+            size, al = walk(x)
+            off = -(-off // al) * al + size
+            most = max(most, al)
+        return -(-off // most) * most, most
+
+    return walk(members)[0]
 
 
 def measure(policy: pf.Policy, target: str, work: Path | None = None, opts: ExportOptions | None = None) -> Footprint:

@@ -78,6 +78,13 @@ def build_simavr_runner(out: Path) -> Path:
     return out
 
 
+def build_simavr_sketch(out: Path) -> Path:
+    """The sketch check's host program (:mod:`bvq.verify.sketch`)."""
+    run(["gcc", "-O2", "-Wall", "-Wextra", "-Werror", "-o", out, HARNESS_DIR / "simavr_sketch.c", "-lsimavr"],
+        what="simavr sketch harness build")
+    return out
+
+
 def build_simavr_pty(out: Path) -> Path:
     """The HIL board: a sketch in simavr with UART0 on a pty (:class:`bvq.hil.simavr.SimavrBoard`)."""
     run(["gcc", "-O2", "-Wall", "-Wextra", "-Werror", "-I/usr/include/simavr", "-o", out, HARNESS_DIR / "simavr_pty.c",

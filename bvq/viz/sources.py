@@ -38,7 +38,7 @@ def _frame(world: World, sensing, decision: Decision | None, duty: tuple[float, 
         tick=world.steps, time_s=world.time_s, pose=world.pose, mm=(sensing.mm_left, sensing.mm_right),
         bearing=sensing.bearing, state=None if decision is None else decision.state,
         action=None if decision is None else decision.action, duty=(float(duty[0]), float(duty[1])),
-        flags=sensing.flags, contacts=world.collisions,
+        flags=sensing.flags & FLAG_CONTACT, contacts=world.collisions,  # telemetry's bits; bit 1 is the memory's
         contact_points=_contact_points(world) if sensing.contact else (),
         movers=tuple((x, y, r) for x, y, _, _, r in world.movers), reached=bool(world.reached),
     )
@@ -87,11 +87,11 @@ class Recorder(Controller):
 
 def world_scene(world: World, title: str) -> Scene:
     """A world's fixed scene: its layout, goal and robot (``world.reset`` must have run)."""
-    cfg, lay = world.cfg, world.layout
+    lay = world.layout
     return Scene(
-        title=title, rays=world.sensor_rays(), body_radius_m=cfg.robot.body_radius_m, max_mm=max(world.mm_table),
+        title=title, rays=world.sensor_rays(), body_radius_m=world.robot.radius_m, max_mm=max(world.mm_table),
         action_names=tuple(a.name for a in world.pipeline.actions.actions), pwm_max=world.pipeline.target.pwm_max,
-        size=lay.size, rects=lay.rects, goal=world.goal, goal_radius_m=cfg.maze.goal_radius_m,
+        size=lay.size, rects=lay.rects, goal=world.goal, goal_radius_m=world.robot.goal.radius_mm / 1000.0,
     )
 
 
@@ -105,7 +105,7 @@ def simulate(controller: Controller, world: World, seed: int, title: str) -> Rec
 def log_scene(world: World, action_names: tuple[str, ...], pwm_max: int, title: str) -> Scene:
     """A telemetry log has no map: the scene is the robot of ``world``'s config alone, its duty
     counts scaled by the logging board's ``pwm_max``."""
-    return Scene(title=title, rays=world.sensor_rays(), body_radius_m=world.cfg.robot.body_radius_m,
+    return Scene(title=title, rays=world.sensor_rays(), body_radius_m=world.robot.radius_m,
                  max_mm=max(world.mm_table), action_names=action_names, pwm_max=pwm_max)
 
 

@@ -7,7 +7,16 @@
  *   IN  'G' grid:    u32 n, u16 codes[n]; u32 m, u16 bearings[m]; u32 k, u8 flags[k]
  *                    -> every (left, right, bearing, flags), left outermost
  *       'V' vectors: u32 n, then n x (u16 left, u16 right, u16 bearing, u8 flags)
- *   OUT per input:   u16 mm_l, u16 mm_r, u16 state, u8 action, i16 duty_l, i16 duty_r
+ *       'S' a tick sequence: u32 n, then n x (u8 op, u16 a, u16 b, u16 c, u16 d,
+ *           u8 flags): op 0 a tick (ADC a, b; encoders c, d), op 1 bvq_reset
+ *           (encoder baseline c, d), op 2 bvq_set_goal (a, b as int16 mm)
+ *       'A' every int16 dy for each dx in the file: u32 n, n x i16 dx
+ *           -> 65536 x u16 bvq_atan2(dy, dx) per dx (dy from -32768 up)
+ *       'N' -> 65536 x i16 bvq_sin_q14(a), a = 0 .. 65535
+ *   OUT per vector:  u16 mm_l, u16 mm_r, u16 state, u8 action, i16 duty_l, i16 duty_r
+ *   OUT per tick:    u16 bearing, i16 x_mm, i16 y_mm, u16 heading, u16 mm_l,
+ *                    u16 mm_r, u16 state, u8 action, i16 pwm_l, i16 pwm_r,
+ *                    u8 fault, u8 arrived, u8 mem_l, u8 mem_r (ops 1 and 2 write nothing)
  * All little-endian. Exit 0 on success.
  */
 #include <stdio.h>
@@ -77,6 +86,31 @@ static void one(uint16_t l, uint16_t r, uint16_t b, uint8_t f)
   olen += 11;
 }
 
+static void put(unsigned v, int n)
+{
+  unsigned char b[2];
+  b[0] = (unsigned char)(v & 0xFFu);
+  b[1] = (unsigned char)((v >> 8) & 0xFFu);
+  if (olen + (size_t)n > sizeof obuf) {
+    flush_out();
+  }
+  memcpy(obuf + olen, b, (size_t)n);
+  olen += (size_t)n;
+}
+
+/* one record of a tick sequence, as the board's tick runs it */
+#define OUT16(v) put((unsigned)(v), 2)
+#define OUT8(v) put((unsigned)(v), 1)
+#include "seq_tick.h"
+
+static void seq_one(void)
+{
+  uint8_t op = (uint8_t)rd(1);
+  uint16_t a = (uint16_t)rd(2), b = (uint16_t)rd(2);
+  uint16_t c = (uint16_t)rd(2), d = (uint16_t)rd(2);
+  seq_tick(op, a, b, c, d, (uint8_t)rd(1));
+}
+
 #ifndef BVQ_NO_GRID
 static uint16_t *rd_list16(unsigned long *n)
 {
@@ -125,7 +159,28 @@ int main(int argc, char **argv)
         for (bi = 0; bi < m; bi++)
           for (fi = 0; fi < k; fi++)
             one(codes[i], codes[j], bears[bi], flags[fi]);
+  } else if (mode == 'A') {
+    unsigned long n = rd(4), i;
+    long dy;
+    for (i = 0; i < n; i++) {
+      int16_t dx = (int16_t)(uint16_t)rd(2);
+      for (dy = -32768; dy <= 32767; dy++) {
+        put(bvq_atan2((int16_t)dy, dx), 2);
+      }
+    }
 #endif
+  } else if (mode == 'N') {
+    long a;
+    for (a = 0; a < 65536L; a++) {
+      put((unsigned)(uint16_t)bvq_sin_q14((uint16_t)a), 2);
+    }
+  } else if (mode == 'S') {
+    unsigned long n = rd(4), i;
+    bvq_reset(&st, 0, 0);
+    bvq_set_goal(&st, BVQ_GOAL_X_MM, BVQ_GOAL_Y_MM);
+    for (i = 0; i < n; i++) {
+      seq_one();
+    }
   } else if (mode == 'V') {
     unsigned long n = rd(4), i;
     for (i = 0; i < n; i++) {

@@ -36,33 +36,46 @@ uint16_t bvq_port_tx_free(void); /* bytes writable without blocking */
 void bvq_port_write(const uint8_t *p, uint8_t n); /* may block */
 int16_t bvq_port_read(void); /* next received byte, or -1 */
 
+/* A HELLO (policy and robot ids) every this many telemetry frames. */
+#define BVQ_HELLO_EVERY 50u
+
 enum {
   BVQ_LINK_NONE = 0,
-  /* *in holds inputs: decide on them, then bvq_link_hil_reply() */
+  /* in->hil holds inputs: run the tick on them, then
+   * bvq_link_hil_reply() */
   BVQ_LINK_HIL_INPUT,
-  /* HIL mode on: stop the motors until the first input */
+  /* HIL mode on: stop the motors, reset the pose */
   BVQ_LINK_HIL_ENTER,
   /* back to the robot's own sensors */
   BVQ_LINK_HIL_EXIT,
   /* host quiet for the timeout: stop the motors */
-  BVQ_LINK_HIL_TIMEOUT
+  BVQ_LINK_HIL_TIMEOUT,
+  /* in->goal holds a new goal (already acknowledged) */
+  BVQ_LINK_GOAL
 };
 
-/* Send one telemetry frame for tick t (every BVQ_TLM_EVERY-th call).
- * Never blocks: if the TX buffer has no room the frame is skipped and
- * the next one carries TX_OVERFLOW. */
+/* What a host frame carried; the event says which. */
+typedef struct {
+  bvq_tlm_hil_input_t hil;
+  bvq_tlm_goal_t goal;
+} bvq_link_in_t;
+
+/* Send one telemetry frame for tick t (every BVQ_TLM_EVERY-th call),
+ * and a HELLO at the first and every BVQ_HELLO_EVERY-th frame. Never
+ * blocks: if the TX buffer has no room the frame is skipped and the
+ * next one carries TX_OVERFLOW. */
 void bvq_link_telemetry(const bvq_tick_t *t, uint32_t time_ms,
                         uint32_t cycles);
 
 /* Drain received bytes; returns one BVQ_LINK_* event. Call it again:
- * more may be queued. */
-uint8_t bvq_link_poll(uint32_t now_ms, bvq_tlm_hil_input_t *in);
+ * more may be queued. A GOAL is acknowledged here. */
+uint8_t bvq_link_poll(uint32_t now_ms, bvq_link_in_t *in);
 
 /* 1 while in HIL mode. */
 uint8_t bvq_link_hil_active(void);
 
-/* Answer the HIL_INPUT with sequence number seq. */
-void bvq_link_hil_reply(uint16_t seq, const bvq_decision_t *d,
+/* Answer the HIL_INPUT with sequence number seq: the tick t made. */
+void bvq_link_hil_reply(uint16_t seq, const bvq_tick_t *t,
                         uint32_t cycles);
 
 #ifdef __cplusplus

@@ -75,6 +75,14 @@
 #else
 #define BVQ_HOT
 #endif
+/* the reflex's cut is inlined: called twice a
+ * decision, its call and the registers it
+ * saves cost an AVR about 40 cycles */
+#if defined(__GNUC__)
+#define BVQ_INLINE static inline __attribute__((always_inline))
+#else
+#define BVQ_INLINE static inline
+#endif
 
 /* ADC >> 4 -> mm, Sharp far branch,
  * 70..800 mm; 65 knots, the last past full
@@ -96,55 +104,93 @@ static const uint16_t bvq_lut[65] BVQ_FLASH = {
  * "/scale +offset" gives the learned values
  * back: q ~= q8 / scale + offset (not needed to
  * act: the argmax is the same). */
-static const int8_t bvq_q[40][4] BVQ_FLASH = {
-  {   0, -122,  -97, -127}, /* d0 b0: /1.11e+04 -1.907 */
-  {   0, -113,   -1, -127}, /* d0 b1: /743.5 -1.899 */
-  {   0, -111, -127,  -43}, /* d0 b2: /3.616e+04 -1.975 */
-  {-127,  -55, -107,    0}, /* d0 b3: /517.6 -2.258 */
-  {   0, -119,   -3, -127}, /* d0 b4: /3.6e+04 -2.006 */
-  { -47,    0,  -20, -127}, /* d0 b5: /7616 -2.006 */
-  {  -3,    0,   -4, -127}, /* d0 b6: /1829 -1.964 */
-  {   0, -127,  -18,  -29}, /* d0 b7: /760.1 -1.854 */
-  { -58, -127,    0,   -2}, /* d1 b0: /125.7 -1.873 */
-  { -67,    0, -107, -127}, /* d1 b1: /304.1 -2.616 */
-  { -27,    0,  -56, -127}, /* d1 b2: /1149 -1.955 */
-  {   0, -127, -102,  -84}, /* d1 b3: /214.1 -2.575 */
-  {  -4,   -6,    0, -127}, /* d1 b4: /315.3 -2.015 */
-  { -82, -127,    0, -121}, /* d1 b5: /89.75 -2.678 */
-  {  -2, -127,    0,   -1}, /* d1 b6: /203.9 -1.968 */
-  {   0, -127,  -85,   -2}, /* d1 b7: /149 -2.082 */
-  { -44,  -38, -127,    0}, /* d2 b0: /500.9 -1.927 */
-  { -97, -127,    0,  -40}, /* d2 b1: /761.2 -2.112 */
-  {-127,  -58,    0, -117}, /* d2 b2: /2.367e+04 -1.979 */
-  {   0,  -15, -127,  -85}, /* d2 b3: /653.9 -2.005 */
-  {  -3, -127, -108,    0}, /* d2 b4: /8631 -2.004 */
-  {-127,    0,  -50,  -45}, /* d2 b5: /1422 -2.03 */
-  {   0, -104, -103, -127}, /* d2 b6: /950.4 -1.977 */
-  { -60,  -41, -127,    0}, /* d2 b7: /1927 -2.08 */
-  {-127,    0,  -48,    0}, /* d3 b0: /1594 -1.816 */
-  { -69,  -32,    0, -127}, /* d3 b1: /620.4 -1.626 */
-  {   0,   -6, -127,  -85}, /* d3 b2: /2111 -1.964 */
-  { -47,  -63, -127,    0}, /* d3 b3: /3226 -2.096 */
-  {-117,  -28,    0, -127}, /* d3 b4: /2228 -2.101 */
-  { -20,  -69,    0, -127}, /* d3 b5: /1862 -2.082 */
-  {  -8,  -92, -127,    0}, /* d3 b6: /1625 -1.963 */
-  {   0, -127, -121,  -68}, /* d3 b7: /556 -1.389 */
-  { -19,    0, -127,  -47}, /* d4 b0: /2234 -1.913 */
-  {-124, -127,    0,  -72}, /* d4 b1: /2930 -1.84 */
-  {   0, -127,  -49,  -34}, /* d4 b2: /1090 -2.05 */
-  { -18,  -92, -127,    0}, /* d4 b3: /809.4 -2.079 */
-  { -64, -125,    0, -127}, /* d4 b4: /1.639e+04 -2.088 */
-  { -31,  -24,    0, -127}, /* d4 b5: /1373 -2.061 */
-  { -15,    0,  -53, -127}, /* d4 b6: /675.6 -2.022 */
-  {-127, -105,  -17,    0} /* d4 b7: /1555 -1.829 */
+static const int8_t bvq_q[80][2] BVQ_FLASH = {
+  {   0,    0}, /* d0 b0 m0: /1 +0 */
+  {   0, -127}, /* d0 b0 m1: /1.916e+04 -2.143 */
+  {   0,    0}, /* d0 b1 m0: /1 +0 */
+  {   0, -127}, /* d0 b1 m1: /3304 -4.537 */
+  {   0,    0}, /* d0 b2 m0: /1 +0 */
+  {   0, -127}, /* d0 b2 m1: /1998 -4.715 */
+  {   0,    0}, /* d0 b3 m0: /1 +0 */
+  {-127,    0}, /* d0 b3 m1: /387.9 -10.15 */
+  {   0,    0}, /* d0 b4 m0: /1 +0 */
+  {   0, -127}, /* d0 b4 m1: /657.5 -1.922 */
+  {   0,    0}, /* d0 b5 m0: /1 +0 */
+  {   0, -127}, /* d0 b5 m1: /1363 -8.758 */
+  {   0,    0}, /* d0 b6 m0: /1 +0 */
+  {   0, -127}, /* d0 b6 m1: /3.434e+04 -5.437 */
+  {   0,    0}, /* d0 b7 m0: /1 +0 */
+  {-127,    0}, /* d0 b7 m1: /1750 -5.196 */
+  {-127,    0}, /* d1 b0 m0: /3.767e+04 -1.024 */
+  {-127,    0}, /* d1 b0 m1: /7.619e+04 -3.728 */
+  {   0, -127}, /* d1 b1 m0: /3276 -0.02557 */
+  {-127,    0}, /* d1 b1 m1: /927.4 -5.513 */
+  {   0, -127}, /* d1 b2 m0: /4476 +0 */
+  {   0, -127}, /* d1 b2 m1: /467.5 -5.742 */
+  {-127,    0}, /* d1 b3 m0: /875.1 -0.01094 */
+  {   0, -127}, /* d1 b3 m1: /695.5 -11.37 */
+  {-127,    0}, /* d1 b4 m0: /2447 +0 */
+  {   0, -127}, /* d1 b4 m1: /1.755e+04 -2.014 */
+  {-127,    0}, /* d1 b5 m0: /1003 +0 */
+  {-127,    0}, /* d1 b5 m1: /2703 -10.41 */
+  {   0,    0}, /* d1 b6 m0: /1 +0 */
+  {-127,    0}, /* d1 b6 m1: /850.6 -4.831 */
+  {-127,    0}, /* d1 b7 m0: /2900 -0.07398 */
+  {   0, -127}, /* d1 b7 m1: /231.3 -7.09 */
+  {-127,    0}, /* d2 b0 m0: /8445 -4.183 */
+  {-127,    0}, /* d2 b0 m1: /944.8 -4.758 */
+  {   0, -127}, /* d2 b1 m0: /2507 -2.28 */
+  {   0, -127}, /* d2 b1 m1: /161.1 -4.786 */
+  {-127,    0}, /* d2 b2 m0: /3012 -2.273 */
+  {-127,    0}, /* d2 b2 m1: /330.6 -7.229 */
+  {-127,    0}, /* d2 b3 m0: /2963 -2.759 */
+  {-127,    0}, /* d2 b3 m1: /4638 -10.79 */
+  {-127,    0}, /* d2 b4 m0: /2623 -0.3083 */
+  {   0, -127}, /* d2 b4 m1: /2.412e+04 -8.917 */
+  {   0, -127}, /* d2 b5 m0: /3552 -2.069 */
+  {   0, -127}, /* d2 b5 m1: /649.4 -10.61 */
+  {-127,    0}, /* d2 b6 m0: /1.094e+04 -1.431 */
+  {   0, -127}, /* d2 b6 m1: /956.7 -7.288 */
+  {-127,    0}, /* d2 b7 m0: /1392 -1.817 */
+  {-127,    0}, /* d2 b7 m1: /1938 -5.511 */
+  {   0, -127}, /* d3 b0 m0: /554.6 -3.712 */
+  {-127,    0}, /* d3 b0 m1: /592.8 -4.891 */
+  {-127,    0}, /* d3 b1 m0: /160.5 -0.4031 */
+  {-127,    0}, /* d3 b1 m1: /1767 -3.89 */
+  {   0, -127}, /* d3 b2 m0: /924.8 -2.971 */
+  {-127,    0}, /* d3 b2 m1: /304.1 -6.309 */
+  {   0, -127}, /* d3 b3 m0: /2341 -7.462 */
+  {   0, -127}, /* d3 b3 m1: /2460 -9.654 */
+  {-127,    0}, /* d3 b4 m0: /2134 -6.937 */
+  {-127,    0}, /* d3 b4 m1: /1095 -8.998 */
+  {-127,    0}, /* d3 b5 m0: /3585 -6.653 */
+  {   0, -127}, /* d3 b5 m1: /433.7 -9.288 */
+  {   0, -127}, /* d3 b6 m0: /1691 -3.709 */
+  {-127,    0}, /* d3 b6 m1: /2673 -6.639 */
+  {-127,    0}, /* d3 b7 m0: /1198 -0.715 */
+  {-127,    0}, /* d3 b7 m1: /220.4 -3.538 */
+  {-127,    0}, /* d4 b0 m0: /4887 -3.325 */
+  {-127,    0}, /* d4 b0 m1: /2141 -5.642 */
+  {   0, -127}, /* d4 b1 m0: /456.9 -2.783 */
+  {   0, -127}, /* d4 b1 m1: /604.7 -4.134 */
+  {   0, -127}, /* d4 b2 m0: /125.9 -4.841 */
+  {-127,    0}, /* d4 b2 m1: /171.6 -6.819 */
+  {-127,    0}, /* d4 b3 m0: /412.8 -8.93 */
+  {-127,    0}, /* d4 b3 m1: /255.1 -10 */
+  {-127,    0}, /* d4 b4 m0: /1.426e+04 -7.943 */
+  {-127,    0}, /* d4 b4 m1: /3046 -8.1 */
+  {-127,    0}, /* d4 b5 m0: /649.9 -8.653 */
+  {-127,    0}, /* d4 b5 m1: /1393 -9.184 */
+  {-127,    0}, /* d4 b6 m0: /478.8 -6.187 */
+  {-127,    0}, /* d4 b6 m1: /521.2 -6.631 */
+  {   0, -127}, /* d4 b7 m0: /968.2 -2.653 */
+  {-127,    0} /* d4 b7 m1: /833.4 -3.845 */
 };
 
 /* Duty (left, right) per action. */
-static const int16_t bvq_duties[4][2] BVQ_FLASH = {
-  {204, 204}, /* forward */
-  {102, 102}, /* slow */
-  {179, 230}, /* veer_left */
-  {230, 179} /* veer_right */
+static const int16_t bvq_duties[2][2] BVQ_FLASH = {
+  {204, 204}, /* bv */
+  {204, 204} /* bv_no_goal */
 };
 
 static uint16_t bvq_mm(uint16_t adc)
@@ -209,7 +255,7 @@ static uint8_t bvq_bbin1(uint16_t bearing)
 }
 
 /* Mixed radix, first feature most significant;
- * 40 states fit a byte, and 8-bit sums are half
+ * 80 states fit a byte, and 8-bit sums are half
  * the work on AVR. */
 static uint16_t bvq_encode(uint16_t mm_l,
                            uint16_t mm_r,
@@ -217,10 +263,11 @@ static uint16_t bvq_encode(uint16_t mm_l,
                            uint8_t flags)
 {
   uint8_t s = 0;
-  (void)flags;
   s = (uint8_t)(s * 5u
       + bvq_dbin0(mm_l < mm_r ? mm_l : mm_r));
   s = (uint8_t)(s * 8u + bvq_bbin1(bearing));
+  s = (uint8_t)(s * 2u
+      + ((flags & BVQ_FLAG_BLOCKED) >> 1));
   return s;
 }
 
@@ -234,23 +281,13 @@ static uint8_t bvq_argmax(uint16_t state)
    * byte reads each work out their own address
    * (core.row_reads picks the sizes) */
   const int8_t *row = bvq_q[state];
-  uint32_t w0 = BVQ_RD_Q4(&row[0]);
+  uint16_t w0 = BVQ_RD_Q2(&row[0]);
   uint8_t best = 0;
   int8_t top = (int8_t)w0, v;
   v = (int8_t)(w0 >> 8);
   if (v > top) {
     top = v;
     best = 1;
-  }
-  v = (int8_t)(w0 >> 16);
-  if (v > top) {
-    top = v;
-    best = 2;
-  }
-  v = (int8_t)(w0 >> 24);
-  if (v > top) {
-    top = v;
-    best = 3;
   }
   (void)top;
   return best;
@@ -267,7 +304,7 @@ static uint8_t bvq_argmax(uint16_t state)
  * gain * prox >> 8 is exactly
  * gain * hi + (gain * lo >> 8), two 8 x 8
  * products (two AVR muls), at most 65279 */
-static uint16_t bvq_cut(uint16_t mm)
+BVQ_INLINE uint16_t bvq_cut(uint16_t mm)
 {
   uint16_t prox;
   uint8_t hi, lo;
@@ -295,19 +332,58 @@ static int16_t bvq_less(int16_t duty, uint16_t cut)
   return (int16_t)(duty - (int16_t)cut);
 }
 
+
+/* Goal bias, the classical BV's: turn towards
+ * the goal by (((w * g) >> 8) * k) >> SHIFT
+ * duty counts, w = nearest mm (up to the reflex
+ * range) / 4, g = |bearing| (up to 90 deg) / 128;
+ * + is left, 180 deg or more turns right. Two
+ * 8 x 8 products: w, g, (w * g) >> 8 and k are
+ * bytes (checked at export). */
+#define BVQ_GOAL_SHIFT 9
+static const uint8_t bvq_goal_k[2] BVQ_FLASH = {
+  174, 0
+};
+
+static uint8_t bvq_goal_w(uint16_t mm_l, uint16_t mm_r)
+{
+  uint16_t near = mm_l < mm_r ? mm_l : mm_r;
+  if (near > BVQ_REFLEX_RANGE_MM) {
+    near = BVQ_REFLEX_RANGE_MM;
+  }
+  return (uint8_t)(near >> 2);
+}
+
+static int16_t bvq_turn(uint8_t action, uint8_t w,
+                        uint16_t bearing)
+{
+  uint8_t k = BVQ_RD8(&bvq_goal_k[action]);
+  uint16_t b = bearing < 32768u ? bearing
+      : (uint16_t)(0u - bearing);
+  uint8_t g = (uint8_t)((b > 16384u ? 16384u : b)
+      >> 7);
+  uint8_t wg = (uint8_t)(((uint16_t)w * g) >> 8);
+  int16_t turn = (int16_t)(((uint16_t)wg * k)
+      >> BVQ_GOAL_SHIFT);
+  return bearing >= 32768u ? (int16_t)-turn : turn;
+}
+
 /* Duty (left, right) of an action, less the
- * reflex cuts. */
+ * reflex cuts and turned by the goal
+ * bias. */
 static void bvq_duty(uint8_t action,
                      uint16_t cut_l,
                      uint16_t cut_r,
+                     int16_t turn,
                      int16_t *left,
                      int16_t *right)
 {
   /* both duties in one read */
   uint32_t lr = BVQ_RD_PAIR(bvq_duties[action]);
-  *left = bvq_less((int16_t)(uint16_t)lr, cut_l);
-  *right = bvq_less((int16_t)(uint16_t)(lr >> 16),
-                    cut_r);
+  *left = bvq_less((int16_t)((int16_t)(uint16_t)lr
+      - turn), cut_l);
+  *right = bvq_less((int16_t)((int16_t)(uint16_t)
+      (lr >> 16) + turn), cut_r);
 }
 
 BVQ_HOT void bvq_decide(uint16_t adc_l,
@@ -321,6 +397,7 @@ BVQ_HOT void bvq_decide(uint16_t adc_l,
   uint16_t s;
   uint8_t a;
   uint16_t cut_l, cut_r;
+  uint8_t w = bvq_goal_w(mm_l, mm_r);
 #if defined(__AVR__) && defined(__GNUC__)
   /* "b": keep out in Y or Z. gcc would pick X,
    * which has no displacement mode and costs
@@ -340,20 +417,194 @@ BVQ_HOT void bvq_decide(uint16_t adc_l,
   cut_r = bvq_cut(mm_l);
   a = bvq_argmax(s);
   out->action = a;
-  bvq_duty(a, cut_l, cut_r, &out->duty_left,
-           &out->duty_right);
+  bvq_duty(a, cut_l, cut_r, bvq_turn(a, w, bearing),
+           &out->duty_left, &out->duty_right);
 }
 
-uint16_t bvq_heading_step(uint16_t heading,
-                          int16_t duty_l,
-                          int16_t duty_r)
+/* sin on a quarter wave of 65 knots, Q14:
+ * round(16384 sin(k pi / 128)), linear in
+ * between (pipeline/trig.py) */
+static const int16_t bvq_sin_t[65] BVQ_FLASH = {
+  0, 402, 804, 1205, 1606, 2006, 2404, 2801,
+  3196, 3590, 3981, 4370, 4756, 5139, 5520, 5897,
+  6270, 6639, 7005, 7366, 7723, 8076, 8423, 8765,
+  9102, 9434, 9760, 10080, 10394, 10702, 11003, 11297,
+  11585, 11866, 12140, 12406, 12665, 12916, 13160, 13395,
+  13623, 13842, 14053, 14256, 14449, 14635, 14811, 14978,
+  15137, 15286, 15426, 15557, 15679, 15791, 15893, 15986,
+  16069, 16143, 16207, 16261, 16305, 16340, 16364, 16379,
+  16384
+};
+
+/* atan(k / 64) in binary-angle units, k = 0..64 */
+static const uint16_t bvq_atan_t[65] BVQ_FLASH = {
+  0, 163, 326, 489, 651, 813, 975, 1136,
+  1297, 1457, 1617, 1775, 1933, 2090, 2246, 2401,
+  2555, 2708, 2860, 3010, 3159, 3307, 3453, 3599,
+  3742, 3884, 4025, 4164, 4302, 4438, 4572, 4705,
+  4836, 4966, 5094, 5220, 5344, 5467, 5589, 5708,
+  5826, 5943, 6058, 6171, 6282, 6392, 6500, 6607,
+  6712, 6815, 6917, 7018, 7117, 7214, 7310, 7405,
+  7498, 7589, 7679, 7768, 7856, 7942, 8026, 8110,
+  8192
+};
+
+int16_t bvq_sin_q14(uint16_t a)
 {
-  /* floor shift, unsigned 16-bit wrap: the
-   * twin of pipeline/deadreckon.py */
-  int32_t turn = ((int32_t)duty_r - duty_l)
-      * BVQ_DR_GAIN_Q8;
-  turn >>= 8;
-  return (uint16_t)(heading + (uint16_t)turn);
+  uint8_t q = (uint8_t)(a >> 14);
+  uint16_t r = a & 0x3FFFu;
+  uint8_t i, f;
+  int16_t lo, v;
+  if (q & 1u) {
+    r = (uint16_t)(16384u - r); /* mirror */
+  }
+  i = (uint8_t)(r >> 8);
+  f = (uint8_t)r;
+  lo = (int16_t)BVQ_RD16(&bvq_sin_t[i]);
+  v = lo;
+  if (f) {
+    int16_t hi = (int16_t)BVQ_RD16(&bvq_sin_t[i + 1]);
+    v = (int16_t)(lo + (int16_t)(
+        ((uint32_t)(uint16_t)(hi - lo) * f) >> 8));
+  }
+  return (q & 2u) ? (int16_t)-v : v;
+}
+
+/* atan of r / 4096 for r = 0..4096 */
+static uint16_t bvq_octant(uint16_t r)
+{
+  uint8_t i = (uint8_t)(r >> 6), f = r & 63u;
+  uint16_t lo = BVQ_RD16(&bvq_atan_t[i]);
+  if (!f) {
+    return lo;
+  }
+  return (uint16_t)(lo + (uint16_t)((uint16_t)(
+      (uint16_t)(BVQ_RD16(&bvq_atan_t[i + 1]) - lo)
+      * f) >> 6));
+}
+
+/* floor(lo * 4096 / hi) for lo <= hi < 2^15: twelve
+ * steps of restoring division, all in 16 bits (the
+ * remainder stays below 2 hi < 2^16), where a
+ * 32-bit division costs an AVR ~800 cycles */
+static uint16_t bvq_ratio12(uint16_t lo, uint16_t hi)
+{
+  uint16_t r = 0, rem = lo;
+  uint8_t k;
+  if (lo == hi) {
+    return 4096u;
+  }
+  for (k = 0; k < 12; k++) {
+    rem <<= 1;
+    r <<= 1;
+    if (rem >= hi) {
+      rem -= hi;
+      r |= 1u;
+    }
+  }
+  return r;
+}
+
+uint16_t bvq_atan2(int16_t dy, int16_t dx)
+{
+  uint16_t a, b, ang;
+  if (dx < -32767) {
+    dx = -32767;
+  }
+  if (dy < -32767) {
+    dy = -32767;
+  }
+  a = (uint16_t)(dx < 0 ? -dx : dx);
+  b = (uint16_t)(dy < 0 ? -dy : dy);
+  if (!a && !b) {
+    return 0u;
+  }
+  if (b <= a) {
+    ang = bvq_octant(bvq_ratio12(b, a));
+  } else {
+    ang = (uint16_t)(16384u - bvq_octant(bvq_ratio12(a, b)));
+  }
+  if (dx < 0) {
+    ang = (uint16_t)(32768u - ang);
+  }
+  if (dy < 0) {
+    ang = (uint16_t)-ang;
+  }
+  return ang;
+}
+
+/* v >> n (floor) for 1 <= n <= 16, as the high half
+ * times 2^(16-n) plus the low half's top bits: an
+ * AVR moves the bytes instead of looping n shifts */
+static int32_t bvq_shr(int32_t v, uint8_t n)
+{
+  int32_t hi = (int16_t)(uint16_t)((uint32_t)v >> 16);
+  return hi * (int32_t)(1L << (16 - n))
+      + (int32_t)((uint16_t)v >> n);
+}
+
+static int16_t bvq_clamp_d(int16_t v)
+{
+  return v > BVQ_ODO_DMAX ? BVQ_ODO_DMAX
+      : v < -BVQ_ODO_DMAX ? -BVQ_ODO_DMAX : v;
+}
+
+/* One tick of wheel motion (pipeline/odometry.py);
+ * >> of a negative int32 floors on gcc, as in
+ * Python. */
+static void bvq_odo_advance(bvq_odo_t *o, int16_t dl,
+                            int16_t dr)
+{
+  int16_t d;
+  int32_t dth;
+  uint16_t mid;
+  dl = bvq_clamp_d(dl);
+  dr = bvq_clamp_d(dr);
+  /* 16 x 16 -> 32 bit products only (one AVR
+   * multiply each); d fits 16 bits (export check) */
+  d = (int16_t)bvq_shr((int32_t)(int16_t)(dl + dr)
+      * BVQ_ODO_KD + (1L << (BVQ_ODO_SD - 1)), BVQ_ODO_SD);
+  dth = (int32_t)(int16_t)(dr - dl) * BVQ_ODO_KT
+      * (1L << BVQ_ODO_ST);
+  mid = (uint16_t)((o->th + (uint32_t)(dth >> 1))
+      >> 16);
+  o->x += bvq_shr((int32_t)d
+      * bvq_sin_q14((uint16_t)(mid + 16384u)) + 8192L, 14);
+  o->y += bvq_shr((int32_t)d * bvq_sin_q14(mid) + 8192L, 14);
+  o->th += (uint32_t)dth;
+}
+
+/* the goal from the estimate, whole mm */
+static int16_t bvq_mm16(int32_t q8)
+{
+  q8 >>= 8;
+  return (int16_t)(q8 > 32767L ? 32767L
+      : q8 < -32767L ? -32767L : q8);
+}
+
+void bvq_reset(bvq_state_t *s, uint16_t enc_l,
+               uint16_t enc_r)
+{
+  bvq_odo_t *o = &s->odo;
+  o->x = o->y = 0;
+  o->th = 0;
+  o->prev_l = enc_l;
+  o->prev_r = enc_r;
+  o->arrived = 0;
+  o->last_d2 = 0xFFFFFFFFUL;
+  s->last_l = s->last_r = 0;
+  s->guard = 0;
+  s->held = s->hold = 0;
+  s->mem_l = s->mem_r = 0;
+}
+
+void bvq_set_goal(bvq_state_t *s, int16_t x_mm,
+                  int16_t y_mm)
+{
+  s->odo.gx = x_mm < -32767 ? -32767 : x_mm;
+  s->odo.gy = y_mm < -32767 ? -32767 : y_mm;
+  s->odo.arrived = 0;
+  s->odo.last_d2 = 0xFFFFFFFFUL;
 }
 
 static uint8_t bvq_at_rail(uint16_t adc)
@@ -361,16 +612,93 @@ static uint8_t bvq_at_rail(uint16_t adc)
   return adc <= BVQ_RAIL || adc >= BVQ_ADC_MAX - BVQ_RAIL;
 }
 
-uint8_t bvq_guard_update(bvq_guard_t *g,
-                         uint16_t adc_l,
-                         uint16_t adc_r)
+void bvq_sense(bvq_state_t *s, bvq_tick_t *t)
 {
-  if (bvq_at_rail(adc_l) || bvq_at_rail(adc_r)) {
-    if (g->count < BVQ_FAULT_TICKS) {
-      g->count++;
+  bvq_sense_motion(s, t);
+  bvq_sense_guard(s, t);
+}
+
+void bvq_sense_motion(bvq_state_t *s, bvq_tick_t *t)
+{
+  bvq_odo_t *o = &s->odo;
+  int16_t ex, ey;
+  uint32_t d2;
+#if BVQ_ODO_OPEN_LOOP
+  bvq_odo_advance(o, s->last_l, s->last_r);
+#else
+  bvq_odo_advance(o,
+      (int16_t)(uint16_t)(t->enc_left - o->prev_l),
+      (int16_t)(uint16_t)(t->enc_right - o->prev_r));
+  o->prev_l = t->enc_left;
+  o->prev_r = t->enc_right;
+#endif
+  ex = bvq_mm16((int32_t)o->gx * 256L - o->x);
+  ey = bvq_mm16((int32_t)o->gy * 256L - o->y);
+  d2 = (uint32_t)((int32_t)ex * ex)
+      + (uint32_t)((int32_t)ey * ey);
+  if (d2 <= BVQ_STOP2
+      || (d2 <= BVQ_ZONE2 && d2 >= o->last_d2)) {
+    o->arrived = 1;
+  }
+  o->last_d2 = d2;
+  t->heading = (uint16_t)(o->th >> 16);
+  t->bearing = (uint16_t)(bvq_atan2(ey, ex) - t->heading);
+  t->x_mm = bvq_mm16(o->x);
+  t->y_mm = bvq_mm16(o->y);
+  t->arrived = o->arrived;
+}
+
+void bvq_sense_guard(bvq_state_t *s, bvq_tick_t *t)
+{
+  /* rail guard: either sensor at a rail counts */
+  if (bvq_at_rail(t->adc_left)
+      || bvq_at_rail(t->adc_right)) {
+    if (s->guard < BVQ_FAULT_TICKS) {
+      s->guard++;
     }
   } else {
-    g->count = 0;
+    s->guard = 0;
   }
-  return g->count >= BVQ_FAULT_TICKS;
+  t->fault = s->guard >= BVQ_FAULT_TICKS;
+  /* memory: a near reading sets a side's counter,
+   * else it counts down; the flag when the goal
+   * lies on a side whose counter runs */
+  s->mem_l = t->adc_left >= BVQ_MEM_NEAR_ADC
+      ? BVQ_MEM_HOLD : s->mem_l ? s->mem_l - 1u : 0u;
+  s->mem_r = t->adc_right >= BVQ_MEM_NEAR_ADC
+      ? BVQ_MEM_HOLD : s->mem_r ? s->mem_r - 1u : 0u;
+  t->flags &= (uint8_t)~BVQ_FLAG_BLOCKED;
+  if ((t->bearing != 0u && t->bearing < 32768u
+       && s->mem_l)
+      || (t->bearing > 32768u && s->mem_r)) {
+    t->flags |= BVQ_FLAG_BLOCKED;
+  }
+  t->mem_left = s->mem_l;
+  t->mem_right = s->mem_r;
+}
+
+void bvq_settle(bvq_state_t *s, bvq_tick_t *t)
+{
+  bvq_decision_t *d = &t->d;
+  if (s->hold) {
+    /* the held action, on this tick's distances */
+    s->hold--;
+    d->action = s->held;
+    bvq_duty(s->held, bvq_cut(d->mm_right),
+             bvq_cut(d->mm_left),
+             bvq_turn(s->held, bvq_goal_w(d->mm_left,
+                 d->mm_right), t->bearing),
+             &d->duty_left, &d->duty_right);
+  } else {
+    s->held = d->action;
+    s->hold = BVQ_DECIDE_TICKS - 1;
+  }
+  if (t->fault || t->arrived) {
+    t->pwm_left = t->pwm_right = 0;
+  } else {
+    t->pwm_left = t->d.duty_left;
+    t->pwm_right = t->d.duty_right;
+  }
+  s->last_l = t->pwm_left;
+  s->last_r = t->pwm_right;
 }

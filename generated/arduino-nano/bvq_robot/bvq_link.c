@@ -9,10 +9,25 @@ static uint8_t rx_ready;
 static uint16_t tlm_seq;
 static uint8_t tlm_div;
 static uint8_t tlm_overflow;
+static uint8_t hello_div;
 static uint8_t hil_on;
 static uint8_t hil_stopped;
 static uint16_t hil_timeout_ms;
 static uint32_t hil_last_ms;
+
+static void send_hello(void)
+{
+  bvq_tlm_hello_t m;
+  uint8_t out[BVQ_TLM_HELLO_FRAME_SIZE];
+  if (bvq_port_tx_free() < BVQ_TLM_HELLO_FRAME_SIZE) {
+    return;
+  }
+  m.policy = BVQ_POLICY_ID;
+  m.robot = BVQ_ROBOT_ID;
+  m.n_states = BVQ_N_STATES;
+  m.n_actions = BVQ_N_ACTIONS;
+  bvq_port_write(out, bvq_tlm_encode_hello(&m, out));
+}
 
 void bvq_link_telemetry(const bvq_tick_t *t, uint32_t time_ms,
                         uint32_t cycles)
@@ -23,6 +38,12 @@ void bvq_link_telemetry(const bvq_tick_t *t, uint32_t time_ms,
     return;
   }
   tlm_div = 0;
+  if (hello_div == 0) {
+    send_hello();
+  }
+  if (++hello_div >= BVQ_HELLO_EVERY) {
+    hello_div = 0;
+  }
   if (bvq_port_tx_free() < BVQ_TLM_TELEMETRY_FRAME_SIZE) {
     tlm_overflow = 1;
     return;
@@ -31,60 +52,95 @@ void bvq_link_telemetry(const bvq_tick_t *t, uint32_t time_ms,
   m.time_ms = time_ms;
   m.adc_l = t->adc_left;
   m.adc_r = t->adc_right;
+  m.enc_l = t->enc_left;
+  m.enc_r = t->enc_right;
   m.bearing = t->bearing;
+  m.x_mm = t->x_mm;
+  m.y_mm = t->y_mm;
+  m.heading = t->heading;
   m.mm_l = t->d.mm_left;
   m.mm_r = t->d.mm_right;
   m.state = t->d.state;
   m.action = t->d.action;
-  m.pwm_l = t->d.duty_left;
-  m.pwm_r = t->d.duty_right;
+  m.mem_l = t->mem_left;
+  m.mem_r = t->mem_right;
+  m.pwm_l = t->pwm_left;
+  m.pwm_r = t->pwm_right;
   m.decide_cycles = cycles;
-  /* a sensor fault also stops the motors, so it sets both bits */
+  m.rx_errors = rx.errors;
+  /* a sensor fault and an arrival stop the motors: both set bit 3 */
   m.flags = (uint8_t)((t->flags & BVQ_TLM_FLAG_CONTACT)
                       | (t->fault ? BVQ_TLM_FLAG_SENSOR_FAULT
                                     | BVQ_TLM_FLAG_MOTORS_STOPPED
                                   : 0u)
+                      | (t->arrived ? BVQ_TLM_FLAG_ARRIVED
+                                      | BVQ_TLM_FLAG_MOTORS_STOPPED
+                                    : 0u)
                       | (tlm_overflow ? BVQ_TLM_FLAG_TX_OVERFLOW : 0u));
   tlm_overflow = 0;
   bvq_port_write(out, bvq_tlm_encode_telemetry(&m, out));
 }
 
-uint8_t bvq_link_poll(uint32_t now_ms, bvq_tlm_hil_input_t *in)
+static void send_ack(uint8_t type)
+{
+  bvq_tlm_ack_t a;
+  uint8_t out[BVQ_TLM_ACK_FRAME_SIZE];
+  a.of_type = type;
+  a.status = 0;
+  a.rx_errors = rx.errors;
+  bvq_port_write(out, bvq_tlm_encode_ack(&a, out));
+}
+
+/* One accepted frame: the event it makes, or BVQ_LINK_NONE. */
+static uint8_t frame(uint8_t type, uint32_t now_ms, bvq_link_in_t *in)
+{
+  switch (type) {
+  case BVQ_TLM_TYPE_HIL_ENTER: {
+    bvq_tlm_hil_enter_t e;
+    bvq_tlm_decode_hil_enter(rx.raw, &e);
+    /* 0 asks for the firmware default */
+    hil_timeout_ms = e.timeout_ms ? e.timeout_ms
+                                  : (uint16_t)BVQ_HIL_TIMEOUT_MS;
+    hil_on = 1;
+    hil_stopped = 1;
+    hil_last_ms = now_ms;
+    return BVQ_LINK_HIL_ENTER;
+  }
+  case BVQ_TLM_TYPE_HIL_EXIT:
+    if (hil_on) {
+      hil_on = 0;
+      return BVQ_LINK_HIL_EXIT;
+    }
+    return BVQ_LINK_NONE;
+  case BVQ_TLM_TYPE_HIL_INPUT:
+    if (hil_on) {
+      bvq_tlm_decode_hil_input(rx.raw, &in->hil);
+      hil_last_ms = now_ms;
+      hil_stopped = 0;
+      return BVQ_LINK_HIL_INPUT;
+    }
+    return BVQ_LINK_NONE;
+  case BVQ_TLM_TYPE_GOAL:
+    bvq_tlm_decode_goal(rx.raw, &in->goal);
+    send_ack(type);
+    return BVQ_LINK_GOAL;
+  default:
+    return BVQ_LINK_NONE;
+  }
+}
+
+uint8_t bvq_link_poll(uint32_t now_ms, bvq_link_in_t *in)
 {
   int16_t c;
+  uint8_t type, ev;
   if (!rx_ready) {
     bvq_tlm_rx_init(&rx);
     rx_ready = 1;
   }
   while ((c = bvq_port_read()) >= 0) {
-    switch (bvq_tlm_rx_push(&rx, (uint8_t)c)) {
-    case BVQ_TLM_TYPE_HIL_ENTER: {
-      bvq_tlm_hil_enter_t e;
-      bvq_tlm_decode_hil_enter(rx.raw, &e);
-      /* 0 asks for the firmware default */
-      hil_timeout_ms = e.timeout_ms ? e.timeout_ms
-                                    : (uint16_t)BVQ_HIL_TIMEOUT_MS;
-      hil_on = 1;
-      hil_stopped = 1;
-      hil_last_ms = now_ms;
-      return BVQ_LINK_HIL_ENTER;
-    }
-    case BVQ_TLM_TYPE_HIL_EXIT:
-      if (hil_on) {
-        hil_on = 0;
-        return BVQ_LINK_HIL_EXIT;
-      }
-      break;
-    case BVQ_TLM_TYPE_HIL_INPUT:
-      if (hil_on) {
-        bvq_tlm_decode_hil_input(rx.raw, in);
-        hil_last_ms = now_ms;
-        hil_stopped = 0;
-        return BVQ_LINK_HIL_INPUT;
-      }
-      break;
-    default:
-      break;
+    type = bvq_tlm_rx_push(&rx, (uint8_t)c);
+    if (type && (ev = frame(type, now_ms, in)) != BVQ_LINK_NONE) {
+      return ev;
     }
   }
   /* unsigned difference: still right when millis() wraps */
@@ -101,18 +157,25 @@ uint8_t bvq_link_hil_active(void)
   return hil_on;
 }
 
-void bvq_link_hil_reply(uint16_t seq, const bvq_decision_t *d,
+void bvq_link_hil_reply(uint16_t seq, const bvq_tick_t *t,
                         uint32_t cycles)
 {
   bvq_tlm_hil_decision_t m;
   uint8_t out[BVQ_TLM_HIL_DECISION_FRAME_SIZE];
   m.seq = seq;
-  m.mm_l = d->mm_left;
-  m.mm_r = d->mm_right;
-  m.state = d->state;
-  m.action = d->action;
-  m.pwm_l = d->duty_left;
-  m.pwm_r = d->duty_right;
+  m.bearing = t->bearing;
+  m.x_mm = t->x_mm;
+  m.y_mm = t->y_mm;
+  m.heading = t->heading;
+  m.mm_l = t->d.mm_left;
+  m.mm_r = t->d.mm_right;
+  m.state = t->d.state;
+  m.action = t->d.action;
+  m.mem_l = t->mem_left;
+  m.mem_r = t->mem_right;
+  m.pwm_l = t->pwm_left;
+  m.pwm_r = t->pwm_right;
+  m.status = (uint8_t)(t->fault | (t->arrived << 1));
   m.decide_cycles = cycles;
   bvq_port_write(out, bvq_tlm_encode_hil_decision(&m, out));
 }

@@ -10,19 +10,20 @@
  *   left motor  PWMA -> D5, AIN1 -> D7, AIN2 -> D8
  *   right motor PWMB -> D6, BIN1 -> D12, BIN2 -> D13
  *   STBY -> D4
+ *   left encoder  A -> D2 (INT0), B -> D16
+ *   right encoder A -> D3 (INT1), B -> D17
  * Sharp Vcc 5 V, driver VM = motor supply,
  * grounds common. Timer 1 counts cycles, so
  * D9, D10 have no analogWrite.
  *
  * Every 20 ms (50 Hz on micros()): read both
- * sensors, get the bearing, decide, drive.
+ * sensors and the encoders, estimate the pose,
+ * decide, drive; stop at the goal or on a fault.
  */
 #include "bvq_policy.h"
 #include "bvq_hooks.h"
 #include "bvq_link.h"
 
-#define PIN_SHARP_L A0
-#define PIN_SHARP_R A1
 #define PIN_PWM_L 5
 #define PIN_PWM_R 6
 #define PIN_IN1_L 7
@@ -30,6 +31,20 @@
 #define PIN_IN1_R 12
 #define PIN_IN2_R 13
 #define PIN_STBY 4
+
+/* The direction and STBY pins by their port bits:
+ * digitalWrite looks each pin up at run time
+ * (about 70 cycles a call, five a tick). No ISR
+ * of the sketch writes a port. */
+#define PIN_OUT(port, bit, v) do { \
+    if (v) { port |= _BV(bit); } \
+    else { port &= (uint8_t)~_BV(bit); } \
+  } while (0)
+#define OUT_IN1_LEFT(v) PIN_OUT(PORTD, 7, v) /* D7 */
+#define OUT_IN2_LEFT(v) PIN_OUT(PORTB, 0, v) /* D8 */
+#define OUT_IN1_RIGHT(v) PIN_OUT(PORTB, 4, v) /* D12 */
+#define OUT_IN2_RIGHT(v) PIN_OUT(PORTB, 5, v) /* D13 */
+#define OUT_STBY(v) PIN_OUT(PORTD, 4, v) /* D4 */
 
 #define TICK_US 20000UL /* 50 Hz */
 
@@ -42,35 +57,113 @@
  * at clk/1: a cycle counter, wrapping at 4.1 ms. */
 #define CYCLES() TCNT1
 
-/* Last tick; global so a debugger (or the simavr
- * harness) can find it by name. */
+/* Last tick and the state kept between ticks;
+ * global so a debugger (or the simavr harness)
+ * finds them by name. */
 bvq_tick_t bvq_now;
-static bvq_guard_t bvq_guard;
-static uint16_t bvq_heading; /* dead reckoning */
+bvq_state_t bvq_st;
 static uint32_t bvq_next_us;
 /* CPU cycles of the last bvq_decide() call. */
 uint16_t bvq_decide_cycles;
 
+/* Encoder counters, +1 per edge of channel A
+ * forward (if yours counts backwards, swap A and
+ * B). */
+volatile uint16_t bvq_enc_l, bvq_enc_r;
+
+/* quadrature: A changed; A == B is backwards */
+ISR(INT0_vect)
+{
+  uint8_t a = (PIND >> 2) & 1u;
+  uint8_t b = (PINC >> 2) & 1u;
+  bvq_enc_l += a == b ? 0xFFFFu : 1u;
+}
+
+ISR(INT1_vect)
+{
+  uint8_t a = (PIND >> 3) & 1u;
+  uint8_t b = (PINC >> 3) & 1u;
+  bvq_enc_r += a == b ? 0xFFFFu : 1u;
+}
+
+/* Both counters as one snapshot. */
+static void read_encoders(bvq_tick_t *t)
+{
+  uint8_t sreg = SREG;
+  cli();
+  t->enc_left = bvq_enc_l;
+  t->enc_right = bvq_enc_r;
+  SREG = sreg;
+}
+
+static void encoders_on(void)
+{
+  /* any change of channel A interrupts */
+  EICRA |= _BV(ISC00);
+  EICRA |= _BV(ISC10);
+  EIFR = _BV(INTF0) | _BV(INTF1);
+  EIMSK |= _BV(INT0) | _BV(INT1);
+}
+
+/* The ADC by its registers, so the odometry runs
+ * while it converts (analogRead waits 104 us);
+ * the reference is AVCC, as analogRead's. */
+static void adc_start(uint8_t ch)
+{
+  ADMUX = _BV(REFS0) | ch;
+#ifdef MUX5
+  ADCSRB &= (uint8_t)~_BV(MUX5);
+#endif
+  ADCSRA |= _BV(ADSC);
+}
+
+static uint16_t adc_wait(void)
+{
+  while (ADCSRA & _BV(ADSC)) {
+  }
+  return ADC;
+}
+
 /* Sign picks the direction pins, magnitude the
  * PWM; analogWrite takes 0..255. */
-static void drive_one(uint8_t pwm, uint8_t in1,
-                      uint8_t in2, int16_t duty)
+static void drive_left(int16_t duty)
 {
   uint8_t back = duty < 0;
-  digitalWrite(in1, back ? LOW : HIGH);
-  digitalWrite(in2, back ? HIGH : LOW);
-  analogWrite(pwm, back ? -duty : duty);
+  OUT_IN1_LEFT(!back);
+  OUT_IN2_LEFT(back);
+  analogWrite(PIN_PWM_L, back ? -duty : duty);
+}
+
+static void drive_right(int16_t duty)
+{
+  uint8_t back = duty < 0;
+  OUT_IN1_RIGHT(!back);
+  OUT_IN2_RIGHT(back);
+  analogWrite(PIN_PWM_R, back ? -duty : duty);
 }
 
 static void motors_off(void)
 {
   analogWrite(PIN_PWM_L, 0);
   analogWrite(PIN_PWM_R, 0);
-  digitalWrite(PIN_IN1_L, LOW);
-  digitalWrite(PIN_IN2_L, LOW);
-  digitalWrite(PIN_IN1_R, LOW);
-  digitalWrite(PIN_IN2_R, LOW);
-  digitalWrite(PIN_STBY, LOW); /* driver asleep */
+  OUT_IN1_LEFT(0);
+  OUT_IN2_LEFT(0);
+  OUT_IN1_RIGHT(0);
+  OUT_IN2_RIGHT(0);
+  OUT_STBY(0); /* driver asleep */
+}
+
+/* The duties bvq_settle chose: none on a fault
+ * or at the goal (the motors stop). */
+static void drive(const bvq_tick_t *t)
+{
+  if (t->fault || t->arrived) {
+    motors_off();
+    return;
+  }
+  OUT_STBY(1);
+  drive_left(t->pwm_left);
+  drive_right(t->pwm_right);
 }
 
 /* bvq_decide() between simavr marks 2 and 3,
@@ -87,27 +180,26 @@ static void decide(bvq_tick_t *t)
 }
 
 /* Telemetry and HIL on Serial (docs/telemetry.md). */
-static bvq_tlm_hil_input_t bvq_hil_in;
+static bvq_link_in_t bvq_in;
 
-/* HIL: the host's ADC codes and bearing replace
- * the robot's own; decide, drive, answer. */
+/* HIL: the host's ADC codes and encoder counters
+ * replace the robot's own; the tick runs on them,
+ * drives and answers. */
 static void hil_tick(void)
 {
   bvq_tick_t *t = &bvq_now;
 
-  t->adc_left = bvq_hil_in.adc_l;
-  t->adc_right = bvq_hil_in.adc_r;
-  t->bearing = bvq_hil_in.bearing;
-  t->flags = bvq_hil_in.flags;
-  t->fault = 0;
+  t->adc_left = bvq_in.hil.adc_l;
+  t->adc_right = bvq_in.hil.adc_r;
+  t->enc_left = bvq_in.hil.enc_l;
+  t->enc_right = bvq_in.hil.enc_r;
+  t->flags = bvq_in.hil.flags;
+  bvq_sense(&bvq_st, t);
+  t->bearing = bvq_hook_bearing(t->bearing);
   decide(t);
-  digitalWrite(PIN_STBY, HIGH);
-  drive_one(PIN_PWM_L, PIN_IN1_L, PIN_IN2_L,
-            t->d.duty_left);
-  drive_one(PIN_PWM_R, PIN_IN1_R, PIN_IN2_R,
-            t->d.duty_right);
-  bvq_link_hil_reply(bvq_hil_in.seq, &t->d,
-                     bvq_decide_cycles);
+  bvq_settle(&bvq_st, t);
+  drive(t);
+  bvq_link_hil_reply(bvq_in.hil.seq, t, bvq_decide_cycles);
   t->tick++;
 }
 
@@ -115,46 +207,45 @@ static void hil_tick(void)
 static uint8_t hil_poll(void)
 {
   uint8_t ev;
-  while ((ev = bvq_link_poll(millis(), &bvq_hil_in))
+  while ((ev = bvq_link_poll(millis(), &bvq_in))
          != BVQ_LINK_NONE) {
     if (ev == BVQ_LINK_HIL_INPUT) {
       hil_tick();
+    } else if (ev == BVQ_LINK_GOAL) {
+      bvq_set_goal(&bvq_st, bvq_in.goal.x_mm,
+                   bvq_in.goal.y_mm);
     } else if (ev == BVQ_LINK_HIL_EXIT) {
       bvq_next_us = micros();
     } else {
       motors_off(); /* HIL entered, or host quiet */
+      if (ev == BVQ_LINK_HIL_ENTER) {
+        bvq_reset(&bvq_st, 0, 0); /* the host's start pose */
+      }
     }
   }
   return bvq_link_hil_active();
 }
 
+/* One tick; the odometry runs while the first
+ * ADC conversion does. */
 static void tick(void)
 {
   bvq_tick_t *t = &bvq_now;
-  uint16_t dr;
   uint32_t ms = millis();
 
   MARK(1);
-  t->adc_left = analogRead(PIN_SHARP_L);
-  t->adc_right = analogRead(PIN_SHARP_R);
+  adc_start(0);
+  read_encoders(t);
   t->flags = bvq_hook_flags();
-  dr = (uint16_t)(BVQ_GOAL_HEADING - bvq_heading);
-  t->bearing = bvq_hook_bearing(dr);
-  t->fault = bvq_guard_update(&bvq_guard, t->adc_left,
-                              t->adc_right);
+  bvq_sense_motion(&bvq_st, t);
+  t->adc_left = adc_wait();
+  adc_start(1);
+  t->adc_right = adc_wait();
+  bvq_sense_guard(&bvq_st, t);
+  t->bearing = bvq_hook_bearing(t->bearing);
   decide(t);
-  if (t->fault) {
-    /* a sensor stuck at a rail: never drive blind */
-    motors_off();
-  } else {
-    digitalWrite(PIN_STBY, HIGH);
-    drive_one(PIN_PWM_L, PIN_IN1_L, PIN_IN2_L,
-              t->d.duty_left);
-    drive_one(PIN_PWM_R, PIN_IN1_R, PIN_IN2_R,
-              t->d.duty_right);
-    bvq_heading = bvq_heading_step(bvq_heading,
-        t->d.duty_left, t->d.duty_right);
-  }
+  bvq_settle(&bvq_st, t);
+  drive(t);
   MARK(4);
   bvq_on_tick(t);
   bvq_link_telemetry(t, ms, bvq_decide_cycles);
@@ -177,7 +268,10 @@ void setup(void)
   TCCR1B = _BV(CS10);
   /* the ADC's first conversion takes 25 clocks, not
    * 13: spend it here, not in the first tick */
-  (void)analogRead(PIN_SHARP_L);
+  (void)analogRead(A0);
+  bvq_reset(&bvq_st, 0, 0);
+  bvq_set_goal(&bvq_st, BVQ_GOAL_X_MM, BVQ_GOAL_Y_MM);
+  encoders_on();
   Serial.begin(BVQ_TLM_BAUD);
   bvq_next_us = micros();
 }

@@ -5,9 +5,9 @@
 #include "bvq_hooks.h"
 
 __attribute__((weak)) uint16_t
-bvq_hook_bearing(uint16_t dead_reckoned)
+bvq_hook_bearing(uint16_t odometric)
 {
-  return dead_reckoned;
+  return odometric;
 }
 
 __attribute__((weak)) uint8_t bvq_hook_flags(void)

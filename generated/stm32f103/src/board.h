@@ -52,6 +52,21 @@
 #define USART1_IRQN  37u
 #define NVIC_ISER1   REG(0xE000E104u)
 
+/* Encoder mode 2 counts channel A's (TI1) edges up
+ * or down by channel B's level (TI2): TIM4 on PB6/
+ * PB7 (left), TIM2 remapped to PA15/PB3 (right). */
+#define AFIO_MAPR    REG(0x40010004u)
+#define TIM2_CR1     REG(0x40000000u)
+#define TIM2_SMCR    REG(0x40000008u)
+#define TIM2_CCMR1   REG(0x40000018u)
+#define TIM2_CNT     REG(0x40000024u)
+#define TIM2_ARR     REG(0x4000002Cu)
+#define TIM4_CR1     REG(0x40000800u)
+#define TIM4_SMCR    REG(0x40000808u)
+#define TIM4_CCMR1   REG(0x40000818u)
+#define TIM4_CNT     REG(0x40000824u)
+#define TIM4_ARR     REG(0x4000082Cu)
+
 #define SYST_CSR     REG(0xE000E010u)
 #define SYST_RVR     REG(0xE000E014u)
 #define SYST_CVR     REG(0xE000E018u)
@@ -81,6 +96,8 @@
  *   PB12/PB13     AIN1/AIN2  (left direction)
  *   PB14/PB15     BIN1/BIN2  (right direction)
  *   PB1           STBY
+ *   PB6/PB7       TIM4 CH1/CH2: left encoder A/B
+ *   PA15/PB3      TIM2 CH1/CH2: right encoder A/B
  *   PA9/PA10      USART1 TX/RX, 115200 8N1 */
 #define PIN_IN1_L 12
 #define PIN_IN2_L 13

@@ -17,9 +17,9 @@ extern "C" {
 #endif
 
 /* Bearing to the goal (65536 = 360 deg, CCW +).
- * Gets the dead-reckoned value; return it, or a
- * compass / wheel-encoder estimate instead. */
-uint16_t bvq_hook_bearing(uint16_t dead_reckoned);
+ * Gets the odometry's value; return it, or a
+ * compass / beacon estimate instead. */
+uint16_t bvq_hook_bearing(uint16_t odometric);
 
 /* Extra state bits: bit 0 (BVQ_FLAG_CONTACT) is a
  * bumper or stall switch. Default: none. */

@@ -17,13 +17,13 @@
 #include "bvq_link.h"
 #include "bvq_port_usart1.h"
 
-/* Last tick; global so a debugger finds it. */
+/* Last tick and the state between ticks; global
+ * so a debugger finds them. */
 bvq_tick_t bvq_now;
+bvq_state_t bvq_st;
 /* DWT cycles of the last decide and tick. */
 volatile uint32_t bvq_cycles_decide;
 volatile uint32_t bvq_cycles_tick;
-static bvq_guard_t bvq_guard;
-static uint16_t bvq_heading; /* dead reckoning */
 static volatile uint8_t bvq_due;
 static volatile uint32_t bvq_ms; /* since reset */
 static uint8_t bvq_div;
@@ -54,6 +54,31 @@ static void clock_72mhz(void)
   while ((RCC_CFGR & 0xCu) != 0x8u) {
   }
 #endif
+}
+
+/* Both timers count channel A's (TI1's) edges, up
+ * or down by channel B's level, over 16 bits
+ * (SMS = 2: "counting on TI1 edges only", RM0008
+ * 15.3.12): A rising while B is low counts up, as
+ * on the AVR. */
+static void encoders_on(void)
+{
+  RCC_APB1ENR |= (1u << 0) | (1u << 2); /* TIM2, TIM4 */
+  /* free PA15/PB3 (JTAG off, SWD on); TIM2 partial
+   * remap 1: CH1 on PA15, CH2 on PB3 */
+  AFIO_MAPR = (AFIO_MAPR & ~((7u << 24) | (3u << 8)))
+            | (2u << 24) | (1u << 8);
+  /* PA15, PB3, PB6, PB7 stay floating inputs */
+  TIM2_CCMR1 = TIM4_CCMR1 = 1u | (1u << 8);
+  TIM2_SMCR = TIM4_SMCR = 2u;
+  TIM2_ARR = TIM4_ARR = 0xFFFFu;
+  TIM2_CR1 = TIM4_CR1 = 1u;
+}
+
+static void read_encoders(bvq_tick_t *t)
+{
+  t->enc_left = (uint16_t)TIM4_CNT;
+  t->enc_right = (uint16_t)TIM2_CNT;
 }
 
 static void peripherals(void)
@@ -94,6 +119,7 @@ static void peripherals(void)
   /* USART1 8N1: telemetry and HIL (bvq_link) */
   bvq_port_init(BVQ_TLM_BAUD);
 
+  encoders_on();
   /* DWT cycle counter for latency */
   DEMCR |= 1u << 24;
   DWT_CYCCNT = 0;
@@ -148,32 +174,49 @@ static void motors_off(void)
   pin(PIN_STBY, 0); /* driver asleep */
 }
 
-/* Telemetry and HIL on USART1 (docs/telemetry.md). */
-static bvq_tlm_hil_input_t bvq_hil_in;
-
-/* HIL: the host's ADC codes and bearing replace
- * the robot's own; decide, drive, answer. */
-static void hil_tick(void)
+/* The duties bvq_settle chose: none on a fault
+ * or at the goal (the motors stop). */
+static void drive(const bvq_tick_t *t)
 {
-  bvq_tick_t *t = &bvq_now;
-  uint32_t t1;
+  if (t->fault || t->arrived) {
+    motors_off();
+    return;
+  }
+  pin(PIN_STBY, 1);
+  drive_one(&TIM3_CCR1, PIN_IN1_L, PIN_IN2_L, t->pwm_left);
+  drive_one(&TIM3_CCR2, PIN_IN1_R, PIN_IN2_R, t->pwm_right);
+}
 
-  t->adc_left = bvq_hil_in.adc_l;
-  t->adc_right = bvq_hil_in.adc_r;
-  t->bearing = bvq_hil_in.bearing;
-  t->flags = bvq_hil_in.flags;
-  t->fault = 0;
+/* sense, the bearing hook, decide (timed), settle */
+static void run_tick(bvq_tick_t *t)
+{
+  uint32_t t1;
+  bvq_sense(&bvq_st, t);
+  t->bearing = bvq_hook_bearing(t->bearing);
   t1 = DWT_CYCCNT;
   bvq_decide(t->adc_left, t->adc_right, t->bearing,
              t->flags, &t->d);
   bvq_cycles_decide = DWT_CYCCNT - t1;
-  pin(PIN_STBY, 1);
-  drive_one(&TIM3_CCR1, PIN_IN1_L, PIN_IN2_L,
-            t->d.duty_left);
-  drive_one(&TIM3_CCR2, PIN_IN1_R, PIN_IN2_R,
-            t->d.duty_right);
-  bvq_link_hil_reply(bvq_hil_in.seq, &t->d,
-                     bvq_cycles_decide);
+  bvq_settle(&bvq_st, t);
+  drive(t);
+}
+
+/* Telemetry and HIL on USART1 (docs/telemetry.md). */
+static bvq_link_in_t bvq_in;
+
+/* HIL: the host's ADC codes and encoder counters
+ * replace the robot's own; tick, drive, answer. */
+static void hil_tick(void)
+{
+  bvq_tick_t *t = &bvq_now;
+
+  t->adc_left = bvq_in.hil.adc_l;
+  t->adc_right = bvq_in.hil.adc_r;
+  t->enc_left = bvq_in.hil.enc_l;
+  t->enc_right = bvq_in.hil.enc_r;
+  t->flags = bvq_in.hil.flags;
+  run_tick(t);
+  bvq_link_hil_reply(bvq_in.hil.seq, t, bvq_cycles_decide);
   t->tick++;
 }
 
@@ -181,14 +224,20 @@ static void hil_tick(void)
 static uint8_t hil_poll(void)
 {
   uint8_t ev;
-  while ((ev = bvq_link_poll(bvq_ms, &bvq_hil_in))
+  while ((ev = bvq_link_poll(bvq_ms, &bvq_in))
          != BVQ_LINK_NONE) {
     if (ev == BVQ_LINK_HIL_INPUT) {
       hil_tick();
+    } else if (ev == BVQ_LINK_GOAL) {
+      bvq_set_goal(&bvq_st, bvq_in.goal.x_mm,
+                   bvq_in.goal.y_mm);
     } else if (ev == BVQ_LINK_HIL_EXIT) {
       bvq_due = 0; /* resume at the next period */
     } else {
       motors_off(); /* HIL entered, or host quiet */
+      if (ev == BVQ_LINK_HIL_ENTER) {
+        bvq_reset(&bvq_st, 0, 0); /* the host's start pose */
+      }
     }
   }
   return bvq_link_hil_active();
@@ -197,33 +246,14 @@ static uint8_t hil_poll(void)
 static void tick(void)
 {
   bvq_tick_t *t = &bvq_now;
-  uint32_t t0 = DWT_CYCCNT, t1;
-  uint16_t dr;
+  uint32_t t0 = DWT_CYCCNT;
   uint32_t ms = bvq_ms;
 
   t->adc_left = adc_read(0);
   t->adc_right = adc_read(1);
+  read_encoders(t);
   t->flags = bvq_hook_flags();
-  dr = (uint16_t)(BVQ_GOAL_HEADING - bvq_heading);
-  t->bearing = bvq_hook_bearing(dr);
-  t->fault = bvq_guard_update(&bvq_guard,
-      t->adc_left, t->adc_right);
-  t1 = DWT_CYCCNT;
-  bvq_decide(t->adc_left, t->adc_right, t->bearing,
-             t->flags, &t->d);
-  bvq_cycles_decide = DWT_CYCCNT - t1;
-  if (t->fault) {
-    /* a sensor stuck at a rail: never drive blind */
-    motors_off();
-  } else {
-    pin(PIN_STBY, 1);
-    drive_one(&TIM3_CCR1, PIN_IN1_L, PIN_IN2_L,
-              t->d.duty_left);
-    drive_one(&TIM3_CCR2, PIN_IN1_R, PIN_IN2_R,
-              t->d.duty_right);
-    bvq_heading = bvq_heading_step(bvq_heading,
-        t->d.duty_left, t->d.duty_right);
-  }
+  run_tick(t);
   bvq_cycles_tick = DWT_CYCCNT - t0;
   bvq_on_tick(t);
   bvq_link_telemetry(t, ms, bvq_cycles_decide);
@@ -247,6 +277,8 @@ int main(void)
   clock_72mhz();
   peripherals();
   motors_off();
+  bvq_reset(&bvq_st, (uint16_t)TIM4_CNT, (uint16_t)TIM2_CNT);
+  bvq_set_goal(&bvq_st, BVQ_GOAL_X_MM, BVQ_GOAL_Y_MM);
   for (;;) {
     (void)bvq_port_pump();
     if (hil_poll()) {

@@ -1,0 +1,168 @@
+"""One control tick of the board, whole, in integer Python: what ``bvq_sense``, ``bvq_decide`` and
+``bvq_settle`` in the generated C do, line for line, and in the same order.
+
+    sense:   the encoder counters (or the duties driven last tick) step the odometry; the
+             bearing and the arrival come from it; the rail guard counts; the memory stage
+             (:func:`memory_update`, if the encoder has a memory) sets its flag bit
+    decide:  :func:`bvq.pipeline.reference.decide` on the ADC codes, the bearing and the flags
+    settle:  the decision period (:func:`hold`), then the duties driven: the decision's, or 0
+             and 0 on a fault or after arrival (the motors stop); they are what the open-loop
+             odometry integrates next tick
+
+**Decision period.** With ``decision_ticks = N`` the table's choice of the tick after a reset,
+and of every N-th tick after it, is held for N ticks: on the N - 1 ticks between, the action is
+the held one and its duty is :func:`bvq.pipeline.reference.duty` on *this* tick's distances (the
+reflex acts every tick); the state reported is this tick's. The count runs on through faults
+and arrival. N = 1 decides every tick (the C has no hold code then).
+
+**Rail guard.** A code within ``adc_max >> RAIL_SHIFT`` of either rail (Mega: <= 7 or >= 1016)
+on *either* sensor counts one tick (saturating at ``FAULT_TICKS``); any tick with both sensors
+off the rails resets the count to 0; the motors are off while the count is ``FAULT_TICKS``.
+A Sharp output never sits there (0.3-3.2 V): it is a cut or shorted wire.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import NamedTuple, Sequence
+
+from bvq.pipeline import reference
+from bvq.pipeline.odometry import Odometry, OdoParams
+from bvq.pipeline.spec import Pipeline
+
+RAIL_SHIFT = 7  #: codes this close to a rail are a wiring fault
+FAULT_TICKS = 3  #: ticks in a row at a rail before the motors stop
+
+
+def at_rail(p: Pipeline, adc: int) -> bool:
+    rail = p.target.adc_max >> RAIL_SHIFT
+    return adc <= rail or adc >= p.target.adc_max - rail
+
+
+def guard_update(p: Pipeline, count: int, adc_l: int, adc_r: int) -> int:
+    """The rail guard's count after one tick (fault while it is FAULT_TICKS)."""
+    if at_rail(p, adc_l) or at_rail(p, adc_r):
+        return count + 1 if count < FAULT_TICKS else count
+    return 0
+
+
+@dataclass
+class Hold:
+    """The decision period's memory: the held action and the ticks it has left."""
+
+    action: int = 0
+    left: int = 0
+
+
+def hold(p: Pipeline, h: Hold, d: reference.Decision, bearing: int) -> reference.Decision:
+    """This tick's decision under the period: a fresh one (then held), or the held action."""
+    if h.left:
+        h.left -= 1
+        left, right = reference.duty(p, h.action, d.mm_left, d.mm_right, bearing)
+        return d._replace(action=h.action, duty_left=left, duty_right=right)
+    h.action, h.left = d.action, p.decision_ticks - 1
+    return d
+
+
+@dataclass
+class Memory:
+    """The memory stage's two counters, ticks left (0: nothing near lately)."""
+
+    left: int = 0
+    right: int = 0
+
+
+def memory_update(p: Pipeline, m: Memory, adc_l: int, adc_r: int, bearing: int) -> int:
+    """One tick of the memory stage (:func:`memory_count` on the LUT distances, then
+    :func:`memory_flag`)."""
+    memory_count(p, m, reference.adc_to_mm(p, adc_l), reference.adc_to_mm(p, adc_r))
+    return memory_flag(p, m, bearing)
+
+
+def memory_count(p: Pipeline, m: Memory, mm_l: int, mm_r: int) -> None:
+    """Per side, a reading (LUT distance) nearer than ``near_mm`` sets the counter to ``hold``,
+    else it counts down to 0 (nothing without a memory)."""
+    f = p.memory
+    if f is not None:
+        m.left = f.hold if mm_l < f.near_mm else m.left - 1 if m.left else 0
+        m.right = f.hold if mm_r < f.near_mm else m.right - 1 if m.right else 0
+
+
+def memory_flag(p: Pipeline, m: Memory, bearing: int) -> int:
+    """FLAG_BLOCKED when the goal lies on a side whose counter runs (0 < bearing < 32768: the
+    left; above 32768: the right; dead ahead and behind: neither), else 0."""
+    if p.memory is None:
+        return 0
+    blocked = (0 < bearing < 32768 and m.left) or (bearing > 32768 and m.right)
+    return reference.FLAG_BLOCKED if blocked else 0
+
+
+@dataclass
+class BoardState:
+    """Everything the board keeps from one tick to the next."""
+
+    odo: Odometry
+    guard: int = 0
+    last_l: int = 0  #: the duties driven last tick (the open-loop odometry's input)
+    last_r: int = 0
+    held: Hold = field(default_factory=Hold)
+    memory: Memory = field(default_factory=Memory)
+
+    @classmethod
+    def start(cls, params: OdoParams, goal_mm: tuple[int, int]) -> "BoardState":
+        s = cls(Odometry(params))
+        s.odo.set_goal(*goal_mm)
+        return s
+
+    def reset(self, enc_l: int, enc_r: int) -> None:
+        """``bvq_reset``: the pose to the start, the counters' baseline, everything else cleared
+        (the goal stays)."""
+        self.odo.reset(enc_l, enc_r)
+        self.guard = self.last_l = self.last_r = 0
+        self.held = Hold()
+        self.memory = Memory()
+
+
+class Sensed(NamedTuple):
+    bearing: int  #: to the goal, binary angle, from the odometry
+    fault: bool  #: the rail guard stops the motors
+    arrived: bool
+    blocked: int  #: the memory stage's flag bit (FLAG_BLOCKED or 0)
+
+
+class TickOut(NamedTuple):
+    decision: reference.Decision
+    bearing: int
+    fault: bool
+    arrived: bool
+    pose: tuple[int, int, int]  #: (x mm, y mm, heading binary angle), the board's estimate
+    driven: tuple[int, int]  #: duties the motors got: the decision's, or (0, 0)
+    memory: tuple[int, int]  #: the memory stage's counters after the tick
+
+
+def sense(p: Pipeline, s: BoardState, adc_l: int, adc_r: int, enc_l: int, enc_r: int) -> Sensed:
+    """The first half of a tick: odometry, bearing, arrival, guard, memory."""
+    bearing, arrived = s.odo.sense(s.last_l, s.last_r) if s.odo.p.open_loop else s.odo.sense(enc_l, enc_r)
+    s.guard = guard_update(p, s.guard, adc_l, adc_r)
+    blocked = memory_update(p, s.memory, adc_l, adc_r, bearing)
+    return Sensed(bearing, s.guard >= FAULT_TICKS, arrived, blocked)
+
+
+def settle(p: Pipeline, s: BoardState, d: reference.Decision, sensed: Sensed) -> tuple[reference.Decision, tuple[int, int]]:
+    """The second half: the decision under the period, and the duties the motors get
+    (remembered for the next open-loop step)."""
+    d = hold(p, s.held, d, sensed.bearing)
+    driven = (0, 0) if sensed.fault or sensed.arrived else (d.duty_left, d.duty_right)
+    s.last_l, s.last_r = driven
+    return d, driven
+
+
+def tick(p: Pipeline, q: Sequence[Sequence], s: BoardState, adc_l: int, adc_r: int, enc_l: int, enc_r: int,
+         flags: int) -> TickOut:
+    """One whole tick, as the firmware runs it (the bearing hook left at its default)."""
+    sensed = sense(p, s, adc_l, adc_r, enc_l, enc_r)
+    d = reference.decide(p, q, adc_l, adc_r, sensed.bearing, (flags & ~reference.FLAG_BLOCKED) | sensed.blocked)
+    d, driven = settle(p, s, d, sensed)
+    return TickOut(d, sensed.bearing, sensed.fault, sensed.arrived, s.odo.pose_mm, driven,
+                   (s.memory.left, s.memory.right))
+

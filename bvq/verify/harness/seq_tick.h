@@ -1,0 +1,57 @@
+/*
+ * seq_tick.h -- one record of a tick sequence (bvq/verify/sequences.py), shared
+ * by the harnesses: op 0 runs a tick on (adc_l, adc_r, enc_l, enc_r, flags),
+ * op 1 resets the board state with the counters (c, d), op 2 sets the goal
+ * (a, b). A tick's 22 output bytes go out through the harness's OUT16 and
+ * OUT8, in sequences.RECORD_OUT's order; SEQ_MARK brackets the timed part.
+ */
+#ifndef SEQ_TICK_H
+#define SEQ_TICK_H
+
+#include "bvq_policy.h"
+
+#ifndef SEQ_MARK
+#define SEQ_MARK(x) ((void)0)
+#endif
+
+static bvq_state_t st;
+
+static void seq_tick(uint8_t op, uint16_t a, uint16_t b, uint16_t c,
+                     uint16_t d, uint8_t f)
+{
+  bvq_tick_t t;
+  if (op == 1) {
+    bvq_reset(&st, c, d);
+    return;
+  }
+  if (op == 2) {
+    bvq_set_goal(&st, (int16_t)a, (int16_t)b);
+    return;
+  }
+  t.adc_left = a;
+  t.adc_right = b;
+  t.enc_left = c;
+  t.enc_right = d;
+  t.flags = f;
+  SEQ_MARK(2);
+  bvq_sense(&st, &t);
+  bvq_decide(t.adc_left, t.adc_right, t.bearing, t.flags, &t.d);
+  bvq_settle(&st, &t);
+  SEQ_MARK(3);
+  OUT16(t.bearing);
+  OUT16((uint16_t)t.x_mm);
+  OUT16((uint16_t)t.y_mm);
+  OUT16(t.heading);
+  OUT16(t.d.mm_left);
+  OUT16(t.d.mm_right);
+  OUT16(t.d.state);
+  OUT8(t.d.action);
+  OUT16((uint16_t)t.pwm_left);
+  OUT16((uint16_t)t.pwm_right);
+  OUT8(t.fault);
+  OUT8(t.arrived);
+  OUT8(t.mem_left);
+  OUT8(t.mem_right);
+}
+
+#endif /* SEQ_TICK_H */

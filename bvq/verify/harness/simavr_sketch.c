@@ -1,0 +1,192 @@
+/*
+ * simavr_sketch.c -- run a built sketch in libsimavr: Sharp voltages on ADC0/ADC1, wheel-encoder
+ * edges on the encoder pins, and after every tick a snapshot of the sketch's state.
+ *
+ * simavr_sketch MCU ELF STEPS OUT NOW_ADDR NOW_SIZE ENC L R ADDR...
+ *   ENC: 0 no encoders, 1 single channel, 2 quadrature. L and R: five arguments each, the
+ *   port letter and bit of channel A, the port letter and bit of channel B, and A's interrupt
+ *   vector number (anything when ENC is 0).
+ *   STEPS: u16 mv_left, u16 mv_right, u16 ticks, i16 edges_left, i16 edges_right, repeated.
+ *   The voltages sit on the ADC for that many ticks; after each tick (GPIOR0 = 4) each wheel
+ *   gets |edges| edges of channel A, 1500 cycles apart, in the direction of the sign (channel B
+ *   set first so that the sketch's "A == B is backwards" reads it so).
+ *   After every tick OUT gets: NOW_SIZE bytes of data memory at NOW_ADDR, one byte per ADDR,
+ *   u32 cycles of the tick (marks 1 -> 4), u32 of decide (2 -> 3), u16 mv_left, u16 mv_right,
+ *   u32 the most cycles one encoder interrupt took in the tick (from its vector to the end of
+ *   its reti; the hardware's own entry, 4-5 cycles, comes before), u16 how many it served.
+ * Exit 0, or 3 with a message on stderr.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <simavr/sim_avr.h>
+#include <simavr/avr_adc.h>
+#include <simavr/avr_ioport.h>
+
+#define GPIOR0_ADDR 0x3E
+#define EDGE_GAP 1500u
+#define FIRST_EDGE 5000u
+
+static avr_t *avr;
+static FILE *out;
+static avr_cycle_count_t mark[5];
+static int ticks_done;
+static unsigned now_addr, now_size, n_regs, regs[32];
+static uint16_t mv[2];
+static int enc_mode;
+
+typedef struct {
+  avr_irq_t *a, *b;
+  unsigned vec;
+  int level;      /* channel A now */
+  int todo;       /* edges still to make this tick, signed */
+} wheel_t;
+
+static wheel_t wheel[2];
+static int16_t edges[2];
+static uint32_t isr_max;
+static uint16_t isr_n;
+static avr_cycle_count_t isr_at;
+static int in_isr;
+
+static void fail(const char *why)
+{
+  fprintf(stderr, "simavr_sketch: %s\n", why);
+  exit(3);
+}
+
+#include "simavr_load.h"
+
+static void put(const void *p, size_t n)
+{
+  fwrite(p, 1, n, out);
+}
+
+static avr_cycle_count_t edge(struct avr_t *a, avr_cycle_count_t when, void *param)
+{
+  wheel_t *w = (wheel_t *)param;
+  int fwd = w->todo > 0;
+  (void)a;
+  w->level = !w->level;
+  if (enc_mode == 2)
+    avr_raise_irq(w->b, fwd ? !w->level : w->level);
+  avr_raise_irq(w->a, w->level);
+  w->todo += fwd ? -1 : 1;
+  return w->todo ? when + EDGE_GAP : 0;
+}
+
+static void snapshot(void)
+{
+  unsigned i;
+  uint32_t t = (uint32_t)(mark[4] - mark[1]), d = (uint32_t)(mark[3] - mark[2]);
+  put(avr->data + now_addr, now_size);
+  for (i = 0; i < n_regs; i++)
+    fputc(avr->data[regs[i]], out);
+  put(&t, 4);
+  put(&d, 4);
+  put(&mv[0], 2);
+  put(&mv[1], 2);
+  put(&isr_max, 4);
+  put(&isr_n, 2);
+  isr_max = 0;
+  isr_n = 0;
+}
+
+static void wr_gpior0(struct avr_t *a, avr_io_addr_t addr, uint8_t v, void *p)
+{
+  int k;
+  (void)addr; (void)p;
+  a->data[GPIOR0_ADDR] = v;
+  if (v < 1 || v > 4)
+    return;
+  mark[v] = a->cycle;
+  if (v != 4)
+    return;
+  snapshot();
+  ticks_done++;
+  for (k = 0; k < 2 && enc_mode; k++) {
+    wheel[k].todo = edges[k];
+    if (edges[k])
+      avr_cycle_timer_register(a, FIRST_EDGE + (avr_cycle_count_t)k * (EDGE_GAP / 2), edge, &wheel[k]);
+  }
+}
+
+/* one instruction; an encoder interrupt is timed from its vector to its reti */
+static int step(void)
+{
+  int was = avr->sreg[S_I];
+  int s = avr_run(avr);
+  if (was && !avr->sreg[S_I] && (avr->pc == wheel[0].vec * 4 || avr->pc == wheel[1].vec * 4)) {
+    in_isr = 1;
+    isr_at = avr->cycle;
+  } else if (in_isr && avr->sreg[S_I]) {
+    uint32_t c = (uint32_t)(avr->cycle - isr_at);
+    in_isr = 0;
+    isr_n++;
+    if (c > isr_max)
+      isr_max = c;
+  }
+  return s == cpu_Done || s == cpu_Crashed;
+}
+
+static void wheels(char **arg)
+{
+  int k;
+  for (k = 0; k < 2; k++, arg += 5) {
+    wheel[k].a = avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ(arg[0][0]), atoi(arg[1]));
+    wheel[k].b = avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ(arg[2][0]), atoi(arg[3]));
+    wheel[k].vec = (unsigned)atoi(arg[4]);
+    if (enc_mode && !wheel[k].a)
+      fail("no such encoder pin");
+    if (enc_mode) {
+      avr_raise_irq(wheel[k].a, 0);
+      if (enc_mode == 2)
+        avr_raise_irq(wheel[k].b, 0);
+    }
+  }
+}
+
+int main(int argc, char **argv)
+{
+  unsigned char st[10];
+  int i;
+  avr_irq_t *adc0, *adc1;
+  FILE *in;
+  if (argc < 18)
+    fail("usage: MCU ELF STEPS OUT NOW_ADDR NOW_SIZE ENC L(5) R(5) ADDR...");
+  avr = load_avr(argv[2], argv[1]);
+  in = fopen(argv[3], "rb");
+  out = fopen(argv[4], "wb");
+  if (!in || !out)
+    fail("cannot open files");
+  now_addr = (unsigned)strtoul(argv[5], NULL, 0);
+  now_size = (unsigned)strtoul(argv[6], NULL, 0);
+  enc_mode = atoi(argv[7]);
+  wheels(argv + 8);
+  for (i = 18; i < argc && n_regs < 32; i++)
+    regs[n_regs++] = (unsigned)strtoul(argv[i], NULL, 0);
+  avr_register_io_write(avr, GPIOR0_ADDR, wr_gpior0, NULL);
+  adc0 = avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0);
+  adc1 = avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC1);
+  while (fread(st, 1, 10, in) == 10) {
+    int want = ticks_done + (st[4] | st[5] << 8);
+    avr_cycle_count_t limit;
+    mv[0] = (uint16_t)(st[0] | st[1] << 8);
+    mv[1] = (uint16_t)(st[2] | st[3] << 8);
+    edges[0] = (int16_t)(st[6] | st[7] << 8);
+    edges[1] = (int16_t)(st[8] | st[9] << 8);
+    avr_raise_irq(adc0, mv[0]);
+    avr_raise_irq(adc1, mv[1]);
+    /* 50 Hz: a tick is 320,000 cycles; allow three */
+    limit = avr->cycle + (avr_cycle_count_t)(want - ticks_done + 2) * 960000u;
+    while (ticks_done < want) {
+      if (step())
+        fail("firmware stopped");
+      if (avr->cycle > limit)
+        fail("no tick within three periods");
+    }
+  }
+  fclose(out);
+  return 0;
+}

@@ -1,0 +1,147 @@
+"""The board's whole tick against its twin: random tick sequences through ``bvq_sense``,
+``bvq_decide`` and ``bvq_settle`` in C and through :mod:`bvq.pipeline.tick` in Python.
+
+A sequence is a run of episodes. Each starts with ``bvq_reset`` at random counter baselines and
+``bvq_set_goal`` somewhere near (so the closest-approach arrival fires) or far, with int16
+extremes now and then; then ticks whose encoder counters move at a per-segment random speed
+(beyond the clamp too, and across the uint16 wrap), whose ADC codes are random with stretches at
+the rails (so the guard trips and clears), stretches all near or all far (so the memory's
+counters run down to 0 and restart: every value of both), and whose flags are any byte. Every
+output field of every tick must match: bearing, pose, mm, state, action, driven duties, fault,
+arrival, memory counters.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from bvq.codegen.core import near_code
+from bvq.pipeline import tick as tk
+from bvq.pipeline.odometry import OdoParams
+from bvq.pipeline.spec import Pipeline
+from bvq.verify import tools
+from bvq.verify.rows import Row
+
+RECORD_IN = np.dtype([("op", "u1"), ("a", "<u2"), ("b", "<u2"), ("c", "<u2"), ("d", "<u2"), ("f", "u1")])
+RECORD_OUT = np.dtype([("bearing", "<u2"), ("x", "<i2"), ("y", "<i2"), ("heading", "<u2"), ("mm_l", "<u2"),
+                       ("mm_r", "<u2"), ("state", "<u2"), ("action", "u1"), ("pwm_l", "<i2"), ("pwm_r", "<i2"),
+                       ("fault", "u1"), ("arrived", "u1"), ("mem_l", "u1"), ("mem_r", "u1")])
+OP_TICK, OP_RESET, OP_GOAL = 0, 1, 2
+
+
+def _episode(p: Pipeline, odo: OdoParams, rng: np.random.Generator, n: int, near: int) -> list[tuple]:
+    """One episode; ``near``: the least ADC code the memory reads as near."""
+    top = p.target.adc_max
+    rail = top >> tk.RAIL_SHIFT
+    base = rng.integers(0, 65536, 2)
+    out = [(OP_RESET, 0, 0, int(base[0]), int(base[1]), 0)]
+    g = rng.integers(-2 * odo.zone_mm - 50, 2 * odo.zone_mm + 50, 2) if rng.random() < 0.8 else \
+        rng.choice([-32768, -32767, -20000, 0, 20000, 32767], 2)
+    out.append((OP_GOAL, int(g[0]) & 0xFFFF, int(g[1]) & 0xFFFF, 0, 0, 0))
+    cl, cr = int(base[0]), int(base[1])
+    i = 0
+    while i < n:
+        seg = int(rng.integers(5, 60))
+        speed = rng.integers(-odo.dmax - 8, odo.dmax + 9, 2) if rng.random() < 0.9 else \
+            rng.integers(-30000, 30000, 2)
+        regime = rng.random()
+        for _ in range(min(seg, n - i)):
+            jit = rng.integers(-2, 3, 2)
+            cl, cr = (cl + int(speed[0] + jit[0])) & 0xFFFF, (cr + int(speed[1] + jit[1])) & 0xFFFF
+            if regime < 0.1:  # at a rail
+                adc = rng.choice([0, rail, rail + 1, top - rail - 1, top - rail, top, top // 2], 2)
+            elif regime < 0.35:  # far on both sides: the memory runs down
+                adc = rng.integers(rail + 1, max(rail + 2, near), 2)
+            elif regime < 0.45:  # near on one side, or both, around the threshold
+                adc = rng.integers(max(0, near - 3), min(top, near + 3) + 1, 2)
+            else:
+                adc = rng.integers(0, top + 1, 2)
+            out.append((OP_TICK, int(adc[0]), int(adc[1]), cl, cr, int(rng.integers(0, 256))))
+            i += 1
+    return out
+
+
+def random_sequence(p: Pipeline, odo: OdoParams, n_ticks: int, seed: int, near: int | None = None) -> np.ndarray:
+    """About ``n_ticks`` ticks in episodes of 20-400 ticks."""
+    rng = np.random.default_rng(seed)
+    recs: list[tuple] = []
+    ticks = 0
+    while ticks < n_ticks:
+        n = int(rng.integers(20, 401))
+        recs += _episode(p, odo, rng, n, p.target.adc_max // 2 if near is None else near)
+        ticks += n
+    return np.array(recs, dtype=RECORD_IN)
+
+
+def reference(p: Pipeline, q8, odo: OdoParams, goal: tuple[int, int], seq: np.ndarray) -> np.ndarray:
+    """What :mod:`bvq.pipeline.tick` gives for every tick of ``seq`` (the harness starts from
+    ``bvq_reset(0, 0)`` and the export's goal, as the board does at power-up)."""
+    s = tk.BoardState.start(odo, goal)
+    rows = []
+    for op, a, b, c, d, f in seq.tolist():
+        if op == OP_RESET:
+            s.reset(c, d)
+        elif op == OP_GOAL:
+            s.odo.set_goal(a - 0x10000 if a >= 0x8000 else a, b - 0x10000 if b >= 0x8000 else b)
+        else:
+            o = tk.tick(p, q8, s, a, b, c, d, f)
+            x, y, h = o.pose
+            dd = o.decision
+            rows.append((o.bearing, x, y, h, dd.mm_left, dd.mm_right, dd.state, dd.action, o.driven[0], o.driven[1],
+                         int(o.fault), int(o.arrived), *o.memory))
+    return np.array(rows, dtype=RECORD_OUT)
+
+
+def sequence_file(seq: np.ndarray) -> bytes:
+    return b"S" + np.uint32(len(seq)).tobytes() + seq.tobytes()
+
+
+def mismatches(want: np.ndarray, got: np.ndarray) -> tuple[int, int | None]:
+    """(ticks whose outputs differ in any field, index of the first), or everything if the lengths differ."""
+    if len(want) != len(got):
+        return len(want), 0
+    bad = np.zeros(len(want), dtype=bool)
+    for name in RECORD_OUT.names:
+        bad |= want[name] != got[name]
+    n = int(bad.sum())
+    return n, (int(np.argmax(bad)) if n else None)
+
+
+class SeqContext:
+    """One pipeline, table and odometry: the reference's answers for any sequence."""
+
+    def __init__(self, p: Pipeline, q8, odo: OdoParams, goal: tuple[int, int], robot_name: str):
+        self.p, self.q8, self.odo, self.goal, self.robot_name = p, q8, odo, goal, robot_name
+        #: the least ADC code the memory reads as near (the sequences dwell on either side of it)
+        self.near = near_code(p, p.memory.near_mm) if p.memory else p.target.adc_max // 2
+
+    def sequence(self, n_ticks: int, seed: int) -> np.ndarray:
+        return random_sequence(self.p, self.odo, n_ticks, seed, self.near)
+
+    def expected(self, seq: np.ndarray) -> np.ndarray:
+        return reference(self.p, self.q8, self.odo, self.goal, seq)
+
+
+def row(ctx: SeqContext, want: np.ndarray, got: np.ndarray, check: str, target: str) -> Row:
+    bad, first = mismatches(want, got)
+    note = (f"{len(want):,} ticks ({int(want['arrived'].sum()):,} arrived, {int(want['fault'].sum()):,} in fault), "
+            f"{'open-loop' if ctx.odo.open_loop else 'encoder'} odometry")
+    if ctx.p.memory:
+        n = ctx.p.memory.hold + 1
+        note += (f"; memory counters: {len(np.unique(want['mem_l']))} and {len(np.unique(want['mem_r']))} "
+                 f"of {n} values")
+    if bad:
+        note += f"; first mismatch at tick {first}"
+    return Row(check, f"{target} ({ctx.p.target.adc_bits}-bit)", len(want), bad, "ok" if bad == 0 else "FAIL", note)
+
+
+def check_host(ctx: SeqContext, exe: Path, work: Path, n_ticks: int, seed: int) -> Row:
+    """``n_ticks`` random ticks through the host-gcc build of the core."""
+    seq = ctx.sequence(n_ticks, seed)
+    want = ctx.expected(seq)
+    (work / "seq.in").write_bytes(sequence_file(seq))
+    tools.run([exe, work / "seq.in", work / "seq.out"], what="host tick harness")
+    got = np.fromfile(work / "seq.out", dtype=RECORD_OUT)
+    return row(ctx, want, got, "host gcc, tick sequences", ctx.p.target.name)

@@ -1,0 +1,191 @@
+"""An exported AVR sketch, built and run in simavr (``harness/simavr_sketch.c``), checked tick by
+tick against the board's twin, :mod:`bvq.pipeline.tick`.
+
+The run puts Sharp voltages on ADC0/ADC1 and real edges on the encoder pins (channel A on its
+external-interrupt pin, channel B set first for the direction) between ticks, lets the sketch
+run its own 50 Hz loop, and after every tick reads the sketch's ``bvq_now`` and the timer and
+port registers. A tick passes when (1) the counters the sketch read are the edges it was sent
+(the interrupt counted every one, in the right direction), (2) the twin, fed the ADC codes,
+counters and flags the sketch read, gives the same pose, bearing, arrival, fault, decision and
+driven duties, and (3) the OCRnx compare registers, COM bits and direction pins drive exactly
+those duties (nothing at all on a fault or after arrival). GPIOR0 marks give the cycles of
+``bvq_decide()`` and of the whole tick; the harness also times each encoder interrupt from its
+edge to the end of its ``reti``.
+"""
+
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import NamedTuple, Sequence
+
+from bvq.boards import DEFAULT_BOARD, all_boards, get_board
+from bvq.boards.avr import ArduinoAvrBoard, MotorPins
+from bvq.codegen.export import ExportOptions, export
+from bvq.errors import BvqError
+from bvq.pipeline import policy as pf
+from bvq.pipeline import sharp
+from bvq.pipeline import tick as tk
+from bvq.pipeline.quantize import quantize
+from bvq.robot import DEFAULT as DEFAULT_ROBOT
+from bvq.robot import RobotProfile
+from bvq.robot.profile import odo_params
+from bvq.verify import firmware, tools
+
+#: bvq_tick_t on AVR: packed, 40 bytes
+TICK_FMT = "<IHHHHHhhHBBBBBHHHBhhhh"
+ENC_MODES = {"none": 0, "single": 1, "quadrature": 2}
+
+
+def sharp_mv(cm: float) -> int:
+    return int(round(sharp.voltage(cm) * 1000))
+
+
+class Step(NamedTuple):
+    mv_l: int  #: Sharp output on ADC0 (or a raw fault voltage)
+    mv_r: int
+    ticks: int
+    edges_l: int  #: encoder edges sent after each of these ticks (sign: direction)
+    edges_r: int
+
+
+#: the default run: situations at the sensors while the wheels turn, both rails (the guard
+#: stops the motors), then a drive to a goal 300 mm ahead until the robot arrives and stops
+SCENARIO: tuple[Step, ...] = tuple(
+    [Step(sharp_mv(l), sharp_mv(r), 3, el, er) for (l, r), (el, er) in zip(
+        ((80, 80), (45, 30), (25, 60), (12, 14), (35, 8), (18, 18), (50, 9)),
+        ((20, 20), (12, 25), (25, 9), (-15, -15), (30, -30), (0, 4), (40, 40)))]
+    + [Step(0, sharp_mv(30), tk.FAULT_TICKS + 1, 5, 5), Step(sharp_mv(30), sharp_mv(30), 2, 10, 10),
+       Step(5000, sharp_mv(40), tk.FAULT_TICKS + 1, 0, 0), Step(sharp_mv(70), sharp_mv(70), 30, 40, 41)]
+)
+#: the goal of the run: near enough to arrive within the scenario
+GOAL_MM = (300, 40)
+
+
+@dataclass
+class TickResult:
+    mv: tuple[int, int]
+    adc: tuple[int, int]
+    enc: tuple[int, int]
+    bearing: int
+    fault: int
+    arrived: int
+    decision: tuple
+    driven: tuple[int, int]
+    enc_ok: bool  #: the sketch counted every edge it was sent
+    twin_ok: bool  #: pose, bearing, arrival, fault, decision and duties are the twin's
+    pins_ok: bool  #: the registers drive those duties
+    tick_cycles: int
+    decide_cycles: int  #: simavr's exact count, mark 2 to mark 3
+    board_cycles: int  #: the sketch's timer count around the same marks
+    isr_cycles: int  #: the longest encoder interrupt of the tick, vector to reti (0: none)
+    isr_count: int
+
+    @property
+    def ok(self) -> bool:
+        return self.enc_ok and self.twin_ok and self.pins_ok
+
+
+def sketch_boards() -> tuple[ArduinoAvrBoard, ...]:
+    """The boards :func:`run_sketch` can run: Arduino AVR boards with a simavr core."""
+    return tuple(b for b in all_boards() if isinstance(b, ArduinoAvrBoard) and b.emulator and b.emulator.kind == "simavr")
+
+
+def run_sketch(policy: pf.Policy, work: Path, pins: MotorPins | None = None, scenario: Sequence[Step] = SCENARIO,
+               robot: RobotProfile = DEFAULT_ROBOT, board: str = DEFAULT_BOARD) -> tuple[list[TickResult], Path]:
+    """Export, build and run an AVR sketch in simavr; check every tick (see the module docstring)."""
+    b = get_board(board)
+    if b not in sketch_boards():
+        raise BvqError(f"{board}: not an Arduino AVR board that simavr runs")
+    robot = replace(robot, board=replace(robot.board, name=board),
+                    goal=replace(robot.goal, x_mm=float(GOAL_MM[0]), y_mm=float(GOAL_MM[1])))
+    pins = pins or b.default_pins
+    opts = ExportOptions(name="bvq_sim", robot=robot, pins={**vars(pins)})
+    out = work / f"{board}-export"
+    export(policy, board, out, opts, force=True)
+    elf = firmware.build(b, out, opts.name, work / f"{board}-build")
+    raw, now_size, regs = _simulate(b, opts, elf, work, scenario, pins)
+    return _check(policy, b, robot, pins, scenario, raw, now_size, regs), elf
+
+
+def _simulate(b: ArduinoAvrBoard, opts: ExportOptions, elf: Path, work: Path, scenario, pins):
+    exe = tools.build_simavr_sketch(work / "simavr_sketch")
+    base = b.mcu.ram_base
+    now_addr, now_size = firmware.symbol(elf, "bvq_now")
+    if now_size != struct.calcsize(TICK_FMT):
+        raise BvqError(f"bvq_now is {now_size} bytes, expected {struct.calcsize(TICK_FMT)}")
+    regs_l, regs_r = b.pwm_registers(pins.pwm_left), b.pwm_registers(pins.pwm_right)
+    addrs = [regs_l["tccra"], regs_l["ocr"], regs_l["port"], regs_r["tccra"], regs_r["ocr"], regs_r["port"]]
+    addrs += [b.port_bit(x)[0] for x in pins.direction]
+    cyc_addr, cyc_size = firmware.symbol(elf, "bvq_decide_cycles")
+    if cyc_size != 2:
+        raise BvqError(f"bvq_decide_cycles is {cyc_size} bytes, expected 2")
+    addrs += [cyc_addr - base, cyc_addr - base + 1]
+    kind = opts.robot.encoders.kind
+    enc = b.encoder_pins(opts.board_options(b))
+    wheels = []
+    for a, bb in (("enc_left_a", "enc_left_b"), ("enc_right_a", "enc_right_b")):
+        pa, pb = b.pins[getattr(enc, a)], b.pins[getattr(enc, bb)]
+        wheels += [pa[0], str(pa[1]), pb[0], str(pb[1]), str(b.interrupts[getattr(enc, a)] + 1)]
+    (work / "steps.bin").write_bytes(b"".join(struct.pack("<HHHhh", *s) for s in scenario))
+    tools.run([exe, b.emulator.mcu, elf, work / "steps.bin", work / "ticks.bin", hex(now_addr - base), str(now_size),
+               str(ENC_MODES[kind]), *wheels, *map(hex, addrs)], what="simavr sketch run", timeout=600)
+    return (work / "ticks.bin").read_bytes(), now_size, addrs
+
+
+def _pins_drive(b: ArduinoAvrBoard, pins: MotorPins, regs: bytes, driven: tuple[int, int]) -> bool:
+    def eff(tccra, ocr, port, r):
+        if tccra & (1 << r["com_bit"]):
+            return ocr
+        return 255 if port & (1 << r["bit"]) else 0
+
+    rl, rr = b.pwm_registers(pins.pwm_left), b.pwm_registers(pins.pwm_right)
+    pwm = (eff(regs[0], regs[1], regs[2], rl), eff(regs[3], regs[4], regs[5], rr))
+    bits = [bool(regs[6 + k] & (1 << b.port_bit(x)[1])) for k, x in enumerate(pins.direction)]
+    if driven == (0, 0) and not any(bits[:4]):
+        return pwm == (0, 0)  # motors off: fault or arrival
+    return pwm == (abs(driven[0]), abs(driven[1])) and bits[0] == (driven[0] >= 0) and bits[1] == (driven[0] < 0) \
+        and bits[2] == (driven[1] >= 0) and bits[3] == (driven[1] < 0) and (len(bits) < 5 or bits[4])
+
+
+def _check(policy, b, robot, pins, scenario, raw: bytes, now_size: int, addrs) -> list[TickResult]:
+    p = policy.pipeline(b.target)
+    q8 = quantize(policy.q).q8
+    state = tk.BoardState.start(odo_params(robot, p.target.pwm_max), GOAL_MM)
+    edges = [e for s in scenario for e in [(s.edges_l, s.edges_r)] * s.ticks]
+    count, dirs = [0, 0], [1, 1]
+    rec = now_size + len(addrs) + 18
+    results = []
+    for k, i in enumerate(range(0, len(raw) - rec + 1, rec)):
+        now = struct.unpack(TICK_FMT, raw[i : i + now_size])
+        regs = raw[i + now_size : i + now_size + len(addrs)]
+        tick_cyc, dec_cyc, mv_l, mv_r, isr_max, isr_n = struct.unpack("<IIHHIH", raw[i + now_size + len(addrs): i + rec])
+        _, adc_l, adc_r, enc_l, enc_r, bearing, x, y, head, flags, fault, arrived, mem_l, mem_r, *rest = now
+        dec, driven = tuple(rest[:6]), tuple(rest[6:])
+        o = tk.tick(p, q8, state, adc_l, adc_r, enc_l, enc_r, flags)
+        twin = (o.bearing, *o.pose, int(o.fault), int(o.arrived), o.memory, tuple(o.decision), o.driven)
+        mine = (bearing, x, y, head, fault, arrived, (mem_l, mem_r), dec, driven)
+        results.append(TickResult((mv_l, mv_r), (adc_l, adc_r), (enc_l, enc_r), bearing, fault, arrived, dec, driven,
+                                  (enc_l, enc_r) == tuple(c & 0xFFFF for c in count), twin == mine,
+                                  _pins_drive(b, pins, regs, driven), tick_cyc, dec_cyc, regs[-2] | regs[-1] << 8,
+                                  isr_max, isr_n))
+        _count_edges(robot, count, dirs, driven if not (fault or arrived) else None,
+                     edges[k] if k < len(edges) else (0, 0))
+    if not results:
+        raise BvqError("the sketch ran no tick in simavr")
+    return results
+
+
+def _count_edges(robot: RobotProfile, count: list[int], dirs: list[int], driven, edges) -> None:
+    """What the counters must read next tick: quadrature counts the edges' own direction, a
+    single channel the sign of the duty last driven (``driven`` None: the motors were stopped,
+    the sketch keeps the direction it had)."""
+    for w in (0, 1):
+        if robot.encoders.kind == "quadrature":
+            count[w] += edges[w]
+        elif robot.encoders.kind == "single":
+            if driven is not None:
+                dirs[w] = -1 if driven[w] < 0 else 1
+            count[w] += abs(edges[w]) * dirs[w]
+
