@@ -10,8 +10,9 @@ from bvq.verify.expected import Shortcut, random_vectors, self_check
 from test_codegen import REFLEX_PATHS, VARIANTS, random_policy
 from toolchain import require, require_file
 
+#: sampled sizes; the full ones (every 10-bit input, 10^6 ticks) are test_full_verify_path_paper_policy's
 SMALL = bitexact.Sizes(full_grid_10bit=False, random_host=20_000, random_emulated=2_000, self_check=2_000,
-                       atan2_stride=257)  # one dx column in 257: the whole domain is test_full_verify_path_paper_policy
+                       ticks_host=30_000, ticks_emulated=2_000, atan2_stride=257)
 #: one board per distinct pipeline (ADC, PWM), from the registry
 PIPELINES = [boards[0].name for _, boards in bitexact.pipeline_groups()]
 #: one board per distinct (compiler, emulator), from the registry
