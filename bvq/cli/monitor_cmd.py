@@ -38,7 +38,7 @@ def command(port, baud, csv_path, duration, max_frames, policy_path, action_set,
         from bvq.telemetry.replay import plot_timeline
 
         out = str(Path(replay).with_suffix(".png")) if output is None else output
-        atomic.check_outputs({"-o": out}, {"--replay": replay})
+        atomic.check_outputs({"-o": out}, {"--replay": replay, "--policy": policy_path})
         atomic.check_suffix("-o", out, ".png")
         n = plot_timeline(replay, out, names)
         click.echo(f"monitor: plotted {n} frames from {replay} to {out}")
@@ -49,7 +49,7 @@ def command(port, baud, csv_path, duration, max_frames, policy_path, action_set,
         raise BvqError("-o is the PNG of --replay; a live run logs with --csv")
     if duration is not None and not (math.isfinite(duration) and duration > 0):
         raise BvqError(f"--duration {duration}: give a positive number of seconds")
-    atomic.check_outputs({"--csv": csv_path, "--screenshot": screenshot})
+    atomic.check_outputs({"--csv": csv_path, "--screenshot": screenshot}, {"--policy": policy_path})
     from bvq.telemetry.monitor import SCREEN_FORMATS, watch
 
     if screenshot and Path(screenshot).suffix.lower() not in SCREEN_FORMATS:
