@@ -9,9 +9,11 @@ import click
 
 from bvq.errors import BvqError
 from bvq.experiments import MAX_JOBS
+from bvq.experiments.registry import LABELS
 from bvq.learn.layouts import EVAL_STRIDE
 
-ALL_CONTROLLERS = ("classical_bv", "qbv_int8", "wall_follow", "potential_fields", "dwa", "astar")
+#: every registered controller but the float table: energy is measured on what a robot runs (int8)
+ALL_CONTROLLERS = tuple(n for n in LABELS if n != "qbv_float")
 SCENARIOS = ("static", "dynamic", "noisy")
 
 
