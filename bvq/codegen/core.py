@@ -46,7 +46,7 @@ def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str,
                 "kind": f.kind,
                 "size": f.size,
                 "edges": list(f.edges),
-                "bits": f.sectors.bit_length() - 1 if f.kind == "bearing" else 0,
+                "bits": f.sectors.bit_length() - 1 if f.is_bearing else 0,
             }
         )
     # each row records how to read it back: q ~= q8 / scale + offset (per-state quantization)

@@ -29,7 +29,7 @@ class QBV(Controller):
         self.quantized = quantized
         self.q = [list(r) for r in (quantize(q).q8 if quantized else q)]
         self.name = name + (" (int8)" if quantized else "")
-        if any(f.kind == "contact" for f in pipeline.encoder.features):
+        if pipeline.encoder.reads_contact:
             self.knows = "two IR ranges + goal bearing + contact flag"
         self._pwm = float(pipeline.target.pwm_max)
         self._held = Hold()

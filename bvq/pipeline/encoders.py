@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from bvq.errors import BvqError
 
 FEATURE_KINDS = ("dmin", "dleft", "dright", "bearing", "contact", "side", "memory")
+DISTANCE_KINDS = ("dmin", "dleft", "dright")  #: the kinds that bin a distance by ``edges``
 
 
 @dataclass(frozen=True)
@@ -32,10 +33,18 @@ class Feature:
     hold: int = 0
 
     @property
+    def is_distance(self) -> bool:
+        return self.kind in DISTANCE_KINDS
+
+    @property
+    def is_bearing(self) -> bool:
+        return self.kind == "bearing"
+
+    @property
     def size(self) -> int:
-        if self.kind in ("dmin", "dleft", "dright"):
+        if self.is_distance:
             return len(self.edges) + 1
-        if self.kind == "bearing":
+        if self.is_bearing:
             return self.sectors
         return 2
 
@@ -45,6 +54,11 @@ class Encoder:
     name: str
     features: tuple[Feature, ...]
     doc: str
+
+    @property
+    def reads_contact(self) -> bool:
+        """Whether a state digit is the contact flag (bumper or stall), which the host can set."""
+        return any(f.kind == "contact" for f in self.features)
 
     @property
     def n_states(self) -> int:
@@ -106,7 +120,7 @@ def validate(encoder: Encoder) -> None:
     for f in encoder.features:
         if f.kind not in FEATURE_KINDS:
             raise BvqError(f"encoder {encoder.name!r}: unknown feature kind {f.kind!r}")
-        if f.kind == "bearing" and (f.sectors < 2 or f.sectors > 256 or f.sectors & (f.sectors - 1)):
+        if f.is_bearing and (f.sectors < 2 or f.sectors > 256 or f.sectors & (f.sectors - 1)):
             raise BvqError(f"encoder {encoder.name!r}: bearing sectors must be a power of two 2..256")
         if f.kind == "memory" and not (0 < f.near_mm < 65536 and 1 <= f.hold <= 255):
             raise BvqError(f"encoder {encoder.name!r}: a memory needs near_mm 1..65535 and hold 1..255 ticks")

@@ -67,14 +67,14 @@ class Sizes:
 # ---------------------------------------------------------------- input sets
 
 def flag_values(p: Pipeline) -> list[int]:
-    return [0, 1] if any(f.kind == "contact" for f in p.encoder.features) else [0]
+    return [0, 1] if p.encoder.reads_contact else [0]
 
 
 def bearing_edges(p: Pipeline) -> list[int]:
     """First and last angle of every sector of every bearing feature (just 0 without one)."""
     out = {0}
     for f in p.encoder.features:
-        if f.kind == "bearing":
+        if f.is_bearing:
             w = 65536 // f.sectors
             for k in range(f.sectors):
                 lo = (k * w - w // 2) & 0xFFFF

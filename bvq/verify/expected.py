@@ -48,9 +48,9 @@ class Shortcut:
         self.dbins = {}
         self.bbins = {}
         for k, f in enumerate(p.encoder.features):
-            if f.kind in ("dmin", "dleft", "dright"):
+            if f.is_distance:
                 self.dbins[k] = np.array([ref.distance_bin(f.edges, m) for m in range(top)], dtype=np.int64)
-            elif f.kind == "bearing":
+            elif f.is_bearing:
                 self.bbins[k] = np.array([ref.bearing_bin(f.sectors, b) for b in range(65536)], dtype=np.int64)
         self.best = np.array([ref.argmax(row) for row in self.q8], dtype=np.int64)
         if p.goal_q:
