@@ -26,18 +26,7 @@ def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str,
     t = p.target
     if p.n_states > 65535 or p.n_actions > 255:
         raise BvqError(f"{p.n_states} states x {p.n_actions} actions is too large for the C core")
-    steps = [a - b for a, b in zip(p.lut, p.lut[1:])]
-    step = max(steps)
-    if min(steps) < 0:
-        raise BvqError("the LUT rises somewhere: the C interpolation needs it non-increasing")
-    # bvq_mm interpolates with one 8 x 8 -> 16 bit product when every step fits a byte
-    # and the fraction has at most 8 bits, else with a 16-bit product (the old path)
-    step8 = step <= 0xFF and p.lut_shift <= 8
-    if not step8 and step * ((1 << p.lut_shift) - 1) > 0xFFFF:
-        raise BvqError("LUT steps too steep for 16-bit interpolation")
     chunks, q_src = row_reads(p.n_actions, quads=not p.reflex_gain_q8 or p.n_actions <= 4)
-    mul = reflex_mul(p)
-    prox_max = max(0, p.reflex_range_mm - min(p.lut))  # mm never reads below the LUT's least
     features = []
     for k, f in enumerate(p.encoder.features):
         features.append(
@@ -52,7 +41,7 @@ def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str,
     # each row records how to read it back: q ~= q8 / scale + offset (per-state quantization)
     labels = [f"{state_label(p, s)}: /{sc:.4g} {off:+.4g}" for s, (sc, off) in enumerate(zip(qz.scales, qz.offsets))]
     rail = t.adc_max >> RAIL_SHIFT
-    return {**robot_context(robot, t.pwm_max), **stage_context(p),
+    return {**robot_context(robot, t.pwm_max), **stage_context(p), **lut_context(p), **reflex_context(p),
         "target": t,
         "variant": variant,
         "policy_sha": policy_sha,
@@ -62,6 +51,41 @@ def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str,
         "agreement": f"{100 * qz.agreement:.1f}",
         "changed": list(qz.changed),
         "features": features,
+        "decision_ticks": p.decision_ticks,
+        "state_type": "uint8_t" if p.n_states <= 256 else "uint16_t",
+        "row_chunks": chunks,
+        "q_src": q_src,
+        "rail": rail,
+        "fault_ticks": FAULT_TICKS,
+        "q_table": cemit.c_table2("int8_t", "bvq_q", qz.q8, labels=labels),
+        "duty_table": cemit.c_table2(
+            "int16_t", "bvq_duties", p.duties, labels=[a.name for a in p.actions.actions]
+        ),
+        "action_names": [a.name for a in p.actions.actions],
+        "define": cemit.c_define,
+        "state_bytes": None,
+    }
+
+
+def lut_context(p: Pipeline) -> dict[str, Any]:
+    """The LUT and how ``bvq_mm`` interpolates it: one 8 x 8 -> 16 bit product when every step
+    fits a byte and the fraction has at most 8 bits, else a 16-bit product."""
+    steps = [a - b for a, b in zip(p.lut, p.lut[1:])]
+    step = max(steps)
+    if min(steps) < 0:
+        raise BvqError("the LUT rises somewhere: the C interpolation needs it non-increasing")
+    step8 = step <= 0xFF and p.lut_shift <= 8
+    if not step8 and step * ((1 << p.lut_shift) - 1) > 0xFFFF:
+        raise BvqError("LUT steps too steep for 16-bit interpolation")
+    return {"lut_shift": p.lut_shift, "lut_step_max": step, "lut_step8": step8,
+            "lut_table": cemit.c_table("uint16_t", "bvq_lut", p.lut, per_line=8)}
+
+
+def reflex_context(p: Pipeline) -> dict[str, Any]:
+    """The reflex's gain, range and the width of its product."""
+    mul = reflex_mul(p)
+    prox_max = max(0, p.reflex_range_mm - min(p.lut))  # mm never reads below the LUT's least
+    return {
         "reflex": bool(p.reflex_gain_q8),
         "reflex_gain_q8": p.reflex_gain_q8,
         "reflex_mul": mul,
@@ -70,24 +94,7 @@ def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str,
         # a byte-wide proximity only with the 8-bit product: in the others a
         # uint8_t would promote to (16-bit, signed) int and gain * prox overflow
         "reflex_prox8": mul == "u8" and prox_max <= 0xFF,
-        "decision_ticks": p.decision_ticks,
         "cut_type": {"u32": "uint32_t", "s32": "int32_t"}.get(mul, "uint16_t"),
-        "state_type": "uint8_t" if p.n_states <= 256 else "uint16_t",
-        "lut_shift": p.lut_shift,
-        "lut_step_max": step,
-        "lut_step8": step8,
-        "row_chunks": chunks,
-        "q_src": q_src,
-        "rail": rail,
-        "fault_ticks": FAULT_TICKS,
-        "lut_table": cemit.c_table("uint16_t", "bvq_lut", p.lut, per_line=8),
-        "q_table": cemit.c_table2("int8_t", "bvq_q", qz.q8, labels=labels),
-        "duty_table": cemit.c_table2(
-            "int16_t", "bvq_duties", p.duties, labels=[a.name for a in p.actions.actions]
-        ),
-        "action_names": [a.name for a in p.actions.actions],
-        "define": cemit.c_define,
-        "state_bytes": None,
     }
 
 
