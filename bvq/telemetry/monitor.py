@@ -42,32 +42,19 @@ def watch(port, baud, csv_path, duration, max_frames, names, live, screenshot,
     console = Console(record=bool(screenshot))
     view = lambda: render(ms, dec.stats, port, baud, duration)  # noqa: E731
     live_ctx = Live(view(), console=console, refresh_per_second=4, transient=False) if live else None
-    last_draw = 0.0
-    was_connected = True
+    last_draw = [0.0]
+
+    def redraw(now: float) -> None:
+        if live_ctx and now - last_draw[0] >= 0.25:
+            live_ctx.update(view())
+            last_draw[0] = now
+
     main = threading.current_thread() is threading.main_thread()
     term = signal.signal(signal.SIGTERM, _stop) if main else None  # kill, timeout: stop as Ctrl-C does
     try:
         if live_ctx:
             live_ctx.start()
-        while True:
-            data = link.read()
-            if link.connected != was_connected:
-                was_connected = link.connected
-                ms.status = "connected" if was_connected else "reconnecting"
-                if was_connected:
-                    dec.reset_sequence()  # the robot may have restarted while away
-            now = time.monotonic()
-            for pkt in dec.feed(data):
-                ms.add(pkt)
-                if log and pkt.name == "telemetry":
-                    log.write(now - ms.t0, pkt.values)
-            if max_frames and ms.telemetry >= max_frames:
-                break
-            if duration and now - ms.t0 >= duration:
-                break
-            if live_ctx and now - last_draw >= 0.25:
-                live_ctx.update(view())
-                last_draw = now
+        _read(link, dec, ms, log, max_frames, duration, redraw)
     except KeyboardInterrupt:
         pass
     finally:
@@ -84,6 +71,29 @@ def watch(port, baud, csv_path, duration, max_frames, names, live, screenshot,
     echo(summary_line(ms, dec.stats, link.reconnects))
     if log:
         echo(f"monitor: {log.rows} frames logged to {csv_path}")
+
+
+def _read(link, dec, ms, log, max_frames, duration, redraw: Callable[[float], None]) -> None:
+    """Read, decode and log until ``max_frames`` telemetry frames or ``duration`` seconds; a
+    reconnect resets the sequence count (the robot may have restarted while away)."""
+    was_connected = True
+    while True:
+        data = link.read()
+        if link.connected != was_connected:
+            was_connected = link.connected
+            ms.status = "connected" if was_connected else "reconnecting"
+            if was_connected:
+                dec.reset_sequence()
+        now = time.monotonic()
+        for pkt in dec.feed(data):
+            ms.add(pkt)
+            if log and pkt.name == "telemetry":
+                log.write(now - ms.t0, pkt.values)
+        if max_frames and ms.telemetry >= max_frames:
+            return
+        if duration and now - ms.t0 >= duration:
+            return
+        redraw(now)
 
 
 #: what ``--screenshot`` can write, by file name
