@@ -171,9 +171,5 @@ class Odometry:
         return clamp16(self.x >> 8), clamp16(self.y >> 8), self.th >> 16
 
 
-def clamp(v: int, lim: int) -> int:
-    return -lim if v < -lim else lim if v > lim else v
-
-
 def clamp16(v: int) -> int:
-    return clamp(v, COORD_MAX)
+    return -COORD_MAX if v < -COORD_MAX else COORD_MAX if v > COORD_MAX else v

@@ -303,10 +303,6 @@ class World:
         rel = math.atan2(self._gy - self._y, self._gx - self._x) - self._th
         return int(math.floor(rel * BAM_PER_RAD + 0.5)) & 0xFFFF
 
-    def bearing(self) -> int:
-        """The controller's bearing: the board's odometric estimate, or the truth (``cfg.bearing``)."""
-        return self.true_bearing() if self._true_bearing else self.board.odo.bearing
-
     def _arrive(self) -> bool:
         """Has the robot arrived (sticky)? The board's rule (:mod:`bvq.pipeline.odometry`: within
         the stop radius, or at the closest approach inside the zone) on its own estimate, or on
