@@ -57,4 +57,31 @@ def _as_is(q: list[list[float]]) -> list[list[float]]:
 #: Python floats: what ``bvq train`` runs and the policy file stores.
 FLOAT = Learner("float", zeros, greedy, td_update, _as_is, 1e-6)
 
-LEARNERS: dict[str, Learner] = {x.name: x for x in (FLOAT,)}
+
+def _fixed_zeros(n_states: int, n_actions: int) -> list[list[int]]:
+    return [[0] * n_actions for _ in range(n_states)]
+
+
+def _fixed_update(q: list[list[int]], s: int, a: int, r: float, s2: int, terminal: bool,
+                  alpha: float, gamma: float) -> float:
+    """The board's update (:func:`bvq.pipeline.learner.td_value`) with the reward, alpha and gamma
+    turned into its integers as :func:`bvq.pipeline.learner.params` turns them."""
+    from bvq.pipeline import learner as fx
+
+    p = fx.params(1, 1, alpha=alpha, gamma=gamma)
+    old = q[s][a]
+    q[s][a] = fx.td_value(old, max(q[s2]), fx.to_q(r), terminal, p.alpha_shift, p.gamma_q15)
+    return (q[s][a] - old) / fx.Q_ONE
+
+
+def _fixed_values(q: list[list[int]]) -> list[list[float]]:
+    from bvq.pipeline.learner import Q_ONE
+
+    return [[v / Q_ONE for v in row] for row in q]
+
+
+#: The board's int16 Q8.8 learner (docs/online.md): rounding the reward to 1/256, gamma to
+#: 1/32768 and each step to 1/256 leaves it within 0.05 reward units of Q* on the test corridor.
+FIXED = Learner("fixed", _fixed_zeros, greedy, _fixed_update, _fixed_values, 0.05)
+
+LEARNERS: dict[str, Learner] = {x.name: x for x in (FLOAT, FIXED)}
