@@ -120,12 +120,20 @@ def validate(plan: Plan) -> Plan:
     return plan
 
 
-def load_plan(path: str | Path | None, quick: bool = False) -> Plan:
+def load_plan(path: str | Path | None, quick: bool = False):
     """The plan from a TOML file (or the built-in defaults), with ``[quick]`` applied if asked.
-    A ``[quick]`` table is checked (keys and types) even when not used, so a typo shows at once."""
+    A ``[quick]`` table is checked (keys and types) even when not used, so a typo shows at once.
+    A file with ``study = "geometry"`` is a :class:`bvq.experiments.geometry.Study` instead."""
     data: dict = {}
     if path is not None:
         data = tomlfile.read(path, WHERE)
+    study = data.pop("study", "paper")
+    if study == "geometry":
+        from bvq.experiments import geometry
+
+        return geometry.load(data, quick)
+    if study != "paper":
+        _fail(f"study must be 'paper' or 'geometry', got {study!r}")
     quick_data = data.pop("quick", {})
     if not isinstance(quick_data, dict):
         _fail("quick must be a [table]")

@@ -33,6 +33,13 @@ def run_experiment(plan: Plan, out: str | Path, executor=None, workers: int | No
     cluster at ``scheduler``, else in a local pool of ``workers`` processes."""
     out = Path(out)
     t0 = time.perf_counter()
+    if not isinstance(plan, Plan):  # a geometry study
+        from bvq.experiments import geometry
+
+        geometry.geometries(plan)  # a geometry that cannot be built fails before the folder exists
+        with _executor(executor, workers, scheduler, scheduler_timeout) as ex:
+            info = geometry.run_study(plan, out, ex, on_progress, command)
+        return {**info, "elapsed_s": time.perf_counter() - t0}
     jobs = planmod.build(plan)  # a bad plan, policy or log fails here, before the folder exists
     with _executor(executor, workers, scheduler, scheduler_timeout) as ex:  # and a bad cluster here
         out.mkdir(parents=True, exist_ok=True)

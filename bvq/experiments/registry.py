@@ -22,12 +22,16 @@ LABELS = {
 NEEDS_POLICY = ("qbv_float", "qbv_int8")
 
 
-def make_controller(name: str, policy=None, robot: RobotProfile = DEFAULT_ROBOT) -> Controller:
-    """A fresh controller; the Q-BVs need the trained :class:`~bvq.pipeline.policy.Policy`."""
+def make_controller(name: str, policy=None, robot: RobotProfile = DEFAULT_ROBOT,
+                    gains: dict | None = None) -> Controller:
+    """A fresh controller; the Q-BVs need the trained :class:`~bvq.pipeline.policy.Policy`.
+    ``gains`` (the classical BV's only) replace its tuned ones: the geometry study re-tunes them."""
+    if gains is not None and name != "classical_bv":
+        raise BvqError(f"controller {name} takes no gains (only classical_bv does)")
     if name == "classical_bv":
-        from bvq.controllers.classical_bv import ClassicalBV
+        from bvq.controllers.classical_bv import BVGains, ClassicalBV
 
-        return ClassicalBV()
+        return ClassicalBV(BVGains(**gains)) if gains is not None else ClassicalBV()
     if name in NEEDS_POLICY:
         if policy is None:
             raise BvqError(f"controller {name} needs a trained policy")
@@ -53,13 +57,13 @@ def make_controller(name: str, policy=None, robot: RobotProfile = DEFAULT_ROBOT)
     raise BvqError(f"unknown controller {name!r} (choose from {', '.join(LABELS)})")
 
 
-def controller_in_world(name: str, policy, cfg, robot: RobotProfile = DEFAULT_ROBOT):
+def controller_in_world(name: str, policy, cfg, robot: RobotProfile = DEFAULT_ROBOT, gains: dict | None = None):
     """``(controller, world)``: the world simulates ``robot`` and senses through the policy's
     pipeline (its state encoder), or the default pipeline for the controllers without one."""
     from bvq.pipeline.spec import build_pipeline
     from bvq.sim.world import World
 
-    ctrl = make_controller(name, policy, robot)
+    ctrl = make_controller(name, policy, robot, gains)
     t = target_of(robot.board.name)
     pipe = policy.pipeline(t) if policy is not None else build_pipeline(target=t)
     return ctrl, World(cfg, pipeline=pipe, robot=robot)

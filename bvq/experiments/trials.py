@@ -37,8 +37,10 @@ def sim_dict(scenario: str, overrides: dict | None = None) -> dict:
 
 
 def trial_spec(controller: str, sim: dict, seed: int, layout_seed: int, policy_sha: str | None,
-               robot: dict, record: bool = False) -> dict:
-    return {
+               robot: dict, record: bool = False, gains: dict | None = None) -> dict:
+    """``gains``: the classical BV's, when not its tuned ones (absent from the spec, and so from
+    its cache key, when not given: earlier results stay valid)."""
+    spec = {
         "kind": "trial",
         "metrics": 2,  #: what a result holds; 2 added the energy fields, so older cached results rerun
         "controller": controller,
@@ -49,6 +51,9 @@ def trial_spec(controller: str, sim: dict, seed: int, layout_seed: int, policy_s
         "robot": robot,
         "record": bool(record),
     }
+    if gains is not None:
+        spec["gains"] = dict(gains)
+    return spec
 
 
 def training_spec(variant: str, scenario: str, episodes: int, seed: int, robot: dict) -> dict:
@@ -101,7 +106,7 @@ def run_trial(spec: dict, policy_text: str | None = None) -> dict:
 
     cfg = config_from_dict(spec["sim"])
     policy = _policy(spec["policy"], policy_text) if spec.get("policy") else None
-    ctrl, world = controller_in_world(spec["controller"], policy, cfg, from_dict(spec["robot"]))
+    ctrl, world = controller_in_world(spec["controller"], policy, cfg, from_dict(spec["robot"]), spec.get("gains"))
     rec = _Recorder(ctrl) if spec["record"] else None
     res = run_episode(world, rec or ctrl, spec["seed"], spec["layout_seed"], record=spec["record"])
     out = {
