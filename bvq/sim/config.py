@@ -103,6 +103,24 @@ class RealityConfig:
     encoder counts 2 % too few per metre."""
     wheel_scale_right: float = setting(0.0, lo=-0.5, hi=0.5)
     """The same for the right wheel."""
+    sharp_shift_left_v: float = setting(0.0, lo=-0.5, hi=0.5, unit="V")
+    """Volts added to the left Sharp's output before the ADC (datasheet unit-to-unit spread about
+    +-0.15 V at 80 cm): +0.15 V reads nearer than the typical curve the board's LUT inverts."""
+    sharp_shift_right_v: float = setting(0.0, lo=-0.5, hi=0.5, unit="V")
+    """The same for the right Sharp."""
+    motor_gain_left: float = setting(1.0, lo=0.5, hi=1.5)
+    """The left wheel's true rim speed at a duty over the profile's (0.85: 15 % slower motor); the
+    encoder counts the true rim travel."""
+    motor_gain_right: float = setting(1.0, lo=0.5, hi=1.5)
+    """The same for the right motor."""
+    mount_error_left_deg: float = setting(0.0, lo=-20, hi=20, unit="deg")
+    """Degrees (counter-clockwise) the left sensor truly sits and looks beyond the profile's
+    mount_deg and look_deg: the sensor turned about the body's centre."""
+    mount_error_right_deg: float = setting(0.0, lo=-20, hi=20, unit="deg")
+    """The same for the right sensor."""
+    floor_friction_scale: float = setting(1.0, lo=0.05, hi=1.5)
+    """Scales surface.ground_friction for this robot's tyres (0.5: a floor half as grippy): the
+    drive's traction limit, so the chassis slips behind the wheels sooner."""
 
 
 @dataclass(frozen=True)

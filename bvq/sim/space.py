@@ -48,7 +48,8 @@ def robot_body(space: pymunk.Space, cfg: SimConfig, robot: RobotProfile,
 
     The wheels drive the body through the floor: the control body carries the commanded
     velocity and two velocity constraints (no position bias) pull the chassis along with at most
-    the traction force / torque, so contacts can stop or deflect it."""
+    the traction force / torque, so contacts can stop or deflect it. The traction is the floor's
+    ``ground_friction`` times this robot's ``reality.floor_friction_scale`` (x 1.0 is exact)."""
     body_r, mass = robot.radius_m, robot.body.mass_kg
     x, y, th = pose
     body = pymunk.Body(mass, pymunk.moment_for_circle(mass, 0.0, body_r))
@@ -61,7 +62,7 @@ def robot_body(space: pymunk.Space, cfg: SimConfig, robot: RobotProfile,
     shape.filter = pymunk.ShapeFilter(categories=CAT_ROBOT)
     ctrl = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
     ctrl.position, ctrl.angle = (x, y), th
-    traction = surf.ground_friction * mass * GRAVITY
+    traction = surf.ground_friction * cfg.reality.floor_friction_scale * mass * GRAVITY
     pivot = pymunk.PivotJoint(ctrl, body, (0.0, 0.0), (0.0, 0.0))
     pivot.max_bias = 0.0
     pivot.max_force = traction

@@ -43,6 +43,7 @@ from bvq.sim.board import BoardEstimate
 from bvq.sim.config import SimConfig, check_robot_fits, validate
 from bvq.sim.maze import Layout, generate_layout
 from bvq.sim.movers import CT_MOVER, CT_STATIC, Movers
+from bvq.sim.realities import true_sensors
 from bvq.sim.sensors import sensor_rays
 from bvq.sim.space import CT_ROBOT, RAY_FILTER, arena, robot_body
 
@@ -111,7 +112,9 @@ class World:
         s, drive = cfg.sensor, robot.drive
         self._dt = cfg.dt_s
         self._alpha = 1.0 - math.exp(-cfg.dt_s / drive.motor_tau_s)
-        self._vmax = drive.max_speed_mps
+        real = cfg.reality  # the simulated robot's own motors and sensors (the board assumes the profile)
+        self._vmax_l = drive.max_speed_mps * real.motor_gain_left
+        self._vmax_r = drive.max_speed_mps * real.motor_gain_right
         self._wb = drive.wheelbase_mm / 1000.0
         self._debounce = int(round(cfg.contact_debounce_s / cfg.dt_s))
         self._sigma = s.noise_pct / 100.0
@@ -121,7 +124,8 @@ class World:
         tgt = pipeline.target
         self._adc_pow, self._adc_vref, self._adc_max = 1 << tgt.adc_bits, tgt.vref_mv, tgt.adc_max
         self._v_none = sharp.V_FLOOR
-        self._rays = sensor_rays(robot, self._range)
+        self._vshift = (real.sharp_shift_left_v, real.sharp_shift_right_v)
+        self._rays = sensor_rays(true_sensors(robot, real), self._range)
         self._movers = Movers(cfg.dynamic, cfg.dt_s)
         self._true_bearing = cfg.bearing == "true"
         self._stop_r2 = (robot.goal.stop_mm / 1000.0) ** 2
@@ -294,6 +298,7 @@ class World:
                 if d < 0.0:
                     d = 0.0
             volts = sharp.voltage(d * 100.0)
+        volts += self._vshift[side]  # this unit's curve offset (adding the default 0.0 is exact)
         # Target.adc_code, inlined with the same float operations in the same order
         code = int(volts * 1000.0 * self._adc_pow / self._adc_vref)
         return (0 if code < 0 else self._adc_max if code > self._adc_max else code), true_d
@@ -348,9 +353,9 @@ class World:
         left = -1.0 if left < -1.0 else 1.0 if left > 1.0 else left
         right = -1.0 if right < -1.0 else 1.0 if right > 1.0 else right
         self._duty_l, self._duty_r = left, right
-        a, vmax = self._alpha, self._vmax
-        vl = self._vl = self._vl + (left * vmax - self._vl) * a
-        vr = self._vr = self._vr + (right * vmax - self._vr) * a
+        a = self._alpha
+        vl = self._vl = self._vl + (left * self._vmax_l - self._vl) * a
+        vr = self._vr = self._vr + (right * self._vmax_r - self._vr) * a
         v = 0.5 * (vl + vr)
         th = self._th
         self._new = 0
@@ -462,5 +467,6 @@ class World:
 
     def sensor_rays(self) -> tuple[tuple[tuple[float, float], tuple[float, float]], ...]:
         """Body-frame ((x, y) of the sensor face, unit look direction (dx, dy)) of every ray, the
-        left sensor's rays first, then the right's: for drawing beams (ranges start at the face)."""
+        left sensor's rays first, then the right's: for drawing beams (ranges start at the face).
+        These are the simulated body's rays: a ``reality`` mount error turns them."""
         return tuple(((r.ox + r.dx * r.back, r.oy + r.dy * r.back), (r.dx, r.dy)) for side in self._rays for r in side)
