@@ -118,7 +118,7 @@ def test_evaluate_wrong_shape_policy(runner, tmp_path):
 ])
 def test_hil_bad_input_fails_before_the_port_opens(runner, args, needle):
     """The port does not exist: a bad value must be what is reported, not the missing port."""
-    from bvq.codegen.defaults import DEFAULT_POLICY
+    from bvq.pipeline.defaults import DEFAULT_POLICY
 
     r = runner.invoke(main, ["hil", "--port", "/dev/bvq-no-such-port", "--policy", str(DEFAULT_POLICY), *args])
     assert needle in _one_line_error(r)
@@ -126,7 +126,7 @@ def test_hil_bad_input_fails_before_the_port_opens(runner, args, needle):
 
 def _policy_at_tick(tmp_path, dt_s: float):
     """The shipped table, relabelled as trained at another control tick."""
-    from bvq.codegen.defaults import DEFAULT_POLICY
+    from bvq.pipeline.defaults import DEFAULT_POLICY
 
     p = pf.load(DEFAULT_POLICY)
     p.config = dict(p.config, sim=dict(p.config["sim"], dt_s=dt_s))

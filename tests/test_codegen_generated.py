@@ -6,7 +6,7 @@ import pytest
 
 from bvq.boards import names
 from bvq.codegen import cemit, generated, telemetry
-from bvq.codegen.defaults import DEFAULT_POLICY
+from bvq.pipeline.defaults import DEFAULT_POLICY
 from bvq.pipeline import policy as pf
 from test_codegen import random_policy
 

@@ -11,7 +11,7 @@ from click.testing import CliRunner
 from test_cli_errors import _one_line_error
 
 from bvq.cli import main
-from bvq.codegen.defaults import DEFAULT_POLICY
+from bvq.pipeline.defaults import DEFAULT_POLICY
 from bvq.errors import BvqError
 from bvq.sim.config import SimConfig, load_config
 

@@ -15,7 +15,7 @@ from click.testing import CliRunner
 
 from bvq.boards import all_boards
 from bvq.cli import main
-from bvq.codegen.defaults import DEFAULT_POLICY
+from bvq.pipeline.defaults import DEFAULT_POLICY
 from toolchain import require, require_file
 
 #: one board per distinct emulated MCU (the Nano runs the Uno's atmega328p)

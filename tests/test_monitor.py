@@ -286,7 +286,7 @@ def test_the_monitor_names_actions_by_the_policy_the_board_announces(tmp_path):
     those names; one announcing another policy gets numbers and a note, never wrong names."""
     import json
 
-    from bvq.codegen.defaults import DEFAULT_POLICY
+    from bvq.pipeline.defaults import DEFAULT_POLICY
 
     shipped = int(json.loads(DEFAULT_POLICY.read_text())["sha256"][:8], 16)
     mine = _monitor_with_hello(tmp_path, shipped)

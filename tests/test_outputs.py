@@ -10,7 +10,7 @@ from click.testing import CliRunner
 
 from bvq import atomic
 from bvq.cli import main
-from bvq.codegen.defaults import DEFAULT_POLICY
+from bvq.pipeline.defaults import DEFAULT_POLICY
 from bvq.errors import BvqError
 from test_cli_errors import _one_line_error
 from test_monitor import frame_values

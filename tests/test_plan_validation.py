@@ -9,7 +9,7 @@ from test_cli_errors import _one_line_error, _policy_at_tick
 from test_experiment import InlineExecutor
 
 from bvq.cli import main
-from bvq.codegen.defaults import DEFAULT_POLICY
+from bvq.pipeline.defaults import DEFAULT_POLICY
 from bvq.errors import BvqError
 from bvq.experiments.config import load_plan
 from bvq.experiments.experiment import run_experiment

@@ -77,7 +77,7 @@ def _short_recording():
     from dataclasses import replace
 
     from bvq.boards import target_of
-    from bvq.codegen.defaults import DEFAULT_POLICY
+    from bvq.pipeline.defaults import DEFAULT_POLICY
     from bvq.controllers.qbv import QBV
     from bvq.pipeline import policy as pf
     from bvq.sim import World, load_config
@@ -89,7 +89,7 @@ def _short_recording():
 
 def test_the_recorder_sees_each_decision_and_the_end_state():
     from bvq.boards import target_of
-    from bvq.codegen.defaults import DEFAULT_POLICY
+    from bvq.pipeline.defaults import DEFAULT_POLICY
     from bvq.controllers.qbv import QBV
     from bvq.pipeline import policy as pf
     from bvq.sim import World, load_config
@@ -186,7 +186,7 @@ def test_a_log_with_simulation_options_is_refused(tmp_path):
 def FakeBoard(port=None, baud=None):
     """``bvq hil``'s Link, replaced by a stand-in board running the Python twin (tests/twin_board.py):
     this test is about the GIF of a HIL run, not the firmware."""
-    from bvq.codegen.defaults import DEFAULT_POLICY
+    from bvq.pipeline.defaults import DEFAULT_POLICY
     from bvq.pipeline import policy as pf
     from twin_board import TwinBoard
 
@@ -194,7 +194,7 @@ def FakeBoard(port=None, baud=None):
 
 
 def test_hil_gif_draws_the_boards_episode(tmp_path, monkeypatch):
-    from bvq.codegen.defaults import DEFAULT_POLICY
+    from bvq.pipeline.defaults import DEFAULT_POLICY
     from bvq.telemetry import link
 
     monkeypatch.setattr(link, "Link", FakeBoard)
@@ -220,7 +220,7 @@ def _frames(path) -> list[bytes]:
 
 
 def test_hil_gif_bad_output_fails_before_the_port_opens(tmp_path, monkeypatch):
-    from bvq.codegen.defaults import DEFAULT_POLICY
+    from bvq.pipeline.defaults import DEFAULT_POLICY
     from bvq.telemetry import link
 
     monkeypatch.setattr(link, "Link", _no_work)

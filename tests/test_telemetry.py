@@ -222,7 +222,7 @@ def test_hil_refuses_a_duty_beyond_the_target_even_without_compare():
     reports 128 x the duties it drives."""
     import pytest
 
-    from bvq.codegen.defaults import DEFAULT_POLICY
+    from bvq.pipeline.defaults import DEFAULT_POLICY
     from bvq.errors import BvqError
     from bvq.hil.controller import HilController
     from bvq.pipeline import policy as pf

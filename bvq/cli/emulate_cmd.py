@@ -29,7 +29,7 @@ def command(target, policy_path, mv, keep):
     with Ctrl-C."""
     from bvq import atomic
     from bvq.boards import get_board
-    from bvq.codegen.defaults import resolve_policy
+    from bvq.pipeline.defaults import resolve_policy
     from bvq.hil import emulate
     from bvq.pipeline import policy as pf
 

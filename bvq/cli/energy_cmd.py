@@ -70,7 +70,7 @@ def _names(text: str, what: str) -> list[str]:
 def report_cmd(controllers, scenarios, trials, eval_seed, policy_paths, jobs, plot_path, json_path):
     """Energy per episode, mean/peak power, peak current and battery life, by controller and scenario."""
     from bvq import atomic
-    from bvq.codegen.defaults import DEFAULT_POLICY
+    from bvq.pipeline.defaults import DEFAULT_POLICY
     from bvq.experiments import energy, figures
     from bvq.experiments.registry import NEEDS_POLICY
     from bvq.sim.power import DEFAULT_MODEL, PAPER_BATTERY_LIFE_H

@@ -37,7 +37,7 @@ def command(policy_path, scenario, trials, quantized, seed, toml, robot_path, be
 
     from bvq import atomic
     from bvq.boards import target_of
-    from bvq.codegen.defaults import resolve_policy
+    from bvq.pipeline.defaults import resolve_policy
     from bvq.robot import robot_for
     from bvq.experiments.evaluate import evaluate_policy, load_inputs
     from bvq.learn import layouts

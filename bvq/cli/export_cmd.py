@@ -9,7 +9,7 @@ import click
 from bvq import atomic
 from bvq.boards import DEFAULT_BOARD, get_board, names
 from bvq.cli.options import robot_option
-from bvq.codegen.defaults import resolve_policy
+from bvq.pipeline.defaults import resolve_policy
 from bvq.codegen.export import DEFAULT_NAME, ExportOptions, export, quantization_report
 from bvq.pipeline import policy as pf
 

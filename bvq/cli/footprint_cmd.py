@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 
 from bvq.boards import DEFAULT_BOARD, names
-from bvq.codegen.defaults import resolve_policy
+from bvq.pipeline.defaults import resolve_policy
 from bvq.pipeline import policy as pf
 from bvq.verify import footprint
 

@@ -23,7 +23,7 @@ from bvq.pipeline.spec import build_pipeline
 @click.option("--actions", type=click.Choice(sorted(ACTION_SETS)), default=None, help="another action set [the policy's]")
 def command(target: str, policy_path: str | None, encoder: str | None, actions: str | None) -> None:
     """Show the LUT, bins, reflex and duty table the robot decides with."""
-    from bvq.codegen.defaults import resolve_policy
+    from bvq.pipeline.defaults import resolve_policy
     from bvq.pipeline import policy as pf
 
     path = resolve_policy(policy_path)

@@ -65,7 +65,7 @@ def _names(policy_path: str | None, action_set: str | None) -> tuple[list[str], 
         if policy_path:
             raise BvqError("--actions names the actions itself; give it or --policy, not both")
         return [a.name for a in ACTION_SETS[action_set].actions], None
-    from bvq.codegen.defaults import resolve_policy
+    from bvq.pipeline.defaults import resolve_policy
     from bvq.codegen.export import policy_sha
     from bvq.pipeline import policy as pf
 

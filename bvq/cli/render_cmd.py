@@ -62,7 +62,7 @@ def command(policy_path, scenario, seed, controller, robot_path, target, max_ste
 
 
 def _simulation(policy_path, scenario, seed, controller, target, max_steps, robot_path):
-    from bvq.codegen.defaults import resolve_policy
+    from bvq.pipeline.defaults import resolve_policy
     from bvq.experiments.registry import NEEDS_POLICY, controller_in_world
     from bvq.hil.episode import hil_config
     from bvq.pipeline import policy as pf
@@ -80,7 +80,7 @@ def _simulation(policy_path, scenario, seed, controller, target, max_steps, robo
 
 def _policy_actions(policy_path: str | None) -> str:
     """The action set of the policy that ran (``--policy``, or the shipped one)."""
-    from bvq.codegen.defaults import resolve_policy
+    from bvq.pipeline.defaults import resolve_policy
     from bvq.pipeline import policy as pf
 
     return pf.load(resolve_policy(policy_path)).actions

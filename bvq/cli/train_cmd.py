@@ -27,11 +27,27 @@ from bvq.cli.options import progress, robot_option
               help="training-curve PNG [default: next to the policy, <name>.curves.png]")
 @click.option("--no-plot", is_flag=True, help="do not write the PNG")
 @click.option("--stop-at-plateau", is_flag=True, help="stop at the detected reward plateau instead of running all episodes")
+@click.option("--learner", type=click.Choice(["float", "fixed"]), default="float", show_default=True,
+              help="float: train a table from zeros (the paper's Q-learning); fixed: the board's int16 learner "
+                   "learning on from --start's exported table, as the robot would (docs/online.md)")
+@click.option("--start", "start_path", type=click.Path(dir_okay=False), default=None,
+              help="--learner fixed: the policy the board starts from [default: the shipped policy]")
+@click.option("--from-zeros", is_flag=True, help="--learner fixed: start from a zero table instead of --start's")
 @click.option("--list-variants", is_flag=True, is_eager=True, expose_value=False,
               callback=lambda ctx, _p, v: _list_variants(ctx) if v else None, help="list variants and exit")
-def command(scenario, episodes, seed, output, variant, toml, robot_path, log_path, plot_path, no_plot, stop_at_plateau):
+def command(scenario, episodes, seed, output, variant, toml, robot_path, log_path, plot_path, no_plot, stop_at_plateau,
+            learner, start_path, from_zeros):
     """Train a Q-table (the paper's Q-learning) and write a versioned policy file."""
     from bvq import atomic
+    from bvq.errors import BvqError
+
+    if learner == "fixed":
+        if variant is not None or stop_at_plateau:
+            raise BvqError("--learner fixed learns on --start's table with its variant's pipeline: "
+                           "leave out --variant and --stop-at-plateau")
+        return _train_fixed(scenario, episodes, seed, output, toml, robot_path, log_path, start_path, from_zeros)
+    if start_path is not None or from_zeros:
+        raise BvqError("--start and --from-zeros are for --learner fixed")
     from bvq.learn import curves, trainlog
     from bvq.learn.train import prepare, train_policy
     from bvq.pipeline import policy as pf
@@ -82,6 +98,47 @@ def command(scenario, episodes, seed, output, variant, toml, robot_path, log_pat
         + (" (stopped there)" if result.stopped_at_plateau else "")
     )
     click.echo(f"wrote {out}" + (f", {log_path}" if log_path else "") + (f", {plot_path}" if png else ""))
+
+
+def _train_fixed(scenario, episodes, seed, output, toml, robot_path, log_path, start_path, from_zeros) -> None:
+    """The board's learner in the simulator: a policy file of the table it ends with, and its log."""
+    from bvq import atomic
+    from bvq.errors import BvqError
+    from bvq.boards import target_of
+    from bvq.pipeline.defaults import resolve_policy
+    from bvq.learn.online import adapt, log_csv
+    from bvq.pipeline import policy as pf
+    from bvq.robot import robot_for
+    from bvq.sim.config import load_config
+    from bvq.sim.world import World
+
+    atomic.check_outputs({"-o": output, "--log": log_path}, {"--config": toml, "--robot": robot_path,
+                                                             "--start": start_path})
+    if start_path == "":
+        raise BvqError("--start is empty: give a policy file, or leave the option out for the shipped one")
+    start = pf.load(resolve_policy(start_path))
+    robot = robot_for(start, robot_path, f"--start {start_path or 'the shipped policy'}")
+    cfg = load_config(scenario, toml)
+    start.require_tick(cfg.dt_s, f"scenario {scenario}", "give a --config with the policy's tick")
+    world = World(cfg, pipeline=start.pipeline(target_of(robot.board.name)), robot=robot)
+    recent: list[int] = []
+    with progress("learning on the board's learner") as bar:
+        task = bar.add_task("learn", total=episodes, info="")
+
+        def on_episode(ep, st):
+            recent.append(int(st.success))
+            if ep % 10 == 9 or ep == episodes - 1:
+                bar.update(task, completed=ep + 1, info=f"success {sum(recent)}/{len(recent)} of the last")
+                recent.clear()
+
+        policy, stats = adapt(start, world, episodes, seed, zeros=from_zeros, on_episode=on_episode)
+    files: dict = {output: pf.dumps(policy)}
+    if log_path:
+        files[log_path] = log_csv(stats)
+    atomic.write_all(files)
+    info = policy.training["online"]
+    click.echo(f"fixed learner: {episodes} episodes, {info['updates']} updates, success "
+               f"{100 * info['success_rate']:.1f}% while learning; wrote {output}" + (f", {log_path}" if log_path else ""))
 
 
 def _list_variants(ctx: click.Context) -> None:

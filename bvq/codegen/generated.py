@@ -13,7 +13,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from bvq.codegen.defaults import resolve_policy
+from bvq.pipeline.defaults import resolve_policy
 from bvq.boards import get_board, names
 from bvq.codegen.export import MARKER, ExportOptions, render_files, write_tree
 from bvq.errors import BvqError

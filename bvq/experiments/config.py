@@ -123,7 +123,8 @@ def validate(plan: Plan) -> Plan:
 def load_plan(path: str | Path | None, quick: bool = False):
     """The plan from a TOML file (or the built-in defaults), with ``[quick]`` applied if asked.
     A ``[quick]`` table is checked (keys and types) even when not used, so a typo shows at once.
-    A file with ``study = "geometry"`` is a :class:`bvq.experiments.geometry.Study` instead."""
+    A file with ``study = "geometry"`` or ``"online"`` is that study's plan instead
+    (:mod:`bvq.experiments.geometry`, :mod:`bvq.experiments.adapt`)."""
     data: dict = {}
     if path is not None:
         data = tomlfile.read(path, WHERE)
@@ -132,8 +133,12 @@ def load_plan(path: str | Path | None, quick: bool = False):
         from bvq.experiments import geometry
 
         return geometry.load(data, quick)
+    if study == "online":
+        from bvq.experiments import adapt
+
+        return adapt.load(data, quick)
     if study != "paper":
-        _fail(f"study must be 'paper' or 'geometry', got {study!r}")
+        _fail(f"study must be 'paper', 'geometry' or 'online', got {study!r}")
     quick_data = data.pop("quick", {})
     if not isinstance(quick_data, dict):
         _fail("quick must be a [table]")

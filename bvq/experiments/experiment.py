@@ -33,12 +33,13 @@ def run_experiment(plan: Plan, out: str | Path, executor=None, workers: int | No
     cluster at ``scheduler``, else in a local pool of ``workers`` processes."""
     out = Path(out)
     t0 = time.perf_counter()
-    if not isinstance(plan, Plan):  # a geometry study
-        from bvq.experiments import geometry
+    if not isinstance(plan, Plan):  # a geometry or online study
+        from bvq.experiments import adapt, geometry
 
-        geometry.geometries(plan)  # a geometry that cannot be built fails before the folder exists
+        study = geometry if isinstance(plan, geometry.Study) else adapt
+        study.check(plan)  # a robot that cannot be built fails before the folder exists
         with _executor(executor, workers, scheduler, scheduler_timeout) as ex:
-            info = geometry.run_study(plan, out, ex, on_progress, command)
+            info = study.run_study(plan, out, ex, on_progress, command)
         return {**info, "elapsed_s": time.perf_counter() - t0}
     jobs = planmod.build(plan)  # a bad plan, policy or log fails here, before the folder exists
     with _executor(executor, workers, scheduler, scheduler_timeout) as ex:  # and a bad cluster here

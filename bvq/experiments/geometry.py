@@ -137,6 +137,11 @@ def geometries(s: Study) -> list[Geometry]:
     return out
 
 
+def check(s: Study) -> None:
+    """What can fail before a run creates its folder: every geometry's robot."""
+    geometries(s)
+
+
 @dataclass(frozen=True)
 class Choice:
     index: int  #: into the candidates

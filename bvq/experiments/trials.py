@@ -61,6 +61,12 @@ def training_spec(variant: str, scenario: str, episodes: int, seed: int, robot: 
             "seed": int(seed), "robot": robot}
 
 
+def online_spec(policy_text: str, sim: dict, robot: dict, episodes: int, seed: int, learn: dict) -> dict:
+    """The board's learner learning on from ``policy_text``'s exported table (:mod:`bvq.learn.online`)."""
+    return {"kind": "online", "policy_text": policy_text, "sim": sim, "robot": robot, "episodes": int(episodes),
+            "seed": int(seed), "learn": dict(learn)}
+
+
 # --------------------------------------------------------------------------- workers
 
 _POLICIES: dict[str, Any] = {}  #: per-process cache: policy sha -> Policy
@@ -151,8 +157,28 @@ def run_training(spec: dict) -> dict:
     return {"policy": dumps(policy), "log": trainlog.to_csv(result.log)}
 
 
+def run_online(spec: dict) -> dict:
+    """Learn on the robot of ``spec`` (its sim's reality); returns the learned policy and its log."""
+    from bvq.boards import target_of
+    from bvq.learn.online import adapt, log_csv
+    from bvq.pipeline.policy import dumps, loads
+    from bvq.robot import from_dict
+    from bvq.sim.config import config_from_dict
+    from bvq.sim.world import World
+
+    start = loads(spec["policy_text"], where="online start policy")
+    robot = from_dict(spec["robot"])
+    world = World(config_from_dict(spec["sim"]), pipeline=start.pipeline(target_of(robot.board.name)), robot=robot)
+    kw = dict(spec["learn"])
+    zeros = kw.pop("zeros", False)
+    policy, stats = adapt(start, world, spec["episodes"], spec["seed"], kw, zeros)
+    return {"policy": dumps(policy), "log": log_csv(stats)}
+
+
 def run(spec: dict, policy_text: str | None = None) -> dict:
     """Executor entry point: dispatch on the spec's kind."""
     if spec["kind"] == "training":
         return run_training(spec)
+    if spec["kind"] == "online":
+        return run_online(spec)
     return run_trial(spec, policy_text)

@@ -1,0 +1,144 @@
+"""What learning on the robot buys (``experiments/online.toml``): perturbed robots, the frozen
+table, and the board's learner after K episodes.
+
+Each perturbed robot (a pseudo-reality: :func:`bvq.sim.realities.perturbed`, the board still
+believing the nominal profile) runs, on the same ``trials`` unseen layouts: the classical BV
+with its shipped gains, the frozen shipped table (int8, as exported), and the table the board's
+fixed-point learner (:mod:`bvq.learn.online`) ends with after each K of ``episodes`` learning
+episodes on training layouts (greedy on its int16 values, as the board decides with learning
+paused). The nominal robot runs the same arms, as the reference a loss is measured from.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from bvq.errors import BvqError
+from bvq.experiments import trials as tr
+from bvq.experiments.runner import Cache, policy_id, run_all
+from bvq.learn import layouts
+from bvq.settings import apply, check_ranges, setting
+
+WHERE = "online study"
+NOMINAL = "nominal"
+BV, FROZEN = "classical_bv", "frozen"
+
+
+@dataclass(frozen=True)
+class Learn:
+    """The board's learner's settings (:func:`bvq.pipeline.learner.params`)."""
+
+    alpha: float = setting(1 / 16, lo=0, hi=1, positive=True)
+    gamma: float = setting(0.99, lo=0, hi=0.9999)
+    epsilon: float = setting(0.05, lo=0, hi=1)
+    zeros: bool = False  #: start from a zero table instead of the exported one
+
+
+@dataclass(frozen=True)
+class Study:
+    robots: int = setting(10, lo=1, hi=100)  #: perturbed robots (pseudo-realities)
+    robot_seed: int = setting(0, lo=0)
+    harsh: float = setting(1.0, lo=0, hi=5)  #: scales every perturbation's spread
+    episodes: tuple[int, ...] = setting((25, 100, 400), lo=1, hi=100_000)  #: K: learning episodes
+    learn_seed: int = setting(0, lo=0)  #: draws the learning episodes' layouts and starts
+    trials: int = setting(100, lo=2, hi=layouts.EVAL_STRIDE)
+    eval_seed: int = setting(31, lo=0)
+    scenario: str = "static"
+    policy: str = ""  #: the start policy ("" = the shipped one)
+    learn: Learn = field(default_factory=Learn)
+
+
+QUICK = {"robots": 2, "episodes": [3, 6], "trials": 3}
+
+
+def load(data: dict, quick: bool) -> Study:
+    """The study from a plan file's tables (``study = "online"`` already taken out)."""
+    quick_data = data.pop("quick", {})
+    s = _validate(check_ranges(apply(Study(), data, WHERE), WHERE))
+    q = _validate(check_ranges(apply(s, quick_data or QUICK, WHERE, "quick."), WHERE))
+    return q if quick else s
+
+
+def _validate(s: Study) -> Study:
+    if not s.episodes or list(s.episodes) != sorted(set(s.episodes)):
+        raise BvqError(f"{WHERE}: episodes must be a non-empty increasing list, got {list(s.episodes)}")
+    tr.sim_dict(s.scenario)
+    return s
+
+
+def _policy_text(s: Study) -> str:
+    from bvq.pipeline.defaults import resolve_policy
+
+    path = resolve_policy(s.policy or None)
+    try:
+        return Path(path).read_text()
+    except OSError as e:
+        raise BvqError(f"{WHERE}: policy: cannot read {path}: {e.strerror}") from None
+
+
+def robots(s: Study) -> list[tuple[str, dict]]:
+    """``(name, simulator overrides)``: the nominal robot first, then the perturbed ones."""
+    from bvq.sim.realities import perturbed
+
+    return [(NOMINAL, {}), *perturbed(s.robots, s.robot_seed, s.harsh)]
+
+
+def check(s: Study) -> None:
+    """What can fail before a run creates its folder: the start policy and every robot."""
+    jobs(s)
+
+
+def slug(name: str) -> str:
+    """A robot's name as a file name."""
+    import re
+
+    return re.sub(r"[^A-Za-z0-9.+-]+", "_", name).strip("_")
+
+
+@dataclass
+class Jobs:
+    trainings: dict[str, dict]  #: policy id -> learning spec
+    texts: dict[str, str]  #: the start policy's id -> its text
+    arms: dict[tuple[str, str], list[dict]]  #: (robot, arm) -> trials; arm BV, FROZEN or "K=<k>"
+
+
+def jobs(s: Study) -> Jobs:
+    from bvq.pipeline.policy import loads
+    from bvq.robot import robot_for
+    from bvq.settings import to_dict
+
+    text = _policy_text(s)
+    policy = loads(text, where=s.policy or "the shipped policy")
+    rdict = to_dict(robot_for(policy, None, f"{WHERE}: policy"))
+    start = "file:" + hashlib.sha256(text.encode()).hexdigest()
+    seeds = [layouts.eval_layout(s.eval_seed, i) for i in range(s.trials)]
+    out = Jobs({}, {start: text}, {})
+    for name, over in robots(s):
+        sim = tr.sim_dict(s.scenario, over or None)
+        out.arms[name, BV] = [tr.trial_spec("classical_bv", sim, x, x, None, rdict) for x in seeds]
+        out.arms[name, FROZEN] = [tr.trial_spec("qbv_int8", sim, x, x, start, rdict) for x in seeds]
+        for k in s.episodes:
+            spec = tr.online_spec(text, sim, rdict, k, s.learn_seed, _learn_kw(s))
+            pid = policy_id(tr.key_of(spec))
+            out.trainings[pid] = spec
+            out.arms[name, f"K={k}"] = [tr.trial_spec("qbv_float", sim, x, x, pid, rdict) for x in seeds]
+    return out
+
+
+def _learn_kw(s: Study) -> dict:
+    return {"alpha": s.learn.alpha, "gamma": s.learn.gamma, "epsilon": s.learn.epsilon, "zeros": s.learn.zeros}
+
+
+def run_study(s: Study, out, executor, on_progress: Callable[[int, int], None] | None, command: str) -> dict:
+    from bvq.experiments import adapt_report
+
+    out = Path(out)
+    j = jobs(s)
+    out.mkdir(parents=True, exist_ok=True)
+    results, trained, st = run_all(j.trainings, [x for v in j.arms.values() for x in v], Cache(out / "cache"),
+                                   executor, on_progress, j.texts)
+    adapt_report.write(s, j, results, trained, out, command)
+    return {"ran": st.ran, "cached": st.cached, "jobs": sum(map(len, j.arms.values())) + len(j.trainings)}
