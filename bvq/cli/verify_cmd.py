@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 
 from bvq.cli.options import robot_option
-from bvq.codegen.defaults import resolve_policy
+from bvq.pipeline.defaults import resolve_policy
 from bvq.codegen.export import quantization_report
 from bvq.pipeline import policy as pf
 from bvq.pipeline.quantize import quantize
@@ -23,7 +23,10 @@ from bvq.verify.rows import Row, skipped, table
               help="also build every board's firmware and run each AVR sketch in simavr")
 @click.option("--strict", is_flag=True, help="a check skipped for a missing tool is a failure")
 @click.option("--keep", type=click.Path(file_okay=False), default=None, help="keep build files in this folder (a new or empty one)")
-def command(policy_path, robot_path, quick, firmware, strict, keep) -> None:
+@click.option("--online-learning", is_flag=True,
+              help="instead: the board's fixed-point Q-learner (bvq_learn.c) against pipeline/learner.py; "
+                   "a skip fails with --strict or CI=true")
+def command(policy_path, robot_path, quick, firmware, strict, keep, online_learning) -> None:
     """Run the generated core (decisions and the whole tick: odometry, atan2, arrival, guard) on host
     gcc, in simavr and in QEMU against the Python reference; build and run the firmware."""
     import tempfile
@@ -38,6 +41,8 @@ def command(policy_path, robot_path, quick, firmware, strict, keep) -> None:
     policy = pf.load(path)
     robot = robot_for(policy, robot_path, str(path))
     click.echo(f"policy {path}, robot {robot.name} ({robot.encoders.kind} encoders)")
+    if online_learning:
+        return online(policy, quick, strict, keep)
     click.echo(quantization_report(quantize(policy.q)))
     sizes = bitexact.Sizes(full_grid_10bit=not quick, random_host=100_000 if quick else 1_000_000,
                            ticks_host=100_000 if quick else 1_000_000, atan2_stride=64 if quick else 1)
@@ -50,6 +55,28 @@ def command(policy_path, robot_path, quick, firmware, strict, keep) -> None:
     click.echo(table(rows))
     bad = [r for r in rows if r.status == "FAIL" or (strict and r.status == "skipped")]
     if bad:
+        raise SystemExit(1)
+
+
+def online(policy: pf.Policy, quick: bool, strict: bool, keep: str | None) -> None:
+    """The learner's rows; exit 1 on a mismatch, or on a skip under --strict or in CI (a green CI
+    run must have run every platform)."""
+    import os
+    from pathlib import Path
+
+    from bvq.verify import learncheck
+
+    n = 100_000 if quick else 1_000_000
+    sizes = learncheck.LearnSizes(updates_host=n, decides_host=n // 5, rewards_host=n // 5, isqrt_host=n)
+    rows = learncheck.verify_learner(policy, sizes, Path(keep) if keep else None)
+    click.echo("")
+    click.echo(table(rows))
+    ci = os.environ.get("CI", "").lower() in ("1", "true", "yes")
+    if any(r.status == "skipped" for r in rows) and (strict or ci):
+        click.echo(f"online learning: a platform was skipped (missing tool) under {'--strict' if strict else 'CI'}",
+                   err=True)
+        raise SystemExit(1)
+    if any(r.status == "FAIL" for r in rows):
         raise SystemExit(1)
 
 
