@@ -39,15 +39,9 @@ def command(scenario, episodes, seed, output, variant, toml, robot_path, log_pat
             learner, start_path, from_zeros):
     """Train a Q-table (the paper's Q-learning) and write a versioned policy file."""
     from bvq import atomic
-    from bvq.errors import BvqError
 
-    if learner == "fixed":
-        if variant is not None or stop_at_plateau:
-            raise BvqError("--learner fixed learns on --start's table with its variant's pipeline: "
-                           "leave out --variant and --stop-at-plateau")
+    if _check_learner(learner, variant, stop_at_plateau, start_path, from_zeros):
         return _train_fixed(scenario, episodes, seed, output, toml, robot_path, log_path, start_path, from_zeros)
-    if start_path is not None or from_zeros:
-        raise BvqError("--start and --from-zeros are for --learner fixed")
     from bvq.learn import curves, trainlog
     from bvq.learn.train import prepare, train_policy
     from bvq.pipeline import policy as pf
@@ -98,6 +92,20 @@ def command(scenario, episodes, seed, output, variant, toml, robot_path, log_pat
         + (" (stopped there)" if result.stopped_at_plateau else "")
     )
     click.echo(f"wrote {out}" + (f", {log_path}" if log_path else "") + (f", {plot_path}" if png else ""))
+
+
+def _check_learner(learner, variant, stop_at_plateau, start_path, from_zeros) -> bool:
+    """Whether this is the fixed learner's run; options that belong to the other learner fail."""
+    from bvq.errors import BvqError
+
+    if learner == "fixed":
+        if variant is not None or stop_at_plateau:
+            raise BvqError("--learner fixed learns on --start's table with its variant's pipeline: "
+                           "leave out --variant and --stop-at-plateau")
+        return True
+    if start_path is not None or from_zeros:
+        raise BvqError("--start and --from-zeros are for --learner fixed")
+    return False
 
 
 def _train_fixed(scenario, episodes, seed, output, toml, robot_path, log_path, start_path, from_zeros) -> None:
