@@ -24,8 +24,8 @@ from bvq.verify.rows import Row, skipped, table
 @click.option("--strict", is_flag=True, help="a check skipped for a missing tool is a failure")
 @click.option("--keep", type=click.Path(file_okay=False), default=None, help="keep build files in this folder (a new or empty one)")
 @click.option("--online-learning", is_flag=True,
-              help="instead: the board's fixed-point Q-learner (bvq_learn.c) against pipeline/learner.py; "
-                   "a skip fails with --strict or CI=true")
+              help="instead: the board's fixed-point Q-learner (bvq_learn.c) against pipeline/learner.py, and "
+                   "the online-learning tick against pipeline/tick.py; a skip fails with --strict or CI=true")
 def command(policy_path, robot_path, quick, firmware, strict, keep, online_learning) -> None:
     """Run the generated core (decisions and the whole tick: odometry, atan2, arrival, guard) on host
     gcc, in simavr and in QEMU against the Python reference; build and run the firmware."""
@@ -42,7 +42,7 @@ def command(policy_path, robot_path, quick, firmware, strict, keep, online_learn
     robot = robot_for(policy, robot_path, str(path))
     click.echo(f"policy {path}, robot {robot.name} ({robot.encoders.kind} encoders)")
     if online_learning:
-        return online(policy, quick, strict, keep)
+        return online(policy, robot, quick, strict, keep)
     click.echo(quantization_report(quantize(policy.q)))
     sizes = bitexact.Sizes(full_grid_10bit=not quick, random_host=100_000 if quick else 1_000_000,
                            ticks_host=100_000 if quick else 1_000_000, atan2_stride=64 if quick else 1)
@@ -58,9 +58,9 @@ def command(policy_path, robot_path, quick, firmware, strict, keep, online_learn
         raise SystemExit(1)
 
 
-def online(policy: pf.Policy, quick: bool, strict: bool, keep: str | None) -> None:
-    """The learner's rows; exit 1 on a mismatch, or on a skip under --strict or in CI (a green CI
-    run must have run every platform)."""
+def online(policy: pf.Policy, robot, quick: bool, strict: bool, keep: str | None) -> None:
+    """The learner's rows, then the online-learning core's whole tick; exit 1 on a mismatch, or on
+    a skip under --strict or in CI (a green CI run must have run every platform)."""
     import os
     from pathlib import Path
 
@@ -68,7 +68,9 @@ def online(policy: pf.Policy, quick: bool, strict: bool, keep: str | None) -> No
 
     n = 100_000 if quick else 1_000_000
     sizes = learncheck.LearnSizes(updates_host=n, decides_host=n // 5, rewards_host=n // 5, isqrt_host=n)
-    rows = learncheck.verify_learner(policy, sizes, Path(keep) if keep else None)
+    work = Path(keep) if keep else None
+    rows = learncheck.verify_learner(policy, sizes, work)
+    rows += bitexact.verify_online_ticks(policy, bitexact.Sizes(ticks_host=n), work and work / "ticks", robot)
     click.echo("")
     click.echo(table(rows))
     ci = os.environ.get("CI", "").lower() in ("1", "true", "yes")

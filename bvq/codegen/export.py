@@ -19,6 +19,7 @@ from typing import Mapping
 from bvq.boards import DEFAULT_BOARD, Board, BoardOptions, get_board, target_of
 from bvq.codegen import cemit, render
 from bvq.codegen.core import core_context
+from bvq.codegen.online import OnlineOptions, learn_files
 from bvq.codegen.telemetry import TelemetryOptions
 from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
@@ -44,6 +45,8 @@ class ExportOptions:
     header_target: str = DEFAULT_BOARD
     #: serial telemetry + HIL (docs/telemetry.md); None builds without Serial
     telemetry: TelemetryOptions | None = field(default_factory=TelemetryOptions)
+    #: the board learns on its own (docs/online.md); None ships the frozen int8 table
+    online: OnlineOptions | None = None
 
     def board_options(self, board: Board) -> BoardOptions:
         """Pins for ``board``: the profile's if it is the profile's board (else the board's
@@ -72,10 +75,12 @@ def render_files(p: pf.Policy, target: str, opts: ExportOptions | None = None) -
         p.require_tick(TICK_US / 1e6, f"the {target} firmware", f"train with dt_s = {TICK_US / 1e6:g}")
     pipe = p.pipeline(pipeline_target(board, opts))
     qz = quantize(p.q)
-    ctx = core_context(pipe, qz, sha, p.variant, opts.robot)
+    ctx = dict(core_context(pipe, qz, sha, p.variant, opts.robot), online=opts.online is not None)
     here = board.core_dir(opts.name)
     files = {here + "bvq_policy.h": render.render("bvq_policy.h.j2", ctx),
              here + "bvq_policy.c": render.render("bvq_policy.c.j2", ctx)}
+    if opts.online is not None:
+        files.update({here + k: v for k, v in learn_files(p, opts.online).items()})
     if not board.ticks:
         return files, qz
     ctx = dict(ctx, **board.context(opts.board_options(board)), board=board, name=opts.name,

@@ -1,8 +1,9 @@
 """The C twin of the board's learner (:mod:`bvq.pipeline.learner`): ``bvq_learn.h`` and
 ``bvq_learn.c``, rendered from one :class:`~bvq.pipeline.learner.LearnParams`.
 
-A standalone unit for now: ``bvq export`` does not ship it yet. ``bvq verify --online-learning``
-(:mod:`bvq.verify.learncheck`) proves it computes what the Python learner does.
+``bvq export --online-learning`` ships it beside the core, whose tick runs it
+(``bvq_online.c.j2``); ``bvq verify --online-learning`` (:mod:`bvq.verify.learncheck`) proves it
+computes what the Python learner does.
 """
 
 from __future__ import annotations
@@ -35,11 +36,13 @@ def check(p: fx.LearnParams) -> None:
                        "table entries for the C learner")
 
 
-def learn_context(p: fx.LearnParams) -> dict[str, Any]:
-    """What the templates print for ``p``: the parameters and their meaning in words."""
+def learn_context(p: fx.LearnParams, q8_in_flash: bool = False) -> dict[str, Any]:
+    """What the templates print for ``p``: the parameters and their meaning in words.
+    ``q8_in_flash``: the start table is the core's ``bvq_q`` (PROGMEM on an AVR)."""
     check(p)
     return {
         "p": p,
+        "q8_in_flash": q8_in_flash,
         "n_q": p.n_states * p.n_actions,
         "rng_seed": f"0x{fx.RNG_SEED:08X}UL",
         "alpha_doc": f" = {2.0 ** -p.alpha_shift:g}",
@@ -49,7 +52,7 @@ def learn_context(p: fx.LearnParams) -> dict[str, Any]:
     }
 
 
-def render_learn(p: fx.LearnParams) -> dict[str, str]:
+def render_learn(p: fx.LearnParams, q8_in_flash: bool = False) -> dict[str, str]:
     """``{"bvq_learn.h": text, "bvq_learn.c": text}`` for ``p``."""
-    ctx = learn_context(p)
+    ctx = learn_context(p, q8_in_flash)
     return {name: render.render(name + ".j2", ctx) for name in ("bvq_learn.h", "bvq_learn.c")}

@@ -24,7 +24,7 @@ import numpy as np
 
 from bvq.learn import layouts
 from bvq.pipeline import learner as fx
-from bvq.pipeline import reference
+from bvq.pipeline import reference, tick
 from bvq.pipeline.spec import Pipeline
 
 
@@ -38,32 +38,30 @@ class EpisodeStats:
 
 def goal_mm(world) -> int:
     """The goal's distance by the board's odometry, as the board takes it (mm, uint16)."""
-    return min(0xFFFF, fx.isqrt32(min(world.board.odo.last_d2, 0xFFFFFFFF)))
+    return tick.goal_mm(world.board.odo.last_d2)
 
 
 def episode(world, p: Pipeline, lp: fx.LearnParams, learning: fx.Learning, seed: int, layout: int) -> EpisodeStats:
-    """One learning episode; ``learning`` (the board's table and generator) is updated in place."""
+    """One learning episode; ``learning`` (the board's table and generator) is updated in place.
+    Each tick is the board's learning stage (:func:`bvq.pipeline.tick.learn_hold`)."""
     sens = world.reset(seed, layout)
     learning.begin()
+    on, held, odo = tick.Online(lp, learning), tick.Hold(), world.board.odo
     pwm = float(p.target.pwm_max)
-    ticks = p.decision_ticks
-    encode, duty = reference.encode, reference.duty
+    encode, duty, stage = reference.encode, reference.duty, tick.learn_hold
     max_steps = world.cfg.max_steps
-    left, a, before = 0, 0, learning.updates
+    before = learning.updates
     while world.steps < max_steps and not world.reached:
         learning.see(sens.flags)
-        if not left:
-            s = encode(p, sens.mm_left, sens.mm_right, sens.bearing, sens.flags)
-            a = learning.decide(lp, s, goal_mm(world), False)
-            left = ticks
-        left -= 1
+        # the state is read on decision ticks only (the hold has run out): the rest never use it
+        s = 0 if held.left else encode(p, sens.mm_left, sens.mm_right, sens.bearing, sens.flags)
+        a = stage(p, on, held, s, odo.last_d2, False, False)
         dl, dr = duty(p, a, sens.mm_left, sens.mm_right, sens.bearing)
         world.step(dl / pwm, dr / pwm)
         sens = world.sense()
     if world.reached:
         learning.see(sens.flags)
-        s = encode(p, sens.mm_left, sens.mm_right, sens.bearing, sens.flags)
-        learning.decide(lp, s, goal_mm(world), True)
+        stage(p, on, held, encode(p, sens.mm_left, sens.mm_right, sens.bearing, sens.flags), odo.last_d2, True, True)
     return EpisodeStats(bool(world.success), int(world.collisions), int(world.steps),
                         (learning.updates - before) & 0xFFFFFFFF)
 
@@ -84,20 +82,14 @@ def learn(world, p: Pipeline, lp: fx.LearnParams, learning: fx.Learning, episode
 
 
 def table_rows(lp: fx.LearnParams, q: list[int]) -> list[list[float]]:
-    """The live table in reward units, one row per state (exact: Q8.8 / 256 is a binary fraction),
-    as a policy file stores it: its greedy choices are the board's on the int16 table."""
-    n = lp.n_actions
-    return [[v / fx.Q_ONE for v in q[i:i + n]] for i in range(0, len(q), n)]
+    """The live table in reward units, one row per state (:func:`bvq.pipeline.learner.table_rows`)."""
+    return fx.table_rows(lp.n_actions, q)
 
 
 def start(policy, lp_kw: dict, zeros: bool, rng_seed: int = fx.RNG_SEED) -> tuple[fx.LearnParams, fx.Learning]:
     """The board's learner as it boots with ``policy`` exported: its int8 table scaled (or zeros)."""
-    from bvq.pipeline.quantize import quantize
-
-    qz = quantize(policy.q)
-    n_s, n_a = len(policy.q), len(policy.q[0])
-    lp = fx.params(n_s, n_a, init_k=0 if zeros else fx.init_k_for(qz.scales), **lp_kw)
-    return lp, fx.Learning(fx.start_table(lp, qz.q8), rng=rng_seed)
+    lp, q8 = fx.boot(policy.q, zeros, **lp_kw)
+    return lp, fx.Learning(fx.start_table(lp, q8), rng=rng_seed)
 
 
 def learned_policy(policy, lp: fx.LearnParams, learning: fx.Learning, info: dict):

@@ -38,6 +38,7 @@ from typing import Sequence
 
 from bvq.errors import BvqError
 from bvq.pipeline.actions import round_half_away
+from bvq.pipeline.quantize import quantize
 
 Q_ONE = 256  #: 1.0 reward unit in Q8.8
 Q_MIN, Q_MAX = -32768, 32767
@@ -121,6 +122,21 @@ def start_table(p: LearnParams, q8: Sequence[Sequence[int]]) -> list[int]:
     return [v * p.init_k for row in q8 for v in row]
 
 
+def boot(q: Sequence[Sequence[float]], zeros: bool = False, **kw) -> tuple[LearnParams, list[list[int]]]:
+    """The parameters a board exported from the float table ``q`` learns with (``kw``: reward
+    units, as :func:`params`) and the int8 table it starts from: ``init_k`` maps the median row
+    scale back to reward units (0: start from zeros)."""
+    qz = quantize(q)
+    lp = params(len(q), len(q[0]), init_k=0 if zeros else init_k_for(qz.scales), **kw)
+    return lp, qz.q8
+
+
+def table_rows(n_actions: int, q: Sequence[int]) -> list[list[float]]:
+    """The live table in reward units, one row per state (exact: Q8.8 / 256 is a binary fraction),
+    as a policy file stores it: its greedy choices are the board's on the int16 table."""
+    return [[v / Q_ONE for v in q[i:i + n_actions]] for i in range(0, len(q), n_actions)]
+
+
 def greedy(p: LearnParams, q: Sequence[int], s: int) -> int:
     base = s * p.n_actions
     best, a = q[base], 0
@@ -162,9 +178,15 @@ def update(p: LearnParams, q: list[int], s: int, a: int, r: int, s2: int, termin
 def choose(p: LearnParams, q: Sequence[int], s: int, rng: int) -> tuple[int, int]:
     """``(action, generator state)``: epsilon-greedy on row ``s``."""
     rng = xorshift32(rng)
-    if (rng >> 16) < p.eps_q16:
-        return (rng & 0xFFFF) % p.n_actions, rng
-    return greedy(p, q, s), rng
+    return pick(p, q, s, rng), rng
+
+
+def pick(p: LearnParams, q: Sequence[int], s: int, x: int) -> int:
+    """The choice for the generator's new state ``x``: explore when its top half is below
+    ``eps_q16``, else row ``s``'s greedy action."""
+    if (x >> 16) < p.eps_q16:
+        return (x & 0xFFFF) % p.n_actions
+    return greedy(p, q, s)
 
 
 @dataclass
@@ -179,6 +201,7 @@ class Learning:
     contact: bool = False  #: the contact flag was seen during it
     updates: int = 0  #: uint32, wraps
     paused: bool = False  #: paused: greedy choices, no updates
+    r: int = 0  #: the reward :meth:`prepare` left for :meth:`finish`
 
     def begin(self) -> None:
         """A new episode (``bvq_reset``): no decision under way; the table and generator stay."""
@@ -192,13 +215,23 @@ class Learning:
     def decide(self, p: LearnParams, s2: int, d: int, arrived: bool) -> int:
         """At a decision boundary in state ``s2`` with the goal ``d`` mm away: update the decision
         that ends here (unless paused or none), then choose the next one."""
+        self.prepare(p, d, arrived)
+        return self.finish(p, s2, arrived)
+
+    def prepare(self, p: LearnParams, d: int, arrived: bool) -> None:
+        """The half of :meth:`decide` that needs no state, which the board runs while its second
+        ADC conversion runs: the reward of the decision that ends, and the generator's step."""
         if self.s >= 0 and not self.paused:
-            r = reward(p, self.contact, self.d, d, arrived)
-            update(p, self.q, self.s, self.a, r, s2, arrived)
+            self.r = reward(p, self.contact, self.d, d, arrived)
+        if not self.paused:
+            self.rng = xorshift32(self.rng)
+        self.d, self.contact = d, False
+
+    def finish(self, p: LearnParams, s2: int, arrived: bool) -> int:
+        """The other half, in state ``s2``: the update with the prepared reward, and the choice."""
+        if self.s >= 0 and not self.paused:
+            update(p, self.q, self.s, self.a, self.r, s2, arrived)
             self.updates = (self.updates + 1) & 0xFFFFFFFF
-        if self.paused:
-            a = greedy(p, self.q, s2)
-        else:
-            a, self.rng = choose(p, self.q, s2, self.rng)
-        self.s, self.a, self.d, self.contact = (-1 if arrived else s2), a, d, False
+        a = greedy(p, self.q, s2) if self.paused else pick(p, self.q, s2, self.rng)
+        self.s, self.a = (-1 if arrived else s2), a
         return a

@@ -15,6 +15,16 @@ the held one and its duty is :func:`bvq.pipeline.reference.duty` on *this* tick'
 reflex acts every tick); the state reported is this tick's. The count runs on through faults
 and arrival. N = 1 decides every tick (the C has no hold code then).
 
+**Learning** (an online-learning export, :class:`Online`). The decision period's fresh choice
+comes from the board's learner (:class:`bvq.pipeline.learner.Learning`) on its live int16 table
+instead of the int8 table's argmax, in :func:`bvq.learn.online.episode`'s order: every tick the
+contact flag is latched (``see``); on a decision tick (the hold has run out) and not arrived,
+``decide(state, d, False)`` with ``d = goal_mm(last_d2)``, the goal's distance by this tick's
+odometry, updates the decision that ends and chooses the next, which is held; on the tick the
+board arrives (arrived now, not at the last tick) ``decide(state, d, True)`` makes the terminal
+update, whatever the hold's count. While arrived the learner rests: the hold keeps its action
+and its count runs on. Faults do not stop it. ``bvq_reset`` begins a new episode.
+
 **Rail guard.** A code within ``adc_max >> RAIL_SHIFT`` of either rail (Mega: <= 7 or >= 1016)
 on *either* sensor counts one tick (saturating at ``FAULT_TICKS``); any tick with both sensors
 off the rails resets the count to 0; the motors are off while the count is ``FAULT_TICKS``.
@@ -26,6 +36,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import NamedTuple, Sequence
 
+from bvq.pipeline import learner as fx
 from bvq.pipeline import reference
 from bvq.pipeline.odometry import Odometry, OdoParams
 from bvq.pipeline.spec import Pipeline
@@ -62,6 +73,53 @@ def hold(p: Pipeline, h: Hold, d: reference.Decision, bearing: int) -> reference
         return d._replace(action=h.action, duty_left=left, duty_right=right)
     h.action, h.left = d.action, p.decision_ticks - 1
     return d
+
+
+PAUSE, RESUME, RESET = 1, 2, 3  #: the learner's commands (``bvq_online_command``, LEARN frames)
+
+
+@dataclass
+class Online:
+    """The learner an online-learning board runs, its parameters and its table at boot."""
+
+    lp: fx.LearnParams
+    learning: fx.Learning
+    boot_q: tuple[int, ...] = ()  #: the start table, flat (what RESET goes back to)
+
+    @classmethod
+    def start(cls, lp: fx.LearnParams, q8: Sequence[Sequence[int]]) -> "Online":
+        """The learner at boot: the int8 table times ``lp.init_k`` (zeros with 0), the seed."""
+        q = fx.start_table(lp, q8)
+        return cls(lp, fx.Learning(list(q)), tuple(q))
+
+    def command(self, op: int) -> None:
+        """PAUSE (greedy choices, no updates), RESUME, or RESET to the boot state; others: none."""
+        if op == PAUSE:
+            self.learning.paused = True
+        elif op == RESUME:
+            self.learning.paused = False
+        elif op == RESET:
+            vars(self.learning).update(vars(fx.Learning(list(self.boot_q))))
+
+
+def goal_mm(last_d2: int) -> int:
+    """The goal's distance the learner's reward takes, whole mm: ``min(65535, isqrt(d2))``."""
+    return min(0xFFFF, fx.isqrt32(min(last_d2, 0xFFFFFFFF)))
+
+
+def learn_hold(p: Pipeline, o: Online, h: Hold, state: int, last_d2: int, arrived: bool, arriving: bool) -> int:
+    """The decision period with the learner choosing (see the module docstring); returns the
+    action this tick drives. ``arriving``: the board arrived on this tick."""
+    L, lp = o.learning, o.lp
+    if arriving:
+        L.decide(lp, state, goal_mm(last_d2), True)
+    if h.left:
+        h.left -= 1
+    elif arrived:
+        h.left = p.decision_ticks - 1
+    else:
+        h.action, h.left = L.decide(lp, state, goal_mm(last_d2), False), p.decision_ticks - 1
+    return h.action
 
 
 @dataclass
@@ -107,10 +165,11 @@ class BoardState:
     last_r: int = 0
     held: Hold = field(default_factory=Hold)
     memory: Memory = field(default_factory=Memory)
+    online: Online | None = None  #: the learner, on an online-learning board
 
     @classmethod
-    def start(cls, params: OdoParams, goal_mm: tuple[int, int]) -> "BoardState":
-        s = cls(Odometry(params))
+    def start(cls, params: OdoParams, goal_mm: tuple[int, int], online: Online | None = None) -> "BoardState":
+        s = cls(Odometry(params), online=online)
         s.odo.set_goal(*goal_mm)
         return s
 
@@ -121,6 +180,8 @@ class BoardState:
         self.guard = self.last_l = self.last_r = 0
         self.held = Hold()
         self.memory = Memory()
+        if self.online is not None:
+            self.online.learning.begin()
 
 
 class Sensed(NamedTuple):
@@ -128,6 +189,7 @@ class Sensed(NamedTuple):
     fault: bool  #: the rail guard stops the motors
     arrived: bool
     blocked: int  #: the memory stage's flag bit (FLAG_BLOCKED or 0)
+    arriving: bool = False  #: arrived on this tick (not at the last)
 
 
 class TickOut(NamedTuple):
@@ -140,18 +202,27 @@ class TickOut(NamedTuple):
     memory: tuple[int, int]  #: the memory stage's counters after the tick
 
 
-def sense(p: Pipeline, s: BoardState, adc_l: int, adc_r: int, enc_l: int, enc_r: int) -> Sensed:
-    """The first half of a tick: odometry, bearing, arrival, guard, memory."""
+def sense(p: Pipeline, s: BoardState, adc_l: int, adc_r: int, enc_l: int, enc_r: int, flags: int = 0) -> Sensed:
+    """The first half of a tick: odometry, bearing, arrival, the learner's look at the contact
+    flag, guard, memory."""
+    was = s.odo.arrived
     bearing, arrived = s.odo.sense(s.last_l, s.last_r) if s.odo.p.open_loop else s.odo.sense(enc_l, enc_r)
+    if s.online is not None:
+        s.online.learning.see(flags)
     s.guard = guard_update(p, s.guard, adc_l, adc_r)
     blocked = memory_update(p, s.memory, adc_l, adc_r, bearing)
-    return Sensed(bearing, s.guard >= FAULT_TICKS, arrived, blocked)
+    return Sensed(bearing, s.guard >= FAULT_TICKS, arrived, blocked, arrived and not was)
 
 
 def settle(p: Pipeline, s: BoardState, d: reference.Decision, sensed: Sensed) -> tuple[reference.Decision, tuple[int, int]]:
-    """The second half: the decision under the period, and the duties the motors get
-    (remembered for the next open-loop step)."""
-    d = hold(p, s.held, d, sensed.bearing)
+    """The second half: the decision under the period (the learner's, on a learning board),
+    and the duties the motors get (remembered for the next open-loop step)."""
+    if s.online is None:
+        d = hold(p, s.held, d, sensed.bearing)
+    else:
+        a = learn_hold(p, s.online, s.held, d.state, s.odo.last_d2, sensed.arrived, sensed.arriving)
+        left, right = reference.duty(p, a, d.mm_left, d.mm_right, sensed.bearing)
+        d = d._replace(action=a, duty_left=left, duty_right=right)
     driven = (0, 0) if sensed.fault or sensed.arrived else (d.duty_left, d.duty_right)
     s.last_l, s.last_r = driven
     return d, driven
@@ -160,7 +231,7 @@ def settle(p: Pipeline, s: BoardState, d: reference.Decision, sensed: Sensed) ->
 def tick(p: Pipeline, q: Sequence[Sequence], s: BoardState, adc_l: int, adc_r: int, enc_l: int, enc_r: int,
          flags: int) -> TickOut:
     """One whole tick, as the firmware runs it (the bearing hook left at its default)."""
-    sensed = sense(p, s, adc_l, adc_r, enc_l, enc_r)
+    sensed = sense(p, s, adc_l, adc_r, enc_l, enc_r, flags)
     d = reference.decide(p, q, adc_l, adc_r, sensed.bearing, (flags & ~reference.FLAG_BLOCKED) | sensed.blocked)
     d, driven = settle(p, s, d, sensed)
     return TickOut(d, sensed.bearing, sensed.fault, sensed.arrived, s.odo.pose_mm, driven,

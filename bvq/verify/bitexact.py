@@ -33,6 +33,7 @@ import numpy as np
 
 from bvq.boards import BARE_CORE, Board, all_boards
 from bvq.codegen.export import ExportOptions, render_files
+from bvq.codegen.online import OnlineOptions, learn_params
 from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
 from bvq.pipeline.actions import round_half_away
@@ -140,13 +141,14 @@ def expect(sc: Shortcut, v: np.ndarray) -> dict[str, np.ndarray]:
 
 # ---------------------------------------------------------------- the checks
 
-def _core(p: pf.Policy, board: str, work: Path, robot: RobotProfile | None = None) -> Path:
+def _core(p: pf.Policy, board: str, work: Path, robot: RobotProfile | None = None,
+          online: OnlineOptions | None = None) -> Path:
     """The portable core with ``board``'s ADC and PWM, for ``robot`` (default: the policy's),
-    written to ``work/core-<board>``."""
-    d = work / f"core-{board}"
+    written to ``work/core-<board>`` (``online``: with the learner, to ``work/online-<board>``)."""
+    d = work / f"{'online' if online else 'core'}-{board}"
     d.mkdir(parents=True, exist_ok=True)
     robot = robot or trained_for(p)
-    files, _ = render_files(p, BARE_CORE, ExportOptions(header_target=board, robot=robot))
+    files, _ = render_files(p, BARE_CORE, ExportOptions(header_target=board, robot=robot, online=online))
     for name, text in files.items():
         (d / name).write_text(text)
     return d
@@ -272,13 +274,47 @@ def verify(policy: pf.Policy, sizes: Sizes = Sizes(), work: Path | None = None,
     return rows
 
 
+def seq_context(policy: pf.Policy, q8, robot: RobotProfile, target: Target,
+                online: OnlineOptions | None = None) -> sequences.SeqContext:
+    """The tick twin of one pipeline (and, with ``online``, its learner) for ``robot``."""
+    return sequences.SeqContext(policy.pipeline(target), q8, odo_params(robot, target.pwm_max),
+                                (round_half_away(robot.goal.x_mm), round_half_away(robot.goal.y_mm)), robot.name,
+                                learn_params(policy, online) if online is not None else None)
+
+
+def verify_online_ticks(policy: pf.Policy, sizes: Sizes = Sizes(), work: Path | None = None,
+                        robot: RobotProfile | None = None, online: OnlineOptions = OnlineOptions()) -> list[Row]:
+    """The online-learning core's whole tick (the learner in it) against :mod:`bvq.pipeline.tick`:
+    host gcc and each distinct emulated MCU, for every pipeline the registry's boards have."""
+    q8 = quantize(policy.q).q8
+    robot = robot or trained_for(policy)
+    rows: list[Row] = []
+    with tempfile.TemporaryDirectory(prefix="bvq-verify-") as tmp:
+        work = Path(work or tmp)
+        for k, (target, boards) in enumerate(pipeline_groups()):
+            ctx = seq_context(policy, q8, robot, target, online)
+            core = _core(policy, boards[0].name, work, robot, online)
+            if m := tools.missing("gcc"):
+                rows.append(skipped("host gcc, online tick sequences", target.name, m))
+            else:
+                exe = tools.build_host_vectors(core, work / f"online-host{target.adc_bits}")
+                rows.append(sequences.check_host(ctx, exe, work, sizes.ticks_host, sizes.seed + k))
+            for b in emulated_boards(boards):
+                if m := tools.missing(b.core_cc.cc, *tools.EMULATOR_TOOLS[b.emulator.kind]):
+                    rows.append(skipped(f"{b.core_cc.cc}, {b.emulator.kind}, online ticks", b.name, m))
+                else:
+                    rows.append(emulated.check_sequences(ctx, core, work, b, sizes.ticks_emulated, sizes.seed + k))
+    for r in rows:
+        r.check = r.check.replace("tick sequences", "online tick sequences")
+    return rows
+
+
 def verify_pipeline(policy: pf.Policy, q8, robot: RobotProfile, target: Target, boards: Sequence[Board],
                     sizes: Sizes, work: Path, seed: int) -> list[Row]:
     """The rows of one pipeline: the shortcut, host gcc (decisions, the whole tick), and the
     core on each distinct emulated MCU."""
     sc = Shortcut(policy.pipeline(target), q8)
-    ctx = sequences.SeqContext(sc.p, q8, odo_params(robot, target.pwm_max),
-                               (round_half_away(robot.goal.x_mm), round_half_away(robot.goal.y_mm)), robot.name)
+    ctx = seq_context(policy, q8, robot, target)
     rows = [check_shortcut(sc, sizes.self_check, seed)]
     core = _core(policy, boards[0].name, work, robot)
     if m := tools.missing("gcc"):

@@ -105,12 +105,12 @@ def check_sequences(ctx: sq.SeqContext, core: Path, work: Path, board: Board, n_
         rec = np.zeros(len(seq), dtype=[("c", "u1"), ("s", sq.RECORD_IN)])
         rec["c"], rec["s"] = 2, seq
         raw, cyc = _avr_run(board, core, work, rec.tobytes())
-        got = np.frombuffer(raw, dtype=sq.RECORD_OUT)
         where = f"simavr {board.emulator.mcu}"
     else:
         elf = tools.build_arm_vectors(board.core_cc, core, work / "arm_vectors.elf")
-        got, cyc = _qemu_run(board.emulator.machine, elf, work, sq.sequence_file(seq), sq.RECORD_OUT), np.array([])
+        raw, cyc = _qemu_run(board.emulator.machine, elf, work, sq.sequence_file(seq), "u1").tobytes(), np.array([])
         where = f"qemu {board.emulator.machine}"
+    got = ctx.answer(seq, raw)
     row = sq.row(ctx, want, got, f"{board.core_cc.cc} -Os, {where}, tick sequences", board.name)
     _cycles_note(row, cyc, ctx.p.target.f_cpu_hz / 1e6, "sense+decide+settle")
     return row

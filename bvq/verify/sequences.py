@@ -9,6 +9,11 @@ the rails (so the guard trips and clears), stretches all near or all far (so the
 counters run down to 0 and restart: every value of both), and whose flags are any byte. Every
 output field of every tick must match: bearing, pose, mm, state, action, driven duties, fault,
 arrival, memory counters.
+
+With online learning (``SeqContext(..., learn=LearnParams)``) the board's learner runs in the tick
+(:class:`bvq.pipeline.tick.Online`): each tick also compares its generator, update count and the
+state of its decision; the learner is paused, resumed and now and then reset between segments, and
+its whole table is compared at the end of every episode.
 """
 
 from __future__ import annotations
@@ -18,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from bvq.codegen.core import near_code
+from bvq.pipeline import learner as fx
 from bvq.pipeline import tick as tk
 from bvq.pipeline.odometry import OdoParams
 from bvq.pipeline.spec import Pipeline
@@ -28,11 +34,22 @@ RECORD_IN = np.dtype([("op", "u1"), ("a", "<u2"), ("b", "<u2"), ("c", "<u2"), ("
 RECORD_OUT = np.dtype([("bearing", "<u2"), ("x", "<i2"), ("y", "<i2"), ("heading", "<u2"), ("mm_l", "<u2"),
                        ("mm_r", "<u2"), ("state", "<u2"), ("action", "u1"), ("pwm_l", "<i2"), ("pwm_r", "<i2"),
                        ("fault", "u1"), ("arrived", "u1"), ("mem_l", "u1"), ("mem_r", "u1")])
-OP_TICK, OP_RESET, OP_GOAL = 0, 1, 2
+#: an online-learning tick: the learner's generator, update count and the state of its decision
+RECORD_LEARN = np.dtype(RECORD_OUT.descr + [("rng", "<u4"), ("updates", "<u4"), ("learn_s", "<i2")])
+OP_TICK, OP_RESET, OP_GOAL, OP_LEARN, OP_TABLE = 0, 1, 2, 3, 4
 
 
-def _episode(p: Pipeline, odo: OdoParams, rng: np.random.Generator, n: int, near: int) -> list[tuple]:
-    """One episode; ``near``: the least ADC code the memory reads as near."""
+def _learner_ops(rng: np.random.Generator) -> list[tuple]:
+    """Between two segments: pause or resume the learner now and then, rarely reset it."""
+    r = rng.random()
+    op = tk.PAUSE if r < 0.08 else tk.RESUME if r < 0.3 else tk.RESET if r < 0.31 else 0
+    return [(OP_LEARN, op, 0, 0, 0, 0)] if op else []
+
+
+def _episode(p: Pipeline, odo: OdoParams, rng: np.random.Generator, n: int, near: int,
+             learn: bool = False) -> list[tuple]:
+    """One episode; ``near``: the least ADC code the memory reads as near; ``learn``: with the
+    learner's commands between segments and its table at the end."""
     top = p.target.adc_max
     rail = top >> tk.RAIL_SHIFT
     base = rng.integers(0, 65536, 2)
@@ -47,6 +64,8 @@ def _episode(p: Pipeline, odo: OdoParams, rng: np.random.Generator, n: int, near
         speed = rng.integers(-odo.dmax - 8, odo.dmax + 9, 2) if rng.random() < 0.9 else \
             rng.integers(-30000, 30000, 2)
         regime = rng.random()
+        if learn:
+            out += _learner_ops(rng)
         for _ in range(min(seg, n - i)):
             jit = rng.integers(-2, 3, 2)
             cl, cr = (cl + int(speed[0] + jit[0])) & 0xFFFF, (cr + int(speed[1] + jit[1])) & 0xFFFF
@@ -60,38 +79,71 @@ def _episode(p: Pipeline, odo: OdoParams, rng: np.random.Generator, n: int, near
                 adc = rng.integers(0, top + 1, 2)
             out.append((OP_TICK, int(adc[0]), int(adc[1]), cl, cr, int(rng.integers(0, 256))))
             i += 1
-    return out
+    return out + ([(OP_TABLE, 0, 0, 0, 0, 0)] if learn else [])
 
 
-def random_sequence(p: Pipeline, odo: OdoParams, n_ticks: int, seed: int, near: int | None = None) -> np.ndarray:
+def random_sequence(p: Pipeline, odo: OdoParams, n_ticks: int, seed: int, near: int | None = None,
+                    learn: bool = False) -> np.ndarray:
     """About ``n_ticks`` ticks in episodes of 20-400 ticks."""
     rng = np.random.default_rng(seed)
     recs: list[tuple] = []
     ticks = 0
     while ticks < n_ticks:
         n = int(rng.integers(20, 401))
-        recs += _episode(p, odo, rng, n, p.target.adc_max // 2 if near is None else near)
+        recs += _episode(p, odo, rng, n, p.target.adc_max // 2 if near is None else near, learn)
         ticks += n
     return np.array(recs, dtype=RECORD_IN)
 
 
-def reference(p: Pipeline, q8, odo: OdoParams, goal: tuple[int, int], seq: np.ndarray) -> np.ndarray:
-    """What :mod:`bvq.pipeline.tick` gives for every tick of ``seq`` (the harness starts from
-    ``bvq_reset(0, 0)`` and the export's goal, as the board does at power-up)."""
-    s = tk.BoardState.start(odo, goal)
-    rows = []
+def reference(p: Pipeline, q8, odo: OdoParams, goal: tuple[int, int], seq: np.ndarray,
+              learn: fx.LearnParams | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """What :mod:`bvq.pipeline.tick` gives for ``seq``: (every tick's record, every table dumped)
+    (the harness starts from ``bvq_reset(0, 0)`` and the export's goal, as the board does at
+    power-up; with ``learn``, from its learner at boot)."""
+    on = tk.Online.start(learn, q8) if learn is not None else None
+    s = tk.BoardState.start(odo, goal, on)
+    rows, tables = [], []
     for op, a, b, c, d, f in seq.tolist():
         if op == OP_RESET:
             s.reset(c, d)
         elif op == OP_GOAL:
             s.odo.set_goal(a - 0x10000 if a >= 0x8000 else a, b - 0x10000 if b >= 0x8000 else b)
+        elif op == OP_LEARN:
+            on.command(a)
+        elif op == OP_TABLE:
+            tables.append(list(on.learning.q))
         else:
             o = tk.tick(p, q8, s, a, b, c, d, f)
             x, y, h = o.pose
             dd = o.decision
             rows.append((o.bearing, x, y, h, dd.mm_left, dd.mm_right, dd.state, dd.action, o.driven[0], o.driven[1],
-                         int(o.fault), int(o.arrived), *o.memory))
-    return np.array(rows, dtype=RECORD_OUT)
+                         int(o.fault), int(o.arrived), *o.memory)
+                        + ((on.learning.rng, on.learning.updates, on.learning.s) if on else ()))
+    return np.array(rows, dtype=RECORD_LEARN if on else RECORD_OUT), _tables(tables, learn)
+
+
+def split(seq: np.ndarray, raw: bytes, learn: fx.LearnParams | None) -> tuple[np.ndarray, np.ndarray]:
+    """A harness's answer to ``seq`` as (tick records, tables), in the order of its ops; a
+    short answer gives what it holds."""
+    rec = RECORD_LEARN if learn is not None else RECORD_OUT
+    n_q = learn.n_states * learn.n_actions if learn is not None else 0
+    parts: dict[int, list[bytes]] = {OP_TICK: [], OP_TABLE: []}
+    off = 0
+    for op in seq["op"].tolist():
+        size = rec.itemsize if op == OP_TICK else 2 * n_q if op == OP_TABLE else 0
+        if off + size > len(raw):
+            break
+        if size:
+            parts[op].append(raw[off:off + size])
+        off += size
+    ticks, tables = parts[OP_TICK], parts[OP_TABLE]
+    return np.frombuffer(b"".join(ticks), dtype=rec), _tables(np.frombuffer(b"".join(tables), dtype="<i2"), learn)
+
+
+def _tables(values, learn: fx.LearnParams | None) -> np.ndarray:
+    """Tables as rows of ``n_q`` int16 entries (none without a learner)."""
+    n_q = learn.n_states * learn.n_actions if learn is not None else 0
+    return np.asarray(values, dtype="<i2").reshape(-1, n_q) if n_q else np.zeros((0, 0), "<i2")
 
 
 def sequence_file(seq: np.ndarray) -> bytes:
@@ -99,42 +151,59 @@ def sequence_file(seq: np.ndarray) -> bytes:
 
 
 def mismatches(want: np.ndarray, got: np.ndarray) -> tuple[int, int | None]:
-    """(ticks whose outputs differ in any field, index of the first), or everything if the lengths differ."""
+    """(records that differ in any field, index of the first), or everything if the lengths differ."""
     if len(want) != len(got):
         return len(want), 0
     bad = np.zeros(len(want), dtype=bool)
-    for name in RECORD_OUT.names:
+    for name in want.dtype.names or ():
         bad |= want[name] != got[name]
+    if want.dtype.names is None and want.size:  # tables: one row each
+        bad = (want != got).any(axis=1)
     n = int(bad.sum())
     return n, (int(np.argmax(bad)) if n else None)
 
 
 class SeqContext:
-    """One pipeline, table and odometry: the reference's answers for any sequence."""
+    """One pipeline, table and odometry (and learner): the reference's answers for any sequence."""
 
-    def __init__(self, p: Pipeline, q8, odo: OdoParams, goal: tuple[int, int], robot_name: str):
-        self.p, self.q8, self.odo, self.goal, self.robot_name = p, q8, odo, goal, robot_name
+    def __init__(self, p: Pipeline, q8, odo: OdoParams, goal: tuple[int, int], robot_name: str,
+                 learn: fx.LearnParams | None = None):
+        self.p, self.q8, self.odo, self.goal, self.robot_name, self.learn = p, q8, odo, goal, robot_name, learn
         #: the least ADC code the memory reads as near (the sequences dwell on either side of it)
         self.near = near_code(p, p.memory.near_mm) if p.memory else p.target.adc_max // 2
 
     def sequence(self, n_ticks: int, seed: int) -> np.ndarray:
-        return random_sequence(self.p, self.odo, n_ticks, seed, self.near)
+        return random_sequence(self.p, self.odo, n_ticks, seed, self.near, self.learn is not None)
 
-    def expected(self, seq: np.ndarray) -> np.ndarray:
-        return reference(self.p, self.q8, self.odo, self.goal, seq)
+    def expected(self, seq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return reference(self.p, self.q8, self.odo, self.goal, seq, self.learn)
+
+    def answer(self, seq: np.ndarray, raw: bytes) -> tuple[np.ndarray, np.ndarray]:
+        return split(seq, raw, self.learn)
 
 
-def row(ctx: SeqContext, want: np.ndarray, got: np.ndarray, check: str, target: str) -> Row:
-    bad, first = mismatches(want, got)
-    note = (f"{len(want):,} ticks ({int(want['arrived'].sum()):,} arrived, {int(want['fault'].sum()):,} in fault), "
+def row(ctx: SeqContext, want: tuple[np.ndarray, np.ndarray], got: tuple[np.ndarray, np.ndarray], check: str,
+        target: str) -> Row:
+    (wt, wq), (gt, gq) = want, got
+    bad, first = mismatches(wt, gt)
+    bad_q, first_q = mismatches(wq, gq)
+    note = (f"{len(wt):,} ticks ({int(wt['arrived'].sum()):,} arrived, {int(wt['fault'].sum()):,} in fault), "
             f"{'open-loop' if ctx.odo.open_loop else 'encoder'} odometry")
     if ctx.p.memory:
         n = ctx.p.memory.hold + 1
-        note += (f"; memory counters: {len(np.unique(want['mem_l']))} and {len(np.unique(want['mem_r']))} "
+        note += (f"; memory counters: {len(np.unique(wt['mem_l']))} and {len(np.unique(wt['mem_r']))} "
                  f"of {n} values")
+    if ctx.learn is not None:
+        steps = np.diff(wt["updates"].astype(np.int64)) if len(wt) else np.zeros(0)
+        note += (f"; learner: {int((steps > 0).sum()):,} updates, generator and decision state every tick, "
+                 f"{len(wq)} whole tables ({bad_q} differ)")
     if bad:
         note += f"; first mismatch at tick {first}"
-    return Row(check, f"{target} ({ctx.p.target.adc_bits}-bit)", len(want), bad, "ok" if bad == 0 else "FAIL", note)
+    if bad_q:
+        note += f"; first table mismatch at episode {first_q}"
+    total = bad + bad_q
+    return Row(check, f"{target} ({ctx.p.target.adc_bits}-bit)", len(wt), total, "ok" if total == 0 else "FAIL",
+               note)
 
 
 def check_host(ctx: SeqContext, exe: Path, work: Path, n_ticks: int, seed: int) -> Row:
@@ -143,5 +212,5 @@ def check_host(ctx: SeqContext, exe: Path, work: Path, n_ticks: int, seed: int) 
     want = ctx.expected(seq)
     (work / "seq.in").write_bytes(sequence_file(seq))
     tools.run([exe, work / "seq.in", work / "seq.out"], what="host tick harness")
-    got = np.fromfile(work / "seq.out", dtype=RECORD_OUT)
+    got = ctx.answer(seq, (work / "seq.out").read_bytes())
     return row(ctx, want, got, "host gcc, tick sequences", ctx.p.target.name)

@@ -60,15 +60,20 @@ def run(cmd: Sequence[str], cwd: str | os.PathLike | None = None, timeout: float
 C_WARN = ["-std=c99", "-Wall", "-Wextra", "-Werror"]
 
 
+def core_sources(core_dir: Path) -> list[Path]:
+    """The core's C files: ``bvq_policy.c``, and ``bvq_learn.c`` in an online-learning export."""
+    return sorted(Path(core_dir).glob("*.c"))
+
+
 def build_host_vectors(core_dir: Path, out: Path) -> Path:
-    run(["gcc", "-O2", *C_WARN, "-I", core_dir, "-o", out, HARNESS_DIR / "vectors_main.c", core_dir / "bvq_policy.c"],
+    run(["gcc", "-O2", *C_WARN, "-I", core_dir, "-o", out, HARNESS_DIR / "vectors_main.c", *core_sources(core_dir)],
         what="host gcc build")
     return out
 
 
 def build_avr_core(cc: CoreCompiler, core_dir: Path, out: Path) -> Path:
     """The core in the GPIOR harness (``harness = "avr"``), for simavr."""
-    run([cc.cc, *cc.flags, *C_WARN, "-I", core_dir, "-o", out, HARNESS_DIR / "avr_main.c", core_dir / "bvq_policy.c"],
+    run([cc.cc, *cc.flags, *C_WARN, "-I", core_dir, "-o", out, HARNESS_DIR / "avr_main.c", *core_sources(core_dir)],
         what=f"{cc.cc} build")
     return out
 
@@ -96,7 +101,7 @@ def build_arm_vectors(cc: CoreCompiler, core_dir: Path, out: Path) -> Path:
     """The core in the vector harness with newlib's semihosting (``harness = "arm-semihost"``), for QEMU."""
     run([cc.cc, *cc.flags, *C_WARN, "-DBVQ_NO_GRID", "--specs=rdimon.specs", "-nostartfiles",
          "-T", HARNESS_DIR / "arm_qemu.ld", "-I", core_dir, "-o", out,
-         HARNESS_DIR / "arm_start.c", HARNESS_DIR / "vectors_main.c", core_dir / "bvq_policy.c"],
+         HARNESS_DIR / "arm_start.c", HARNESS_DIR / "vectors_main.c", *core_sources(core_dir)],
         what=f"{cc.cc} build")
     return out
 

@@ -60,8 +60,7 @@ static void tick(void)
 int main(void)
 {
   uint8_t cmd;
-  bvq_reset(&st, 0, 0);
-  bvq_set_goal(&st, BVQ_GOAL_X_MM, BVQ_GOAL_Y_MM);
+  seq_start();
   while ((cmd = GPIOR2) != 0) {
     if (cmd == 1) {
       decision();

@@ -4,6 +4,9 @@
  * op 1 resets the board state with the counters (c, d), op 2 sets the goal
  * (a, b). A tick's 22 output bytes go out through the harness's OUT16 and
  * OUT8, in sequences.RECORD_OUT's order; SEQ_MARK brackets the timed part.
+ * With online learning (BVQ_ONLINE) a tick adds the learner's generator and
+ * update count (u32 each) and the state of its decision (i16); op 3 gives
+ * the learner command a, op 4 writes its whole table (i16 each).
  */
 #ifndef SEQ_TICK_H
 #define SEQ_TICK_H
@@ -15,6 +18,31 @@
 #endif
 
 static bvq_state_t st;
+
+/* the board at power-up: its learner, the start
+ * pose, the export's goal */
+static void seq_start(void)
+{
+#ifdef BVQ_ONLINE
+  bvq_online_init(&st);
+#endif
+  bvq_reset(&st, 0, 0);
+  bvq_set_goal(&st, BVQ_GOAL_X_MM, BVQ_GOAL_Y_MM);
+}
+
+#ifdef BVQ_ONLINE
+static void seq_learner(uint8_t op, uint16_t a)
+{
+  uint16_t i;
+  if (op == 3) {
+    bvq_online_command(&st, (uint8_t)a);
+    return;
+  }
+  for (i = 0; i < BVQ_LEARN_N_Q; i++) {
+    OUT16((uint16_t)st.learn.q[i]);
+  }
+}
+#endif
 
 static void seq_tick(uint8_t op, uint16_t a, uint16_t b, uint16_t c,
                      uint16_t d, uint8_t f)
@@ -28,6 +56,12 @@ static void seq_tick(uint8_t op, uint16_t a, uint16_t b, uint16_t c,
     bvq_set_goal(&st, (int16_t)a, (int16_t)b);
     return;
   }
+#ifdef BVQ_ONLINE
+  if (op >= 3) {
+    seq_learner(op, a);
+    return;
+  }
+#endif
   t.adc_left = a;
   t.adc_right = b;
   t.enc_left = c;
@@ -52,6 +86,13 @@ static void seq_tick(uint8_t op, uint16_t a, uint16_t b, uint16_t c,
   OUT8(t.arrived);
   OUT8(t.mem_left);
   OUT8(t.mem_right);
+#ifdef BVQ_ONLINE
+  OUT16((uint16_t)st.learn.rng);
+  OUT16((uint16_t)(st.learn.rng >> 16));
+  OUT16((uint16_t)st.learn.updates);
+  OUT16((uint16_t)(st.learn.updates >> 16));
+  OUT16((uint16_t)st.learn.s);
+#endif
 }
 
 #endif /* SEQ_TICK_H */

@@ -176,8 +176,7 @@ int main(int argc, char **argv)
     }
   } else if (mode == 'S') {
     unsigned long n = rd(4), i;
-    bvq_reset(&st, 0, 0);
-    bvq_set_goal(&st, BVQ_GOAL_X_MM, BVQ_GOAL_Y_MM);
+    seq_start();
     for (i = 0; i < n; i++) {
       seq_one();
     }

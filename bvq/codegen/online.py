@@ -1,0 +1,37 @@
+"""What ``bvq export --online-learning`` adds to an export: the learner's C (``bvq_learn.h/.c``,
+:mod:`bvq.codegen.learn`), which the core's tick runs (``bvq_online.c.j2``), and its options."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from bvq.codegen.learn import render_learn
+from bvq.errors import BvqError
+from bvq.pipeline import learner as fx
+from bvq.pipeline import policy as pf
+
+#: updates between saves by default: 18,000 updates an hour of driving (5 decisions a second)
+#: give 72 saves an hour, each slot cell rewritten at most every other save (docs/online.md)
+SAVE_EVERY = 250
+
+
+@dataclass(frozen=True)
+class OnlineOptions:
+    """How the board learns and keeps its table."""
+
+    zeros: bool = False  #: start from a zero table instead of the int8 table times init_k
+    save_every: int = SAVE_EVERY  #: updates between saves of the table (and a save on arrival)
+
+    def __post_init__(self) -> None:
+        if not 1 <= self.save_every <= 65535:
+            raise BvqError(f"--save-every must be 1..65535 updates, got {self.save_every}")
+
+
+def learn_params(policy: pf.Policy, opts: OnlineOptions) -> fx.LearnParams:
+    """The learner the board runs: the default rewards, ``init_k`` from the policy's int8 table."""
+    return fx.boot(policy.q, opts.zeros)[0]
+
+
+def learn_files(policy: pf.Policy, opts: OnlineOptions) -> dict[str, str]:
+    """``bvq_learn.h`` and ``bvq_learn.c``, reading the start table from the core's ``bvq_q``."""
+    return render_learn(learn_params(policy, opts), q8_in_flash=True)
