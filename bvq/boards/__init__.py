@@ -14,11 +14,11 @@ import pkgutil
 from functools import lru_cache
 from importlib.metadata import entry_points
 
-from bvq.boards.base import Board, BoardOptions, Build, CoreCompiler, Emulator, Mcu
+from bvq.boards.base import Board, BoardOptions, Build, CoreCompiler, Emulator, Mcu, NvStore
 from bvq.errors import BvqError
 from bvq.pipeline.targets import Target
 
-__all__ = ["Board", "BoardOptions", "Build", "CoreCompiler", "Emulator", "Mcu", "BARE_CORE", "DEFAULT_BOARD",
+__all__ = ["Board", "BoardOptions", "Build", "CoreCompiler", "Emulator", "Mcu", "NvStore", "BARE_CORE", "DEFAULT_BOARD",
            "all_boards", "get_board", "names", "target_of"]
 
 #: The board of the shipped robot: what a command uses when nothing names one.

@@ -58,6 +58,19 @@ class CoreCompiler:
 
 
 @dataclass(frozen=True)
+class NvStore:
+    """Where an online-learning board keeps its learner's table over a power cut: two slots
+    (docs/online.md), written by the store's own C (``template``, ``bvq_nv.c``)."""
+
+    what: str  #: for people and the C's comments ("EEPROM", "flash")
+    template: str
+    size: int  #: bytes the two slots may take
+    stride: int = 0  #: slot 1's offset (0: right after slot 0)
+    addr: int = 0  #: where the store starts in the address space (memory-mapped flash)
+    rewrites: bool = True  #: a byte can be written again without erasing (EEPROM)
+
+
+@dataclass(frozen=True)
 class Board:
     """One board bvq can export for. Subclasses add pins and their own files."""
 
@@ -77,6 +90,8 @@ class Board:
     doc: str = ""
     #: the wheel-encoder kinds its firmware can count
     encoder_kinds: tuple[str, ...] = ("none",)
+    #: where an online-learning export keeps its table (None: nowhere, it cannot learn online)
+    nv: NvStore | None = None
 
     # ------------------------------------------------------------ what an export holds
 

@@ -7,7 +7,7 @@ channel or None). Wiring and defaults: docs/firmware.md.
 from __future__ import annotations
 
 from bvq.boards.avr import ArduinoAvrBoard, EncoderPins, MotorPins, avr_core_flags
-from bvq.boards.base import Build, CoreCompiler, Emulator, Mcu
+from bvq.boards.base import Build, CoreCompiler, Emulator, Mcu, NvStore
 from bvq.pipeline.targets import Target
 
 PINS = {
@@ -49,6 +49,7 @@ BOARD = ArduinoAvrBoard(
     interrupts={2: 4, 3: 5, 18: 3, 19: 2, 20: 1, 21: 0},
     default_encoders=EncoderPins(enc_left_a=2, enc_left_b=28, enc_right_a=3, enc_right_b=29),
     encoder_kinds=("quadrature", "single", "none"),
+    nv=NvStore("EEPROM", "arduino/bvq_nv.c.j2", size=4096),  # 100,000 write cycles a byte
 )
 
 BOARDS = (BOARD,)

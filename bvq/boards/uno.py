@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 from bvq.boards.avr import ArduinoAvrBoard, EncoderPins, MotorPins, avr_core_flags
-from bvq.boards.base import Build, CoreCompiler, Emulator, Mcu
+from bvq.boards.base import Build, CoreCompiler, Emulator, Mcu, NvStore
 from bvq.pipeline.targets import Target
 
 PINS = {
@@ -40,6 +40,7 @@ UNO = ArduinoAvrBoard(
     interrupts={2: 0, 3: 1},
     default_encoders=EncoderPins(enc_left_a=2, enc_left_b=16, enc_right_a=3, enc_right_b=17),
     encoder_kinds=("quadrature", "single", "none"),
+    nv=NvStore("EEPROM", "arduino/bvq_nv.c.j2", size=1024),
 )
 
 NANO = replace(

@@ -11,6 +11,7 @@ from bvq.boards import DEFAULT_BOARD, get_board, names
 from bvq.cli.options import robot_option
 from bvq.pipeline.defaults import resolve_policy
 from bvq.codegen.export import DEFAULT_NAME, ExportOptions, export, quantization_report
+from bvq.codegen.online import SAVE_EVERY, OnlineOptions
 from bvq.pipeline import policy as pf
 
 _D = get_board(DEFAULT_BOARD).default_options().pins
@@ -37,8 +38,13 @@ _D = get_board(DEFAULT_BOARD).default_options().pins
 @click.option("--header-target", type=click.Choice(names(lambda b: b.target)), default=DEFAULT_BOARD,
               show_default=True, help="the board whose ADC/PWM a c-header export decides with")
 @click.option("--no-telemetry", is_flag=True, help="firmware without serial telemetry/HIL")
+@click.option("--online-learning", is_flag=True,
+              help="the board learns on its own: an int16 table in RAM, kept over power cuts (docs/online.md)")
+@click.option("--zeros", is_flag=True, help="with --online-learning: start from a zero table, not the int8 one")
+@click.option("--save-every", type=int, default=SAVE_EVERY, show_default=True,
+              help="with --online-learning: updates between saves of the table (and a save per episode)")
 def command(target, policy_path, robot_path, out_dir, name, force, goal, pwm_left, pwm_right, in_left, in_right,
-            stby, fqbn, header_target, no_telemetry) -> None:
+            stby, fqbn, header_target, no_telemetry, online_learning, zeros, save_every) -> None:
     """Generate firmware from a policy for a robot: int8 Q-table, LUT, odometry, bvq_decide() and
     the board code. The pins, the track, the encoders and the goal come from the robot profile
     (the pin and --goal options override it); a policy trained for another geometry is refused."""
@@ -55,7 +61,8 @@ def command(target, policy_path, robot_path, out_dir, name, force, goal, pwm_lef
     for side, pair in (("left", in_left), ("right", in_right)):
         if pair is not None:
             pins.update({f"in1_{side}": pair[0], f"in2_{side}": pair[1]})
-    opts = ExportOptions(name=name, robot=robot, pins=pins, fqbn=fqbn, header_target=header_target)
+    opts = ExportOptions(name=name, robot=robot, pins=pins, fqbn=fqbn, header_target=header_target,
+                         online=_online(online_learning, zeros, save_every))
     if no_telemetry:
         opts = dataclasses.replace(opts, telemetry=None)
     board = target or robot.board.name
@@ -63,6 +70,23 @@ def command(target, policy_path, robot_path, out_dir, name, force, goal, pwm_lef
     click.echo(f"exported {board} from {path} for robot {robot.name} to {out} ({len(files)} files); goal "
                f"({robot.goal.x_mm:g}, {robot.goal.y_mm:g}) mm")
     click.echo(quantization_report(qz))
+    if opts.online is not None:
+        from bvq.codegen.online import learn_params
+
+        lp = learn_params(policy, opts.online)
+        click.echo(f"online learning: the table in RAM starts as {'zeros' if lp.init_k == 0 else f'the int8 table x {lp.init_k}'}"
+                   f", saved every {opts.online.save_every} updates and at the end of each episode")
+
+
+def _online(on: bool, zeros: bool, save_every: int):
+    """The online-learning options, or None; the learning options alone are an error."""
+    from bvq.errors import BvqError
+
+    if not on:
+        if zeros or save_every != SAVE_EVERY:
+            raise BvqError("--zeros and --save-every are for --online-learning")
+        return None
+    return OnlineOptions(zeros=zeros, save_every=save_every)
 
 
 def _with_goal(robot, goal):

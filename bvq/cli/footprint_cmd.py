@@ -15,10 +15,15 @@ from bvq.verify import footprint
               help="policy JSON (default: the shipped one)")
 @click.option("--target", type=click.Choice(names(lambda b: b.build)), default=DEFAULT_BOARD, show_default=True,
               help="the board whose firmware is built and measured")
-def command(policy_path, target) -> None:
+@click.option("--online-learning", is_flag=True,
+              help="the online-learning firmware (bvq export --online-learning): the int16 table in RAM counts")
+def command(policy_path, target, online_learning) -> None:
     """Build the firmware and read symbol sizes with pyelftools; exit 1 if over budget or a table is in RAM."""
+    from bvq.codegen.export import ExportOptions
+    from bvq.codegen.online import OnlineOptions
+
     policy = pf.load(resolve_policy(policy_path))
-    fp = footprint.measure(policy, target)
+    fp = footprint.measure(policy, target, opts=ExportOptions(online=OnlineOptions() if online_learning else None))
     click.echo(footprint.report(fp))
     problems = fp.problems()
     for p in problems:

@@ -19,7 +19,7 @@ from typing import Mapping
 from bvq.boards import DEFAULT_BOARD, Board, BoardOptions, get_board, target_of
 from bvq.codegen import cemit, render
 from bvq.codegen.core import core_context
-from bvq.codegen.online import OnlineOptions, learn_files
+from bvq.codegen.online import OnlineOptions, learn_files, persist_files
 from bvq.codegen.telemetry import TelemetryOptions
 from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
@@ -90,7 +90,9 @@ def render_files(p: pf.Policy, target: str, opts: ExportOptions | None = None) -
         files[here + name] = render.render(name + ".j2", ctx)
     if opts.telemetry is not None:
         ctx.update(asdict(opts.telemetry))  # rate, timeout, baud for the README
-        files.update({here + k: v for k, v in opts.telemetry.files().items()})
+        files.update({here + k: v for k, v in opts.telemetry.files(opts.online is not None).items()})
+    if opts.online is not None:
+        files.update(persist_files(board, p, opts.online, here, ctx))
     for out, tpl in board.board_files(opts.name, opts.telemetry is not None).items():
         files[out] = render.render(tpl, ctx)
     return files, qz

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from bvq.boards import Board
+from bvq.codegen import render
 from bvq.codegen.learn import render_learn
 from bvq.errors import BvqError
 from bvq.pipeline import learner as fx
@@ -35,3 +37,28 @@ def learn_params(policy: pf.Policy, opts: OnlineOptions) -> fx.LearnParams:
 def learn_files(policy: pf.Policy, opts: OnlineOptions) -> dict[str, str]:
     """``bvq_learn.h`` and ``bvq_learn.c``, reading the start table from the core's ``bvq_q``."""
     return render_learn(learn_params(policy, opts), q8_in_flash=True)
+
+
+SLOT_HEAD = 12  #: a slot's bytes before the table (commit, version, policy, n_q, seq: bvq_persist.h)
+
+
+def persist_context(board: Board, p: fx.LearnParams, opts: OnlineOptions) -> dict:
+    """The store's layout for ``board``: two slots of the header, the table and a CRC; refused
+    when the board keeps nothing or they do not fit."""
+    nv = board.nv
+    if nv is None:
+        raise BvqError(f"{board.name}: keeps no table over a power cut, so it cannot learn online")
+    slot = SLOT_HEAD + 2 * p.n_states * p.n_actions + 2
+    stride = nv.stride or slot
+    if slot > stride or stride + slot > nv.size:
+        raise BvqError(f"{board.name}: two slots of {slot} B (the table's {p.n_states} x {p.n_actions} entries) "
+                       f"do not fit its {nv.size} B of {nv.what}")
+    return {"nv": nv, "slot_bytes": slot, "nv_stride": stride, "nv_addr": nv.addr, "save_every": opts.save_every}
+
+
+def persist_files(board: Board, policy: pf.Policy, opts: OnlineOptions, here: str, ctx: dict) -> dict[str, str]:
+    """``bvq_persist.h/.c`` (slots, boot, when to save) and the board's ``bvq_nv.c`` (its store)."""
+    ctx = {**ctx, **persist_context(board, learn_params(policy, opts), opts)}
+    out = {here + n: render.render(n + ".j2", ctx) for n in ("bvq_persist.h", "bvq_persist.c")}
+    out[here + "bvq_nv.c"] = render.render(board.nv.template, ctx)
+    return out

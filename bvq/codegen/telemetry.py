@@ -57,18 +57,19 @@ DEFAULT_HIL_TIMEOUT_MS = 90  # + up to 2 ms of millis() steps: motors off within
 
 
 def render_link_files(telemetry_every: int = 1, hil_timeout_ms: int = DEFAULT_HIL_TIMEOUT_MS,
-                      baud: int = DEFAULT_BAUD) -> dict[str, str]:
+                      baud: int = DEFAULT_BAUD, online: bool = False) -> dict[str, str]:
     """``bvq_telemetry.h``, ``bvq_link.h`` and ``bvq_link.c`` for a firmware export.
 
     ``telemetry_every``: one frame per that many 50 Hz ticks (1 = 50 Hz; a 35-byte frame at
     50 Hz is 1750 B/s, 15 % of 115200 baud). ``hil_timeout_ms``: motors stop when the HIL host
-    goes quiet that long.
+    goes quiet that long. ``online``: the link also commands the learner and reads its table
+    out (LEARN, TABLE_REQ; docs/online.md).
     """
     if not (1 <= telemetry_every <= 255):
         raise ValueError("telemetry_every must be 1..255 ticks")
     if not (10 <= hil_timeout_ms <= 65535):
         raise ValueError("hil_timeout_ms must be 10..65535")
-    ctx = {"telemetry_every": telemetry_every, "hil_timeout_ms": hil_timeout_ms, "baud": baud}
+    ctx = {"telemetry_every": telemetry_every, "hil_timeout_ms": hil_timeout_ms, "baud": baud, "online": online}
     return {
         "bvq_telemetry.h": render_telemetry_header(),
         "bvq_link.h": render("bvq_link.h.j2", ctx),
@@ -84,5 +85,5 @@ class TelemetryOptions:
     hil_timeout_ms: int = DEFAULT_HIL_TIMEOUT_MS
     baud: int = DEFAULT_BAUD
 
-    def files(self) -> dict[str, str]:
-        return render_link_files(**asdict(self))
+    def files(self, online: bool = False) -> dict[str, str]:
+        return render_link_files(**asdict(self), online=online)

@@ -211,7 +211,55 @@ ACK = Message(
     ),
 )
 
-MESSAGES: tuple[Message, ...] = (TELEMETRY, HELLO, HIL_ENTER, HIL_EXIT, HIL_INPUT, GOAL, HIL_DECISION, ACK)
+#: LEARN's ops (the learner's commands; the C's BVQ_ONLINE_* and bvq.pipeline.tick's share 1..3)
+LEARN_STATUS_OP, LEARN_PAUSE, LEARN_RESUME, LEARN_RESET, LEARN_SAVE = 0, 1, 2, 3, 4
+#: LEARN_STATUS's ``boot``: where the live table came from at power-up
+BOOT_NAMES = {0: "the flash table (nothing saved)", 1: "the saved table", 2: "the flash table (the saved one is "
+              "another policy's or format's)", 3: "the flash table (the saved one failed its CRC)"}
+TABLE_ENTRIES = 16  #: table entries a TABLE frame carries
+
+LEARN = Message(
+    "learn", 0x14, "host->robot",
+    "A command to an online-learning board's learner: 0 status, 1 pause, 2 resume, 3 reset (the flash "
+    "table, the saved copy void), 4 save now. The board answers with LEARN_STATUS.",
+    (Field("op", "u8", "0 status, 1 pause, 2 resume, 3 reset, 4 save"),),
+)
+
+TABLE_REQ = Message(
+    "table_req", 0x15, "host->robot",
+    "Asks an online-learning board for 16 entries of its live table; it answers with TABLE.",
+    (Field("first", "u16", "index of the first entry (state-major: state * n_actions + action)"),),
+)
+
+LEARN_STATUS = Message(
+    "learn_status", 0x23, "robot->host",
+    "An online-learning board's learner: at boot, with every HELLO, and in answer to LEARN.",
+    (
+        Field("policy", "u32", "the first 32 bits of the policy file's sha256 (as HELLO's)"),
+        Field("n_q", "u16", "entries of the live table (n_states * n_actions)"),
+        Field("updates", "u32", "TD updates since the table's start (wraps)"),
+        Field("saves", "u16", "saves of the table completed since boot"),
+        Field("boot", "u8", "the table at boot: 0 the flash table (nothing saved), 1 the saved one, 2 the flash "
+                            "table (the saved one is another policy's or format's), 3 the flash table (bad CRC)"),
+        Field("flags", "u8", "bit 0 paused, bit 1 a save under way"),
+        Field("of_op", "u8", "the LEARN op answered (0xFF: sent unasked)"),
+        Field("rx_errors", "u16", "frames the robot refused so far"),
+    ),
+)
+
+TABLE = Message(
+    "table", 0x24, "robot->host",
+    "16 entries of the live table (Q8.8, value / 256 reward units) in answer to TABLE_REQ.",
+    (
+        Field("first", "u16", "index of the first entry"),
+        Field("n_q", "u16", "entries of the whole table"),
+        Field("updates", "u32", "TD updates when sent: equal across a read, or the table moved"),
+        *(Field(f"q{i}", "i16", f"entry first + {i} (0 past the end)") for i in range(TABLE_ENTRIES)),
+    ),
+)
+
+MESSAGES: tuple[Message, ...] = (TELEMETRY, HELLO, HIL_ENTER, HIL_EXIT, HIL_INPUT, GOAL, LEARN, TABLE_REQ,
+                                 HIL_DECISION, ACK, LEARN_STATUS, TABLE)
 BY_TYPE: dict[int, Message] = {m.type_id: m for m in MESSAGES}
 BY_NAME: dict[str, Message] = {m.name: m for m in MESSAGES}
 

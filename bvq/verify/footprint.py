@@ -3,7 +3,8 @@
 Controller bytes are the symbols the generated code owns: the Q-table ``bvq_q``, the LUT
 ``bvq_lut``, the other tables (the duties and goal gains; the odometry's sine and arctangent) and
 the controller state (the tick record ``bvq_now``, the board's state ``bvq_st``: odometry, rail
-guard, memory, decision hold; the encoder counters, the loop deadline, the cycle counts). A
+guard, memory, decision hold, and on an online-learning board the learner with its int16 table;
+the encoder counters, the loop deadline, the cycle counts, the table store's ``bvq_nv``). A
 symbol is in flash or RAM by its address. The decision code is reported beside them, not counted in the 1 kB budget (the
 paper's "<1 kB" is the table memory). Without a compiler the sizes are computed from the
 pipeline and labelled "not measured".
@@ -35,7 +36,7 @@ TABLES = {"bvq_q": "Q-table", "bvq_lut": "LUT", "bvq_duties": "other tables", "b
 CODE = ("bvq_decide", "bvq_adc_to_mm", "bvq_mm", "bvq_sense", "bvq_settle", "bvq_odo", "bvq_atan2", "bvq_sin_q14",
         "bvq_reset", "bvq_set_goal")
 STATE = ("bvq_now", "bvq_st", "bvq_enc_l", "bvq_enc_r", "bvq_dir_l", "bvq_dir_r", "bvq_next_us", "bvq_decide_cycles",
-         "bvq_cycles_decide", "bvq_cycles_tick", "bvq_due")
+         "bvq_cycles_decide", "bvq_cycles_tick", "bvq_due", "bvq_nv")
 
 
 @dataclass
@@ -117,10 +118,10 @@ def read_elf(elf: Path, target: str) -> Footprint:
     return fp
 
 
-def computed(policy: pf.Policy, board: Board) -> Footprint:
+def computed(policy: pf.Policy, board: Board, online: bool = False) -> Footprint:
     """Sizes from the pipeline alone, when no compiler is at hand: the tables exactly, the
     state as the C structs lay out on the board's MCU (members at their natural alignment up
-    to its int, as gcc lays them out)."""
+    to its int, as gcc lays them out); ``online``: with the learner and its store's state."""
     p = policy.pipeline(board.target)
     kind = trained_for(policy).encoders.kind
     fp = Footprint(board.name, False)
@@ -137,7 +138,9 @@ def computed(policy: pf.Policy, board: Board) -> Footprint:
     decision = (2, 2, 2, 1, 2, 2)
     tick = (4,) + (2,) * 8 + (1,) * 5 + (decision,) + (2, 2)
     odo = (4, 4, 4, 4, 2, 2, 2, 2, 1)
-    state = (odo, 2, 2, 1) + ((1, 1) if p.memory else ()) + ((1, 1) if p.decision_ticks > 1 else ())
+    state = (odo, 2, 2, 1) + ((1, 1) if p.memory else ()) + ((1, 1) if p.decision_ticks > 1 or online else ())
+    if online:  # the due flag, then bvq_learn_t: the table, rng, updates, r, s, d, a, contact, paused
+        state += (1, (2,) * (p.n_states * p.n_actions) + (4, 4, 4, 2, 2, 1, 1, 1))
     fp.items += [Item("bvq_now", "controller state", struct_size(tick, a), "RAM"),
                  Item("bvq_st", "controller state", struct_size(state, a), "RAM")]
     if kind != "none":
@@ -145,6 +148,8 @@ def computed(policy: pf.Policy, board: Board) -> Footprint:
     if kind == "single":
         fp.items += [Item(f"bvq_dir_{s}", "controller state", 1, "RAM") for s in "lr"]
     fp.items.append(Item("loop clock and cycle counts", "controller state", 6 if a == 1 else 9, "RAM"))
+    if online:  # bvq_nv_t: six u16 and four u8
+        fp.items.append(Item("bvq_nv", "controller state", struct_size((2,) * 6 + (1,) * 4, a), "RAM"))
     return fp
 
 
@@ -172,11 +177,11 @@ def measure(policy: pf.Policy, target: str, work: Path | None = None, opts: Expo
     board = get_board(target)
     if board.build is None:
         raise BvqError(f"{board.name} has no build of its own to measure (choose a board with firmware)")
+    opts = opts or ExportOptions()
     if tools.missing(*board.build.tools):
-        return computed(policy, board)
+        return computed(policy, board, opts.online is not None)
     with tempfile.TemporaryDirectory(prefix="bvq-fp-") as tmp:
         w = Path(work or tmp)
-        opts = opts or ExportOptions()
         out = w / f"export-{target}"
         export(policy, target, out, opts, force=True)
         return read_elf(firmware.build(board, out, opts.name, w / "build"), target)

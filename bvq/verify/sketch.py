@@ -23,6 +23,7 @@ from typing import NamedTuple, Sequence
 from bvq.boards import DEFAULT_BOARD, all_boards, get_board
 from bvq.boards.avr import ArduinoAvrBoard, MotorPins
 from bvq.codegen.export import ExportOptions, export
+from bvq.codegen.online import OnlineOptions, learn_params
 from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
 from bvq.pipeline import sharp
@@ -81,6 +82,7 @@ class TickResult:
     board_cycles: int  #: the sketch's timer count around the same marks
     isr_cycles: int  #: the longest encoder interrupt of the tick, vector to reti (0: none)
     isr_count: int
+    learn_cycles: int = 0  #: an online-learning sketch's bvq_sense_learn (marks 5 to 6; 0: none)
 
     @property
     def ok(self) -> bool:
@@ -93,20 +95,22 @@ def sketch_boards() -> tuple[ArduinoAvrBoard, ...]:
 
 
 def run_sketch(policy: pf.Policy, work: Path, pins: MotorPins | None = None, scenario: Sequence[Step] = SCENARIO,
-               robot: RobotProfile = DEFAULT_ROBOT, board: str = DEFAULT_BOARD) -> tuple[list[TickResult], Path]:
-    """Export, build and run an AVR sketch in simavr; check every tick (see the module docstring)."""
+               robot: RobotProfile = DEFAULT_ROBOT, board: str = DEFAULT_BOARD,
+               online: OnlineOptions | None = None) -> tuple[list[TickResult], Path]:
+    """Export, build and run an AVR sketch in simavr; check every tick (see the module docstring);
+    ``online``: the online-learning sketch, against the twin with its learner."""
     b = get_board(board)
     if b not in sketch_boards():
         raise BvqError(f"{board}: not an Arduino AVR board that simavr runs")
     robot = replace(robot, board=replace(robot.board, name=board),
                     goal=replace(robot.goal, x_mm=float(GOAL_MM[0]), y_mm=float(GOAL_MM[1])))
     pins = pins or b.default_pins
-    opts = ExportOptions(name="bvq_sim", robot=robot, pins={**vars(pins)})
+    opts = ExportOptions(name="bvq_sim", robot=robot, pins={**vars(pins)}, online=online)
     out = work / f"{board}-export"
     export(policy, board, out, opts, force=True)
     elf = firmware.build(b, out, opts.name, work / f"{board}-build")
     raw, now_size, regs = _simulate(b, opts, elf, work, scenario, pins)
-    return _check(policy, b, robot, pins, scenario, raw, now_size, regs), elf
+    return _check(policy, b, robot, pins, scenario, raw, now_size, regs, online), elf
 
 
 def _simulate(b: ArduinoAvrBoard, opts: ExportOptions, elf: Path, work: Path, scenario, pins):
@@ -149,18 +153,20 @@ def _pins_drive(b: ArduinoAvrBoard, pins: MotorPins, regs: bytes, driven: tuple[
         and bits[2] == (driven[1] >= 0) and bits[3] == (driven[1] < 0) and (len(bits) < 5 or bits[4])
 
 
-def _check(policy, b, robot, pins, scenario, raw: bytes, now_size: int, addrs) -> list[TickResult]:
+def _check(policy, b, robot, pins, scenario, raw: bytes, now_size: int, addrs, online=None) -> list[TickResult]:
     p = policy.pipeline(b.target)
     q8 = quantize(policy.q).q8
-    state = tk.BoardState.start(odo_params(robot, p.target.pwm_max), GOAL_MM)
+    learner = tk.Online.start(learn_params(policy, online), q8) if online is not None else None
+    state = tk.BoardState.start(odo_params(robot, p.target.pwm_max), GOAL_MM, learner)
     edges = [e for s in scenario for e in [(s.edges_l, s.edges_r)] * s.ticks]
     count, dirs = [0, 0], [1, 1]
-    rec = now_size + len(addrs) + 18
+    rec = now_size + len(addrs) + 22
     results = []
     for k, i in enumerate(range(0, len(raw) - rec + 1, rec)):
         now = struct.unpack(TICK_FMT, raw[i : i + now_size])
         regs = raw[i + now_size : i + now_size + len(addrs)]
-        tick_cyc, dec_cyc, mv_l, mv_r, isr_max, isr_n = struct.unpack("<IIHHIH", raw[i + now_size + len(addrs): i + rec])
+        tick_cyc, dec_cyc, mv_l, mv_r, isr_max, isr_n, learn_cyc = struct.unpack(
+            "<IIHHIHI", raw[i + now_size + len(addrs): i + rec])
         _, adc_l, adc_r, enc_l, enc_r, bearing, x, y, head, flags, fault, arrived, mem_l, mem_r, *rest = now
         dec, driven = tuple(rest[:6]), tuple(rest[6:])
         o = tk.tick(p, q8, state, adc_l, adc_r, enc_l, enc_r, flags)
@@ -169,7 +175,7 @@ def _check(policy, b, robot, pins, scenario, raw: bytes, now_size: int, addrs) -
         results.append(TickResult((mv_l, mv_r), (adc_l, adc_r), (enc_l, enc_r), bearing, fault, arrived, dec, driven,
                                   (enc_l, enc_r) == tuple(c & 0xFFFF for c in count), twin == mine,
                                   _pins_drive(b, pins, regs, driven), tick_cyc, dec_cyc, regs[-2] | regs[-1] << 8,
-                                  isr_max, isr_n))
+                                  isr_max, isr_n, learn_cyc))
         _count_edges(robot, count, dirs, driven if not (fault or arrived) else None,
                      edges[k] if k < len(edges) else (0, 0))
     if not results:

@@ -13,7 +13,8 @@
  *   After every tick OUT gets: NOW_SIZE bytes of data memory at NOW_ADDR, one byte per ADDR,
  *   u32 cycles of the tick (marks 1 -> 4), u32 of decide (2 -> 3), u16 mv_left, u16 mv_right,
  *   u32 the most cycles one encoder interrupt took in the tick (from its vector to the end of
- *   its reti; the hardware's own entry, 4-5 cycles, comes before), u16 how many it served.
+ *   its reti; the hardware's own entry, 4-5 cycles, comes before), u16 how many it served,
+ *   u32 cycles between marks 5 and 6 (an online-learning sketch's learner half; 0 if none).
  * Exit 0, or 3 with a message on stderr.
  */
 #include <stdio.h>
@@ -30,7 +31,7 @@
 
 static avr_t *avr;
 static FILE *out;
-static avr_cycle_count_t mark[5];
+static avr_cycle_count_t mark[7];
 static int ticks_done;
 static unsigned now_addr, now_size, n_regs, regs[32];
 static uint16_t mv[2];
@@ -80,6 +81,7 @@ static void snapshot(void)
 {
   unsigned i;
   uint32_t t = (uint32_t)(mark[4] - mark[1]), d = (uint32_t)(mark[3] - mark[2]);
+  uint32_t l = (uint32_t)(mark[6] - mark[5]);
   put(avr->data + now_addr, now_size);
   for (i = 0; i < n_regs; i++)
     fputc(avr->data[regs[i]], out);
@@ -89,8 +91,10 @@ static void snapshot(void)
   put(&mv[1], 2);
   put(&isr_max, 4);
   put(&isr_n, 2);
+  put(&l, 4);
   isr_max = 0;
   isr_n = 0;
+  mark[5] = mark[6] = 0;
 }
 
 static void wr_gpior0(struct avr_t *a, avr_io_addr_t addr, uint8_t v, void *p)
@@ -98,7 +102,7 @@ static void wr_gpior0(struct avr_t *a, avr_io_addr_t addr, uint8_t v, void *p)
   int k;
   (void)addr; (void)p;
   a->data[GPIOR0_ADDR] = v;
-  if (v < 1 || v > 4)
+  if (v < 1 || v > 6)
     return;
   mark[v] = a->cycle;
   if (v != 4)

@@ -147,6 +147,27 @@ typedef struct {
     int16_t y_mm; /* left of the start pose, mm */
 } bvq_tlm_goal_t;
 
+/* learn (host->robot): A command to an online-learning board's learner:
+ * 0 status, 1 pause, 2 resume, 3 reset (the flash table, the saved
+ * copy void), 4 save now. The board answers with LEARN_STATUS. */
+#define BVQ_TLM_TYPE_LEARN 0x14u
+#define BVQ_TLM_LEARN_RAW_SIZE 5
+#define BVQ_TLM_LEARN_FRAME_SIZE 8
+typedef struct {
+    uint8_t op; /* 0 status, 1 pause, 2 resume, 3 reset, 4 save */
+} bvq_tlm_learn_t;
+
+/* table_req (host->robot): Asks an online-learning board
+ * for 16 entries of its live table; it answers with TABLE. */
+#define BVQ_TLM_TYPE_TABLE_REQ 0x15u
+#define BVQ_TLM_TABLE_REQ_RAW_SIZE 6
+#define BVQ_TLM_TABLE_REQ_FRAME_SIZE 9
+typedef struct {
+    /* index of the first entry (state-major:
+     * state * n_actions + action) */
+    uint16_t first;
+} bvq_tlm_table_req_t;
+
 /* hil_decision (robot->host): The robot's tick for one HIL_INPUT:
  * its estimate, its decision, what it drove. */
 #define BVQ_TLM_TYPE_HIL_DECISION 0x21u
@@ -194,6 +215,78 @@ typedef struct {
     uint8_t status; /* 0: done */
     uint16_t rx_errors; /* frames the robot refused so far */
 } bvq_tlm_ack_t;
+
+/* learn_status (robot->host): An online-learning board's learner:
+ * at boot, with every HELLO, and in answer to LEARN. */
+#define BVQ_TLM_TYPE_LEARN_STATUS 0x23u
+#define BVQ_TLM_LEARN_STATUS_RAW_SIZE 21
+#define BVQ_TLM_LEARN_STATUS_FRAME_SIZE 24
+typedef struct {
+    /* the first 32 bits of the policy file's sha256 (as HELLO's) */
+    uint32_t policy;
+    /* entries of the live table (n_states * n_actions) */
+    uint16_t n_q;
+    /* TD updates since the table's start (wraps) */
+    uint32_t updates;
+    /* saves of the table completed since boot */
+    uint16_t saves;
+    /* the table at boot: 0 the flash table (nothing saved),
+     * 1 the saved one, 2 the flash table (the saved one is
+     * another policy's or format's), 3 the flash table (bad CRC) */
+    uint8_t boot;
+    /* bit 0 paused, bit 1 a save under way */
+    uint8_t flags;
+    /* the LEARN op answered (0xFF: sent unasked) */
+    uint8_t of_op;
+    /* frames the robot refused so far */
+    uint16_t rx_errors;
+} bvq_tlm_learn_status_t;
+
+/* table (robot->host): 16 entries of the live table
+ * (Q8.8, value / 256 reward units) in answer to TABLE_REQ. */
+#define BVQ_TLM_TYPE_TABLE 0x24u
+#define BVQ_TLM_TABLE_RAW_SIZE 44
+#define BVQ_TLM_TABLE_FRAME_SIZE 47
+typedef struct {
+    /* index of the first entry */
+    uint16_t first;
+    /* entries of the whole table */
+    uint16_t n_q;
+    /* TD updates when sent: equal across a read, or the table moved */
+    uint32_t updates;
+    /* entry first + 0 (0 past the end) */
+    int16_t q0;
+    /* entry first + 1 (0 past the end) */
+    int16_t q1;
+    /* entry first + 2 (0 past the end) */
+    int16_t q2;
+    /* entry first + 3 (0 past the end) */
+    int16_t q3;
+    /* entry first + 4 (0 past the end) */
+    int16_t q4;
+    /* entry first + 5 (0 past the end) */
+    int16_t q5;
+    /* entry first + 6 (0 past the end) */
+    int16_t q6;
+    /* entry first + 7 (0 past the end) */
+    int16_t q7;
+    /* entry first + 8 (0 past the end) */
+    int16_t q8;
+    /* entry first + 9 (0 past the end) */
+    int16_t q9;
+    /* entry first + 10 (0 past the end) */
+    int16_t q10;
+    /* entry first + 11 (0 past the end) */
+    int16_t q11;
+    /* entry first + 12 (0 past the end) */
+    int16_t q12;
+    /* entry first + 13 (0 past the end) */
+    int16_t q13;
+    /* entry first + 14 (0 past the end) */
+    int16_t q14;
+    /* entry first + 15 (0 past the end) */
+    int16_t q15;
+} bvq_tlm_table_t;
 
 static inline uint16_t bvq_tlm_crc16(const uint8_t *p, uint8_t n)
 {
@@ -430,6 +523,46 @@ static inline void bvq_tlm_decode_goal(
     m->y_mm = (int16_t)bvq_tlm_get16(raw + 4);
 }
 
+/* Encode one learn into out, which must hold
+ * BVQ_TLM_LEARN_FRAME_SIZE bytes; returns that size. */
+static inline uint8_t bvq_tlm_encode_learn(
+    const bvq_tlm_learn_t *m, uint8_t *out)
+{
+    uint8_t raw[BVQ_TLM_LEARN_RAW_SIZE];
+    raw[0] = BVQ_TLM_VERSION;
+    raw[1] = BVQ_TLM_TYPE_LEARN;
+    raw[2] = (uint8_t)m->op;
+    return bvq_tlm_frame(raw, 3, out);
+}
+
+/* Fields of a learn from a raw frame that
+ * bvq_tlm_rx_push() accepted. */
+static inline void bvq_tlm_decode_learn(
+    const uint8_t *raw, bvq_tlm_learn_t *m)
+{
+    m->op = (uint8_t)raw[2];
+}
+
+/* Encode one table_req into out, which must hold
+ * BVQ_TLM_TABLE_REQ_FRAME_SIZE bytes; returns that size. */
+static inline uint8_t bvq_tlm_encode_table_req(
+    const bvq_tlm_table_req_t *m, uint8_t *out)
+{
+    uint8_t raw[BVQ_TLM_TABLE_REQ_RAW_SIZE];
+    raw[0] = BVQ_TLM_VERSION;
+    raw[1] = BVQ_TLM_TYPE_TABLE_REQ;
+    bvq_tlm_put16(raw + 2, (uint16_t)m->first);
+    return bvq_tlm_frame(raw, 4, out);
+}
+
+/* Fields of a table_req from a raw frame that
+ * bvq_tlm_rx_push() accepted. */
+static inline void bvq_tlm_decode_table_req(
+    const uint8_t *raw, bvq_tlm_table_req_t *m)
+{
+    m->first = (uint16_t)bvq_tlm_get16(raw + 2);
+}
+
 /* Encode one hil_decision into out, which must hold
  * BVQ_TLM_HIL_DECISION_FRAME_SIZE bytes; returns that size. */
 static inline uint8_t bvq_tlm_encode_hil_decision(
@@ -502,6 +635,96 @@ static inline void bvq_tlm_decode_ack(
     m->rx_errors = (uint16_t)bvq_tlm_get16(raw + 4);
 }
 
+/* Encode one learn_status into out, which must hold
+ * BVQ_TLM_LEARN_STATUS_FRAME_SIZE bytes; returns that size. */
+static inline uint8_t bvq_tlm_encode_learn_status(
+    const bvq_tlm_learn_status_t *m, uint8_t *out)
+{
+    uint8_t raw[BVQ_TLM_LEARN_STATUS_RAW_SIZE];
+    raw[0] = BVQ_TLM_VERSION;
+    raw[1] = BVQ_TLM_TYPE_LEARN_STATUS;
+    bvq_tlm_put32(raw + 2, (uint32_t)m->policy);
+    bvq_tlm_put16(raw + 6, (uint16_t)m->n_q);
+    bvq_tlm_put32(raw + 8, (uint32_t)m->updates);
+    bvq_tlm_put16(raw + 12, (uint16_t)m->saves);
+    raw[14] = (uint8_t)m->boot;
+    raw[15] = (uint8_t)m->flags;
+    raw[16] = (uint8_t)m->of_op;
+    bvq_tlm_put16(raw + 17, (uint16_t)m->rx_errors);
+    return bvq_tlm_frame(raw, 19, out);
+}
+
+/* Fields of a learn_status from a raw frame that
+ * bvq_tlm_rx_push() accepted. */
+static inline void bvq_tlm_decode_learn_status(
+    const uint8_t *raw, bvq_tlm_learn_status_t *m)
+{
+    m->policy = (uint32_t)bvq_tlm_get32(raw + 2);
+    m->n_q = (uint16_t)bvq_tlm_get16(raw + 6);
+    m->updates = (uint32_t)bvq_tlm_get32(raw + 8);
+    m->saves = (uint16_t)bvq_tlm_get16(raw + 12);
+    m->boot = (uint8_t)raw[14];
+    m->flags = (uint8_t)raw[15];
+    m->of_op = (uint8_t)raw[16];
+    m->rx_errors = (uint16_t)bvq_tlm_get16(raw + 17);
+}
+
+/* Encode one table into out, which must hold
+ * BVQ_TLM_TABLE_FRAME_SIZE bytes; returns that size. */
+static inline uint8_t bvq_tlm_encode_table(
+    const bvq_tlm_table_t *m, uint8_t *out)
+{
+    uint8_t raw[BVQ_TLM_TABLE_RAW_SIZE];
+    raw[0] = BVQ_TLM_VERSION;
+    raw[1] = BVQ_TLM_TYPE_TABLE;
+    bvq_tlm_put16(raw + 2, (uint16_t)m->first);
+    bvq_tlm_put16(raw + 4, (uint16_t)m->n_q);
+    bvq_tlm_put32(raw + 6, (uint32_t)m->updates);
+    bvq_tlm_put16(raw + 10, (uint16_t)m->q0);
+    bvq_tlm_put16(raw + 12, (uint16_t)m->q1);
+    bvq_tlm_put16(raw + 14, (uint16_t)m->q2);
+    bvq_tlm_put16(raw + 16, (uint16_t)m->q3);
+    bvq_tlm_put16(raw + 18, (uint16_t)m->q4);
+    bvq_tlm_put16(raw + 20, (uint16_t)m->q5);
+    bvq_tlm_put16(raw + 22, (uint16_t)m->q6);
+    bvq_tlm_put16(raw + 24, (uint16_t)m->q7);
+    bvq_tlm_put16(raw + 26, (uint16_t)m->q8);
+    bvq_tlm_put16(raw + 28, (uint16_t)m->q9);
+    bvq_tlm_put16(raw + 30, (uint16_t)m->q10);
+    bvq_tlm_put16(raw + 32, (uint16_t)m->q11);
+    bvq_tlm_put16(raw + 34, (uint16_t)m->q12);
+    bvq_tlm_put16(raw + 36, (uint16_t)m->q13);
+    bvq_tlm_put16(raw + 38, (uint16_t)m->q14);
+    bvq_tlm_put16(raw + 40, (uint16_t)m->q15);
+    return bvq_tlm_frame(raw, 42, out);
+}
+
+/* Fields of a table from a raw frame that
+ * bvq_tlm_rx_push() accepted. */
+static inline void bvq_tlm_decode_table(
+    const uint8_t *raw, bvq_tlm_table_t *m)
+{
+    m->first = (uint16_t)bvq_tlm_get16(raw + 2);
+    m->n_q = (uint16_t)bvq_tlm_get16(raw + 4);
+    m->updates = (uint32_t)bvq_tlm_get32(raw + 6);
+    m->q0 = (int16_t)bvq_tlm_get16(raw + 10);
+    m->q1 = (int16_t)bvq_tlm_get16(raw + 12);
+    m->q2 = (int16_t)bvq_tlm_get16(raw + 14);
+    m->q3 = (int16_t)bvq_tlm_get16(raw + 16);
+    m->q4 = (int16_t)bvq_tlm_get16(raw + 18);
+    m->q5 = (int16_t)bvq_tlm_get16(raw + 20);
+    m->q6 = (int16_t)bvq_tlm_get16(raw + 22);
+    m->q7 = (int16_t)bvq_tlm_get16(raw + 24);
+    m->q8 = (int16_t)bvq_tlm_get16(raw + 26);
+    m->q9 = (int16_t)bvq_tlm_get16(raw + 28);
+    m->q10 = (int16_t)bvq_tlm_get16(raw + 30);
+    m->q11 = (int16_t)bvq_tlm_get16(raw + 32);
+    m->q12 = (int16_t)bvq_tlm_get16(raw + 34);
+    m->q13 = (int16_t)bvq_tlm_get16(raw + 36);
+    m->q14 = (int16_t)bvq_tlm_get16(raw + 38);
+    m->q15 = (int16_t)bvq_tlm_get16(raw + 40);
+}
+
 /* Streaming receiver: push every received byte; a byte that completes
  * a valid frame returns its type (raw frame in rx->raw), anything else
  * returns 0. Garbage, cut frames, wrong version, length or CRC are
@@ -536,10 +759,18 @@ static inline uint8_t bvq_tlm_raw_size(uint8_t type)
         return BVQ_TLM_HIL_INPUT_RAW_SIZE;
     case BVQ_TLM_TYPE_GOAL:
         return BVQ_TLM_GOAL_RAW_SIZE;
+    case BVQ_TLM_TYPE_LEARN:
+        return BVQ_TLM_LEARN_RAW_SIZE;
+    case BVQ_TLM_TYPE_TABLE_REQ:
+        return BVQ_TLM_TABLE_REQ_RAW_SIZE;
     case BVQ_TLM_TYPE_HIL_DECISION:
         return BVQ_TLM_HIL_DECISION_RAW_SIZE;
     case BVQ_TLM_TYPE_ACK:
         return BVQ_TLM_ACK_RAW_SIZE;
+    case BVQ_TLM_TYPE_LEARN_STATUS:
+        return BVQ_TLM_LEARN_STATUS_RAW_SIZE;
+    case BVQ_TLM_TYPE_TABLE:
+        return BVQ_TLM_TABLE_RAW_SIZE;
     default: return 0;
     }
 }
