@@ -69,26 +69,29 @@ def targets(s: Study, rows: list[list]) -> list[list]:
 
 
 def figure(s: Study, rows: list[list], command: str) -> bytes:
-    """Success and contacts against episodes learned (0 = the frozen table), one line per robot."""
+    """Success and contacts against episodes learned (0 = the frozen table), one line per robot
+    (labelled by the name's head: a drawn robot's errors are in the report)."""
     from bvq.experiments.figures import _fig, _png
 
-    plt, fig, (ax_s, ax_c) = _fig(2, w=5.2, h=4.0)
+    plt, fig, (ax_s, ax_c) = _fig(2, w=5.6, h=4.6)
+    for ax in (ax_s, ax_c):  # up to 20 robots, each its own colour
+        ax.set_prop_cycle(color=plt.cm.tab20.colors)
     for name, _ in robots(s):
         rs = [r for r in rows if r[0] == name and r[1] != BV]
         x = [r[2] for r in rs]
         style = dict(color="k", lw=2.2, zorder=5) if name == NOMINAL else dict(lw=1, alpha=0.85)
-        ax_s.plot(x, [100 * r[4] for r in rs], marker="o", ms=3, label=name, **style)
+        ax_s.plot(x, [100 * r[4] for r in rs], marker="o", ms=3, label=name.split(":")[0], **style)
         ax_c.plot(x, [r[7] for r in rs], marker="o", ms=3, **style)
     for ax, lab in ((ax_s, "success %"), (ax_c, "contacts per episode")):
         ax.set_xscale("symlog", linthresh=25)
         ax.set_xticks([0, *s.episodes], [str(k) for k in (0, *s.episodes)])
-        ax.set(xlabel="episodes learned on the board's learner (0 = frozen table)", ylabel=lab)
+        ax.set(xlabel="episodes learned (0 = frozen table)", ylabel=lab)
         ax.grid(alpha=0.3)
     ax_s.set_title(f"success ({s.trials} unseen layouts per point)")
     ax_c.set_title("contacts")
-    ax_s.legend(fontsize=6, loc="lower left", ncol=2)
+    fig.legend(*ax_s.get_legend_handles_labels(), loc="lower center", ncol=5, fontsize=7, frameon=False)
     fig.suptitle(command, fontsize=7)
-    return _png(plt, fig, rect=(0, 0, 1, 0.95))
+    return _png(plt, fig, rect=(0, 0.13, 1, 0.95))
 
 
 def markdown(s: Study, rows: list[list], tgt: list[list], command: str) -> str:
