@@ -11,7 +11,7 @@ from bvq.cli import main
 from bvq.codegen import learn
 from bvq.errors import BvqError
 from bvq.pipeline import learner as fx
-from bvq.verify import learncases, learncheck, tools
+from bvq.verify import bitexact, learncases, learncheck, tools
 from bvq.verify.rows import Row
 from toolchain import require, require_file
 
@@ -104,6 +104,7 @@ def test_qemu_cortex_m3_is_bit_exact(tmp_path):
 
 def _cli(monkeypatch, rows, ci, *args):
     monkeypatch.setattr(learncheck, "verify_learner", lambda *a, **k: rows)
+    monkeypatch.setattr(bitexact, "verify_online_ticks", lambda *a, **k: [])  # tests/test_online_firmware.py
     if ci:
         monkeypatch.setenv("CI", "true")
     else:
@@ -138,6 +139,7 @@ def test_cli_runs_the_checks_and_exits_1_on_a_planted_bug(monkeypatch, tmp_path)
     the update's rounding flipped."""
     require("gcc")
     monkeypatch.setattr(learncheck, "emulated_boards", lambda: [])
+    monkeypatch.setattr(bitexact, "verify_online_ticks", lambda *a, **k: [])  # tests/test_online_firmware.py
     monkeypatch.delenv("CI", raising=False)
 
     def counts(out):

@@ -22,7 +22,12 @@ from bvq.boards import names
 @click.option("--compare/--no-compare", default=True, show_default=True,
               help="also run the pure-Python controller and demand identical decisions, tick for tick")
 @click.option("--gif", "gif_path", metavar="FILE.gif", help="also draw the board's episode (as bvq render does)")
-def command(port, baud, policy_path, scenario, seed, robot_path, target, max_steps, compare, gif_path):
+@click.option("--online-learning", "episodes", type=click.IntRange(min=1), default=None, metavar="EPISODES",
+              help="an online-learning board learns on this many episodes (seeds --seed, --seed + 1, ...) from its "
+                   "learner's boot state; its table, read back, must be the Python learner's on the same episodes")
+@click.option("--zeros", is_flag=True, help="with --online-learning: the firmware starts from zeros (export --zeros)")
+def command(port, baud, policy_path, scenario, seed, robot_path, target, max_steps, compare, gif_path, episodes,
+            zeros):
     """Firmware in the loop: the board decides, the simulator moves."""
     from bvq.cli.render_cmd import EVERY, hil_recorder, save
     from bvq.hil.episode import hil_config, run_hil
@@ -33,6 +38,8 @@ def command(port, baud, policy_path, scenario, seed, robot_path, target, max_ste
     pol = pf.load(policy_path)
     robot = robot_for(pol, robot_path, policy_path, target)
     cfg = hil_config(pol, scenario, max_steps)  # a bad input fails before the port opens
+    if episodes is not None:
+        return _learning(port, baud, pol, cfg, robot, range(seed, seed + episodes), compare, zeros)
     recorder = hil_recorder(gif_path, policy_path)
     link = Link(port, baud)
     try:
@@ -50,3 +57,37 @@ def command(port, baud, policy_path, scenario, seed, robot_path, target, max_ste
     if recorder:
         n, size = save(gif_path, recorder.recording(f"HIL on {port}: {scenario}, seed {seed}"), EVERY)
         click.echo(f"hil: drew {n} frames to {gif_path}, {size / 1e6:.2f} MB")
+
+
+def _learning(port, baud, policy, cfg, robot, seeds, compare: bool, zeros: bool) -> None:
+    """``--online-learning``: the board's episodes, then (``compare``) the simulator's learning loop
+    on the same episodes; the tables and every trajectory must be the same."""
+    from bvq.boards import target_of
+    from bvq.errors import BvqError
+    from bvq.hil.learning import run_learning
+    from bvq.learn.online import episode, start
+    from bvq.sim.world import World
+    from bvq.telemetry.link import Link
+
+    link = Link(port, baud)
+    try:
+        run = run_learning(link, policy, cfg, robot, seeds)
+    finally:
+        link.close()
+    goals = sum(r.success for r in run.results)
+    click.echo(f"hil: {len(run.results)} learning episodes, {run.ticks} ticks on {port}: {goals} goals reached; "
+               f"the board's table after them: {run.updates} updates")
+    if not compare:
+        return
+    lp, learning = start(policy, {}, zeros)
+    world = World(cfg, policy.pipeline(target_of(robot.board.name)), record=True, robot=robot)
+    for k, s in enumerate(seeds):
+        episode(world, world.pipeline, lp, learning, s, s)
+        if list(world.trajectory) != run.trajectories[k]:
+            raise BvqError(f"HIL and Python learning runs drive differently in episode {k} (seed {s})")
+    if run.table != learning.q or run.updates != learning.updates:
+        bad = sum(a != b for a, b in zip(run.table, learning.q))
+        raise BvqError(f"the board's table differs from the Python learner's in {bad} of {len(learning.q)} entries "
+                       f"({run.updates} against {learning.updates} updates)")
+    click.echo(f"hil: byte-identical to the Python learner: all {len(learning.q)} entries of the table "
+               f"({learning.updates} updates) and every trajectory of the {len(run.results)} episodes")

@@ -195,8 +195,9 @@ def row(ctx: SeqContext, want: tuple[np.ndarray, np.ndarray], got: tuple[np.ndar
                  f"of {n} values")
     if ctx.learn is not None:
         steps = np.diff(wt["updates"].astype(np.int64)) if len(wt) else np.zeros(0)
-        note += (f"; learner: {int((steps > 0).sum()):,} updates, generator and decision state every tick, "
-                 f"{len(wq)} whole tables ({bad_q} differ)")
+        arrivals = int((np.diff(wt["arrived"].astype(np.int64)) > 0).sum()) if len(wt) else 0
+        note += (f"; learner: {int((steps > 0).sum()):,} updates, {arrivals:,} arrivals (terminal), generator and "
+                 f"decision state every tick, {len(wq)} whole tables ({bad_q} differ)")
     if bad:
         note += f"; first mismatch at tick {first}"
     if bad_q:

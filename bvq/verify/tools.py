@@ -97,6 +97,13 @@ def build_simavr_pty(out: Path) -> Path:
     return out
 
 
+def build_simavr_nv(out: Path) -> Path:
+    """The power-loss harness (:mod:`bvq.verify.powerloss`): an online-learning sketch's EEPROM cut."""
+    run(["gcc", "-O2", "-Wall", "-Wextra", "-Werror", "-o", out, HARNESS_DIR / "simavr_nv.c", "-lsimavr"],
+        what="simavr EEPROM harness build")
+    return out
+
+
 def build_arm_vectors(cc: CoreCompiler, core_dir: Path, out: Path) -> Path:
     """The core in the vector harness with newlib's semihosting (``harness = "arm-semihost"``), for QEMU."""
     run([cc.cc, *cc.flags, *C_WARN, "-DBVQ_NO_GRID", "--specs=rdimon.specs", "-nostartfiles",

@@ -1,0 +1,50 @@
+"""``bvq hil --online-learning``: the online-learning Mega sketch in simavr on a real pty learns on
+20 capped episodes, and on two that end at the goal (the terminal update on the arrival tick);
+its table, read back over serial, is byte-identical to the Python fixed-point learner's on the
+same episodes, and so is every trajectory."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+from click.testing import CliRunner
+
+from bvq.boards import get_board
+from bvq.cli import main
+from bvq.codegen.export import ExportOptions, export
+from bvq.codegen.online import OnlineOptions
+from bvq.pipeline.defaults import resolve_policy
+from bvq.pipeline import policy as pf
+from toolchain import require, require_file
+
+pytestmark = pytest.mark.toolchain
+MEGA = get_board("arduino-mega")
+
+
+@pytest.fixture(scope="module")
+def board(tmp_path_factory):
+    require("avr-gcc", "arduino-builder", "gcc")
+    require_file("/usr/include/simavr/parts/uart_pty.h", "simavr's uart_pty (libsimavr-dev)")
+    from bvq.verify.firmware import build
+    from bvq.verify.tools import build_simavr_pty
+
+    d = tmp_path_factory.mktemp("hil-online")
+    export(pf.load(resolve_policy(None)), MEGA.name, d / "fw", ExportOptions(online=OnlineOptions()))
+    return {"dir": d, "elf": build(MEGA, d / "fw", "bvq_robot", d / "build"),
+            "harness": build_simavr_pty(d / "simavr_pty")}
+
+
+@pytest.mark.parametrize("args, goals", [
+    (["--online-learning", "20", "--max-steps", "150", "--seed", "0"], 0),
+    (["--online-learning", "2", "--seed", "4"], 1),
+])
+def test_the_boards_table_is_the_python_learners(board, args, goals):
+    from bvq.hil.simavr import SimavrBoard
+
+    with SimavrBoard(board["harness"], MEGA.emulator.mcu, board["elf"], board["dir"] / "marks.txt") as b:
+        r = CliRunner().invoke(main, ["hil", "--port", b.port, "--policy", str(resolve_policy(None)), *args])
+    print("\n" + r.output.strip())
+    assert r.exit_code == 0, r.output
+    assert "byte-identical to the Python learner: all 160 entries" in r.output
+    assert int(re.search(r"(\d+) goals reached", r.output).group(1)) >= goals

@@ -1,0 +1,164 @@
+"""Online learning on the board: the tick twin is the simulator's learning loop; the online core
+is bit-exact with it on host gcc, in simavr and in QEMU (a planted bug is caught); the Mega sketch
+meets its budgets in simavr; every board's export builds; a power cut at any EEPROM write leaves
+the previous table or the flash table, never a torn one."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from bvq.boards import get_board
+from bvq.cli import main
+from bvq.codegen.export import ExportOptions, render_files
+from bvq.codegen.online import OnlineOptions
+from bvq.pipeline import learner as fx
+from bvq.pipeline import policy as pf
+from bvq.pipeline import tick as tk
+from bvq.pipeline.defaults import resolve_policy
+from bvq.pipeline.quantize import quantize
+from toolchain import require, require_file
+
+POLICY = pf.load(resolve_policy(None))
+MEGA = get_board("arduino-mega")
+
+
+def test_the_boards_tick_learns_as_the_simulators_loop():
+    """Episodes of bvq.learn.online fed, tick by tick, through pipeline/tick.py's board: the same
+    table, generator and update count after each (the last sensing, after the last step, reaches
+    the board when it is its arrival, as bvq hil --online-learning sends it)."""
+    from bvq.boards import target_of
+    from bvq.learn import online
+    from bvq.robot import DEFAULT
+    from bvq.robot.profile import odo_params
+    from bvq.sim.config import load_config
+    from bvq.sim.world import World
+
+    pipe = POLICY.pipeline(target_of(DEFAULT.board.name))
+    world = World(load_config("static"), pipeline=pipe, robot=DEFAULT)
+    lp, learning = online.start(POLICY, {}, False)
+    q8 = quantize(POLICY.q).q8
+    board = tk.BoardState.start(odo_params(DEFAULT, pipe.target.pwm_max), (0, 0),
+                                tk.Online(lp, fx.Learning(list(learning.q))))
+    terminal = 0
+    for ep in range(5):
+        seen, sense = [], world.sense
+        world.sense = lambda: seen.append(sense()) or seen[-1]  # reset's first reading too
+        online.episode(world, pipe, lp, learning, seed=100 + ep, layout=200 + ep)
+        world.sense = sense
+        board.odo.set_goal(world.board.odo.gx >> 8, world.board.odo.gy >> 8)
+        board.reset(0, 0)
+        for s in seen if world.reached else seen[:-1]:
+            tk.tick(pipe, q8, board, s.adc_left, s.adc_right, s.enc_left, s.enc_right, s.flags)
+        terminal += world.reached
+        b = board.online.learning
+        assert (b.q, b.rng, b.updates) == (learning.q, learning.rng, learning.updates), f"episode {ep}"
+    assert terminal >= 3 and learning.updates > 200
+
+
+def test_an_online_export_ships_the_learner_and_its_store():
+    files, _ = render_files(POLICY, "arduino-mega", ExportOptions(online=OnlineOptions(save_every=40)))
+    names = {Path(k).name for k in files}
+    assert {"bvq_learn.c", "bvq_learn.h", "bvq_persist.c", "bvq_persist.h", "bvq_nv.c"} <= names
+    h = next(v for k, v in files.items() if k.endswith("bvq_persist.h"))
+    assert "#define BVQ_NV_SAVE_EVERY 40u" in h and "#define BVQ_NV_SLOT 334u" in h
+    assert "#define BVQ_ONLINE 1" in next(v for k, v in files.items() if k.endswith("bvq_policy.h"))
+    frozen, _ = render_files(POLICY, "arduino-mega", ExportOptions())
+    assert not any("learn" in k or "persist" in k for k in frozen)
+    text = [v for k, v in files.items() if k.endswith((".c", ".h")) and "telemetry" not in k]
+    assert max(len(ln) for t in text for ln in t.splitlines()) <= 80
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--zeros"], "--zeros and --save-every are for --online-learning"),
+    (["--online-learning", "--save-every", "0"], "--save-every must be 1..65535"),
+])
+def test_export_options_bad_input_is_one_line(tmp_path, args, message):
+    r = CliRunner().invoke(main, ["export", "--target", "arduino-mega", "-o", str(tmp_path / "fw"), *args])
+    assert r.exit_code == 2 and message in r.output and not (tmp_path / "fw").exists(), r.output
+
+
+@pytest.mark.toolchain
+def test_the_online_tick_is_bit_exact_everywhere_and_a_planted_bug_is_caught(tmp_path, monkeypatch):
+    from bvq.codegen import render
+    from bvq.verify import bitexact, tools
+
+    require("gcc", "avr-gcc", "qemu-system-arm", "arm-none-eabi-gcc")
+    require_file("/usr/include/simavr/sim_avr.h", "libsimavr-dev")
+    rows = bitexact.verify_online_ticks(POLICY, bitexact.Sizes(ticks_host=20_000, ticks_emulated=1_500), tmp_path)
+    assert len(rows) == 5 and all(r.status == "ok" and r.mismatches == 0 for r in rows), rows
+    assert all("arrivals (terminal)" in r.note and "whole tables (0 differ)" in r.note for r in rows)
+    real = render.render
+
+    def planted(name, ctx):  # the terminal update forgets that the episode ended
+        return real(name, ctx).replace("(void)bvq_learn_finish(&s->learn, t->d.state, 1);",
+                                       "(void)bvq_learn_finish(&s->learn, t->d.state, 0);")
+
+    monkeypatch.setattr(render, "render", planted)
+    ctx = bitexact.seq_context(POLICY, quantize(POLICY.q).q8, bitexact.trained_for(POLICY), MEGA.target,
+                               OnlineOptions())
+    core = bitexact._core(POLICY, MEGA.name, tmp_path / "bug", online=OnlineOptions())
+    exe = tools.build_host_vectors(core, tmp_path / "bug" / "exe")
+    row = bitexact.sequences.check_host(ctx, exe, tmp_path / "bug", 20_000, 0)
+    assert row.status == "FAIL" and row.mismatches > 0
+
+
+@pytest.mark.toolchain
+def test_the_online_sketch_decides_as_its_twin_within_budget(tmp_path):
+    from bvq.verify import sketch
+
+    require("avr-gcc", "arduino-builder", "gcc")
+    require_file("/usr/include/simavr/sim_avr.h", "libsimavr-dev")
+    ticks, _ = sketch.run_sketch(POLICY, tmp_path, online=OnlineOptions())
+    assert ticks and all(t.ok for t in ticks)
+    mhz = MEGA.target.f_cpu_hz / 1e6
+    whole, decision = max(t.tick_cycles for t in ticks), max(t.decide_cycles for t in ticks)
+    half = max(t.learn_cycles for t in ticks)
+    print(f"\nonline Mega sketch: tick <= {whole} cycles ({whole / mhz:.0f} us); decide + update + choice "
+          f"<= {decision} ({decision / mhz:.1f} us); the learner's half in the ADC wait <= {half} ({half / mhz:.1f} us)")
+    assert whole <= 300 * mhz and decision <= 60 * mhz
+    assert half < 104 * mhz  # it fits the second conversion (13 ADC clocks at 125 kHz)
+
+
+@pytest.mark.toolchain
+def test_every_online_firmware_builds_within_the_budget(tmp_path):
+    from bvq.verify import footprint
+
+    require("avr-gcc", "arduino-builder", "arm-none-eabi-gcc", "make")
+    for b in ("arduino-mega", "arduino-uno", "stm32f103"):
+        fp = footprint.measure(POLICY, b, tmp_path / b, ExportOptions(
+            robot=replace(bitexact_robot(), board=replace(bitexact_robot().board, name=b, pins={})),
+            online=OnlineOptions()))
+        assert fp.measured and not fp.problems(), (b, fp.problems())
+        assert 960 <= fp.controller <= 1024, (b, fp.controller)  # the 644 B controller + the 320 B table + state
+
+
+def bitexact_robot():
+    from bvq.robot import trained_for
+
+    return trained_for(POLICY)
+
+
+@pytest.mark.toolchain
+def test_a_power_cut_at_any_eeprom_write_leaves_the_previous_table_or_the_flash_table(tmp_path, monkeypatch):
+    from bvq.codegen import render
+    from bvq.verify import powerloss
+
+    require("avr-gcc", "arduino-builder", "gcc")
+    require_file("/usr/include/simavr/sim_avr.h", "libsimavr-dev")
+    c = powerloss.run_cuts(POLICY, MEGA, tmp_path / "ok")
+    print("\n" + powerloss.summary(c))
+    assert not c.bad, c.bad[:5]
+    assert c.commits >= 3 and len(c.boots) == 2 * len(c.writes) + 1
+    assert {b[2] for b in c.boots} == {powerloss.BOOT_FLASH, powerloss.BOOT_RESTORED}
+    real = render.render
+
+    def planted(name, ctx):  # every save carries the same sequence number
+        return real(name, ctx).replace("    bvq_nv.seq++;\n", "")
+
+    monkeypatch.setattr(render, "render", planted)
+    bad = powerloss.run_cuts(POLICY, MEGA, tmp_path / "bug")
+    assert any("not the last save" in b for b in bad.bad), bad.bad[:3]
