@@ -42,7 +42,7 @@ _D = get_board(DEFAULT_BOARD).default_options().pins
               help="the board learns on its own: an int16 table in RAM, kept over power cuts (docs/online.md)")
 @click.option("--zeros", is_flag=True, help="with --online-learning: start from a zero table, not the int8 one")
 @click.option("--save-every", type=int, default=SAVE_EVERY, show_default=True,
-              help="with --online-learning: updates between saves of the table (and a save per episode)")
+              help="with --online-learning: updates between saves of the table (and a save at each arrival)")
 def command(target, policy_path, robot_path, out_dir, name, force, goal, pwm_left, pwm_right, in_left, in_right,
             stby, fqbn, header_target, no_telemetry, online_learning, zeros, save_every) -> None:
     """Generate firmware from a policy for a robot: int8 Q-table, LUT, odometry, bvq_decide() and
@@ -75,7 +75,7 @@ def command(target, policy_path, robot_path, out_dir, name, force, goal, pwm_lef
 
         lp = learn_params(policy, opts.online)
         click.echo(f"online learning: the table in RAM starts as {'zeros' if lp.init_k == 0 else f'the int8 table x {lp.init_k}'}"
-                   f", saved every {opts.online.save_every} updates and at the end of each episode")
+                   f", saved every {opts.online.save_every} updates and at each arrival")
 
 
 def _online(on: bool, zeros: bool, save_every: int):

@@ -22,7 +22,7 @@ class OnlineOptions:
     """How the board learns and keeps its table."""
 
     zeros: bool = False  #: start from a zero table instead of the int8 table times init_k
-    save_every: int = SAVE_EVERY  #: updates between saves of the table (and a save on arrival)
+    save_every: int = SAVE_EVERY  #: updates between saves of the table (and a save at each arrival)
 
     def __post_init__(self) -> None:
         if not 1 <= self.save_every <= 65535:

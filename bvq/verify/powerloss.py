@@ -137,8 +137,9 @@ def judge(c: Cuts, start: tuple[int, ...], stride: int, slot: int, policy_id: in
 
 
 def run_cuts(policy: pf.Policy, board: Board, work: Path, seconds: float = 2.5, save_every: int = 3,
-             mv: tuple[int, int] = (920, 600)) -> Cuts:
-    """Export and build ``board``'s online-learning sketch, run the cuts, judge every boot."""
+             mv: tuple[int, int] = (920, 600), cuts: bool = True) -> Cuts:
+    """Export and build ``board``'s online-learning sketch, run the cuts, judge every boot
+    (``cuts`` False: only the run, to count its writes)."""
     online = OnlineOptions(save_every=save_every)
     robot = trained_for(policy)
     robot = replace(robot, board=replace(robot.board, name=board.name, pins={}))
@@ -154,7 +155,7 @@ def run_cuts(policy: pf.Policy, board: Board, work: Path, seconds: float = 2.5, 
     if st_size != upd_off + 4 + 11:
         raise BvqError(f"bvq_st is {st_size} bytes, the layout powerloss.state_offsets knows {upd_off + 15}")
     tools.run([exe, board.emulator.mcu, elf, mv[0], mv[1], seconds, hex(st - base + q_off), n_q,
-               hex(st - base + upd_off), hex(nv - base + NV_BOOT), board.nv.size, work / "cuts.bin"],
+               hex(st - base + upd_off), hex(nv - base + NV_BOOT), board.nv.size, work / "cuts.bin", int(cuts)],
               what="simavr EEPROM harness", timeout=600)
     start = tuple(fx.start_table(lp, quantize(policy.q).q8))
     slot = SLOT_HEAD + 2 * n_q + 2
@@ -168,3 +169,45 @@ def summary(c: Cuts) -> str:
     return (f"{len(c.writes)} EEPROM writes, {c.commits} saves committed, {len(c.history) - 1} updates; "
             f"{len(c.boots)} boots ({torn} with the next byte torn), {restored} from a saved table, "
             f"{len(c.boots) - restored} from the flash table; {len(c.bad or [])} wrong")
+
+
+def wear(c: Cuts, stride: int) -> dict[str, float]:
+    """What the saves cost the EEPROM: the saves (a commit byte set to 0xA5), the writes, those
+    of the saves after the first two (which fill both slots from erased), and the most writes any
+    one byte took per save."""
+    img, commits = bytearray(b"\xff" * (2 * stride)), []
+    for i, (a, v) in enumerate(c.writes):
+        if a < len(img):
+            img[a] = v
+        if v == 0xA5 and a in (0, 1, stride, stride + 1) and img[a & ~1] == img[a | 1] == 0xA5:
+            commits.append(i)  # the write that made a slot's commit 0xA5A5
+    per_addr: dict[int, int] = {}
+    for a, _ in c.writes:
+        per_addr[a] = per_addr.get(a, 0) + 1
+    later = len(c.writes) - commits[1] - 1 if len(commits) > 2 else 0
+    return {"saves": len(commits), "writes": len(c.writes),
+            "writes_per_later_save": later / max(1, len(commits) - 2),
+            "most_per_byte_per_save": max(per_addr.values(), default=0) / max(1, len(commits))}
+
+
+def main() -> None:
+    """``python -m bvq.verify.powerloss``: the cuts on the Mega, and a long run's EEPROM wear."""
+    from bvq.boards import get_board
+    from bvq.pipeline.defaults import resolve_policy
+
+    import tempfile
+
+    policy, board = pf.load(resolve_policy(None)), get_board("arduino-mega")
+    with tempfile.TemporaryDirectory() as tmp:
+        c = run_cuts(policy, board, Path(tmp) / "cuts")
+        print(summary(c), *(c.bad or [])[:5], sep="\n")
+        n_q = len(policy.q) * len(policy.q[0])
+        long = run_cuts(policy, board, Path(tmp) / "wear", seconds=120.0, save_every=25, cuts=False)
+        w = wear(long, board.nv.stride or SLOT_HEAD + 2 * n_q + 2)
+        print(f"120 s learning on fixed readings, a save every 25 updates: {w['saves']} saves, {w['writes']} EEPROM "
+              f"writes, {w['writes_per_later_save']:.1f} a save once both slots are filled; the most-written byte "
+              f"{w['most_per_byte_per_save']:.2f} writes a save")
+
+
+if __name__ == "__main__":
+    main()

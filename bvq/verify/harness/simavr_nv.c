@@ -2,7 +2,7 @@
  * simavr_nv.c -- power cuts in the middle of an online-learning sketch's EEPROM
  * writes (bvq/verify/powerloss.py).
  *
- * simavr_nv MCU ELF MV_L MV_R SECONDS Q_ADDR N_Q UPD_ADDR BOOT_ADDR EE_SIZE OUT
+ * simavr_nv MCU ELF MV_L MV_R SECONDS Q_ADDR N_Q UPD_ADDR BOOT_ADDR EE_SIZE OUT [CUTS]
  *   Run: the sketch from an erased EEPROM (0xFF, EE_SIZE bytes), Sharp voltages MV_L/MV_R on
  *   ADC0/ADC1, for SECONDS of simulated time. OUT gets
  *     'T' u32 updates, i16 q[N_Q]: the live table (N_Q int16 at data address
@@ -14,6 +14,7 @@
  *   byte holds value ^ 0x5A) -- a fresh MCU boots from the image and, at the
  *   end of its first tick, OUT gets
  *     'B' u32 k, u8 torn, u8 boot (data address BOOT_ADDR), i16 q[N_Q].
+ *   CUTS 0 leaves the boots out (a long run that counts the writes).
  * A write is the firmware setting EEPE while EEMPE is set (the datasheet's
  * sequence); simavr's own EEPROM model then stores it.
  * Exit 0, or 3 with a message on stderr.
@@ -182,7 +183,7 @@ int main(int argc, char **argv)
     fail("cannot open OUT, or EE_SIZE over 4096");
   run(argv[2], argv[1], mv_l, mv_r, atof(argv[5]), size);
   memset(image, 0xFF, sizeof image);
-  for (k = 0; k <= n_writes; k++) {
+  for (k = 0; k <= n_writes && (argc < 13 || atoi(argv[12])); k++) {
     cut(argv[2], argv[1], mv_l, mv_r, image, size, k, 0);
     if (k < n_writes) {
       memcpy(torn, image, size);
