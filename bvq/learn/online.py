@@ -36,11 +36,6 @@ class EpisodeStats:
     updates: int  #: updates made this episode
 
 
-def goal_mm(world) -> int:
-    """The goal's distance by the board's odometry, as the board takes it (mm, uint16)."""
-    return tick.goal_mm(world.board.odo.last_d2)
-
-
 def episode(world, p: Pipeline, lp: fx.LearnParams, learning: fx.Learning, seed: int, layout: int) -> EpisodeStats:
     """One learning episode; ``learning`` (the board's table and generator) is updated in place.
     Each tick is the board's learning stage (:func:`bvq.pipeline.tick.learn_hold`)."""
