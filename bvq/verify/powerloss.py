@@ -191,13 +191,14 @@ def wear(c: Cuts, stride: int) -> dict[str, float]:
 
 
 def main() -> None:
-    """``python -m bvq.verify.powerloss``: the cuts on the Mega, and a long run's EEPROM wear."""
-    from bvq.boards import get_board
-    from bvq.pipeline.defaults import resolve_policy
-
+    """``python -m bvq.verify.powerloss``: the cuts on the shipped robot's board (the Mega), and a
+    long run's EEPROM wear."""
     import tempfile
 
-    policy, board = pf.load(resolve_policy(None)), get_board("arduino-mega")
+    from bvq.boards import DEFAULT_BOARD, get_board
+    from bvq.pipeline.defaults import resolve_policy
+
+    policy, board = pf.load(resolve_policy(None)), get_board(DEFAULT_BOARD)
     with tempfile.TemporaryDirectory() as tmp:
         c = run_cuts(policy, board, Path(tmp) / "cuts")
         print(summary(c), *(c.bad or [])[:5], sep="\n")
