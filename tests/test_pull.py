@@ -206,3 +206,23 @@ def test_a_fake_board_whose_table_reads_clean_gives_the_table(tmp_path, monkeypa
     assert r.exit_code == 0, r.output
     q = pf.load(tmp_path / "q.json").q
     assert [round(v * 256) for row in q for v in row] == list(range(160))
+
+
+@pytest.mark.toolchain
+def test_pull_reads_the_blue_pills_table_in_qemu(tmp_path):
+    """The Blue Pill's online firmware (its `make emu` image: QEMU keeps no flash, so nothing is
+    saved) answers LEARN and TABLE_REQ on USART1 as the Mega does."""
+    from bvq.hil.qemu import QemuBoard
+    from bvq.verify.firmware import build_emulator_image
+
+    require("arm-none-eabi-gcc", "make", "qemu-system-arm")
+    pol, board = pf.load(resolve_policy(None)), get_board("stm32f103")
+    export(pol, board.name, tmp_path / "fw", ExportOptions(online=OnlineOptions()))
+    elf = build_emulator_image(board, tmp_path / "fw")
+    out = tmp_path / "learned.json"
+    with QemuBoard(board.emulator.machine, elf, tmp_path / "qemu.out") as q:
+        time.sleep(0.5)
+        r = CliRunner().invoke(main, ["pull", "--port", q.port, "-o", str(out), "--pause"])
+    assert r.exit_code == 0, r.output
+    assert "160 entries" in r.output and "the flash table (nothing saved)" in r.output
+    assert pf.load(out).training["online"]["updates"] >= 0
