@@ -19,6 +19,7 @@ seeds = [0, 1]
 episodes = 12
 validation_trials = 2
 trials = 3
+screen_trials = 2
 [gains]
 base = [0.8]
 k_inh = [1.8, 3.6]
@@ -82,8 +83,10 @@ def test_a_tiny_study_writes_every_output_and_resumes_byte_identically(tmp_path)
         assert sum(r[-1] == "1" for r in gains if r[0] == gid) == 1
     tables = [r.split(",") for r in before["tables.csv"].decode().splitlines()[1:]]
     assert len(tables) == 4 and sum(r[-1] == "1" for r in tables) == 2
-    trials = before["trials.csv"].decode().splitlines()
-    assert len(trials) == 1 + 2 * 3 * 3
+    trials = [r.split(",") for r in before["trials.csv"].decode().splitlines()[1:]]
+    rec = next(g for g in ("ray-15", "ray-45") if f"Recommended (on validation numbers): {g} " in before["report.md"].decode())
+    assert len(trials) == 3 * 3 + 3 * 2  # the recommended geometry on all 3 test layouts, the other on 2
+    assert sum(r[0] == rec for r in trials) == 3 * 3
     assert sorted(p.name for p in (out / "policies").iterdir()) == ["ray-15-memory-gate.json", "ray-45-memory-gate.json"]
     assert "Recommended" in before["report.md"].decode()
     ex = InlineExecutor()

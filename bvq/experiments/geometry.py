@@ -59,6 +59,9 @@ class Study:
     validation_seed: int = setting(20, lo=0)
     trials: int = setting(500, lo=2, hi=layouts.EVAL_STRIDE)
     eval_seed: int = setting(21, lo=0)
+    screen_trials: int = setting(0, lo=0, hi=layouts.EVAL_STRIDE)
+    """> 0: only the recommended geometry runs all ``trials`` test layouts, the others the first
+    ``screen_trials`` of them (the issue's "screen on fewer layouts, confirm the best on all")."""
     tolerance_pct: float = setting(1.0, lo=0, hi=100)
     """:func:`choose`: candidates within this many points of the best validation success."""
     robot: str = ""  #: the robot profile the geometries are laid over ("" = the shipped robot)
@@ -213,13 +216,15 @@ def pick(s: Study, geos: list[Geometry], st: Stage1, results: dict) -> Chosen:
 BV_TUNED, BV_SHIPPED = "classical_bv (re-tuned)", "classical_bv (shipped gains)"
 
 
-def stage2(s: Study, geos: list[Geometry], st: Stage1, ch: Chosen) -> dict[tuple[str, str], list[dict]]:
-    """(gid, arm) -> the test trials: the re-tuned BV, the shipped-gain BV, each variant's table."""
+def stage2(s: Study, geos: list[Geometry], st: Stage1, ch: Chosen, rec: str) -> dict[tuple[str, str], list[dict]]:
+    """(gid, arm) -> the test trials: the re-tuned BV, the shipped-gain BV, each variant's table;
+    ``trials`` of them for the recommended geometry ``rec``, ``screen_trials`` for the others if set."""
     sim = tr.sim_dict(s.scenario)
-    seeds = [layouts.eval_layout(s.eval_seed, i) for i in range(s.trials)]
     pts = s.gains.points()
     out: dict[tuple[str, str], list[dict]] = {}
     for g in geos:
+        n = s.trials if not s.screen_trials or g.gid == rec else min(s.trials, s.screen_trials)
+        seeds = [layouts.eval_layout(s.eval_seed, i) for i in range(n)]
         tuned = pts[ch.gains[g.gid].index]
         out[g.gid, BV_TUNED] = [tr.trial_spec("classical_bv", sim, x, x, None, g.robot, gains=tuned) for x in seeds]
         out[g.gid, BV_SHIPPED] = [tr.trial_spec("classical_bv", sim, x, x, None, g.robot) for x in seeds]
@@ -257,7 +262,8 @@ def run_study(s: Study, out, executor, on_progress: Callable[[int, int], None] |
     out.mkdir(parents=True, exist_ok=True)
     cache = Cache(out / "cache")
     n1 = sum(map(len, st.gain_specs.values())) + sum(map(len, st.table_specs.values())) + len(st.trainings)
-    total = n1 + len(geos) * (2 + len(s.variants)) * s.trials
+    per = (2 + len(s.variants))
+    total = n1 + per * (s.trials + (len(geos) - 1) * (min(s.trials, s.screen_trials) or s.trials))
 
     def progress(base: int):
         return None if on_progress is None else (lambda done, _: on_progress(base + done, total))
@@ -265,9 +271,9 @@ def run_study(s: Study, out, executor, on_progress: Callable[[int, int], None] |
     r1, trained, c1 = run_all(st.trainings, [x for v in (*st.gain_specs.values(), *st.table_specs.values())
                                              for x in v], cache, executor, progress(0))
     ch = pick(s, geos, st, r1)
-    test = stage2(s, geos, st, ch)
+    rec = recommend(s, geos, ch)
+    test = stage2(s, geos, st, ch, rec[0])
     texts = {pid: res["policy"] for pid, res in trained.items()}
     r2, _, c2 = run_all({}, [x for v in test.values() for x in v], cache, executor, progress(n1), texts)
-    rec = recommend(s, geos, ch)
     geometry_report.write(s, geos, st, ch, test, r2, texts, rec, out, command)
     return {"ran": c1.ran + c2.ran, "cached": c1.cached + c2.cached, "jobs": total}

@@ -115,12 +115,14 @@ def markdown(s: Study, rows, rec, target_line: str, met: bool, command: str) -> 
              f"Per geometry: the classical BV's {len(s.gains.points())} gain sets and {len(s.seeds)} training "
              f"seed(s) of {', '.join(s.variants)} ({s.episodes} episodes each) ranked on {s.validation_trials} "
              f"validation layouts (eval seed {s.validation_seed}); the chosen ones on {s.trials} unseen test "
-             f"layouts (eval seed {s.eval_seed}). Welch t and p on contacts per episode against that "
-             "geometry's re-tuned BV.\n",
-             "| geometry | controller | success % [95% CI] | contacts/ep [95% CI] | time s | Welch p | chosen |",
-             "|---|---|---|---|---|---|---|"]
+             f"layouts (eval seed {s.eval_seed})"
+             + (f"; the geometry recommended on validation on all {s.trials}, the others on the first "
+                f"{s.screen_trials} (a screen)" if s.screen_trials else "")
+             + ". Welch t and p on contacts per episode against that geometry's re-tuned BV.\n",
+             "| geometry | controller | n | success % [95% CI] | contacts/ep [95% CI] | time s | Welch p | chosen |",
+             "|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| {r[1]} +-{r[2]:g} | {r[3]} | {100 * r[5]:.1f} [{100 * r[6]:.1f}, {100 * r[7]:.1f}] | "
+        lines.append(f"| {r[1]} +-{r[2]:g} | {r[3]} | {r[4]} | {100 * r[5]:.1f} [{100 * r[6]:.1f}, {100 * r[7]:.1f}] | "
                      f"{r[8]:.3f} [{r[9]:.3f}, {r[10]:.3f}] | {r[11]:.2f} | {format_p(r[13])} | {r[14]} |")
     lines += ["", f"**Recommended (on validation numbers): {rec[0]} with {rec[1]}.** On the test layouts: "
               f"{target_line}.", "", f"Target {'met' if met else 'not met'}.", "",
