@@ -87,7 +87,8 @@ def figure(s: Study, rows: list[list], command: str) -> bytes:
                                                              [100 * (r[7] - r[5]) for r in rs]],
                           ls=style, marker="o", ms=4, capsize=3, color=colors[arm], label=lab)
     ax_c.set(xlabel="sensor mount and look angle, +- deg", ylabel="contacts per episode",
-             title=f"contacts ({s.trials} unseen layouts)")
+             title=f"contacts ({s.trials} unseen layouts" + (f"; {s.screen_trials} off the recommended"
+                                                             " geometry)" if s.screen_trials else ")"))
     ax_s.set(xlabel="sensor mount and look angle, +- deg", ylabel="success %", title="success")
     ax_s.legend(fontsize=7, loc="lower right")
     for ax in (ax_c, ax_s):
