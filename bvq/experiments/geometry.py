@@ -113,10 +113,6 @@ class Geometry:
     angle: float
     robot: dict  #: the full robot profile, as a trial spec carries it
 
-    @property
-    def label(self) -> str:
-        return f"{self.beam} +-{self.angle:g} deg"
-
 
 def geometries(s: Study) -> list[Geometry]:
     """Every (beam, angle) as a checked robot profile; one that cannot be built names itself."""
@@ -132,10 +128,7 @@ def geometries(s: Study) -> list[Geometry]:
         over = {"beam": beam, "cone_deg": s.cone_deg, "cone_rays": s.cone_rays,
                 "left": {"mount_deg": a, "look_deg": a}, "right": {"mount_deg": -a, "look_deg": -a}}
         gid = f"{beam}-{a:g}"
-        try:
-            robot = validate(check_ranges(apply(base, {"sensors": over}, f"{WHERE}: {gid}"), f"{WHERE}: {gid}"))
-        except BvqError as e:
-            raise BvqError(str(e)) from None
+        robot = validate(check_ranges(apply(base, {"sensors": over}, f"{WHERE}: {gid}"), f"{WHERE}: {gid}"))
         out.append(Geometry(gid, beam, float(a), to_dict(robot)))
     return out
 
