@@ -20,7 +20,7 @@ from bvq.errors import BvqError
 from bvq.experiments import trials as tr
 from bvq.experiments.runner import Cache, policy_id, run_all
 from bvq.learn import layouts
-from bvq.settings import apply, check_ranges, setting
+from bvq.settings import setting
 
 WHERE = "online study"
 NOMINAL = "nominal"
@@ -56,10 +56,9 @@ QUICK = {"robots": 2, "episodes": [3, 6], "trials": 3}
 
 def load(data: dict, quick: bool) -> Study:
     """The study from a plan file's tables (``study = "online"`` already taken out)."""
-    quick_data = data.pop("quick", {})
-    s = _validate(check_ranges(apply(Study(), data, WHERE), WHERE))
-    q = _validate(check_ranges(apply(s, quick_data or QUICK, WHERE, "quick."), WHERE))
-    return q if quick else s
+    from bvq.experiments.config import load_study
+
+    return load_study(Study(), data, quick, WHERE, QUICK, _validate)
 
 
 def _validate(s: Study) -> Study:

@@ -147,6 +147,20 @@ def load_plan(path: str | Path | None, quick: bool = False):
     return quick_plan if quick else validate(plan)
 
 
+def load_study(default, data: dict, quick: bool, where: str, quick_default: dict, validate):
+    """A study's plan (``default`` with the file's tables, ranges checked, then ``validate``) or,
+    with ``quick``, that plan with its ``[quick]`` table (or ``quick_default``); the ``[quick]``
+    table is checked even when not used, so a typo shows at once."""
+    from bvq.settings import check_ranges
+
+    quick_data = data.pop("quick", {})
+    if not isinstance(quick_data, dict):
+        raise BvqError(f"{where}: quick must be a [table]")
+    plan = validate(check_ranges(apply(default, data, where), where))
+    quick_plan = validate(check_ranges(apply(plan, quick_data or quick_default, where, "quick."), where))
+    return quick_plan if quick else plan
+
+
 #: the smoke run's overrides when the file has no [quick] table
 QUICK: dict = {
     "trials": 3,

@@ -77,10 +77,9 @@ QUICK = {"angles_deg": [15.0, 45.0], "seeds": [0, 1], "episodes": 40, "validatio
 
 def load(data: dict, quick: bool) -> Study:
     """The study from a plan file's tables (``study = "geometry"`` already taken out)."""
-    quick_data = data.pop("quick", {})
-    study = _validate(check_ranges(apply(Study(), data, WHERE), WHERE))
-    quick_study = _validate(check_ranges(apply(study, quick_data or QUICK, WHERE, "quick."), WHERE))
-    return quick_study if quick else study
+    from bvq.experiments.config import load_study
+
+    return load_study(Study(), data, quick, WHERE, QUICK, _validate)
 
 
 def _validate(s: Study) -> Study:
