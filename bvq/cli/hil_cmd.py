@@ -26,8 +26,9 @@ from bvq.boards import names
               help="an online-learning board learns on this many episodes (seeds --seed, --seed + 1, ...) from its "
                    "learner's boot state; its table, read back, must be the Python learner's on the same episodes")
 @click.option("--zeros", is_flag=True, help="with --online-learning: the firmware starts from zeros (export --zeros)")
+@click.option("--no-trim", is_flag=True, help="with --online-learning: the firmware learns no wheel trim (export --no-trim)")
 def command(port, baud, policy_path, scenario, seed, robot_path, target, max_steps, compare, gif_path, episodes,
-            zeros):
+            zeros, no_trim):
     """Firmware in the loop: the board decides, the simulator moves."""
     from bvq.cli.render_cmd import EVERY, hil_recorder, save
     from bvq.hil.episode import hil_config, run_hil
@@ -39,7 +40,7 @@ def command(port, baud, policy_path, scenario, seed, robot_path, target, max_ste
     robot = robot_for(pol, robot_path, policy_path, target)
     cfg = hil_config(pol, scenario, max_steps)  # a bad input fails before the port opens
     if episodes is not None:
-        return _learning(port, baud, pol, cfg, robot, range(seed, seed + episodes), compare, zeros)
+        return _learning(port, baud, pol, cfg, robot, range(seed, seed + episodes), compare, zeros, not no_trim)
     recorder = hil_recorder(gif_path, policy_path)
     link = Link(port, baud)
     try:
@@ -59,7 +60,7 @@ def command(port, baud, policy_path, scenario, seed, robot_path, target, max_ste
         click.echo(f"hil: drew {n} frames to {gif_path}, {size / 1e6:.2f} MB")
 
 
-def _learning(port, baud, policy, cfg, robot, seeds, compare: bool, zeros: bool) -> None:
+def _learning(port, baud, policy, cfg, robot, seeds, compare: bool, zeros: bool, trims: bool) -> None:
     """``--online-learning``: the board's episodes, then (``compare``) the simulator's learning loop
     on the same episodes; the tables and every trajectory must be the same."""
     from bvq.boards import target_of
@@ -79,10 +80,11 @@ def _learning(port, baud, policy, cfg, robot, seeds, compare: bool, zeros: bool)
                f"the board's table after them: {run.updates} updates")
     if not compare:
         return
-    lp, learning = start(policy, {}, zeros)
+    lp, on = start(policy, {"trim": trims}, zeros, robot)
+    learning = on.learning
     world = World(cfg, policy.pipeline(target_of(robot.board.name)), record=True, robot=robot)
     for k, s in enumerate(seeds):
-        episode(world, world.pipeline, lp, learning, s, s)
+        episode(world, world.pipeline, on, s, s)
         if list(world.trajectory) != run.trajectories[k]:
             raise BvqError(f"HIL and Python learning runs drive differently in episode {k} (seed {s})")
     if run.table != learning.q or run.updates != learning.updates:

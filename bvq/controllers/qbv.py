@@ -4,7 +4,9 @@ Every tick it calls :func:`bvq.pipeline.reference.decide` on the raw ADC counts,
 bearing and the flags, and the board's decision period (:func:`bvq.pipeline.tick.hold`) keeps
 the action chosen every ``pipeline.decision_ticks`` ticks, its duty following each tick's
 distances through the reflex. The table is either the float Q-table of the policy file or its
-int8 quantization (what the robot stores).
+int8 quantization (what the robot stores). A table the board learned on a robot with encoders
+comes with the wheel trim it learned beside it (``training.online.trim``, :mod:`bvq.pipeline.trim`):
+its duties are scaled by it, as the board drives them with learning paused.
 """
 
 from __future__ import annotations
@@ -18,14 +20,16 @@ from bvq.pipeline.policy import Policy
 from bvq.pipeline.quantize import quantize
 from bvq.pipeline.spec import Pipeline
 from bvq.pipeline.tick import Hold, hold
+from bvq.pipeline.trim import Trim
 
 
 class QBV(Controller):
     knows = "two IR ranges + goal bearing"
 
     def __init__(self, pipeline: Pipeline, q: Sequence[Sequence[float]], quantized: bool = False,
-                 name: str = "Q-BV"):
+                 name: str = "Q-BV", trim: int = 0):
         self.pipeline = pipeline
+        self.trim = Trim(t=trim) if trim else None
         self.quantized = quantized
         self.q = [list(r) for r in (quantize(q).q8 if quantized else q)]
         self.name = name + (" (int8)" if quantized else "")
@@ -37,7 +41,8 @@ class QBV(Controller):
 
     @classmethod
     def from_policy(cls, policy: Policy, quantized: bool = False, target: str = DEFAULT_BOARD) -> QBV:
-        return cls(policy.pipeline(target_of(target)), policy.q, quantized)
+        learned = policy.training.get("online", {}).get("trim") or {}
+        return cls(policy.pipeline(target_of(target)), policy.q, quantized, trim=int(learned.get("t", 0)))
 
     def reset(self, world) -> None:
         self._held = Hold()
@@ -47,7 +52,8 @@ class QBV(Controller):
         p = self.pipeline
         d = reference.decide(p, self.q, sensing.adc_left, sensing.adc_right, sensing.bearing, sensing.flags)
         d = self.last = hold(p, self._held, d, sensing.bearing) if p.decision_ticks > 1 else d
-        return d.duty_left / self._pwm, d.duty_right / self._pwm
+        left, right = (d.duty_left, d.duty_right) if self.trim is None else self.trim.apply(d.duty_left, d.duty_right)
+        return left / self._pwm, right / self._pwm
 
     def memory_bytes(self) -> int:
         p = self.pipeline
@@ -55,4 +61,4 @@ class QBV(Controller):
         lut = 2 * len(p.lut)
         duties = 2 * 2 * p.n_actions
         edges = sum(2 * len(f.edges) for f in p.encoder.features)
-        return table + lut + duties + edges + (4 if p.reflex_gain_q8 else 0)
+        return table + lut + duties + edges + (4 if p.reflex_gain_q8 else 0) + (2 if self.trim else 0)

@@ -9,10 +9,12 @@ state is encoded, the goal's distance taken from the board's own odometry
 the next one chosen epsilon-greedily; the duty is :func:`bvq.pipeline.reference.duty` on this
 tick's distances (the reflex acts every tick). When the board arrives (its odometric stop) the
 last decision is updated as terminal. An episode cut by the step cap is left without a last
-update, as a board that is reset.
+update, as a board that is reset. On a robot with encoders the wheel trim
+(:mod:`bvq.pipeline.trim`) closes its window on each decision tick and scales every tick's duties.
 
 Learning episodes run on training layouts (never an evaluation layout), drawn with the run's
-seed; the table and the generator carry over from one episode to the next, as on the board.
+seed; the table, the generator and the trim carry over from one episode to the next, as on the
+board.
 """
 
 from __future__ import annotations
@@ -36,22 +38,27 @@ class EpisodeStats:
     updates: int  #: updates made this episode
 
 
-def episode(world, p: Pipeline, lp: fx.LearnParams, learning: fx.Learning, seed: int, layout: int) -> EpisodeStats:
-    """One learning episode; ``learning`` (the board's table and generator) is updated in place.
-    Each tick is the board's learning stage (:func:`bvq.pipeline.tick.learn_hold`)."""
+def episode(world, p: Pipeline, on: tick.Online, seed: int, layout: int) -> EpisodeStats:
+    """One learning episode; ``on`` (the board's learner: table, generator, wheel trim) is
+    updated in place. Each tick is the board's learning stage (:func:`bvq.pipeline.tick.learn_hold`)
+    and its wheel trim (:meth:`bvq.pipeline.tick.Online.drive`)."""
     sens = world.reset(seed, layout)
+    learning, board = on.learning, world.board
     learning.begin()
-    on, held, odo = tick.Online(lp, learning), tick.Hold(), world.board.odo
+    on.trim.start(board.count_l, board.count_r)
+    held, odo = tick.Hold(), board.odo
     pwm = float(p.target.pwm_max)
-    encode, duty, stage = reference.encode, reference.duty, tick.learn_hold
+    encode, duty, stage, drive = reference.encode, reference.duty, tick.learn_hold, on.drive
     max_steps = world.cfg.max_steps
     before = learning.updates
     while world.steps < max_steps and not world.reached:
         learning.see(sens.flags)
+        deciding = not held.left
         # the state is read on decision ticks only (the hold has run out): the rest never use it
-        s = 0 if held.left else encode(p, sens.mm_left, sens.mm_right, sens.bearing, sens.flags)
+        s = encode(p, sens.mm_left, sens.mm_right, sens.bearing, sens.flags) if deciding else 0
         a = stage(p, on, held, s, odo.last_d2, False, False)
-        dl, dr = duty(p, a, sens.mm_left, sens.mm_right, sens.bearing)
+        dl, dr = drive(deciding, (board.count_l, board.count_r), duty(p, a, sens.mm_left, sens.mm_right, sens.bearing),
+                       False)
         world.step(dl / pwm, dr / pwm)
         sens = world.sense()
     if world.reached:
@@ -61,7 +68,7 @@ def episode(world, p: Pipeline, lp: fx.LearnParams, learning: fx.Learning, seed:
                         (learning.updates - before) & 0xFFFFFFFF)
 
 
-def learn(world, p: Pipeline, lp: fx.LearnParams, learning: fx.Learning, episodes: int, seed: int,
+def learn(world, p: Pipeline, on: tick.Online, episodes: int, seed: int,
           on_episode: Callable[[int, EpisodeStats], None] | None = None) -> list[EpisodeStats]:
     """``episodes`` learning episodes on training layouts drawn from ``seed``."""
     rng = np.random.default_rng(seed)
@@ -69,7 +76,7 @@ def learn(world, p: Pipeline, lp: fx.LearnParams, learning: fx.Learning, episode
     for ep in range(episodes):
         world_seed = int(rng.integers(0, layouts.EVAL_BASE))
         layout = int(rng.integers(0, layouts.EVAL_BASE))
-        st = episode(world, p, lp, learning, world_seed, layout)
+        st = episode(world, p, on, world_seed, layout)
         out.append(st)
         if on_episode is not None:
             on_episode(ep, st)
@@ -81,10 +88,21 @@ def table_rows(lp: fx.LearnParams, q: list[int]) -> list[list[float]]:
     return fx.table_rows(lp.n_actions, q)
 
 
-def start(policy, lp_kw: dict, zeros: bool, rng_seed: int = fx.RNG_SEED) -> tuple[fx.LearnParams, fx.Learning]:
-    """The board's learner as it boots with ``policy`` exported: its int8 table scaled (or zeros)."""
-    lp, q8 = fx.boot(policy.q, zeros, **lp_kw)
-    return lp, fx.Learning(fx.start_table(lp, q8), rng=rng_seed)
+def start(policy, lp_kw: dict, zeros: bool, robot=None, rng_seed: int = fx.RNG_SEED) -> tuple[fx.LearnParams, tick.Online]:
+    """The board's learner as it boots with ``policy`` exported: its int8 table scaled (or zeros);
+    with ``lp_kw["trim"]`` (default on) and a ``robot`` with encoders, its wheel trim too."""
+    kw = dict(lp_kw)
+    trims = kw.pop("trim", True)
+    lp, q8 = fx.boot(policy.q, zeros, **kw)
+    tp = None
+    if trims and robot is not None:
+        from bvq.boards import target_of
+        from bvq.robot.profile import trim_params
+
+        tp = trim_params(robot, target_of(robot.board.name).pwm_max, policy.decision_ticks)
+    on = tick.Online.start(lp, q8, tp)
+    on.learning.rng = rng_seed
+    return lp, on
 
 
 def learned_policy(policy, lp: fx.LearnParams, learning: fx.Learning, info: dict):
@@ -101,12 +119,14 @@ def adapt(policy, world, episodes: int, seed: int, lp_kw: dict | None = None, ze
     from dataclasses import asdict
 
     p = world.pipeline
-    lp, learning = start(policy, lp_kw or {}, zeros)
-    stats = learn(world, p, lp, learning, episodes, seed, on_episode)
+    lp, on = start(policy, lp_kw or {}, zeros, world.robot)
+    stats = learn(world, p, on, episodes, seed, on_episode)
     info = {"learner": "fixed", "episodes": episodes, "seed": seed, "start": "zeros" if zeros else "int8",
-            "params": asdict(lp), "updates": learning.updates,
+            "params": asdict(lp), "updates": on.learning.updates,
             "success_rate": round(sum(s.success for s in stats) / max(1, len(stats)), 4)}
-    return learned_policy(policy, lp, learning, info), stats
+    if on.tp is not None:
+        info["trim"] = {"t": on.trim.t, "params": asdict(on.tp)}
+    return learned_policy(policy, lp, on.learning, info), stats
 
 
 def log_csv(stats: list[EpisodeStats]) -> str:

@@ -25,6 +25,10 @@ rounding down, as gcc does on signed ints)::
 ``eps_q16`` the action is ``(x & 0xFFFF) % n_actions``, else the row's greedy action (lowest
 index on ties, as :func:`bvq.pipeline.reference.argmax`).
 
+**Table off** (``table = 0``, a board that learns only its wheel trim, :mod:`bvq.pipeline.trim`):
+every choice is the live table's greedy one, as when paused; nothing is updated and the generator
+does not step.
+
 **Start**: the exported int8 table times ``init_k`` (one integer for the whole table; int8
 rows are relative to their best action, so every greedy choice is the frozen table's until
 the first update), or zeros.
@@ -82,11 +86,12 @@ class LearnParams:
     prog_k: int  #: progress reward per mm = prog_k / 2**prog_shift (Q8.8), 0..255
     prog_shift: int
     init_k: int  #: start table = int8 table * init_k (0: zeros)
+    table: int = 1  #: 1: the table learns; 0: it stays as it booted (greedy choices, no updates)
 
 
 def params(n_states: int, n_actions: int, *, alpha: float = 1 / 16, gamma: float = 0.99, epsilon: float = 0.05,
            step: float = -0.1, contact: float = -20.0, arrive: float = 10.0, progress_per_m: float = 1.0,
-           init_k: int = 0) -> LearnParams:
+           init_k: int = 0, table: bool = True) -> LearnParams:
     """The integers for rewards in reward units (the memory gate's training rewards by default:
     docs/online.md); alpha is rounded to a power of two."""
     if not 0 < alpha <= 1:
@@ -104,7 +109,7 @@ def params(n_states: int, n_actions: int, *, alpha: float = 1 / 16, gamma: float
         ps -= 1
     return LearnParams(n_states, n_actions, shift, min(32767, round_half_away(gamma * 32768)),
                        min(65535, round_half_away(epsilon * 65536)), to_q(step), to_q(contact), to_q(arrive),
-                       round_half_away(per_mm * (1 << ps)), ps, init_k)
+                       round_half_away(per_mm * (1 << ps)), ps, init_k, int(bool(table)))
 
 
 def init_k_for(scales: Sequence[float]) -> int:
@@ -200,7 +205,7 @@ class Learning:
     d: int = 0  #: the goal's distance (mm) when it began
     contact: bool = False  #: the contact flag was seen during it
     updates: int = 0  #: uint32, wraps
-    paused: bool = False  #: paused: greedy choices, no updates
+    paused: bool = False  #: paused: greedy choices, no updates (as a board whose table does not learn)
     r: int = 0  #: the reward :meth:`prepare` left for :meth:`finish`
 
     def begin(self) -> None:
@@ -221,17 +226,19 @@ class Learning:
     def prepare(self, p: LearnParams, d: int, arrived: bool) -> None:
         """The half of :meth:`decide` that needs no state, which the board runs while its second
         ADC conversion runs: the reward of the decision that ends, and the generator's step."""
-        if self.s >= 0 and not self.paused:
+        learns = p.table and not self.paused
+        if self.s >= 0 and learns:
             self.r = reward(p, self.contact, self.d, d, arrived)
-        if not self.paused:
+        if learns:
             self.rng = xorshift32(self.rng)
         self.d, self.contact = d, False
 
     def finish(self, p: LearnParams, s2: int, arrived: bool) -> int:
         """The other half, in state ``s2``: the update with the prepared reward, and the choice."""
-        if self.s >= 0 and not self.paused:
+        learns = p.table and not self.paused
+        if self.s >= 0 and learns:
             update(p, self.q, self.s, self.a, self.r, s2, arrived)
             self.updates = (self.updates + 1) & 0xFFFFFFFF
-        a = greedy(p, self.q, s2) if self.paused else pick(p, self.q, s2, self.rng)
+        a = pick(p, self.q, s2, self.rng) if learns else greedy(p, self.q, s2)
         self.s, self.a = (-1 if arrived else s2), a
         return a

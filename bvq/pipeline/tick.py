@@ -38,6 +38,7 @@ from typing import NamedTuple, Sequence
 
 from bvq.pipeline import learner as fx
 from bvq.pipeline import reference
+from bvq.pipeline import trim as wt
 from bvq.pipeline.odometry import Odometry, OdoParams
 from bvq.pipeline.spec import Pipeline
 
@@ -85,21 +86,38 @@ class Online:
     lp: fx.LearnParams
     learning: fx.Learning
     boot_q: tuple[int, ...] = ()  #: the start table, flat (what RESET goes back to)
+    tp: wt.TrimParams | None = None  #: the wheel trim's, on a robot with encoders that learns it
+    trim: wt.Trim = field(default_factory=wt.Trim)
 
     @classmethod
-    def start(cls, lp: fx.LearnParams, q8: Sequence[Sequence[int]]) -> "Online":
-        """The learner at boot: the int8 table times ``lp.init_k`` (zeros with 0), the seed."""
+    def start(cls, lp: fx.LearnParams, q8: Sequence[Sequence[int]], tp: wt.TrimParams | None = None) -> "Online":
+        """The learner at boot: the int8 table times ``lp.init_k`` (zeros with 0), the seed, no trim."""
         q = fx.start_table(lp, q8)
-        return cls(lp, fx.Learning(list(q)), tuple(q))
+        return cls(lp, fx.Learning(list(q)), tuple(q), tp)
 
     def command(self, op: int) -> None:
-        """PAUSE (greedy choices, no updates), RESUME, or RESET to the boot state; others: none."""
+        """PAUSE (greedy choices, no updates, the trim held), RESUME, or RESET to the boot state
+        (the trim to zero; its window runs on); others: none."""
         if op == PAUSE:
             self.learning.paused = True
         elif op == RESUME:
             self.learning.paused = False
         elif op == RESET:
             vars(self.learning).update(vars(fx.Learning(list(self.boot_q))))
+            w = self.trim
+            w.t = w.cl = w.cr = w.ul = w.ur = 0
+
+    def drive(self, deciding: bool, enc: tuple[int, int], duties: tuple[int, int], stopped: bool) -> tuple[int, int]:
+        """The wheel trim's part of a tick (:mod:`bvq.pipeline.trim`): on a decision tick the
+        window closes (and, unless paused, the trim steps), then the duties driven, scaled."""
+        if self.tp is None:
+            return (0, 0) if stopped else duties
+        w = self.trim
+        if deciding:
+            w.close(self.tp, enc[0], enc[1], not self.learning.paused)
+        driven = (0, 0) if stopped else w.apply(*duties)
+        w.drove(*driven)
+        return driven
 
 
 def goal_mm(last_d2: int) -> int:
@@ -182,6 +200,7 @@ class BoardState:
         self.memory = Memory()
         if self.online is not None:
             self.online.learning.begin()
+            self.online.trim.start(enc_l, enc_r)
 
 
 class Sensed(NamedTuple):
@@ -190,6 +209,7 @@ class Sensed(NamedTuple):
     arrived: bool
     blocked: int  #: the memory stage's flag bit (FLAG_BLOCKED or 0)
     arriving: bool = False  #: arrived on this tick (not at the last)
+    enc: tuple[int, int] = (0, 0)  #: the encoder counts read this tick
 
 
 class TickOut(NamedTuple):
@@ -211,19 +231,22 @@ def sense(p: Pipeline, s: BoardState, adc_l: int, adc_r: int, enc_l: int, enc_r:
         s.online.learning.see(flags)
     s.guard = guard_update(p, s.guard, adc_l, adc_r)
     blocked = memory_update(p, s.memory, adc_l, adc_r, bearing)
-    return Sensed(bearing, s.guard >= FAULT_TICKS, arrived, blocked, arrived and not was)
+    return Sensed(bearing, s.guard >= FAULT_TICKS, arrived, blocked, arrived and not was, (enc_l, enc_r))
 
 
 def settle(p: Pipeline, s: BoardState, d: reference.Decision, sensed: Sensed) -> tuple[reference.Decision, tuple[int, int]]:
     """The second half: the decision under the period (the learner's, on a learning board),
     and the duties the motors get (remembered for the next open-loop step)."""
+    stopped = sensed.fault or sensed.arrived
     if s.online is None:
         d = hold(p, s.held, d, sensed.bearing)
+        driven = (0, 0) if stopped else (d.duty_left, d.duty_right)
     else:
+        deciding = not s.held.left and not sensed.arrived
         a = learn_hold(p, s.online, s.held, d.state, s.odo.last_d2, sensed.arrived, sensed.arriving)
         left, right = reference.duty(p, a, d.mm_left, d.mm_right, sensed.bearing)
         d = d._replace(action=a, duty_left=left, duty_right=right)
-    driven = (0, 0) if sensed.fault or sensed.arrived else (d.duty_left, d.duty_right)
+        driven = s.online.drive(deciding, sensed.enc, (left, right), stopped)
     s.last_l, s.last_r = driven
     return d, driven
 

@@ -21,7 +21,9 @@ from typing import Mapping
 
 from bvq.boards import DEFAULT_BOARD, BoardOptions, get_board
 from bvq.errors import BvqError
+from bvq.pipeline import trim
 from bvq.pipeline.odometry import OdoParams, encoder_params, open_loop_params
+from bvq.pipeline.trim import TrimParams
 from bvq.settings import check_ranges, setting, to_dict
 
 WHERE = "robot profile"
@@ -230,11 +232,23 @@ def _check_encoders(p: RobotProfile) -> None:
     if e.counts_per_rev <= 0:
         _fail("encoders.counts_per_rev", f"({e.counts_per_rev:g}) must be positive with {e.kind} encoders "
                                          "(kind = \"none\" for a robot without them)")
-    rev_per_tick = p.drive.max_speed_mps * 1000 / (2 * math.pi * p.drive.wheel_radius_mm) * 0.02
-    per_tick = e.counts_per_rev * rev_per_tick
+    per_tick = _counts_per_tick(p)
     if per_tick > MAX_COUNTS_PER_TICK:
         _fail("encoders.counts_per_rev", f"({e.counts_per_rev:g}) gives {per_tick:.0f} counts per 20 ms tick at full "
                                          f"speed, over the firmware's {MAX_COUNTS_PER_TICK}")
+
+
+def _counts_per_tick(p: RobotProfile) -> float:
+    """Encoder counts a wheel moves in one 20 ms tick at full speed."""
+    rev_per_tick = p.drive.max_speed_mps * 1000 / (2 * math.pi * p.drive.wheel_radius_mm) * 0.02
+    return p.encoders.counts_per_rev * rev_per_tick
+
+
+def trim_params(robot: RobotProfile, pwm_max: int, decision_ticks: int) -> TrimParams | None:
+    """The wheel trim's constants for a robot, or None: without encoders it cannot see its wheels."""
+    if not robot.has_encoders:
+        return None
+    return trim.params(decision_ticks, pwm_max, _counts_per_tick(robot))
 
 
 def odo_params(robot: RobotProfile, pwm_max: int) -> OdoParams:
