@@ -79,12 +79,13 @@ def test_the_boot_table_decides_as_the_frozen_int8_table():
     from bvq.learn.online import start
 
     pol = load(SHIPPED)
-    lp, L = start(pol, {}, zeros=False)
+    lp, on = start(pol, {}, zeros=False)
+    L = on.learning
     q8 = quantize(pol.q).q8
     assert lp.init_k >= 1 and len(L.q) == lp.n_states * lp.n_actions
     assert [fx.greedy(lp, L.q, s) for s in range(lp.n_states)] == [reference.argmax(r) for r in q8]
     _, Z = start(pol, {}, zeros=True)
-    assert set(Z.q) == {0}
+    assert set(Z.learning.q) == {0} and Z.tp is None  # no robot given: no trim
 
 
 def _world(policy, reality=None):
@@ -153,7 +154,7 @@ def test_the_online_study_runs_and_resumes_byte_identically(tmp_path):
     names = ["report.md", "summary.csv", "target.csv", "trials.csv", "fig_online.png"]
     before = {n: (out / n).read_bytes() for n in names}
     rows = before["summary.csv"].decode().splitlines()
-    assert len(rows) == 1 + 2 * 4  # nominal + 1 robot, x (BV, frozen, K=2, K=4)
+    assert len(rows) == 1 + 2 * 4  # nominal + 1 robot, x (BV, frozen, table+trim K=2, K=4)
     assert len(list((out / "policies").iterdir())) == 2
     ex = InlineExecutor()
     run_experiment(study, out, executor=ex, command="test")
@@ -167,7 +168,11 @@ def test_the_shipped_online_plan_is_the_issues(tmp_path):
 
     s = load_plan(ROOT / "experiments" / "online.toml")
     assert s.robots >= 10 and s.episodes == (25, 100, 400) and s.trials >= 100
+    assert s.learners[0] == "trim" and set(s.learners) == {"trim", "table", "table+trim"}
     bad = tmp_path / "bad.toml"
     bad.write_text('study = "online"\nepisodes = [100, 25]\n')
     with pytest.raises(BvqError, match="increasing list"):
+        load_plan(bad)
+    bad.write_text('study = "online"\nlearners = ["trim", "gains"]\n')
+    with pytest.raises(BvqError, match="must be one of"):
         load_plan(bad)

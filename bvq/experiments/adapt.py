@@ -6,7 +6,12 @@ believing the nominal profile) runs, on the same ``trials`` unseen layouts: the 
 with its shipped gains, the frozen shipped table (int8, as exported), and the table the board's
 fixed-point learner (:mod:`bvq.learn.online`) ends with after each K of ``episodes`` learning
 episodes on training layouts (greedy on its int16 values, as the board decides with learning
-paused). The nominal robot runs the same arms, as the reference a loss is measured from.
+paused, and with the wheel trim it learned). The nominal robot runs the same arms, as the
+reference a loss is measured from.
+
+**Learners** (``learners``, each one series of arms): ``trim`` learns the wheel trim only (the table
+stays as exported), ``table`` the table only, ``table+trim`` both. The first is the one the
+target is judged on; the plan names it before the run (the others are shown beside it).
 """
 
 from __future__ import annotations
@@ -25,6 +30,9 @@ from bvq.settings import setting
 WHERE = "online study"
 NOMINAL = "nominal"
 BV, FROZEN = "classical_bv", "frozen"
+#: learner name -> what it learns
+LEARNERS = {"trim": {"table": False, "trim": True}, "table": {"table": True, "trim": False},
+            "table+trim": {"table": True, "trim": True}}
 
 
 @dataclass(frozen=True)
@@ -49,9 +57,15 @@ class Study:
     scenario: str = "static"
     policy: str = ""  #: the start policy ("" = the shipped one)
     learn: Learn = field(default_factory=Learn)
+    learners: tuple[str, ...] = setting(("table+trim",), choices=tuple(LEARNERS))  #: the first is judged
 
 
 QUICK = {"robots": 2, "episodes": [3, 6], "trials": 3}
+
+
+def arm(learner: str, k: int) -> str:
+    """An arm's name: the learner and the episodes it learned."""
+    return f"{learner} K={k}"
 
 
 def load(data: dict, quick: bool) -> Study:
@@ -64,6 +78,8 @@ def load(data: dict, quick: bool) -> Study:
 def _validate(s: Study) -> Study:
     if not s.episodes or list(s.episodes) != sorted(set(s.episodes)):
         raise BvqError(f"{WHERE}: episodes must be a non-empty increasing list, got {list(s.episodes)}")
+    if not s.learners or len(set(s.learners)) != len(s.learners):
+        raise BvqError(f"{WHERE}: learners must be a non-empty list without repeats, got {list(s.learners)}")
     tr.sim_dict(s.scenario)
     return s
 
@@ -101,7 +117,7 @@ def slug(name: str) -> str:
 class Jobs:
     trainings: dict[str, dict]  #: policy id -> learning spec
     texts: dict[str, str]  #: the start policy's id -> its text
-    arms: dict[tuple[str, str], list[dict]]  #: (robot, arm) -> trials; arm BV, FROZEN or "K=<k>"
+    arms: dict[tuple[str, str], list[dict]]  #: (robot, arm) -> trials; arm BV, FROZEN or :func:`arm`
 
 
 def jobs(s: Study) -> Jobs:
@@ -119,16 +135,18 @@ def jobs(s: Study) -> Jobs:
         sim = tr.sim_dict(s.scenario, over or None)
         out.arms[name, BV] = [tr.trial_spec("classical_bv", sim, x, x, None, rdict) for x in seeds]
         out.arms[name, FROZEN] = [tr.trial_spec("qbv_int8", sim, x, x, start, rdict) for x in seeds]
-        for k in s.episodes:
-            spec = tr.online_spec(text, sim, rdict, k, s.learn_seed, _learn_kw(s))
-            pid = policy_id(tr.key_of(spec))
-            out.trainings[pid] = spec
-            out.arms[name, f"K={k}"] = [tr.trial_spec("qbv_float", sim, x, x, pid, rdict) for x in seeds]
+        for learner in s.learners:
+            for k in s.episodes:
+                spec = tr.online_spec(text, sim, rdict, k, s.learn_seed, _learn_kw(s, learner))
+                pid = policy_id(tr.key_of(spec))
+                out.trainings[pid] = spec
+                out.arms[name, arm(learner, k)] = [tr.trial_spec("qbv_float", sim, x, x, pid, rdict) for x in seeds]
     return out
 
 
-def _learn_kw(s: Study) -> dict:
-    return {"alpha": s.learn.alpha, "gamma": s.learn.gamma, "epsilon": s.learn.epsilon, "zeros": s.learn.zeros}
+def _learn_kw(s: Study, learner: str) -> dict:
+    return {"alpha": s.learn.alpha, "gamma": s.learn.gamma, "epsilon": s.learn.epsilon, "zeros": s.learn.zeros,
+            **LEARNERS[learner]}
 
 
 def run_study(s: Study, out, executor, on_progress: Callable[[int, int], None] | None, command: str) -> dict:

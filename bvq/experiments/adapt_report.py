@@ -6,7 +6,7 @@ from pathlib import Path
 
 from bvq import atomic
 from bvq.experiments import trials as tr
-from bvq.experiments.adapt import BV, FROZEN, NOMINAL, Jobs, Study, robots, slug
+from bvq.experiments.adapt import BV, FROZEN, NOMINAL, Jobs, Study, arm, robots, slug
 from bvq.experiments.report import _csv
 from bvq.stats import format_p, mean_ci95, welch, wilson_ci95
 
@@ -21,7 +21,12 @@ def _ms(results: dict, specs: list[dict]) -> list[dict]:
 
 
 def arms(s: Study) -> list[tuple[str, int | None]]:
-    return [(BV, None), (FROZEN, 0)] + [(f"K={k}", k) for k in s.episodes]
+    return [(BV, None), (FROZEN, 0)] + [(arm(learner, k), k) for learner in s.learners for k in s.episodes]
+
+
+def judged(s: Study, row: list) -> bool:
+    """Whether a summary row is the frozen table's or the judged (first) learner's."""
+    return row[1] == FROZEN or row[1] in {arm(s.learners[0], k) for k in s.episodes}
 
 
 def summary(s: Study, j: Jobs, results: dict) -> list[list]:
@@ -43,8 +48,8 @@ def summary(s: Study, j: Jobs, results: dict) -> list[list]:
 
 def targets(s: Study, rows: list[list]) -> list[list]:
     """Per perturbed robot: is it hurt (>= 5 points of success or >= 20 % more contacts than the
-    frozen table on the nominal robot), and does learning within 100 episodes win back half of it
-    at p < 0.05 (Welch, against the frozen table, on the metric that was lost)?"""
+    frozen table on the nominal robot), and does the judged learner within 100 episodes win back
+    half of it at p < 0.05 (Welch, against the frozen table, on the metric that was lost)?"""
     at = {(r[0], r[1]): r for r in rows}
     nom = at[NOMINAL, FROZEN]
     out = []
@@ -55,7 +60,7 @@ def targets(s: Study, rows: list[list]) -> list[list]:
         affected = loss >= 5 or gain >= 20
         best = (None, float("nan"), float("nan"), False)
         for k in (k for k in s.episodes if k <= 100):
-            r = at[name, f"K={k}"]
+            r = at[name, arm(s.learners[0], k)]
             if loss >= 5:
                 rec, p = (r[4] - fr[4]) / (nom[4] - fr[4]), r[10]
             else:
@@ -77,7 +82,7 @@ def figure(s: Study, rows: list[list], command: str) -> bytes:
     for ax in (ax_s, ax_c):  # up to 20 robots, each its own colour
         ax.set_prop_cycle(color=plt.cm.tab20.colors)
     for name, _ in robots(s):
-        rs = [r for r in rows if r[0] == name and r[1] != BV]
+        rs = [r for r in rows if r[0] == name and judged(s, r)]
         x = [r[2] for r in rs]
         style = dict(color="k", lw=2.2, zorder=5) if name == NOMINAL else dict(lw=1, alpha=0.85)
         ax_s.plot(x, [100 * r[4] for r in rs], marker="o", ms=3, label=name.split(":")[0], **style)
@@ -87,7 +92,7 @@ def figure(s: Study, rows: list[list], command: str) -> bytes:
         ax.set_xticks([0, *s.episodes], [str(k) for k in (0, *s.episodes)])
         ax.set(xlabel="episodes learned (0 = frozen table)", ylabel=lab)
         ax.grid(alpha=0.3)
-    ax_s.set_title(f"success ({s.trials} unseen layouts per point)")
+    ax_s.set_title(f"success ({s.trials} unseen layouts per point; learner: {s.learners[0]})")
     ax_c.set_title("contacts")
     fig.legend(*ax_s.get_legend_handles_labels(), loc="lower center", ncol=5, fontsize=7, frameon=False)
     fig.suptitle(command, fontsize=7)
@@ -99,7 +104,9 @@ def markdown(s: Study, rows: list[list], tgt: list[list], command: str) -> str:
              f"{s.robots} perturbed robots (seed {s.robot_seed}, harshness {s.harsh:g}) and the nominal one; "
              f"each arm on the same {s.trials} unseen layouts (eval seed {s.eval_seed}). Learning: the board's "
              f"fixed-point learner (alpha {s.learn.alpha:g}, gamma {s.learn.gamma:g}, epsilon {s.learn.epsilon:g}) "
-             f"from the {'zero' if s.learn.zeros else 'exported int8'} table, on training layouts.\n",
+             f"from the {'zero' if s.learn.zeros else 'exported int8'} table, on training layouts; learners "
+             f"{', '.join(s.learners)} (what each learns: the wheel trim, the table, or both; the target is "
+             f"judged on {s.learners[0]}).\n",
              "| robot | arm | success % [95% CI] | contacts/ep [95% CI] | p success | p contacts |", "|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r[0]} | {r[1]} | {100 * r[4]:.0f} [{100 * r[5]:.0f}, {100 * r[6]:.0f}] | "
@@ -132,7 +139,7 @@ def write(s: Study, j: Jobs, results: dict, trained: dict, out: Path, command: s
         out / "fig_online.png": figure(s, rows, command),
         out / "report.md": markdown(s, rows, tgt, command),
     }
-    last = f"K={s.episodes[-1]}"
+    last = arm(s.learners[0], s.episodes[-1])
     for name, _ in robots(s):
         pid = j.arms[name, last][0]["policy"]
         files[out / "policies" / f"{slug(name)}.json"] = trained[pid]["policy"]
