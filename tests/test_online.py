@@ -132,7 +132,9 @@ def test_train_fixed_writes_a_policy_evaluate_and_export_accept(tmp_path):
 
 @pytest.mark.parametrize("args, message", [
     (["--learner", "fixed", "--variant", "paper"], "leave out --variant"),
-    (["--start", str(SHIPPED)], "--start and --from-zeros are for --learner fixed"),
+    (["--start", str(SHIPPED)], "are for --learner fixed"),
+    (["--frozen-table"], "are for --learner fixed"),
+    (["--learner", "fixed", "--frozen-table", "--no-trim"], "nothing to learn"),
     (["--learner", "fixed", "--start", ""], "--start is empty"),
 ])
 def test_train_fixed_bad_input_is_one_line(tmp_path, args, message):

@@ -33,15 +33,23 @@ from bvq.cli.options import progress, robot_option
 @click.option("--start", "start_path", type=click.Path(dir_okay=False), default=None,
               help="--learner fixed: the policy the board starts from [default: the shipped policy]")
 @click.option("--from-zeros", is_flag=True, help="--learner fixed: start from a zero table instead of --start's")
+@click.option("--no-trim", is_flag=True, help="--learner fixed: learn no wheel trim (docs/online.md)")
+@click.option("--frozen-table", is_flag=True, help="--learner fixed: keep the table as exported, learn the wheel trim only")
 @click.option("--list-variants", is_flag=True, is_eager=True, expose_value=False,
               callback=lambda ctx, _p, v: _list_variants(ctx) if v else None, help="list variants and exit")
 def command(scenario, episodes, seed, output, variant, toml, robot_path, log_path, plot_path, no_plot, stop_at_plateau,
-            learner, start_path, from_zeros):
+            learner, start_path, from_zeros, no_trim, frozen_table):
     """Train a Q-table (the paper's Q-learning) and write a versioned policy file."""
     from bvq import atomic
 
-    if _check_learner(learner, variant, stop_at_plateau, start_path, from_zeros):
-        return _train_fixed(scenario, episodes, seed, output, toml, robot_path, log_path, start_path, from_zeros)
+    learns = {"trim": not no_trim, "table": not frozen_table}
+    if _check_learner(learner, variant, stop_at_plateau, start_path, from_zeros or no_trim or frozen_table):
+        if not any(learns.values()):
+            from bvq.errors import BvqError
+
+            raise BvqError("--no-trim with --frozen-table leaves nothing to learn")
+        return _train_fixed(scenario, episodes, seed, output, toml, robot_path, log_path, start_path, from_zeros,
+                            learns)
     from bvq.learn import curves, trainlog
     from bvq.learn.train import prepare, train_policy
     from bvq.pipeline import policy as pf
@@ -94,7 +102,7 @@ def command(scenario, episodes, seed, output, variant, toml, robot_path, log_pat
     click.echo(f"wrote {out}" + (f", {log_path}" if log_path else "") + (f", {plot_path}" if png else ""))
 
 
-def _check_learner(learner, variant, stop_at_plateau, start_path, from_zeros) -> bool:
+def _check_learner(learner, variant, stop_at_plateau, start_path, fixed_only: bool) -> bool:
     """Whether this is the fixed learner's run; options that belong to the other learner fail."""
     from bvq.errors import BvqError
 
@@ -103,12 +111,13 @@ def _check_learner(learner, variant, stop_at_plateau, start_path, from_zeros) ->
             raise BvqError("--learner fixed learns on --start's table with its variant's pipeline: "
                            "leave out --variant and --stop-at-plateau")
         return True
-    if start_path is not None or from_zeros:
-        raise BvqError("--start and --from-zeros are for --learner fixed")
+    if start_path is not None or fixed_only:
+        raise BvqError("--start, --from-zeros, --no-trim and --frozen-table are for --learner fixed")
     return False
 
 
-def _train_fixed(scenario, episodes, seed, output, toml, robot_path, log_path, start_path, from_zeros) -> None:
+def _train_fixed(scenario, episodes, seed, output, toml, robot_path, log_path, start_path, from_zeros,
+                 learns: dict) -> None:
     """The board's learner in the simulator: a policy file of the table it ends with, and its log."""
     from bvq import atomic
     from bvq.errors import BvqError
@@ -139,13 +148,14 @@ def _train_fixed(scenario, episodes, seed, output, toml, robot_path, log_path, s
                 bar.update(task, completed=ep + 1, info=f"success {sum(recent)}/{len(recent)} of the last")
                 recent.clear()
 
-        policy, stats = adapt(start, world, episodes, seed, zeros=from_zeros, on_episode=on_episode)
+        policy, stats = adapt(start, world, episodes, seed, learns, zeros=from_zeros, on_episode=on_episode)
     files: dict = {output: pf.dumps(policy)}
     if log_path:
         files[log_path] = log_csv(stats)
     atomic.write_all(files)
     info = policy.training["online"]
-    click.echo(f"fixed learner: {episodes} episodes, {info['updates']} updates, success "
+    trim = f", wheel trim {info['trim']['t']:+d}/1024" if "trim" in info else ", no wheel trim"
+    click.echo(f"fixed learner: {episodes} episodes, {info['updates']} updates{trim}, success "
                f"{100 * info['success_rate']:.1f}% while learning; wrote {output}" + (f", {log_path}" if log_path else ""))
 
 
