@@ -20,6 +20,7 @@ LIMITS = {
     "n_states": (1, 32767), "n_actions": (1, 255), "alpha_shift": (0, 15), "gamma_q15": (0, 32767),
     "eps_q16": (0, 65535), "r_step": (fx.Q_MIN, fx.Q_MAX), "r_contact": (fx.Q_MIN, fx.Q_MAX),
     "r_arrive": (fx.Q_MIN, fx.Q_MAX), "prog_k": (0, 255), "prog_shift": (0, 15), "init_k": (0, fx.Q_MAX // 127),
+    "table": (0, 1),
 }
 MAX_Q = 32767  #: table entries: the flat index is a uint16 and the table's bytes fit an int16
 

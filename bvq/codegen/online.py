@@ -11,6 +11,10 @@ from bvq.codegen.learn import render_learn
 from bvq.errors import BvqError
 from bvq.pipeline import learner as fx
 from bvq.pipeline import policy as pf
+from bvq.pipeline import tick as tk
+from bvq.pipeline import trim as wt
+from bvq.robot import RobotProfile
+from bvq.robot.profile import trim_params
 
 #: updates between saves by default: 18,000 updates an hour of driving (5 decisions a second)
 #: give 72 saves an hour, each slot cell rewritten at most every other save (docs/online.md)
@@ -23,15 +27,47 @@ class OnlineOptions:
 
     zeros: bool = False  #: start from a zero table instead of the int8 table times init_k
     save_every: int = SAVE_EVERY  #: updates between saves of the table (and a save at each arrival)
+    trim: bool = True  #: learn the wheel trim too (on a robot with encoders; --no-trim: not)
+    table: bool = True  #: the table learns (--frozen-table: only the trim does)
+    trim_params: wt.TrimParams | None = None  #: the trim's constants (None: the robot's), for checks
 
     def __post_init__(self) -> None:
         if not 1 <= self.save_every <= 65535:
             raise BvqError(f"--save-every must be 1..65535 updates, got {self.save_every}")
+        if not self.table and not self.trim:
+            raise BvqError("--frozen-table with --no-trim: the board would learn nothing (export without "
+                           "--online-learning for a frozen board)")
 
 
 def learn_params(policy: pf.Policy, opts: OnlineOptions) -> fx.LearnParams:
     """The learner the board runs: the default rewards, ``init_k`` from the policy's int8 table."""
-    return fx.boot(policy.q, opts.zeros)[0]
+    return fx.boot(policy.q, opts.zeros, table=opts.table)[0]
+
+
+#: what the C's widths hold of a TrimParams (t is int16, 1024 - limit must stay positive)
+TRIM_LIMITS = {"count_shift": (0, 15), "duty_shift": (0, 15), "leak": (0, 15), "step": (1, 1023),
+               "limit": (0, 1023)}
+
+
+def trim_for(policy: pf.Policy, opts: OnlineOptions, robot: RobotProfile, pwm_max: int) -> wt.TrimParams | None:
+    """The wheel trim the board learns, or None (--no-trim, or a robot without encoders); a
+    frozen table with no trim to learn is refused."""
+    tp = None
+    if opts.trim:
+        tp = opts.trim_params or trim_params(robot, pwm_max, policy.decision_ticks)
+    if tp is None and not opts.table:
+        raise BvqError(f"--frozen-table: robot {robot.name} has no encoders, so it has no wheel trim to learn "
+                       "and the board would learn nothing")
+    for name, (lo, hi) in TRIM_LIMITS.items():
+        v = getattr(tp, name, lo)
+        if not lo <= v <= hi:
+            raise BvqError(f"wheel trim: {name} must be {lo}..{hi} for the C, got {v}")
+    return tp
+
+
+def online_twin(policy: pf.Policy, opts: OnlineOptions, q8, robot: RobotProfile, pwm_max: int) -> tk.Online:
+    """The Python twin of the board's learning stage at boot (table, generator, wheel trim)."""
+    return tk.Online.start(learn_params(policy, opts), q8, trim_for(policy, opts, robot, pwm_max))
 
 
 def learn_files(policy: pf.Policy, opts: OnlineOptions) -> dict[str, str]:

@@ -116,7 +116,6 @@ typedef struct {
   int16_t gx, gy;     /* goal, mm */
   uint16_t prev_l;    /* counters last tick */
   uint16_t prev_r;
-  uint8_t arrived;
 } bvq_odo_t;
 
 /* Everything kept from tick to tick. */
@@ -125,6 +124,9 @@ typedef struct {
   int16_t last_l;     /* duties driven last */
   int16_t last_r;     /* tick (open loop) */
   uint8_t guard;      /* ticks at a rail */
+  uint8_t arrived;    /* at the goal, till reset
+                       * (not in bvq_odo_t: no
+                       * padding on 32-bit MCUs) */
   uint8_t mem_l;      /* memory, ticks left */
   uint8_t mem_r;
   uint8_t held;       /* the held action */

@@ -574,7 +574,7 @@ void bvq_reset(bvq_state_t *s, uint16_t enc_l,
   o->th = 0;
   o->prev_l = enc_l;
   o->prev_r = enc_r;
-  o->arrived = 0;
+  s->arrived = 0;
   o->last_d2 = 0xFFFFFFFFUL;
   s->last_l = s->last_r = 0;
   s->guard = 0;
@@ -587,7 +587,7 @@ void bvq_set_goal(bvq_state_t *s, int16_t x_mm,
 {
   s->odo.gx = x_mm < -32767 ? -32767 : x_mm;
   s->odo.gy = y_mm < -32767 ? -32767 : y_mm;
-  s->odo.arrived = 0;
+  s->arrived = 0;
   s->odo.last_d2 = 0xFFFFFFFFUL;
 }
 
@@ -622,14 +622,14 @@ void bvq_sense_motion(bvq_state_t *s, bvq_tick_t *t)
       + (uint32_t)((int32_t)ey * ey);
   if (d2 <= BVQ_STOP2
       || (d2 <= BVQ_ZONE2 && d2 >= o->last_d2)) {
-    o->arrived = 1;
+    s->arrived = 1;
   }
   o->last_d2 = d2;
   t->heading = (uint16_t)(o->th >> 16);
   t->bearing = (uint16_t)(bvq_atan2(ey, ex) - t->heading);
   t->x_mm = bvq_mm16(o->x);
   t->y_mm = bvq_mm16(o->y);
-  t->arrived = o->arrived;
+  t->arrived = s->arrived;
 }
 
 void bvq_sense_guard(bvq_state_t *s, bvq_tick_t *t)
