@@ -43,13 +43,19 @@ _D = get_board(DEFAULT_BOARD).default_options().pins
 @click.option("--zeros", is_flag=True, help="with --online-learning: start from a zero table, not the int8 one")
 @click.option("--save-every", type=int, default=SAVE_EVERY, show_default=True,
               help="with --online-learning: updates between saves of the table (and a save at each arrival)")
+@click.option("--no-trim", is_flag=True,
+              help="with --online-learning: no wheel trim (learned from the encoders by default)")
+@click.option("--frozen-table", is_flag=True,
+              help="with --online-learning: the table does not learn, only the wheel trim does")
 def command(target, policy_path, robot_path, out_dir, name, force, goal, pwm_left, pwm_right, in_left, in_right,
-            stby, fqbn, header_target, no_telemetry, online_learning, zeros, save_every) -> None:
+            stby, fqbn, header_target, no_telemetry, online_learning, zeros, save_every, no_trim,
+            frozen_table) -> None:
     """Generate firmware from a policy for a robot: int8 Q-table, LUT, odometry, bvq_decide() and
     the board code. The pins, the track, the encoders and the goal come from the robot profile
     (the pin and --goal options override it); a policy trained for another geometry is refused."""
     from bvq.robot import robot_for
 
+    online = _online(online_learning, zeros, save_every, no_trim, frozen_table)  # bad combos before any work
     path = resolve_policy(policy_path)
     atomic.check_folder_output("-o", out_dir, {"--policy": path, "--robot": robot_path})
     policy = pf.load(path)
@@ -62,7 +68,7 @@ def command(target, policy_path, robot_path, out_dir, name, force, goal, pwm_lef
         if pair is not None:
             pins.update({f"in1_{side}": pair[0], f"in2_{side}": pair[1]})
     opts = ExportOptions(name=name, robot=robot, pins=pins, fqbn=fqbn, header_target=header_target,
-                         online=_online(online_learning, zeros, save_every))
+                         online=online)
     if no_telemetry:
         opts = dataclasses.replace(opts, telemetry=None)
     board = target or robot.board.name
@@ -71,22 +77,36 @@ def command(target, policy_path, robot_path, out_dir, name, force, goal, pwm_lef
                f"({robot.goal.x_mm:g}, {robot.goal.y_mm:g}) mm")
     click.echo(quantization_report(qz))
     if opts.online is not None:
-        from bvq.codegen.online import learn_params
-
-        lp = learn_params(policy, opts.online)
-        click.echo(f"online learning: the table in RAM starts as {'zeros' if lp.init_k == 0 else f'the int8 table x {lp.init_k}'}"
-                   f", saved every {opts.online.save_every} updates and at each arrival")
+        click.echo(_online_summary(policy, opts, board))
 
 
-def _online(on: bool, zeros: bool, save_every: int):
+def _online_summary(policy, opts: ExportOptions, board: str) -> str:
+    """One line: what the board learns, where its table starts, when it is saved."""
+    from bvq.codegen.export import pipeline_target
+    from bvq.codegen.online import learn_params, trim_for
+
+    on = opts.online
+    lp = learn_params(policy, on)
+    robot = opts.robot
+    tp = trim_for(policy, on, robot, pipeline_target(get_board(board), opts).pwm_max)
+    start = "zeros" if lp.init_k == 0 else f"the int8 table x {lp.init_k}"
+    table = (f"the table in RAM starts as {start}, frozen (--frozen-table)" if not on.table else
+             f"the table in RAM starts as {start}, saved every {on.save_every} updates and at each arrival")
+    trim = ("a wheel trim from the encoders (not saved: re-learnt after each boot)" if tp is not None else
+            "no wheel trim (--no-trim)" if not on.trim else
+            f"no wheel trim (robot {robot.name} has no encoders)")
+    return f"online learning: {table}; {trim}"
+
+
+def _online(on: bool, zeros: bool, save_every: int, no_trim: bool = False, frozen_table: bool = False):
     """The online-learning options, or None; the learning options alone are an error."""
     from bvq.errors import BvqError
 
     if not on:
-        if zeros or save_every != SAVE_EVERY:
-            raise BvqError("--zeros and --save-every are for --online-learning")
+        if zeros or save_every != SAVE_EVERY or no_trim or frozen_table:
+            raise BvqError("--zeros, --save-every, --no-trim and --frozen-table are for --online-learning")
         return None
-    return OnlineOptions(zeros=zeros, save_every=save_every)
+    return OnlineOptions(zeros=zeros, save_every=save_every, trim=not no_trim, table=not frozen_table)
 
 
 def _with_goal(robot, goal):
