@@ -15,7 +15,6 @@ from bvq.boards import get_board
 from bvq.cli import main
 from bvq.codegen.export import ExportOptions, render_files
 from bvq.codegen.online import OnlineOptions
-from bvq.pipeline import learner as fx
 from bvq.pipeline import policy as pf
 from bvq.pipeline import tick as tk
 from bvq.pipeline.defaults import resolve_policy
@@ -28,8 +27,9 @@ MEGA = get_board("arduino-mega")
 
 def test_the_boards_tick_learns_as_the_simulators_loop():
     """Episodes of bvq.learn.online fed, tick by tick, through pipeline/tick.py's board: the same
-    table, generator and update count after each (the last sensing, after the last step, reaches
-    the board when it is its arrival, as bvq hil --online-learning sends it)."""
+    table, generator, update count and wheel trim (its t, sums and window) after each (the last
+    sensing, after the last step, reaches the board when it is its arrival, as bvq hil
+    --online-learning sends it)."""
     from bvq.boards import target_of
     from bvq.learn import online
     from bvq.robot import DEFAULT
@@ -39,15 +39,16 @@ def test_the_boards_tick_learns_as_the_simulators_loop():
 
     pipe = POLICY.pipeline(target_of(DEFAULT.board.name))
     world = World(load_config("static"), pipeline=pipe, robot=DEFAULT)
-    lp, learning = online.start(POLICY, {}, False)
+    lp, on = online.start(POLICY, {}, False, DEFAULT)
+    learning = on.learning
+    assert on.tp is not None  # the default robot has encoders: the trim learns
     q8 = quantize(POLICY.q).q8
-    board = tk.BoardState.start(odo_params(DEFAULT, pipe.target.pwm_max), (0, 0),
-                                tk.Online(lp, fx.Learning(list(learning.q))))
-    terminal = 0
+    board = tk.BoardState.start(odo_params(DEFAULT, pipe.target.pwm_max), (0, 0), tk.Online.start(lp, q8, on.tp))
+    terminal, trims = 0, set()
     for ep in range(5):
         seen, sense = [], world.sense
         world.sense = lambda: seen.append(sense()) or seen[-1]  # reset's first reading too
-        online.episode(world, pipe, lp, learning, seed=100 + ep, layout=200 + ep)
+        online.episode(world, pipe, on, seed=100 + ep, layout=200 + ep)
         world.sense = sense
         board.odo.set_goal(world.board.odo.gx >> 8, world.board.odo.gy >> 8)
         board.reset(0, 0)
@@ -56,7 +57,9 @@ def test_the_boards_tick_learns_as_the_simulators_loop():
         terminal += world.reached
         b = board.online.learning
         assert (b.q, b.rng, b.updates) == (learning.q, learning.rng, learning.updates), f"episode {ep}"
-    assert terminal >= 3 and learning.updates > 200
+        assert vars(board.online.trim) == vars(on.trim), f"episode {ep}"
+        trims.add(on.trim.t)
+    assert terminal >= 3 and learning.updates > 200 and len(trims - {0}) >= 2
 
 
 def test_an_online_export_ships_the_learner_and_its_store():
@@ -73,24 +76,52 @@ def test_an_online_export_ships_the_learner_and_its_store():
 
 
 @pytest.mark.parametrize("args, message", [
-    (["--zeros"], "--zeros and --save-every are for --online-learning"),
+    (["--zeros"], "--zeros, --save-every, --no-trim and --frozen-table are for --online-learning"),
+    (["--no-trim"], "are for --online-learning"),
+    (["--frozen-table"], "are for --online-learning"),
     (["--online-learning", "--save-every", "0"], "--save-every must be 1..65535"),
+    (["--online-learning", "--frozen-table", "--no-trim"], "the board would learn nothing"),
 ])
 def test_export_options_bad_input_is_one_line(tmp_path, args, message):
     r = CliRunner().invoke(main, ["export", "--target", "arduino-mega", "-o", str(tmp_path / "fw"), *args])
     assert r.exit_code == 2 and message in r.output and not (tmp_path / "fw").exists(), r.output
+    assert len(r.output.strip().splitlines()) == 1
+
+
+def test_the_trim_is_on_by_default_and_the_options_turn_it_off_or_freeze_the_table(tmp_path):
+    from bvq.cli.export_cmd import _online_summary
+    from bvq.robot import trained_for
+
+    def policy_h(**kw):
+        files, _ = render_files(POLICY, "arduino-mega", ExportOptions(online=OnlineOptions(**kw)))
+        return "".join(v for k, v in files.items() if k.endswith(("bvq_policy.h", "bvq_learn.h")))
+
+    on, off, frozen = policy_h(), policy_h(trim=False), policy_h(table=False)
+    assert "#define BVQ_TRIM 1" in on and "#define BVQ_TRIM_LIMIT 256" in on and "#define BVQ_LEARN_TABLE 1u" in on
+    assert "BVQ_TRIM" not in off and "#define BVQ_LEARN_TABLE 0u" in frozen and "#define BVQ_TRIM 1" in frozen
+    r = CliRunner().invoke(main, ["export", "--target", "arduino-mega", "--online-learning", "--frozen-table",
+                                  "-o", str(tmp_path / "fw")])
+    assert r.exit_code == 0 and "frozen (--frozen-table); a wheel trim from the encoders" in r.output, r.output
+    robot = trained_for(POLICY)
+    blind = replace(robot, encoders=replace(robot.encoders, kind="none"))
+    line = _online_summary(POLICY, ExportOptions(robot=blind, online=OnlineOptions()), "arduino-mega")
+    assert line.endswith(f"no wheel trim (robot {blind.name} has no encoders)"), line
+    assert "BVQ_TRIM" not in "".join(render_files(POLICY, "arduino-mega", ExportOptions(
+        robot=blind, online=OnlineOptions()))[0].values())
 
 
 @pytest.mark.toolchain
 def test_the_online_tick_is_bit_exact_everywhere_and_a_planted_bug_is_caught(tmp_path, monkeypatch):
     from bvq.codegen import render
-    from bvq.verify import bitexact, tools
+    from bvq.verify import bitexact
 
     require("gcc", "avr-gcc", "qemu-system-arm", "arm-none-eabi-gcc")
     require_file("/usr/include/simavr/sim_avr.h", "libsimavr-dev")
     rows = bitexact.verify_online_ticks(POLICY, bitexact.Sizes(ticks_host=20_000, ticks_emulated=1_500), tmp_path)
-    assert len(rows) == 5 and all(r.status == "ok" and r.mismatches == 0 for r in rows), rows
+    assert len(rows) == 7 and all(r.status == "ok" and r.mismatches == 0 for r in rows), rows
     assert all("arrivals (terminal)" in r.note and "whole tables (0 differ)" in r.note for r in rows)
+    assert all("wheel trim every tick" in r.note and " 0 steps up" not in r.note for r in rows)
+    assert any("frozen table" in r.check and "learner: 0 updates" in r.note for r in rows)
     real = render.render
 
     def planted(name, ctx):  # the terminal update forgets that the episode ended
@@ -98,12 +129,24 @@ def test_the_online_tick_is_bit_exact_everywhere_and_a_planted_bug_is_caught(tmp
                                        "(void)bvq_learn_finish(&s->learn, t->d.state, 0);")
 
     monkeypatch.setattr(render, "render", planted)
+    assert _planted_row(tmp_path / "bug").mismatches > 0
+
+    def wrong_way(name, ctx):  # the trim steps away from equal speeds
+        return real(name, ctx).replace("    t += BVQ_TRIM_STEP;", "    t -= BVQ_TRIM_STEP;")
+
+    monkeypatch.setattr(render, "render", wrong_way)
+    assert _planted_row(tmp_path / "trim-bug").mismatches > 0
+
+
+def _planted_row(work: Path):
+    from bvq.verify import bitexact, tools
+
     ctx = bitexact.seq_context(POLICY, quantize(POLICY.q).q8, bitexact.trained_for(POLICY), MEGA.target,
                                OnlineOptions())
-    core = bitexact._core(POLICY, MEGA.name, tmp_path / "bug", online=OnlineOptions())
-    exe = tools.build_host_vectors(core, tmp_path / "bug" / "exe")
-    row = bitexact.sequences.check_host(ctx, exe, tmp_path / "bug", 20_000, 0)
-    assert row.status == "FAIL" and row.mismatches > 0
+    core = bitexact._core(POLICY, MEGA.name, work, online=OnlineOptions())
+    row = bitexact.sequences.check_host(ctx, tools.build_host_vectors(core, work / "exe"), work, 20_000, 0)
+    assert row.status == "FAIL", row
+    return row
 
 
 @pytest.mark.toolchain

@@ -33,7 +33,8 @@ import numpy as np
 
 from bvq.boards import BARE_CORE, Board, all_boards
 from bvq.codegen.export import ExportOptions, render_files
-from bvq.codegen.online import OnlineOptions, learn_params
+from bvq.codegen.online import OnlineOptions, learn_params, trim_for
+from bvq.pipeline.trim import TrimParams
 from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
 from bvq.pipeline.actions import round_half_away
@@ -142,10 +143,10 @@ def expect(sc: Shortcut, v: np.ndarray) -> dict[str, np.ndarray]:
 # ---------------------------------------------------------------- the checks
 
 def _core(p: pf.Policy, board: str, work: Path, robot: RobotProfile | None = None,
-          online: OnlineOptions | None = None) -> Path:
+          online: OnlineOptions | None = None, tag: str = "") -> Path:
     """The portable core with ``board``'s ADC and PWM, for ``robot`` (default: the policy's),
-    written to ``work/core-<board>`` (``online``: with the learner, to ``work/online-<board>``)."""
-    d = work / f"{'online' if online else 'core'}-{board}"
+    written to ``work/core-<board>`` (``online``: with the learner, to ``work/online<tag>-<board>``)."""
+    d = work / f"{'online' + tag if online else 'core'}-{board}"
     d.mkdir(parents=True, exist_ok=True)
     robot = robot or trained_for(p)
     files, _ = render_files(p, BARE_CORE, ExportOptions(header_target=board, robot=robot, online=online))
@@ -276,10 +277,12 @@ def verify(policy: pf.Policy, sizes: Sizes = Sizes(), work: Path | None = None,
 
 def seq_context(policy: pf.Policy, q8, robot: RobotProfile, target: Target,
                 online: OnlineOptions | None = None) -> sequences.SeqContext:
-    """The tick twin of one pipeline (and, with ``online``, its learner) for ``robot``."""
+    """The tick twin of one pipeline (and, with ``online``, its learner and wheel trim) for ``robot``."""
+    on = online is not None
     return sequences.SeqContext(policy.pipeline(target), q8, odo_params(robot, target.pwm_max),
                                 (round_half_away(robot.goal.x_mm), round_half_away(robot.goal.y_mm)), robot.name,
-                                learn_params(policy, online) if online is not None else None)
+                                learn_params(policy, online) if on else None,
+                                trim_for(policy, online, robot, target.pwm_max) if on else None)
 
 
 def verify_online_ticks(policy: pf.Policy, sizes: Sizes = Sizes(), work: Path | None = None,
@@ -304,8 +307,31 @@ def verify_online_ticks(policy: pf.Policy, sizes: Sizes = Sizes(), work: Path | 
                     rows.append(skipped(f"{b.core_cc.cc}, {b.emulator.kind}, online ticks", b.name, m))
                 else:
                     rows.append(emulated.check_sequences(ctx, core, work, b, sizes.ticks_emulated, sizes.seed + k))
+        rows += _online_variants(policy, q8, robot, sizes, work)
     for r in rows:
         r.check = r.check.replace("tick sequences", "online tick sequences")
+    return rows
+
+
+#: the variants host gcc also runs (a tenth of the ticks each, on the first pipeline): the trim's
+#: constants all changed (so that its clamp binds often), and a table that does not learn
+VARIANTS = {"-trimvar": ("wheel trim constants varied", OnlineOptions(trim_params=TrimParams(1, 3, 2, 5, 40))),
+            "-frozen": ("frozen table, the trim learns", OnlineOptions(table=False))}
+
+
+def _online_variants(policy: pf.Policy, q8, robot: RobotProfile, sizes: Sizes, work: Path) -> list[Row]:
+    target, boards = pipeline_groups()[0]
+    rows = []
+    for tag, (what, opts) in VARIANTS.items():
+        if m := tools.missing("gcc"):
+            rows.append(skipped(f"host gcc, tick sequences ({what})", target.name, m))
+            continue
+        ctx = seq_context(policy, q8, robot, target, opts)
+        exe = tools.build_host_vectors(_core(policy, boards[0].name, work, robot, opts, tag),
+                                       work / f"online-host{tag}")
+        r = sequences.check_host(ctx, exe, work, max(1, sizes.ticks_host // 10), sizes.seed)
+        r.check = f"host gcc, tick sequences ({what})"
+        rows.append(r)
     return rows
 
 

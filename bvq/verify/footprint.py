@@ -22,6 +22,7 @@ from elftools.elf.elffile import ELFFile
 from bvq.boards import Board, get_board
 from bvq.errors import BvqError
 from bvq.codegen.export import ExportOptions, export
+from bvq.codegen.online import trim_for
 from bvq.pipeline import policy as pf
 from bvq.pipeline import trig
 from bvq.robot import trained_for
@@ -118,10 +119,11 @@ def read_elf(elf: Path, target: str) -> Footprint:
     return fp
 
 
-def computed(policy: pf.Policy, board: Board, online: bool = False) -> Footprint:
+def computed(policy: pf.Policy, board: Board, online: bool = False, trim: bool = False) -> Footprint:
     """Sizes from the pipeline alone, when no compiler is at hand: the tables exactly, the
     state as the C structs lay out on the board's MCU (members at their natural alignment up
-    to its int, as gcc lays them out); ``online``: with the learner and its store's state."""
+    to its int, as gcc lays them out); ``online``: with the learner and its store's state;
+    ``trim``: and the wheel trim."""
     p = policy.pipeline(board.target)
     kind = trained_for(policy).encoders.kind
     fp = Footprint(board.name, False)
@@ -137,10 +139,12 @@ def computed(policy: pf.Policy, board: Board, online: bool = False) -> Footprint
     a = board.mcu.int_bytes
     decision = (2, 2, 2, 1, 2, 2)
     tick = (4,) + (2,) * 8 + (1,) * 5 + (decision,) + (2, 2)
-    odo = (4, 4, 4, 4, 2, 2, 2, 2, 1)
-    state = (odo, 2, 2, 1) + ((1, 1) if p.memory else ()) + ((1, 1) if p.decision_ticks > 1 or online else ())
-    if online:  # the due flag, then bvq_learn_t: the table, rng, updates, r, s, d, a, contact, paused
-        state += (1, (2,) * (p.n_states * p.n_actions) + (4, 4, 4, 2, 2, 1, 1, 1))
+    odo = (4, 4, 4, 4, 2, 2, 2, 2)
+    state = (odo, 2, 2, 1, 1) + ((1, 1) if p.memory else ()) + ((1, 1) if p.decision_ticks > 1 or online else ())
+    if online and trim:  # bvq_trim_t: t, four leaky sums, the window's start counts and duty sums
+        state += ((2,) * 9,)
+    if online:  # bvq_learn_t: the table, rng, updates, r, s, d, a, contact, paused, due
+        state += ((2,) * (p.n_states * p.n_actions) + (4, 4, 4, 2, 2, 1, 1, 1, 1),)
     fp.items += [Item("bvq_now", "controller state", struct_size(tick, a), "RAM"),
                  Item("bvq_st", "controller state", struct_size(state, a), "RAM")]
     if kind != "none":
@@ -179,7 +183,9 @@ def measure(policy: pf.Policy, target: str, work: Path | None = None, opts: Expo
         raise BvqError(f"{board.name} has no build of its own to measure (choose a board with firmware)")
     opts = opts or ExportOptions()
     if tools.missing(*board.build.tools):
-        return computed(policy, board, opts.online is not None)
+        on = opts.online
+        trim = on is not None and trim_for(policy, on, opts.robot, board.target.pwm_max) is not None
+        return computed(policy, board, on is not None, trim)
     with tempfile.TemporaryDirectory(prefix="bvq-fp-") as tmp:
         w = Path(work or tmp)
         out = w / f"export-{target}"

@@ -18,7 +18,7 @@ from pathlib import Path
 
 from bvq.boards import Board
 from bvq.codegen.export import ExportOptions, export, policy_sha
-from bvq.codegen.online import SLOT_HEAD, OnlineOptions, learn_params
+from bvq.codegen.online import SLOT_HEAD, OnlineOptions, learn_params, trim_for
 from bvq.errors import BvqError
 from bvq.pipeline import learner as fx
 from bvq.pipeline import policy as pf
@@ -42,12 +42,17 @@ class Cuts:
     bad: list[str] | None = None  #: what went wrong, one line each
 
 
-def state_offsets(policy: pf.Policy, board: Board) -> tuple[int, int]:
+#: bvq_learn_t's bytes after its update count: r, s, d, a, contact, paused, due
+LEARN_TAIL = 4 + 2 + 2 + 4
+
+
+def state_offsets(policy: pf.Policy, board: Board, trim: bool = True) -> tuple[int, int]:
     """(offset of the learner's table, of its update count) in ``bvq_st`` on an AVR, where
-    structs are packed: bvq_odo_t (25 B), last_l, last_r, guard, the memory's two counters, held,
-    hold, due, then bvq_learn_t (q[n_q], rng, updates, ...)."""
+    structs are packed: bvq_odo_t (24 B), last_l, last_r, guard, arrived, the memory's two
+    counters, held, hold, the wheel trim (18 B, if ``trim``), then bvq_learn_t (q[n_q], rng,
+    updates, ...)."""
     p = policy.pipeline(board.target)
-    head = 25 + 2 + 2 + 1 + (2 if p.memory else 0) + 2 + 1
+    head = 24 + 2 + 2 + 1 + 1 + (2 if p.memory else 0) + 2 + (18 if trim else 0)
     return head, head + 2 * p.n_states * p.n_actions + 4
 
 
@@ -149,11 +154,13 @@ def run_cuts(policy: pf.Policy, board: Board, work: Path, seconds: float = 2.5, 
     base = board.mcu.ram_base
     st, st_size = firmware.symbol(elf, "bvq_st")
     nv, _ = firmware.symbol(elf, "bvq_nv")
-    q_off, upd_off = state_offsets(policy, board)
+    trim = trim_for(policy, online, robot, board.target.pwm_max) is not None
+    q_off, upd_off = state_offsets(policy, board, trim)
     lp = learn_params(policy, online)
     n_q = lp.n_states * lp.n_actions
-    if st_size != upd_off + 4 + 11:
-        raise BvqError(f"bvq_st is {st_size} bytes, the layout powerloss.state_offsets knows {upd_off + 15}")
+    if st_size != upd_off + 4 + LEARN_TAIL:
+        raise BvqError(f"bvq_st is {st_size} bytes, the layout powerloss.state_offsets knows "
+                       f"{upd_off + 4 + LEARN_TAIL}")
     tools.run([exe, board.emulator.mcu, elf, mv[0], mv[1], seconds, hex(st - base + q_off), n_q,
                hex(st - base + upd_off), hex(nv - base + NV_BOOT), board.nv.size, work / "cuts.bin", int(cuts)],
               what="simavr EEPROM harness", timeout=600)

@@ -13,7 +13,11 @@ arrival, memory counters.
 With online learning (``SeqContext(..., learn=LearnParams)``) the board's learner runs in the tick
 (:class:`bvq.pipeline.tick.Online`): each tick also compares its generator, update count and the
 state of its decision; the learner is paused, resumed and now and then reset between segments, and
-its whole table is compared at the end of every episode.
+its whole table is compared at the end of every episode. With the wheel trim (``trim=TrimParams``)
+each tick also compares the trim and its window (t, the four leaky sums, the window's start
+counts and duty sums; the driven duties are the tick's own): then half the segments drive forward
+with the motors' ratio (0.6 to 1.4, drawn again for 15 % of the episodes; and a jitter), so that
+windows count and the trim walks both ways and into its limits.
 """
 
 from __future__ import annotations
@@ -25,6 +29,7 @@ import numpy as np
 from bvq.codegen.core import near_code
 from bvq.pipeline import learner as fx
 from bvq.pipeline import tick as tk
+from bvq.pipeline.trim import TrimParams
 from bvq.pipeline.odometry import OdoParams
 from bvq.pipeline.spec import Pipeline
 from bvq.verify import tools
@@ -36,6 +41,10 @@ RECORD_OUT = np.dtype([("bearing", "<u2"), ("x", "<i2"), ("y", "<i2"), ("heading
                        ("fault", "u1"), ("arrived", "u1"), ("mem_l", "u1"), ("mem_r", "u1")])
 #: an online-learning tick: the learner's generator, update count and the state of its decision
 RECORD_LEARN = np.dtype(RECORD_OUT.descr + [("rng", "<u4"), ("updates", "<u4"), ("learn_s", "<i2")])
+#: with the wheel trim: its state after the tick (bvq_trim_t's members, in order)
+TRIM_FIELDS = ("t", "cl", "cr", "ul", "ur", "at_l", "at_r", "sum_l", "sum_r")
+RECORD_TRIM = np.dtype(RECORD_LEARN.descr + [(f"trim_{n}", "<i2" if n in ("t", "sum_l", "sum_r") else "<u2")
+                                             for n in TRIM_FIELDS])
 OP_TICK, OP_RESET, OP_GOAL, OP_LEARN, OP_TABLE = 0, 1, 2, 3, 4
 
 
@@ -46,10 +55,21 @@ def _learner_ops(rng: np.random.Generator) -> list[tuple]:
     return [(OP_LEARN, op, 0, 0, 0, 0)] if op else []
 
 
+def _speeds(odo: OdoParams, rng: np.random.Generator, ratio: float | None) -> tuple[np.ndarray, bool]:
+    """A segment's counts per tick, per side: any (beyond the clamp too, now and then far beyond),
+    or with a motor ``ratio`` half the time: both wheels forward, the left ``ratio`` times the right
+    (then True: the robot drives on)."""
+    if ratio is not None and rng.random() < 0.5:
+        right = int(rng.integers(1, odo.dmax + 1))
+        return np.array([max(1, round(right * ratio)), right]), True
+    wild = rng.random() >= 0.9
+    return (rng.integers(-30000, 30000, 2) if wild else rng.integers(-odo.dmax - 8, odo.dmax + 9, 2)), False
+
+
 def _episode(p: Pipeline, odo: OdoParams, rng: np.random.Generator, n: int, near: int,
-             learn: bool = False) -> list[tuple]:
+             learn: bool = False, ratio: float | None = None) -> list[tuple]:
     """One episode; ``near``: the least ADC code the memory reads as near; ``learn``: with the
-    learner's commands between segments and its table at the end."""
+    learner's commands between segments and its table at the end; ``ratio``: the motors'."""
     top = p.target.adc_max
     rail = top >> tk.RAIL_SHIFT
     base = rng.integers(0, 65536, 2)
@@ -61,9 +81,10 @@ def _episode(p: Pipeline, odo: OdoParams, rng: np.random.Generator, n: int, near
     i = 0
     while i < n:
         seg = int(rng.integers(5, 60))
-        speed = rng.integers(-odo.dmax - 8, odo.dmax + 9, 2) if rng.random() < 0.9 else \
-            rng.integers(-30000, 30000, 2)
+        speed, driving = _speeds(odo, rng, ratio)
         regime = rng.random()
+        if driving and rng.random() < 0.7:  # nothing near: the duties drive forward
+            regime = 0.2
         if learn:
             out += _learner_ops(rng)
         for _ in range(min(seg, n - i)):
@@ -83,24 +104,28 @@ def _episode(p: Pipeline, odo: OdoParams, rng: np.random.Generator, n: int, near
 
 
 def random_sequence(p: Pipeline, odo: OdoParams, n_ticks: int, seed: int, near: int | None = None,
-                    learn: bool = False) -> np.ndarray:
+                    learn: bool = False, trim: bool = False) -> np.ndarray:
     """About ``n_ticks`` ticks in episodes of 20-400 ticks."""
     rng = np.random.default_rng(seed)
     recs: list[tuple] = []
-    ticks = 0
+    ticks, ratio = 0, None
     while ticks < n_ticks:
         n = int(rng.integers(20, 401))
-        recs += _episode(p, odo, rng, n, p.target.adc_max // 2 if near is None else near, learn)
+        if trim and (ratio is None or rng.random() < 0.15):  # the robot's motors, now and then another's
+            ratio = float(rng.uniform(0.6, 1.4))
+        recs += _episode(p, odo, rng, n, p.target.adc_max // 2 if near is None else near, learn, ratio)
         ticks += n
     return np.array(recs, dtype=RECORD_IN)
 
 
 def reference(p: Pipeline, q8, odo: OdoParams, goal: tuple[int, int], seq: np.ndarray,
-              learn: fx.LearnParams | None = None) -> tuple[np.ndarray, np.ndarray]:
+              learn: fx.LearnParams | None = None, trim: TrimParams | None = None
+              ) -> tuple[np.ndarray, np.ndarray]:
     """What :mod:`bvq.pipeline.tick` gives for ``seq``: (every tick's record, every table dumped)
     (the harness starts from ``bvq_reset(0, 0)`` and the export's goal, as the board does at
-    power-up; with ``learn``, from its learner at boot)."""
-    on = tk.Online.start(learn, q8) if learn is not None else None
+    power-up; with ``learn``, from its learner at boot, and ``trim``, its wheel trim)."""
+    on = tk.Online.start(learn, q8, trim) if learn is not None else None
+    w = on.trim if on is not None else None
     s = tk.BoardState.start(odo, goal, on)
     rows, tables = [], []
     for op, a, b, c, d, f in seq.tolist():
@@ -118,14 +143,21 @@ def reference(p: Pipeline, q8, odo: OdoParams, goal: tuple[int, int], seq: np.nd
             dd = o.decision
             rows.append((o.bearing, x, y, h, dd.mm_left, dd.mm_right, dd.state, dd.action, o.driven[0], o.driven[1],
                          int(o.fault), int(o.arrived), *o.memory)
-                        + ((on.learning.rng, on.learning.updates, on.learning.s) if on else ()))
-    return np.array(rows, dtype=RECORD_LEARN if on else RECORD_OUT), _tables(tables, learn)
+                        + ((on.learning.rng, on.learning.updates, on.learning.s) if on else ())
+                        + (tuple(getattr(w, n) for n in TRIM_FIELDS) if trim else ()))
+    return np.array(rows, dtype=record(learn, trim)), _tables(tables, learn)
 
 
-def split(seq: np.ndarray, raw: bytes, learn: fx.LearnParams | None) -> tuple[np.ndarray, np.ndarray]:
+def record(learn, trim) -> np.dtype:
+    """A tick's record: the core's, the learner's, the wheel trim's."""
+    return RECORD_TRIM if learn is not None and trim is not None else RECORD_LEARN if learn is not None else RECORD_OUT
+
+
+def split(seq: np.ndarray, raw: bytes, learn: fx.LearnParams | None,
+          trim: TrimParams | None = None) -> tuple[np.ndarray, np.ndarray]:
     """A harness's answer to ``seq`` as (tick records, tables), in the order of its ops; a
     short answer gives what it holds."""
-    rec = RECORD_LEARN if learn is not None else RECORD_OUT
+    rec = record(learn, trim)
     n_q = learn.n_states * learn.n_actions if learn is not None else 0
     parts: dict[int, list[bytes]] = {OP_TICK: [], OP_TABLE: []}
     off = 0
@@ -167,19 +199,21 @@ class SeqContext:
     """One pipeline, table and odometry (and learner): the reference's answers for any sequence."""
 
     def __init__(self, p: Pipeline, q8, odo: OdoParams, goal: tuple[int, int], robot_name: str,
-                 learn: fx.LearnParams | None = None):
+                 learn: fx.LearnParams | None = None, trim: TrimParams | None = None):
         self.p, self.q8, self.odo, self.goal, self.robot_name, self.learn = p, q8, odo, goal, robot_name, learn
+        self.trim = trim if learn is not None else None
         #: the least ADC code the memory reads as near (the sequences dwell on either side of it)
         self.near = near_code(p, p.memory.near_mm) if p.memory else p.target.adc_max // 2
 
     def sequence(self, n_ticks: int, seed: int) -> np.ndarray:
-        return random_sequence(self.p, self.odo, n_ticks, seed, self.near, self.learn is not None)
+        return random_sequence(self.p, self.odo, n_ticks, seed, self.near, self.learn is not None,
+                               self.trim is not None)
 
     def expected(self, seq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return reference(self.p, self.q8, self.odo, self.goal, seq, self.learn)
+        return reference(self.p, self.q8, self.odo, self.goal, seq, self.learn, self.trim)
 
     def answer(self, seq: np.ndarray, raw: bytes) -> tuple[np.ndarray, np.ndarray]:
-        return split(seq, raw, self.learn)
+        return split(seq, raw, self.learn, self.trim)
 
 
 def row(ctx: SeqContext, want: tuple[np.ndarray, np.ndarray], got: tuple[np.ndarray, np.ndarray], check: str,
@@ -198,6 +232,8 @@ def row(ctx: SeqContext, want: tuple[np.ndarray, np.ndarray], got: tuple[np.ndar
         arrivals = int((np.diff(wt["arrived"].astype(np.int64)) > 0).sum()) if len(wt) else 0
         note += (f"; learner: {int((steps > 0).sum()):,} updates, {arrivals:,} arrivals (terminal), generator and "
                  f"decision state every tick, {len(wq)} whole tables ({bad_q} differ)")
+    if ctx.trim is not None:
+        note += "; " + trim_note(wt)
     if bad:
         note += f"; first mismatch at tick {first}"
     if bad_q:
@@ -215,3 +251,13 @@ def check_host(ctx: SeqContext, exe: Path, work: Path, n_ticks: int, seed: int) 
     tools.run([exe, work / "seq.in", work / "seq.out"], what="host tick harness")
     got = ctx.answer(seq, (work / "seq.out").read_bytes())
     return row(ctx, want, got, "host gcc, tick sequences", ctx.p.target.name)
+
+
+def trim_note(ticks: np.ndarray) -> str:
+    """What the wheel trim's records covered: its steps each way, its range, its limits."""
+    t = ticks["trim_t"].astype(np.int64)
+    d = np.diff(t) if len(t) else np.zeros(0, np.int64)
+    top = int(np.abs(t).max()) if len(t) else 0
+    return (f"wheel trim every tick: {int((d > 0).sum()):,} steps up, {int((d < 0).sum()):,} down, "
+            f"t {int(t.min()) if len(t) else 0}..{int(t.max()) if len(t) else 0} "
+            f"({int((np.abs(t) == top).sum()):,} ticks at |t| = {top})")

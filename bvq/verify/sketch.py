@@ -23,7 +23,7 @@ from typing import NamedTuple, Sequence
 from bvq.boards import DEFAULT_BOARD, all_boards, get_board
 from bvq.boards.avr import ArduinoAvrBoard, MotorPins
 from bvq.codegen.export import ExportOptions, export
-from bvq.codegen.online import OnlineOptions, learn_params
+from bvq.codegen.online import OnlineOptions, online_twin
 from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
 from bvq.pipeline import sharp
@@ -156,7 +156,7 @@ def _pins_drive(b: ArduinoAvrBoard, pins: MotorPins, regs: bytes, driven: tuple[
 def _check(policy, b, robot, pins, scenario, raw: bytes, now_size: int, addrs, online=None) -> list[TickResult]:
     p = policy.pipeline(b.target)
     q8 = quantize(policy.q).q8
-    learner = tk.Online.start(learn_params(policy, online), q8) if online is not None else None
+    learner = online_twin(policy, online, q8, robot, p.target.pwm_max) if online is not None else None
     state = tk.BoardState.start(odo_params(robot, p.target.pwm_max), GOAL_MM, learner)
     edges = [e for s in scenario for e in [(s.edges_l, s.edges_r)] * s.ticks]
     count, dirs = [0, 0], [1, 1]

@@ -6,7 +6,9 @@
  * OUT8, in sequences.RECORD_OUT's order; SEQ_MARK brackets the timed part.
  * With online learning (BVQ_ONLINE) a tick adds the learner's generator and
  * update count (u32 each) and the state of its decision (i16); op 3 gives
- * the learner command a, op 4 writes its whole table (i16 each).
+ * the learner command a, op 4 writes its whole table (i16 each). With the
+ * wheel trim (BVQ_TRIM) a tick then adds the trim's state (bvq_trim_t's nine
+ * 16-bit members, in order).
  */
 #ifndef SEQ_TICK_H
 #define SEQ_TICK_H
@@ -92,6 +94,17 @@ static void seq_tick(uint8_t op, uint16_t a, uint16_t b, uint16_t c,
   OUT16((uint16_t)st.learn.updates);
   OUT16((uint16_t)(st.learn.updates >> 16));
   OUT16((uint16_t)st.learn.s);
+#endif
+#ifdef BVQ_TRIM
+  OUT16((uint16_t)st.trim.t);
+  OUT16(st.trim.cl);
+  OUT16(st.trim.cr);
+  OUT16(st.trim.ul);
+  OUT16(st.trim.ur);
+  OUT16(st.trim.at_l);
+  OUT16(st.trim.at_r);
+  OUT16((uint16_t)st.trim.sum_l);
+  OUT16((uint16_t)st.trim.sum_r);
 #endif
 }
 
