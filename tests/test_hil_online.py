@@ -40,11 +40,42 @@ def board(tmp_path_factory):
     (["--online-learning", "2", "--seed", "4"], 1),
 ])
 def test_the_boards_table_is_the_python_learners(board, args, goals):
+    """... and its wheel trim (on by default) is the Python trim's: every trajectory is the same,
+    so is every duty driven, and the board's t after the episodes is the simulator's."""
+    from bvq.hil.pull import Puller
     from bvq.hil.simavr import SimavrBoard
+    from bvq.telemetry.link import Link
 
     with SimavrBoard(board["harness"], MEGA.emulator.mcu, board["elf"], board["dir"] / "marks.txt") as b:
         r = CliRunner().invoke(main, ["hil", "--port", b.port, "--policy", str(resolve_policy(None)), *args])
+        link = Link(b.port, 115200)  # its own loop now: no encoder edges, so no window counts
+        try:
+            st = Puller(link).command(0)
+        finally:
+            link.close()
     print("\n" + r.output.strip())
     assert r.exit_code == 0, r.output
     assert "byte-identical to the Python learner: all 160 entries" in r.output
     assert int(re.search(r"(\d+) goals reached", r.output).group(1)) >= goals
+    on = _python_learner(args)
+    assert st["flags"] & 8 and st["trim"] == on.trim.t and st["trim_limit"] == on.tp.limit, (st, on.trim)
+
+
+def _python_learner(args):
+    """The simulator's learning loop on the CLI's episodes (as bvq hil's compare runs it)."""
+    from bvq.boards import target_of
+    from bvq.hil.episode import hil_config
+    from bvq.learn.online import episode, start
+    from bvq.robot import trained_for
+    from bvq.sim.world import World
+
+    pol = pf.load(resolve_policy(None))
+    n, seed = int(args[1]), int(args[args.index("--seed") + 1])
+    steps = int(args[args.index("--max-steps") + 1]) if "--max-steps" in args else None
+    robot = trained_for(pol)
+    _, on = start(pol, {}, False, robot)
+    world = World(hil_config(pol, "static", steps), pol.pipeline(target_of(robot.board.name)), record=True,
+                  robot=robot)
+    for s in range(seed, seed + n):
+        episode(world, world.pipeline, on, s, s)
+    return on

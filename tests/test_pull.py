@@ -5,6 +5,7 @@ against a fake board on a pty that cuts or corrupts its TABLE frames (one line, 
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import threading
 import time
@@ -16,7 +17,7 @@ from click.testing import CliRunner
 from bvq.boards import get_board
 from bvq.cli import main
 from bvq.codegen.export import ExportOptions, export, policy_sha
-from bvq.codegen.online import OnlineOptions, learn_params
+from bvq.codegen.online import OnlineOptions, online_twin
 from bvq.pipeline import policy as pf
 from bvq.pipeline import tick as tk
 from bvq.pipeline.defaults import resolve_policy
@@ -48,18 +49,22 @@ def online(tmp_path_factory):
     return _board(tmp_path_factory, True)
 
 
-def _twin_table(pol, adc: tuple[int, int], updates: int) -> list[int]:
-    """The tick twin of the board on its own loop (fixed Sharp codes, no encoder edges, no
-    contact) after ``updates`` updates."""
+def _twin(pol, adc: tuple[int, int], updates: int) -> tk.Online:
+    """The tick twin of the board's learner on its own loop (fixed Sharp codes, no encoder edges,
+    no contact) after ``updates`` updates: its table and its wheel trim."""
     pipe = pol.pipeline(MEGA.target)
     robot = trained_for(pol)
     q8 = quantize(pol.q).q8
     s = tk.BoardState.start(odo_params(robot, pipe.target.pwm_max), (round(robot.goal.x_mm), round(robot.goal.y_mm)),
-                            tk.Online.start(learn_params(pol, OnlineOptions()), q8))
+                            online_twin(pol, OnlineOptions(), q8, robot, pipe.target.pwm_max))
     s.reset(0, 0)
     while s.online.learning.updates < updates:
         tk.tick(pipe, q8, s, adc[0], adc[1], 0, 0, 0)
-    return s.online.learning.q
+    return s.online
+
+
+def _twin_table(pol, adc: tuple[int, int], updates: int) -> list[int]:
+    return _twin(pol, adc, updates).learning.q
 
 
 def _packets(link, want, seconds: float = 2.0):
@@ -102,8 +107,9 @@ def test_pull_reads_the_boards_table_and_the_learner_obeys_its_commands(online, 
             link.close()
     info = learned.training["online"]
     assert info["updates"] > 0 and info["boot"] == "the flash table (nothing saved)"
-    want = _twin_table(pol, (frame["adc_l"], frame["adc_r"]), info["updates"])
-    assert [round(v * 256) for row in learned.q for v in row] == want
+    twin = _twin(pol, (frame["adc_l"], frame["adc_r"]), info["updates"])
+    assert [round(v * 256) for row in learned.q for v in row] == twin.learning.q
+    assert info["trim"] == {"t": twin.trim.t, "params": dataclasses.asdict(twin.tp)}, info  # no encoder edges: t stays 0
     assert learned.q != pol.q and learned.encoder == pol.encoder and learned.actions == pol.actions
     r = CliRunner().invoke(main, ["export", "--target", "arduino-mega", "--policy", str(out), "-o", str(tmp_path / "fw")])
     assert r.exit_code == 0, r.output
@@ -141,8 +147,10 @@ class FakeBoard(threading.Thread):
     def answer(self, p) -> bytes | None:
         if p.message is LEARN:
             return codec.encode(LEARN_STATUS, {"policy": int(policy_sha(self.policy)[:8], 16), "n_q": self.n_q,
-                                               "updates": 7, "saves": 0, "boot": 1, "flags": 0,
-                                               "of_op": p.values["op"], "rx_errors": 0})
+                                               "updates": 7, "saves": 0, "boot": 1,
+                                               "of_op": p.values["op"], "rx_errors": 0, "trim": -37,
+                                               "trim_limit": 256, "trim_step": 1, "trim_leak": 4,
+                                               "trim_count_shift": 0, "trim_duty_shift": 2, "flags": 8})
         first = p.values["first"]
         vals = {"first": first, "n_q": self.n_q, "updates": 7, **{f"q{i}": first + i for i in range(16)}}
         return self.damage(first, codec.encode(TABLE, vals))
@@ -204,8 +212,10 @@ def test_a_fake_board_whose_table_reads_clean_gives_the_table(tmp_path, monkeypa
     finally:
         fake.stop = True
     assert r.exit_code == 0, r.output
-    q = pf.load(tmp_path / "q.json").q
-    assert [round(v * 256) for row in q for v in row] == list(range(160))
+    pulled = pf.load(tmp_path / "q.json")
+    assert [round(v * 256) for row in pulled.q for v in row] == list(range(160))
+    trim = pulled.training["online"]["trim"]  # the board's trim, in adapt's shape
+    assert trim == {"t": -37, "params": {"count_shift": 0, "duty_shift": 2, "leak": 4, "step": 1, "limit": 256}}
 
 
 @pytest.mark.toolchain
@@ -225,4 +235,6 @@ def test_pull_reads_the_blue_pills_table_in_qemu(tmp_path):
         r = CliRunner().invoke(main, ["pull", "--port", q.port, "-o", str(out), "--pause"])
     assert r.exit_code == 0, r.output
     assert "160 entries" in r.output and "the flash table (nothing saved)" in r.output
-    assert pf.load(out).training["online"]["updates"] >= 0
+    assert "wheel trim t = 0/1024" in r.output  # no encoder edges in QEMU: the trim stays 0
+    online = pf.load(out).training["online"]
+    assert online["updates"] >= 0 and online["trim"]["params"]["duty_shift"] == 2  # pwm_max 1000

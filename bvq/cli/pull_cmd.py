@@ -33,5 +33,12 @@ def command(port, baud, policy_path, out_path, pause) -> None:
         link.close()
     pf.save(learned, out_path)
     info = learned.training["online"]
+    trim = info.get("trim")
     click.echo(f"pull: {st['n_q']} entries after {info['updates']} updates from {port} (its table at boot: "
-               f"{BOOT_NAMES.get(st['boot'], '?')}; {st['saves']} saves since); wrote {out_path}")
+               f"{BOOT_NAMES.get(st['boot'], '?')}; {st['saves']} saves since"
+               f"{'; table frozen' if info.get('table') == 'frozen' else ''}"
+               f"{_trim_text(trim)}); wrote {out_path}")
+
+
+def _trim_text(trim: dict | None) -> str:
+    return f"; wheel trim t = {trim['t']}/1024" if trim else "; no wheel trim"

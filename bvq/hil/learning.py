@@ -24,7 +24,9 @@ from bvq.robot import RobotProfile
 from bvq.sim.config import SimConfig
 from bvq.sim.world import World
 from bvq.telemetry import codec
-from bvq.telemetry.fields import HIL_ENTER, LEARN_RESET
+from bvq.telemetry.fields import HIL_ENTER, LEARN_RESET, LEARN_STATUS_OP
+
+TRIM_FLAG = 8  #: LEARN_STATUS flags: the board learns a wheel trim
 
 
 @dataclass
@@ -34,6 +36,7 @@ class LearningRun:
     ticks: int = 0
     table: list[int] = field(default_factory=list)  #: the board's table after the last episode
     updates: int = 0
+    trim: int | None = None  #: the board's wheel trim t after the last episode (None: it has none)
 
 
 def run_learning(link, policy: Policy, cfg: SimConfig, robot: RobotProfile, seeds: Sequence[int]) -> LearningRun:
@@ -52,5 +55,7 @@ def run_learning(link, policy: Policy, cfg: SimConfig, robot: RobotProfile, seed
         run.trajectories.append(list(world.trajectory))
         run.ticks += len(hil.steps)
     run.table, run.updates = pl.table(st["n_q"])  # still in HIL mode: its own loop would learn on
+    end = pl.command(LEARN_STATUS_OP)
+    run.trim = end["trim"] if end["flags"] & TRIM_FLAG else None
     hil.close()
     return run

@@ -98,10 +98,23 @@ def pull(link, policy: Policy, pause: bool = False, source: str = "") -> tuple[P
         pl.command(LEARN_PAUSE)
     try:
         q, updates = pl.table(n_q)
+        end = pl.command(LEARN_STATUS_OP)  # the trim as the table was read (held still with --pause)
     finally:
         if pause and not was_paused:
             pl.command(LEARN_RESUME)
     info = {"learner": "fixed", "pulled_from": source, "updates": updates, "boot": BOOT_NAMES.get(st["boot"], "?"),
             "saves": st["saves"]}
+    if st["flags"] & 4:
+        info["table"] = "frozen"
+    if end["flags"] & 8:
+        info["trim"] = trim_info(end)
     rows = fx.table_rows(len(policy.q[0]), q)
     return replace(policy, q=rows, training={**policy.training, "online": info}), st
+
+
+def trim_info(st: dict) -> dict:
+    """A LEARN_STATUS's wheel trim as ``training.online.trim`` (the shape bvq.learn.online.adapt
+    writes: the trim and its constants)."""
+    params = {"count_shift": st["trim_count_shift"], "duty_shift": st["trim_duty_shift"], "leak": st["trim_leak"],
+              "step": st["trim_step"], "limit": st["trim_limit"]}
+    return {"t": st["trim"], "params": params}

@@ -241,9 +241,17 @@ LEARN_STATUS = Message(
         Field("saves", "u16", "saves of the table completed since boot"),
         Field("boot", "u8", "the table at boot: 0 the flash table (nothing saved), 1 the saved one, 2 the flash "
                             "table (the saved one is another policy's or format's), 3 the flash table (bad CRC)"),
-        Field("flags", "u8", "bit 0 paused, bit 1 a save under way"),
+        Field("flags", "u8", "bit 0 paused, bit 1 a save under way, bit 2 the table is frozen (only the wheel "
+                             "trim learns), bit 3 the board learns a wheel trim"),
         Field("of_op", "u8", "the LEARN op answered (0xFF: sent unasked)"),
         Field("rx_errors", "u16", "frames the robot refused so far"),
+        Field("trim", "i16", "the wheel trim t, 1/1024 of a duty (> 0 slows the left wheel; 0 without a trim)"),
+        Field("trim_limit", "u16", "the trim's constants (bvq.pipeline.trim.TrimParams; all 0 without a trim): "
+                                   "|t| at most"),
+        Field("trim_step", "u8", "t's move per counted window"),
+        Field("trim_leak", "u8", "the leaky sums' shift"),
+        Field("trim_count_shift", "u8", "a window's counts >> this"),
+        Field("trim_duty_shift", "u8", "a window's duty sum >> this"),
     ),
 )
 
