@@ -219,8 +219,8 @@ typedef struct {
 /* learn_status (robot->host): An online-learning board's learner:
  * at boot, with every HELLO, and in answer to LEARN. */
 #define BVQ_TLM_TYPE_LEARN_STATUS 0x23u
-#define BVQ_TLM_LEARN_STATUS_RAW_SIZE 21
-#define BVQ_TLM_LEARN_STATUS_FRAME_SIZE 24
+#define BVQ_TLM_LEARN_STATUS_RAW_SIZE 29
+#define BVQ_TLM_LEARN_STATUS_FRAME_SIZE 32
 typedef struct {
     /* the first 32 bits of the policy file's sha256 (as HELLO's) */
     uint32_t policy;
@@ -234,12 +234,28 @@ typedef struct {
      * 1 the saved one, 2 the flash table (the saved one is
      * another policy's or format's), 3 the flash table (bad CRC) */
     uint8_t boot;
-    /* bit 0 paused, bit 1 a save under way */
+    /* bit 0 paused, bit 1 a save under way,
+     * bit 2 the table is frozen (only the wheel trim learns),
+     * bit 3 the board learns a wheel trim */
     uint8_t flags;
     /* the LEARN op answered (0xFF: sent unasked) */
     uint8_t of_op;
     /* frames the robot refused so far */
     uint16_t rx_errors;
+    /* the wheel trim t, 1/1024 of a duty
+     * (> 0 slows the left wheel; 0 without a trim) */
+    int16_t trim;
+    /* the trim's constants (bvq.pipeline.trim.TrimParams;
+     * all 0 without a trim): |t| at most */
+    uint16_t trim_limit;
+    /* t's move per counted window */
+    uint8_t trim_step;
+    /* the leaky sums' shift */
+    uint8_t trim_leak;
+    /* a window's counts >> this */
+    uint8_t trim_count_shift;
+    /* a window's duty sum >> this */
+    uint8_t trim_duty_shift;
 } bvq_tlm_learn_status_t;
 
 /* table (robot->host): 16 entries of the live table
@@ -651,7 +667,13 @@ static inline uint8_t bvq_tlm_encode_learn_status(
     raw[15] = (uint8_t)m->flags;
     raw[16] = (uint8_t)m->of_op;
     bvq_tlm_put16(raw + 17, (uint16_t)m->rx_errors);
-    return bvq_tlm_frame(raw, 19, out);
+    bvq_tlm_put16(raw + 19, (uint16_t)m->trim);
+    bvq_tlm_put16(raw + 21, (uint16_t)m->trim_limit);
+    raw[23] = (uint8_t)m->trim_step;
+    raw[24] = (uint8_t)m->trim_leak;
+    raw[25] = (uint8_t)m->trim_count_shift;
+    raw[26] = (uint8_t)m->trim_duty_shift;
+    return bvq_tlm_frame(raw, 27, out);
 }
 
 /* Fields of a learn_status from a raw frame that
@@ -667,6 +689,12 @@ static inline void bvq_tlm_decode_learn_status(
     m->flags = (uint8_t)raw[15];
     m->of_op = (uint8_t)raw[16];
     m->rx_errors = (uint16_t)bvq_tlm_get16(raw + 17);
+    m->trim = (int16_t)bvq_tlm_get16(raw + 19);
+    m->trim_limit = (uint16_t)bvq_tlm_get16(raw + 21);
+    m->trim_step = (uint8_t)raw[23];
+    m->trim_leak = (uint8_t)raw[24];
+    m->trim_count_shift = (uint8_t)raw[25];
+    m->trim_duty_shift = (uint8_t)raw[26];
 }
 
 /* Encode one table into out, which must hold
