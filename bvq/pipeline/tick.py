@@ -23,7 +23,9 @@ contact flag is latched (``see``); on a decision tick (the hold has run out) and
 odometry, updates the decision that ends and chooses the next, which is held; on the tick the
 board arrives (arrived now, not at the last tick) ``decide(state, d, True)`` makes the terminal
 update, whatever the hold's count. While arrived the learner rests: the hold keeps its action
-and its count runs on. Faults do not stop it. ``bvq_reset`` begins a new episode.
+and its count runs on. Faults do not stop it. ``bvq_reset`` begins a new episode. On a robot
+with encoders the wheel trim (:mod:`bvq.pipeline.trim`, :meth:`Online.drive`) closes its window
+on the decision tick (before the learner's choice is driven) and scales the duties driven.
 
 **Rail guard.** A code within ``adc_max >> RAIL_SHIFT`` of either rail (Mega: <= 7 or >= 1016)
 on *either* sensor counts one tick (saturating at ``FAULT_TICKS``); any tick with both sensors
