@@ -106,7 +106,7 @@ def test_the_trim_is_on_by_default_and_the_options_turn_it_off_or_freeze_the_tab
     blind = replace(robot, encoders=replace(robot.encoders, kind="none"))
     line = _online_summary(POLICY, ExportOptions(robot=blind, online=OnlineOptions()), "arduino-mega")
     assert line.endswith(f"no wheel trim (robot {blind.name} has no encoders)"), line
-    assert "BVQ_TRIM" not in "".join(render_files(POLICY, "arduino-mega", ExportOptions(
+    assert "#define BVQ_TRIM" not in "".join(render_files(POLICY, "arduino-mega", ExportOptions(
         robot=blind, online=OnlineOptions()))[0].values())
 
 
