@@ -205,3 +205,15 @@ def test_a_power_cut_at_any_eeprom_write_leaves_the_previous_table_or_the_flash_
     monkeypatch.setattr(render, "render", planted)
     bad = powerloss.run_cuts(POLICY, MEGA, tmp_path / "bug")
     assert any("not the last save" in b for b in bad.bad), bad.bad[:3]
+
+
+@pytest.mark.parametrize("field, value", [("leak", 5), ("limit", 1024), ("step", 0), ("count_shift", 16)])
+def test_trim_constants_the_c_cannot_hold_are_refused_in_one_line(field, value):
+    from bvq.codegen.online import trim_for
+    from bvq.errors import BvqError
+    from bvq.pipeline.trim import TrimParams
+    from bvq.robot import trained_for
+
+    tp = replace(TrimParams(0, 0), **{field: value})
+    with pytest.raises(BvqError, match=f"wheel trim: {field} must be"):
+        trim_for(POLICY, OnlineOptions(trim_params=tp), trained_for(POLICY), 255)

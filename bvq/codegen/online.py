@@ -44,8 +44,9 @@ def learn_params(policy: pf.Policy, opts: OnlineOptions) -> fx.LearnParams:
     return fx.boot(policy.q, opts.zeros, table=opts.table)[0]
 
 
-#: what the C's widths hold of a TrimParams (t is int16, 1024 - limit must stay positive)
-TRIM_LIMITS = {"count_shift": (0, 15), "duty_shift": (0, 15), "leak": (0, 15), "step": (1, 1023),
+#: what the C's widths hold of a TrimParams: t is int16 and 1024 - limit must stay positive; a
+#: leaky sum of 2**leak windows of at most 4095 must fit its uint16 (leak 5 could wrap it)
+TRIM_LIMITS = {"count_shift": (0, 15), "duty_shift": (0, 15), "leak": (0, 4), "step": (1, 1023),
                "limit": (0, 1023)}
 
 
