@@ -50,6 +50,9 @@ TRIM_LIMITS = {"count_shift": (0, 15), "duty_shift": (0, 15), "leak": (0, 4), "s
                "limit": (0, 1023)}
 
 
+SCALE_MAX = 32767 * 256 - 512  #: |duty x trim| the C's scale holds (bvq_online.c.j2, BVQ_TRIM_SCALE)
+
+
 def trim_for(policy: pf.Policy, opts: OnlineOptions, robot: RobotProfile, pwm_max: int) -> wt.TrimParams | None:
     """The wheel trim the board learns, or None (--no-trim, or a robot without encoders); a
     frozen table with no trim to learn is refused."""
@@ -63,6 +66,9 @@ def trim_for(policy: pf.Policy, opts: OnlineOptions, robot: RobotProfile, pwm_ma
         v = getattr(tp, name, lo)
         if not lo <= v <= hi:
             raise BvqError(f"wheel trim: {name} must be {lo}..{hi} for the C, got {v}")
+    if tp is not None and pwm_max * tp.limit > SCALE_MAX:
+        raise BvqError(f"wheel trim: a duty of {pwm_max} times the limit {tp.limit} is over the C scale's "
+                       f"{SCALE_MAX} (its (512 - d k) >> 8 is an int16)")
     return tp
 
 
