@@ -217,3 +217,12 @@ def test_trim_constants_the_c_cannot_hold_are_refused_in_one_line(field, value):
     tp = replace(TrimParams(0, 0), **{field: value})
     with pytest.raises(BvqError, match=f"wheel trim: {field} must be"):
         trim_for(POLICY, OnlineOptions(trim_params=tp), trained_for(POLICY), 255)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--no-trim"], "--no-trim and --frozen-table are for --online-learning"),
+    (["--online-learning", "--no-trim", "--frozen-table"], "the board would learn nothing"),
+])
+def test_verify_footprint_takes_the_exports_learning_options(args, message):
+    r = CliRunner().invoke(main, ["verify-footprint", "--target", "arduino-mega", *args])
+    assert r.exit_code == 2 and message in r.output and len(r.output.strip().splitlines()) == 1, r.output

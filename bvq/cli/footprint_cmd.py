@@ -17,13 +17,20 @@ from bvq.verify import footprint
               help="the board whose firmware is built and measured")
 @click.option("--online-learning", is_flag=True,
               help="the online-learning firmware (bvq export --online-learning): the int16 table in RAM counts")
-def command(policy_path, target, online_learning) -> None:
+@click.option("--no-trim", is_flag=True, help="with --online-learning: without the wheel trim (export --no-trim)")
+@click.option("--frozen-table", is_flag=True, help="with --online-learning: the table frozen (export --frozen-table)")
+def command(policy_path, target, online_learning, no_trim, frozen_table) -> None:
     """Build the firmware and read symbol sizes with pyelftools; exit 1 if over budget or a table is in RAM."""
+    from bvq.cli.export_cmd import _online
     from bvq.codegen.export import ExportOptions
-    from bvq.codegen.online import OnlineOptions
+    from bvq.codegen.online import SAVE_EVERY
+    from bvq.errors import BvqError
 
+    if (no_trim or frozen_table) and not online_learning:
+        raise BvqError("--no-trim and --frozen-table are for --online-learning")
+    online = _online(online_learning, False, SAVE_EVERY, no_trim, frozen_table)  # --frozen-table --no-trim: refused
     policy = pf.load(resolve_policy(policy_path))
-    fp = footprint.measure(policy, target, opts=ExportOptions(online=OnlineOptions() if online_learning else None))
+    fp = footprint.measure(policy, target, opts=ExportOptions(online=online))
     click.echo(footprint.report(fp))
     problems = fp.problems()
     for p in problems:
