@@ -170,7 +170,7 @@ def test_the_shipped_online_plan_is_the_issues(tmp_path):
 
     s = load_plan(ROOT / "experiments" / "online.toml")
     assert s.robots >= 10 and s.episodes == (25, 100, 400) and s.trials >= 100
-    assert s.learners[0] == "trim" and set(s.learners) == {"trim", "table", "table+trim"}
+    assert s.learners[0] == "trim+floor" and {"trim", "table"} <= set(s.learners)
     bad = tmp_path / "bad.toml"
     bad.write_text('study = "online"\nepisodes = [100, 25]\n')
     with pytest.raises(BvqError, match="increasing list"):

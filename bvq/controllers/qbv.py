@@ -6,7 +6,9 @@ the action chosen every ``pipeline.decision_ticks`` ticks, its duty following ea
 distances through the reflex. The table is either the float Q-table of the policy file or its
 int8 quantization (what the robot stores). A table the board learned on a robot with encoders
 comes with the wheel trim it learned beside it (``training.online.trim``, :mod:`bvq.pipeline.trim`):
-its duties are scaled by it, as the board drives them with learning paused.
+its duties are scaled by it, as the board drives them with learning paused; one that learned
+its Sharp floors too (``training.online.floor``, :mod:`bvq.pipeline.sensor_floor`) reads every
+code through them, and keeps its own memory stage on the corrected codes.
 """
 
 from __future__ import annotations
@@ -19,7 +21,8 @@ from bvq.pipeline import reference
 from bvq.pipeline.policy import Policy
 from bvq.pipeline.quantize import quantize
 from bvq.pipeline.spec import Pipeline
-from bvq.pipeline.tick import Hold, hold
+from bvq.pipeline import sensor_floor as sf
+from bvq.pipeline.tick import Hold, Memory, hold, memory_update
 from bvq.pipeline.trim import Trim
 
 
@@ -27,9 +30,12 @@ class QBV(Controller):
     knows = "two IR ranges + goal bearing"
 
     def __init__(self, pipeline: Pipeline, q: Sequence[Sequence[float]], quantized: bool = False,
-                 name: str = "Q-BV", trim: int = 0):
+                 name: str = "Q-BV", trim: int = 0, floor: dict | None = None):
         self.pipeline = pipeline
         self.trim = Trim(t=trim) if trim else None
+        #: the learned floors: (params, estimates), or None
+        self.floor = None if not floor else (sf.FloorParams(**floor["params"]), sf.Floor(list(floor["f"]), [0, 0]))
+        self._memory = Memory()
         self.quantized = quantized
         self.q = [list(r) for r in (quantize(q).q8 if quantized else q)]
         self.name = name + (" (int8)" if quantized else "")
@@ -41,16 +47,24 @@ class QBV(Controller):
 
     @classmethod
     def from_policy(cls, policy: Policy, quantized: bool = False, target: str = DEFAULT_BOARD) -> QBV:
-        learned = policy.training.get("online", {}).get("trim") or {}
-        return cls(policy.pipeline(target_of(target)), policy.q, quantized, trim=int(learned.get("t", 0)))
+        online = policy.training.get("online", {})
+        return cls(policy.pipeline(target_of(target)), policy.q, quantized, trim=int((online.get("trim") or {}).get("t", 0)),
+                   floor=online.get("floor"))
 
     def reset(self, world) -> None:
         self._held = Hold()
+        self._memory = Memory()
         self.last = None
 
     def act(self, world, sensing) -> tuple[float, float]:
         p = self.pipeline
-        d = reference.decide(p, self.q, sensing.adc_left, sensing.adc_right, sensing.bearing, sensing.flags)
+        adc_l, adc_r, flags = sensing.adc_left, sensing.adc_right, sensing.flags
+        if self.floor is not None:
+            fp, fl = self.floor
+            adc_l, adc_r = fl.fix(fp, 0, adc_l), fl.fix(fp, 1, adc_r)
+            blocked = memory_update(p, self._memory, adc_l, adc_r, sensing.bearing)
+            flags = (flags & ~reference.FLAG_BLOCKED) | blocked
+        d = reference.decide(p, self.q, adc_l, adc_r, sensing.bearing, flags)
         d = self.last = hold(p, self._held, d, sensing.bearing) if p.decision_ticks > 1 else d
         left, right = (d.duty_left, d.duty_right) if self.trim is None else self.trim.apply(d.duty_left, d.duty_right)
         return left / self._pwm, right / self._pwm
@@ -61,4 +75,4 @@ class QBV(Controller):
         lut = 2 * len(p.lut)
         duties = 2 * 2 * p.n_actions
         edges = sum(2 * len(f.edges) for f in p.encoder.features)
-        return table + lut + duties + edges + (4 if p.reflex_gain_q8 else 0) + (2 if self.trim else 0)
+        return table + lut + duties + edges + (4 if p.reflex_gain_q8 else 0) + (2 if self.trim else 0) + (4 if self.floor else 0)

@@ -10,7 +10,8 @@ paused, and with the wheel trim it learned). The nominal robot runs the same arm
 reference a loss is measured from.
 
 **Learners** (``learners``, each one series of arms): ``trim`` learns the wheel trim only (the table
-stays as exported), ``table`` the table only, ``table+trim`` both. The first is the one the
+stays as exported), ``table`` the table only, ``table+trim`` both; ``+floor`` adds the Sharp
+floors (:mod:`bvq.pipeline.sensor_floor`). The first is the one the
 target is judged on; the plan names it before the run (the others are shown beside it).
 """
 
@@ -32,7 +33,9 @@ NOMINAL = "nominal"
 BV, FROZEN = "classical_bv", "frozen"
 #: learner name -> what it learns
 LEARNERS = {"trim": {"table": False, "trim": True}, "table": {"table": True, "trim": False},
-            "table+trim": {"table": True, "trim": True}}
+            "table+trim": {"table": True, "trim": True},
+            "trim+floor": {"table": False, "trim": True, "floor": True},
+            "table+trim+floor": {"table": True, "trim": True, "floor": True}}
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,9 @@ the next one chosen epsilon-greedily; the duty is :func:`bvq.pipeline.reference.
 tick's distances (the reflex acts every tick). When the board arrives (its odometric stop) the
 last decision is updated as terminal. An episode cut by the step cap is left without a last
 update, as a board that is reset. On a robot with encoders the wheel trim
-(:mod:`bvq.pipeline.trim`) closes its window on each decision tick and scales every tick's duties.
+(:mod:`bvq.pipeline.trim`) closes its window on each decision tick and scales every tick's duties;
+a board that learns its Sharp floor (:mod:`bvq.pipeline.sensor_floor`) reads every tick's codes
+through it, and its memory stage with them.
 
 Learning episodes run on training layouts (never an evaluation layout), drawn with the run's
 seed; the table, the generator and the trim carry over from one episode to the next, as on the
@@ -39,20 +41,23 @@ class EpisodeStats:
 
 
 def episode(world, p: Pipeline, on: tick.Online, seed: int, layout: int) -> EpisodeStats:
-    """One learning episode; ``on`` (the board's learner: table, generator, wheel trim) is
-    updated in place. Each tick is the board's learning stage (:func:`bvq.pipeline.tick.learn_hold`)
-    and its wheel trim (:meth:`bvq.pipeline.tick.Online.drive`)."""
+    """One learning episode; ``on`` (the board's learner: table, generator, wheel trim, Sharp
+    floor) is updated in place. Each tick is the board's learning stage
+    (:func:`bvq.pipeline.tick.learn_hold`), its wheel trim (:meth:`bvq.pipeline.tick.Online.drive`)
+    and, when it learns the floor, its own memory stage on the codes the floor corrects."""
     sens = world.reset(seed, layout)
     learning, board = on.learning, world.board
     learning.begin()
     on.trim.start(board.count_l, board.count_r)
-    held, odo = tick.Hold(), board.odo
+    held, odo, memory = tick.Hold(), board.odo, tick.Memory()
     pwm = float(p.target.pwm_max)
     encode, duty, stage, drive = reference.encode, reference.duty, tick.learn_hold, on.drive
     max_steps = world.cfg.max_steps
     before = learning.updates
     while world.steps < max_steps and not world.reached:
         learning.see(sens.flags)
+        if on.fp is not None:
+            sens = _floored(p, on, memory, world.mm_table, sens)
         deciding = not held.left
         # the state is read on decision ticks only (the hold has run out): the rest never use it
         s = encode(p, sens.mm_left, sens.mm_right, sens.bearing, sens.flags) if deciding else 0
@@ -63,9 +68,20 @@ def episode(world, p: Pipeline, on: tick.Online, seed: int, layout: int) -> Epis
         sens = world.sense()
     if world.reached:
         learning.see(sens.flags)
+        if on.fp is not None:
+            sens = _floored(p, on, memory, world.mm_table, sens)
         stage(p, on, held, encode(p, sens.mm_left, sens.mm_right, sens.bearing, sens.flags), odo.last_d2, True, True)
     return EpisodeStats(bool(world.success), int(world.collisions), int(world.steps),
                         (learning.updates - before) & 0xFFFFFFFF)
+
+
+def _floored(p: Pipeline, on: tick.Online, memory: tick.Memory, mm_table, sens):
+    """This tick's sensing as a board that learns its Sharp floor reads it: the corrected codes'
+    distances, and the memory stage's flag from them (the world's is from the raw codes)."""
+    c_l, c_r = on.read(sens.adc_left, sens.adc_right)
+    blocked = tick.memory_update(p, memory, c_l, c_r, sens.bearing)
+    return sens._replace(mm_left=mm_table[c_l], mm_right=mm_table[c_r],
+                         flags=(sens.flags & ~reference.FLAG_BLOCKED) | blocked)
 
 
 def learn(world, p: Pipeline, on: tick.Online, episodes: int, seed: int,
@@ -90,17 +106,20 @@ def table_rows(lp: fx.LearnParams, q: list[int]) -> list[list[float]]:
 
 def start(policy, lp_kw: dict, zeros: bool, robot=None, rng_seed: int = fx.RNG_SEED) -> tuple[fx.LearnParams, tick.Online]:
     """The board's learner as it boots with ``policy`` exported: its int8 table scaled (or zeros);
-    with ``lp_kw["trim"]`` (default on) and a ``robot`` with encoders, its wheel trim too."""
+    with a ``robot``, its wheel trim (``lp_kw["trim"]``, default on, if it has encoders) and its
+    Sharp floor (``lp_kw["floor"]``, default off)."""
     kw = dict(lp_kw)
-    trims = kw.pop("trim", True)
+    trims, floors = kw.pop("trim", True), kw.pop("floor", False)
     lp, q8 = fx.boot(policy.q, zeros, **kw)
-    tp = None
-    if trims and robot is not None:
+    tp = fp = None
+    if robot is not None:
         from bvq.boards import target_of
         from bvq.robot.profile import trim_params
 
-        tp = trim_params(robot, target_of(robot.board.name).pwm_max, policy.decision_ticks)
-    on = tick.Online.start(lp, q8, tp)
+        target = target_of(robot.board.name)
+        tp = trim_params(robot, target.pwm_max, policy.decision_ticks) if trims else None
+        fp = tick.floor_params(target) if floors else None
+    on = tick.Online.start(lp, q8, tp, fp)
     on.learning.rng = rng_seed
     return lp, on
 
@@ -126,6 +145,8 @@ def adapt(policy, world, episodes: int, seed: int, lp_kw: dict | None = None, ze
             "success_rate": round(sum(s.success for s in stats) / max(1, len(stats)), 4)}
     if on.tp is not None:
         info["trim"] = {"t": on.trim.t, "params": asdict(on.tp)}
+    if on.fp is not None:
+        info["floor"] = {"f": list(on.floor.f), "params": asdict(on.fp)}
     return learned_policy(policy, lp, on.learning, info), stats
 
 

@@ -25,7 +25,9 @@ board arrives (arrived now, not at the last tick) ``decide(state, d, True)`` mak
 update, whatever the hold's count. While arrived the learner rests: the hold keeps its action
 and its count runs on. Faults do not stop it. ``bvq_reset`` begins a new episode. On a robot
 with encoders the wheel trim (:mod:`bvq.pipeline.trim`, :meth:`Online.drive`) closes its window
-on the decision tick (before the learner's choice is driven) and scales the duties driven.
+on the decision tick (before the learner's choice is driven) and scales the duties driven. A
+board that learns its Sharp floor (:mod:`bvq.pipeline.sensor_floor`, :meth:`Online.read`) learns
+from the raw codes after the guard, and the memory stage and the decision read the corrected ones.
 
 **Rail guard.** A code within ``adc_max >> RAIL_SHIFT`` of either rail (Mega: <= 7 or >= 1016)
 on *either* sensor counts one tick (saturating at ``FAULT_TICKS``); any tick with both sensors
@@ -40,6 +42,7 @@ from typing import NamedTuple, Sequence
 
 from bvq.pipeline import learner as fx
 from bvq.pipeline import reference
+from bvq.pipeline import sensor_floor as sf
 from bvq.pipeline import trim as wt
 from bvq.pipeline.odometry import Odometry, OdoParams
 from bvq.pipeline.spec import Pipeline
@@ -90,16 +93,31 @@ class Online:
     boot_q: tuple[int, ...] = ()  #: the start table, flat (what RESET goes back to)
     tp: wt.TrimParams | None = None  #: the wheel trim's, on a robot with encoders that learns it
     trim: wt.Trim = field(default_factory=wt.Trim)
+    fp: sf.FloorParams | None = None  #: the Sharp floor's, on a board that learns it
+    floor: sf.Floor | None = None
 
     @classmethod
-    def start(cls, lp: fx.LearnParams, q8: Sequence[Sequence[int]], tp: wt.TrimParams | None = None) -> "Online":
-        """The learner at boot: the int8 table times ``lp.init_k`` (zeros with 0), the seed, no trim."""
+    def start(cls, lp: fx.LearnParams, q8: Sequence[Sequence[int]], tp: wt.TrimParams | None = None,
+              fp: sf.FloorParams | None = None) -> "Online":
+        """The learner at boot: the int8 table times ``lp.init_k`` (zeros with 0), the seed, no
+        trim, the floors at their start."""
         q = fx.start_table(lp, q8)
-        return cls(lp, fx.Learning(list(q)), tuple(q), tp)
+        return cls(lp, fx.Learning(list(q)), tuple(q), tp, wt.Trim(), fp, None if fp is None else sf.Floor.boot(fp))
+
+    def read(self, adc_l: int, adc_r: int) -> tuple[int, int]:
+        """The codes the LUT and the memory stage read: the Sharp floor (:mod:`bvq.pipeline.sensor_floor`)
+        learns from the raw ones (unless paused) and takes each sensor's offset off."""
+        fp, fl = self.fp, self.floor
+        if fp is None:
+            return adc_l, adc_r
+        if not self.learning.paused:
+            fl.see(fp, 0, adc_l)
+            fl.see(fp, 1, adc_r)
+        return fl.fix(fp, 0, adc_l), fl.fix(fp, 1, adc_r)
 
     def command(self, op: int) -> None:
         """PAUSE (greedy choices, no updates, the trim held), RESUME, or RESET to the boot state
-        (the trim to zero; its window runs on); others: none."""
+        (the trim to zero, its window running on; the floors to their start); others: none."""
         if op == PAUSE:
             self.learning.paused = True
         elif op == RESUME:
@@ -108,6 +126,8 @@ class Online:
             vars(self.learning).update(vars(fx.Learning(list(self.boot_q))))
             w = self.trim
             w.t = w.cl = w.cr = w.ul = w.ur = 0
+            if self.fp is not None:
+                self.floor = sf.Floor.boot(self.fp)
 
     def drive(self, deciding: bool, enc: tuple[int, int], duties: tuple[int, int], stopped: bool) -> tuple[int, int]:
         """The wheel trim's part of a tick (:mod:`bvq.pipeline.trim`): on a decision tick the
@@ -120,6 +140,11 @@ class Online:
         driven = (0, 0) if stopped else w.apply(*duties)
         w.drove(*driven)
         return driven
+
+
+def floor_params(target) -> sf.FloorParams:
+    """The Sharp floor's codes on ``target``'s ADC, its rails the guard's."""
+    return sf.params(target, target.adc_max >> RAIL_SHIFT)
 
 
 def goal_mm(last_d2: int) -> int:
@@ -212,6 +237,7 @@ class Sensed(NamedTuple):
     blocked: int  #: the memory stage's flag bit (FLAG_BLOCKED or 0)
     arriving: bool = False  #: arrived on this tick (not at the last)
     enc: tuple[int, int] = (0, 0)  #: the encoder counts read this tick
+    codes: tuple[int, int] = (0, 0)  #: the ADC codes the later stages read (the Sharp floor's, if learnt)
 
 
 class TickOut(NamedTuple):
@@ -226,14 +252,15 @@ class TickOut(NamedTuple):
 
 def sense(p: Pipeline, s: BoardState, adc_l: int, adc_r: int, enc_l: int, enc_r: int, flags: int = 0) -> Sensed:
     """The first half of a tick: odometry, bearing, arrival, the learner's look at the contact
-    flag, guard, memory."""
+    flag, guard (on the raw codes), the Sharp floor, memory."""
     was = s.odo.arrived
     bearing, arrived = s.odo.sense(s.last_l, s.last_r) if s.odo.p.open_loop else s.odo.sense(enc_l, enc_r)
     if s.online is not None:
         s.online.learning.see(flags)
     s.guard = guard_update(p, s.guard, adc_l, adc_r)
-    blocked = memory_update(p, s.memory, adc_l, adc_r, bearing)
-    return Sensed(bearing, s.guard >= FAULT_TICKS, arrived, blocked, arrived and not was, (enc_l, enc_r))
+    codes = (adc_l, adc_r) if s.online is None else s.online.read(adc_l, adc_r)
+    blocked = memory_update(p, s.memory, codes[0], codes[1], bearing)
+    return Sensed(bearing, s.guard >= FAULT_TICKS, arrived, blocked, arrived and not was, (enc_l, enc_r), codes)
 
 
 def settle(p: Pipeline, s: BoardState, d: reference.Decision, sensed: Sensed) -> tuple[reference.Decision, tuple[int, int]]:
@@ -257,7 +284,8 @@ def tick(p: Pipeline, q: Sequence[Sequence], s: BoardState, adc_l: int, adc_r: i
          flags: int) -> TickOut:
     """One whole tick, as the firmware runs it (the bearing hook left at its default)."""
     sensed = sense(p, s, adc_l, adc_r, enc_l, enc_r, flags)
-    d = reference.decide(p, q, adc_l, adc_r, sensed.bearing, (flags & ~reference.FLAG_BLOCKED) | sensed.blocked)
+    c_l, c_r = sensed.codes
+    d = reference.decide(p, q, c_l, c_r, sensed.bearing, (flags & ~reference.FLAG_BLOCKED) | sensed.blocked)
     d, driven = settle(p, s, d, sensed)
     return TickOut(d, sensed.bearing, sensed.fault, sensed.arrived, s.odo.pose_mm, driven,
                    (s.memory.left, s.memory.right))

@@ -1,0 +1,84 @@
+"""The board's Sharp floor (bvq.pipeline.sensor_floor): its integer rule, its place in the tick,
+and what it learns in the simulator on robots whose Sharps read off the typical curve."""
+
+from bvq.boards import target_of
+from bvq.pipeline import sensor_floor as sf
+from bvq.pipeline import tick as tk
+
+MEGA = target_of("arduino-mega")
+P = tk.floor_params(MEGA)
+
+
+def test_the_floor_codes_on_the_mega():
+    assert (P.nominal, P.start, P.low, P.rail) == (61, 122, 8, 7)  # 0.30 V, 0.60 V, 0 V kept off the rail
+    assert tk.floor_params(target_of("stm32f103")).nominal == 372  # 12 bits at 3.3 V
+
+
+def test_the_floor_falls_at_once_and_rises_only_after_rise_ticks():
+    f = sf.Floor.boot(P)
+    for adc in (300, 95, 200, 92, 150):
+        f.see(P, 0, adc)
+    assert f.f[0] == 92 and f.fix(P, 0, 92) == P.nominal and f.fix(P, 0, 300) == 300 - 31
+    for _ in range(P.rise - 2):  # the 150 counted one already
+        f.see(P, 0, 200)
+    assert f.f[0] == 92 and f.c[0] == P.rise - 1
+    f.see(P, 0, 200)
+    assert f.f[0] == 93 and f.c[0] == 0
+    f.see(P, 0, 93)  # a reading as low as the estimate starts the count again
+    assert f.c[0] == 0 and f.f[1] == P.start  # the other side untouched
+
+
+def test_rails_are_ignored_and_the_estimate_stays_in_its_band():
+    f = sf.Floor.boot(P)
+    for adc in (0, 3, 1020, 1023):  # a cut or shorted wire: the guard's, not a reading
+        f.see(P, 0, adc)
+    assert f.f[0] == P.start
+    f.see(P, 0, P.rail + 1)
+    assert f.f[0] == P.low
+    assert f.fix(P, 0, 1023) == 1023 and f.fix(P, 0, 9) == 9 + (P.nominal - P.low)
+    g = sf.Floor([P.start, P.start], [0, 0])
+    for _ in range(3 * P.rise):
+        g.see(P, 1, 500)
+    assert g.f[1] == P.start
+    h = sf.Floor([200, 200], [0, 0])
+    assert h.fix(P, 0, 100) == 0  # clamped at 0
+
+
+def test_the_tick_reads_corrected_codes_but_guards_the_raw_ones():
+    from bvq.pipeline import learner as fx
+    from bvq.robot import DEFAULT
+    from bvq.robot.profile import odo_params
+
+    on = tk.Online.start(fx.params(2, 2), [[0, 0], [0, 0]], None, P)
+    board = tk.BoardState.start(odo_params(DEFAULT, MEGA.pwm_max), (0, 0), on)
+    s = tk.sense(_pipe(), board, 92, 300, 0, 0)
+    assert s.codes == (61, 300 - (122 - 61)) and on.floor.f == [92, 122]
+    on.command(tk.PAUSE)
+    tk.sense(_pipe(), board, 80, 80, 0, 0)
+    assert on.floor.f == [92, 122]  # paused: nothing learned
+    on.command(tk.RESET)
+    assert on.floor.f == [P.start, P.start]
+
+
+def _pipe():
+    from bvq.pipeline.defaults import resolve_policy
+    from bvq.pipeline.policy import load
+
+    return load(resolve_policy(None)).pipeline(MEGA)
+
+
+def test_a_robot_with_high_sharps_learns_their_floors():
+    from bvq.learn.online import adapt
+    from bvq.robot import DEFAULT
+    from bvq.sim.config import apply_overrides, load_config
+    from bvq.sim.world import World
+    from bvq.pipeline.defaults import resolve_policy
+    from bvq.pipeline.policy import load
+
+    pol = load(resolve_policy(None))
+    cfg = apply_overrides(load_config("static"), {"reality": {"sharp_shift_left_v": 0.15, "sharp_shift_right_v": -0.1}})
+    world = World(cfg, pipeline=pol.pipeline(MEGA), robot=DEFAULT)
+    learned, _ = adapt(pol, world, 3, seed=0, lp_kw={"table": False, "trim": False, "floor": True})
+    f = learned.training["online"]["floor"]["f"]
+    assert f == [MEGA.adc_code(0.45), MEGA.adc_code(0.20)]  # the floors of these two units, exactly
+    assert "trim" not in learned.training["online"]
