@@ -9,36 +9,45 @@ MEGA = target_of("arduino-mega")
 P = tk.floor_params(MEGA)
 
 
-def test_the_floor_codes_on_the_mega():
-    assert (P.nominal, P.start, P.low, P.rail) == (61, 122, 8, 7)  # 0.30 V, 0.60 V, 0 V kept off the rail
-    assert tk.floor_params(target_of("stm32f103")).nominal == 372  # 12 bits at 3.3 V
+def test_the_floor_units_on_the_mega_and_the_blue_pill():
+    assert (P.nominal, P.start, P.low, P.rail, P.unit_shift) == (61, 122, 8, 7, 0)  # 0.30, 0.60, 0 V off the rail
+    bp = tk.floor_params(target_of("stm32f103"))  # 12 bits at 3.3 V: a unit is 4 codes
+    assert (bp.nominal, bp.start, bp.unit_shift) == (372 >> 2, 744 >> 2, 2)
 
 
-def test_the_floor_falls_at_once_and_rises_only_after_rise_ticks():
+def test_the_floor_falls_at_once_and_rises_only_after_256_windows():
     f = sf.Floor.boot(P)
     for adc in (300, 95, 200, 92, 150):
-        f.see(P, 0, adc)
+        f.see(P, 0, adc, True)
     assert f.f[0] == 92 and f.fix(P, 0, 92) == P.nominal and f.fix(P, 0, 300) == 300 - 31
-    for _ in range(P.rise - 2):  # the 150 counted one already
-        f.see(P, 0, 200)
-    assert f.f[0] == 92 and f.c[0] == P.rise - 1
-    f.see(P, 0, 200)
+    for _ in range(1000):
+        f.see(P, 0, 200, False)  # ticks between decisions do not count
+    assert f.c[0] == 1
+    for _ in range(254):
+        f.see(P, 0, 200, True)
+    assert f.f[0] == 92 and f.c[0] == 255
+    f.see(P, 0, 200, True)
     assert f.f[0] == 93 and f.c[0] == 0
-    f.see(P, 0, 93)  # a reading as low as the estimate starts the count again
+    f.see(P, 0, 200, True)
+    f.see(P, 0, 93, False)  # a reading as low as the estimate starts the count again
     assert f.c[0] == 0 and f.f[1] == P.start  # the other side untouched
+    bp = tk.floor_params(target_of("stm32f103"))
+    g = sf.Floor.boot(bp)
+    g.see(bp, 0, 559, True)  # 0.45 V on 12 bits: unit 139
+    assert g.f[0] == 139 and g.fix(bp, 0, 1000) == 1000 - ((139 - 93) << 2)
 
 
 def test_rails_are_ignored_and_the_estimate_stays_in_its_band():
     f = sf.Floor.boot(P)
     for adc in (0, 3, 1020, 1023):  # a cut or shorted wire: the guard's, not a reading
-        f.see(P, 0, adc)
+        f.see(P, 0, adc, True)
     assert f.f[0] == P.start
-    f.see(P, 0, P.rail + 1)
+    f.see(P, 0, P.rail + 1, True)
     assert f.f[0] == P.low
     assert f.fix(P, 0, 1023) == 1023 and f.fix(P, 0, 9) == 9 + (P.nominal - P.low)
     g = sf.Floor([P.start, P.start], [0, 0])
-    for _ in range(3 * P.rise):
-        g.see(P, 1, 500)
+    for _ in range(3 * 256):
+        g.see(P, 1, 500, True)
     assert g.f[1] == P.start
     h = sf.Floor([200, 200], [0, 0])
     assert h.fix(P, 0, 100) == 0  # clamped at 0

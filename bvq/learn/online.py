@@ -56,9 +56,9 @@ def episode(world, p: Pipeline, on: tick.Online, seed: int, layout: int) -> Epis
     before = learning.updates
     while world.steps < max_steps and not world.reached:
         learning.see(sens.flags)
-        if on.fp is not None:
-            sens = _floored(p, on, memory, world.mm_table, sens)
         deciding = not held.left
+        if on.fp is not None:
+            sens = _floored(p, on, memory, world.mm_table, sens, deciding)
         # the state is read on decision ticks only (the hold has run out): the rest never use it
         s = encode(p, sens.mm_left, sens.mm_right, sens.bearing, sens.flags) if deciding else 0
         a = stage(p, on, held, s, odo.last_d2, False, False)
@@ -69,16 +69,16 @@ def episode(world, p: Pipeline, on: tick.Online, seed: int, layout: int) -> Epis
     if world.reached:
         learning.see(sens.flags)
         if on.fp is not None:
-            sens = _floored(p, on, memory, world.mm_table, sens)
+            sens = _floored(p, on, memory, world.mm_table, sens, False)  # arrived: no decision
         stage(p, on, held, encode(p, sens.mm_left, sens.mm_right, sens.bearing, sens.flags), odo.last_d2, True, True)
     return EpisodeStats(bool(world.success), int(world.collisions), int(world.steps),
                         (learning.updates - before) & 0xFFFFFFFF)
 
 
-def _floored(p: Pipeline, on: tick.Online, memory: tick.Memory, mm_table, sens):
+def _floored(p: Pipeline, on: tick.Online, memory: tick.Memory, mm_table, sens, deciding: bool):
     """This tick's sensing as a board that learns its Sharp floor reads it: the corrected codes'
     distances, and the memory stage's flag from them (the world's is from the raw codes)."""
-    c_l, c_r = on.read(sens.adc_left, sens.adc_right)
+    c_l, c_r = on.read(sens.adc_left, sens.adc_right, deciding)
     blocked = tick.memory_update(p, memory, c_l, c_r, sens.bearing)
     return sens._replace(mm_left=mm_table[c_l], mm_right=mm_table[c_r],
                          flags=(sens.flags & ~reference.FLAG_BLOCKED) | blocked)

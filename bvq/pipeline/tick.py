@@ -104,15 +104,16 @@ class Online:
         q = fx.start_table(lp, q8)
         return cls(lp, fx.Learning(list(q)), tuple(q), tp, wt.Trim(), fp, None if fp is None else sf.Floor.boot(fp))
 
-    def read(self, adc_l: int, adc_r: int) -> tuple[int, int]:
+    def read(self, adc_l: int, adc_r: int, deciding: bool) -> tuple[int, int]:
         """The codes the LUT and the memory stage read: the Sharp floor (:mod:`bvq.pipeline.sensor_floor`)
-        learns from the raw ones (unless paused) and takes each sensor's offset off."""
+        learns from the raw ones (unless paused; ``deciding``: a decision tick) and takes each
+        sensor's offset off."""
         fp, fl = self.fp, self.floor
         if fp is None:
             return adc_l, adc_r
         if not self.learning.paused:
-            fl.see(fp, 0, adc_l)
-            fl.see(fp, 1, adc_r)
+            fl.see(fp, 0, adc_l, deciding)
+            fl.see(fp, 1, adc_r, deciding)
         return fl.fix(fp, 0, adc_l), fl.fix(fp, 1, adc_r)
 
     def command(self, op: int) -> None:
@@ -258,7 +259,7 @@ def sense(p: Pipeline, s: BoardState, adc_l: int, adc_r: int, enc_l: int, enc_r:
     if s.online is not None:
         s.online.learning.see(flags)
     s.guard = guard_update(p, s.guard, adc_l, adc_r)
-    codes = (adc_l, adc_r) if s.online is None else s.online.read(adc_l, adc_r)
+    codes = (adc_l, adc_r) if s.online is None else s.online.read(adc_l, adc_r, not s.held.left and not arrived)
     blocked = memory_update(p, s.memory, codes[0], codes[1], bearing)
     return Sensed(bearing, s.guard >= FAULT_TICKS, arrived, blocked, arrived and not was, (enc_l, enc_r), codes)
 
