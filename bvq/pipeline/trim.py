@@ -52,7 +52,7 @@ class TrimParams:
 
     count_shift: int  #: a window's counts >> this (at most VMAX at 1.5 times full speed)
     duty_shift: int  #: a window's duty sum >> this (at most VMAX at full duty)
-    leak: int = LEAK
+    leak: int = LEAK  #: at most 4, so that 2**leak * VMAX fits a uint16 sum (the export checks)
     step: int = STEP
     limit: int = LIMIT
 
