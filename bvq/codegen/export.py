@@ -19,7 +19,7 @@ from typing import Mapping
 from bvq.boards import DEFAULT_BOARD, Board, BoardOptions, get_board, target_of
 from bvq.codegen import cemit, render
 from bvq.codegen.core import core_context
-from bvq.codegen.online import OnlineOptions, learn_files, persist_files, trim_for
+from bvq.codegen.online import OnlineOptions, floor_for, learn_files, persist_files, trim_for
 from bvq.codegen.telemetry import TelemetryOptions
 from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
@@ -77,6 +77,7 @@ def render_files(p: pf.Policy, target: str, opts: ExportOptions | None = None) -
     qz = quantize(p.q)
     trim = trim_for(p, opts.online, opts.robot, pipe.target.pwm_max) if opts.online is not None else None
     ctx = dict(core_context(pipe, qz, sha, p.variant, opts.robot), online=opts.online is not None, trim=trim)
+    ctx["floor"] = floor_for(opts.online, pipe.target, ctx["rail"]) if opts.online is not None else None
     here = board.core_dir(opts.name)
     files = {here + "bvq_policy.h": render.render("bvq_policy.h.j2", ctx),
              here + "bvq_policy.c": render.render("bvq_policy.c.j2", ctx)}

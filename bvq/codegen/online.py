@@ -11,6 +11,7 @@ from bvq.codegen.learn import render_learn
 from bvq.errors import BvqError
 from bvq.pipeline import learner as fx
 from bvq.pipeline import policy as pf
+from bvq.pipeline import sensor_floor as sf
 from bvq.pipeline import tick as tk
 from bvq.pipeline import trim as wt
 from bvq.robot import RobotProfile
@@ -28,15 +29,16 @@ class OnlineOptions:
     zeros: bool = False  #: start from a zero table instead of the int8 table times init_k
     save_every: int = SAVE_EVERY  #: updates between saves of the table (and a save at each arrival)
     trim: bool = True  #: learn the wheel trim too (on a robot with encoders; --no-trim: not)
-    table: bool = True  #: the table learns (--frozen-table: only the trim does)
+    table: bool = True  #: the table learns (--frozen-table: only the trim and the floor do)
+    floor: bool = True  #: learn the Sharp floor too (--no-floor: not)
     trim_params: wt.TrimParams | None = None  #: the trim's constants (None: the robot's), for checks
 
     def __post_init__(self) -> None:
         if not 1 <= self.save_every <= 65535:
             raise BvqError(f"--save-every must be 1..65535 updates, got {self.save_every}")
-        if not self.table and not self.trim:
-            raise BvqError("--frozen-table with --no-trim: the board would learn nothing (export without "
-                           "--online-learning for a frozen board)")
+        if not self.table and not self.trim and not self.floor:
+            raise BvqError("--frozen-table with --no-trim and --no-floor: the board would learn nothing (export "
+                           "without --online-learning for a frozen board)")
 
 
 def learn_params(policy: pf.Policy, opts: OnlineOptions) -> fx.LearnParams:
@@ -59,9 +61,9 @@ def trim_for(policy: pf.Policy, opts: OnlineOptions, robot: RobotProfile, pwm_ma
     tp = None
     if opts.trim:
         tp = opts.trim_params or trim_params(robot, pwm_max, policy.decision_ticks)
-    if tp is None and not opts.table:
-        raise BvqError(f"--frozen-table: robot {robot.name} has no encoders, so it has no wheel trim to learn "
-                       "and the board would learn nothing")
+    if tp is None and not opts.table and not opts.floor:
+        raise BvqError(f"--frozen-table --no-floor: robot {robot.name} has no encoders, so it has no wheel trim "
+                       "to learn and the board would learn nothing")
     for name, (lo, hi) in TRIM_LIMITS.items():
         v = getattr(tp, name, lo)
         if not lo <= v <= hi:
@@ -72,9 +74,21 @@ def trim_for(policy: pf.Policy, opts: OnlineOptions, robot: RobotProfile, pwm_ma
     return tp
 
 
-def online_twin(policy: pf.Policy, opts: OnlineOptions, q8, robot: RobotProfile, pwm_max: int) -> tk.Online:
-    """The Python twin of the board's learning stage at boot (table, generator, wheel trim)."""
-    return tk.Online.start(learn_params(policy, opts), q8, trim_for(policy, opts, robot, pwm_max))
+def floor_for(opts: OnlineOptions, target, rail: int | None = None) -> sf.FloorParams | None:
+    """The Sharp floor the board learns on ``target``'s ADC, or None (--no-floor); its rail must
+    be the guard's (``rail``: the core's BVQ_RAIL, checked when given)."""
+    if not opts.floor:
+        return None
+    fp = tk.floor_params(target)
+    if rail is not None and fp.rail != rail:
+        raise BvqError(f"Sharp floor: its rail {fp.rail} is not the guard's {rail} (codes)")
+    return fp
+
+
+def online_twin(policy: pf.Policy, opts: OnlineOptions, q8, robot: RobotProfile, target) -> tk.Online:
+    """The Python twin of the board's learning stage at boot (table, generator, wheel trim, floor)."""
+    return tk.Online.start(learn_params(policy, opts), q8, trim_for(policy, opts, robot, target.pwm_max),
+                           floor_for(opts, target))
 
 
 def learn_files(policy: pf.Policy, opts: OnlineOptions) -> dict[str, str]:

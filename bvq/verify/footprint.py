@@ -119,11 +119,12 @@ def read_elf(elf: Path, target: str) -> Footprint:
     return fp
 
 
-def computed(policy: pf.Policy, board: Board, online: bool = False, trim: bool = False) -> Footprint:
+def computed(policy: pf.Policy, board: Board, online: bool = False, trim: bool = False,
+             floor: bool = False) -> Footprint:
     """Sizes from the pipeline alone, when no compiler is at hand: the tables exactly, the
     state as the C structs lay out on the board's MCU (members at their natural alignment up
     to its int, as gcc lays them out); ``online``: with the learner and its store's state;
-    ``trim``: and the wheel trim."""
+    ``trim``: and the wheel trim; ``floor``: and the Sharp floor."""
     p = policy.pipeline(board.target)
     kind = trained_for(policy).encoders.kind
     fp = Footprint(board.name, False)
@@ -140,11 +141,14 @@ def computed(policy: pf.Policy, board: Board, online: bool = False, trim: bool =
     decision = (2, 2, 2, 1, 2, 2)
     tick = (4,) + (2,) * 8 + (1,) * 5 + (decision,) + (2, 2)
     odo = (4, 4, 4, 4, 2, 2, 2, 2)
-    state = (odo, 2, 2, 1, 1) + ((1, 1) if p.memory else ()) + ((1, 1) if p.decision_ticks > 1 or online else ())
+    last = (2, 2) if kind == "none" or not online else ()  # the duties driven last: the open-loop odometry's
+    state = (odo, *last, 1, 1) + ((1, 1) if p.memory else ()) + ((1, 1) if p.decision_ticks > 1 or online else ())
     if online and trim:  # bvq_trim_t: t, four leaky sums, the window's start counts and duty sums
         state += ((2,) * 9,)
     if online:  # bvq_learn_t: the table, rng, updates, r, s, d, a, contact, paused, due
         state += ((2,) * (p.n_states * p.n_actions) + (4, 4, 4, 2, 2, 1, 1, 1, 1),)
+    if online and floor:  # bvq_floor_t: f and c, both sides, after the learner
+        state += ((1, 1, 1, 1),)
     fp.items += [Item("bvq_now", "controller state", struct_size(tick, a), "RAM"),
                  Item("bvq_st", "controller state", struct_size(state, a), "RAM")]
     if kind != "none":
@@ -185,7 +189,7 @@ def measure(policy: pf.Policy, target: str, work: Path | None = None, opts: Expo
     if tools.missing(*board.build.tools):
         on = opts.online
         trim = on is not None and trim_for(policy, on, opts.robot, board.target.pwm_max) is not None
-        return computed(policy, board, on is not None, trim)
+        return computed(policy, board, on is not None, trim, on is not None and on.floor)
     with tempfile.TemporaryDirectory(prefix="bvq-fp-") as tmp:
         w = Path(work or tmp)
         out = w / f"export-{target}"

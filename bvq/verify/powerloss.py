@@ -46,13 +46,13 @@ class Cuts:
 LEARN_TAIL = 4 + 2 + 2 + 4
 
 
-def state_offsets(policy: pf.Policy, board: Board, trim: bool = True) -> tuple[int, int]:
+def state_offsets(policy: pf.Policy, board: Board, trim: bool = True, open_loop: bool = False) -> tuple[int, int]:
     """(offset of the learner's table, of its update count) in ``bvq_st`` on an AVR, where
-    structs are packed: bvq_odo_t (24 B), last_l, last_r, guard, arrived, the memory's two
-    counters, held, hold, the wheel trim (18 B, if ``trim``), then bvq_learn_t (q[n_q], rng,
-    updates, ...)."""
+    structs are packed: bvq_odo_t (24 B), last_l and last_r (``open_loop`` only: the duties the
+    odometry reads), guard, arrived, the memory's two counters, held, hold, the wheel trim (18 B,
+    if ``trim``), then bvq_learn_t (q[n_q], rng, updates, ...), then the Sharp floor (4 B)."""
     p = policy.pipeline(board.target)
-    head = 24 + 2 + 2 + 1 + 1 + (2 if p.memory else 0) + 2 + (18 if trim else 0)
+    head = 24 + (4 if open_loop else 0) + 1 + 1 + (2 if p.memory else 0) + 2 + (18 if trim else 0)
     return head, head + 2 * p.n_states * p.n_actions + 4
 
 
@@ -155,12 +155,12 @@ def run_cuts(policy: pf.Policy, board: Board, work: Path, seconds: float = 2.5, 
     st, st_size = firmware.symbol(elf, "bvq_st")
     nv, _ = firmware.symbol(elf, "bvq_nv")
     trim = trim_for(policy, online, robot, board.target.pwm_max) is not None
-    q_off, upd_off = state_offsets(policy, board, trim)
+    q_off, upd_off = state_offsets(policy, board, trim, robot.encoders.kind == "none")
     lp = learn_params(policy, online)
     n_q = lp.n_states * lp.n_actions
-    if st_size != upd_off + 4 + LEARN_TAIL:
-        raise BvqError(f"bvq_st is {st_size} bytes, the layout powerloss.state_offsets knows "
-                       f"{upd_off + 4 + LEARN_TAIL}")
+    known = upd_off + 4 + LEARN_TAIL + (4 if online.floor else 0)
+    if st_size != known:
+        raise BvqError(f"bvq_st is {st_size} bytes, the layout powerloss.state_offsets knows {known}")
     tools.run([exe, board.emulator.mcu, elf, mv[0], mv[1], seconds, hex(st - base + q_off), n_q,
                hex(st - base + upd_off), hex(nv - base + NV_BOOT), board.nv.size, work / "cuts.bin", int(cuts)],
               what="simavr EEPROM harness", timeout=600)
