@@ -46,16 +46,18 @@ _D = get_board(DEFAULT_BOARD).default_options().pins
 @click.option("--no-trim", is_flag=True,
               help="with --online-learning: no wheel trim (learned from the encoders by default)")
 @click.option("--frozen-table", is_flag=True,
-              help="with --online-learning: the table does not learn, only the wheel trim does")
+              help="with --online-learning: the table does not learn, only the wheel trim and the Sharp floor do")
+@click.option("--no-floor", is_flag=True,
+              help="with --online-learning: no Sharp floor (each sensor's offset, learned by default)")
 def command(target, policy_path, robot_path, out_dir, name, force, goal, pwm_left, pwm_right, in_left, in_right,
             stby, fqbn, header_target, no_telemetry, online_learning, zeros, save_every, no_trim,
-            frozen_table) -> None:
+            frozen_table, no_floor) -> None:
     """Generate firmware from a policy for a robot: int8 Q-table, LUT, odometry, bvq_decide() and
     the board code. The pins, the track, the encoders and the goal come from the robot profile
     (the pin and --goal options override it); a policy trained for another geometry is refused."""
     from bvq.robot import robot_for
 
-    online = _online(online_learning, zeros, save_every, no_trim, frozen_table)  # bad combos before any work
+    online = _online(online_learning, zeros, save_every, no_trim, frozen_table, no_floor)  # bad combos before any work
     path = resolve_policy(policy_path)
     atomic.check_folder_output("-o", out_dir, {"--policy": path, "--robot": robot_path})
     policy = pf.load(path)
@@ -95,18 +97,21 @@ def _online_summary(policy, opts: ExportOptions, board: str) -> str:
     trim = ("a wheel trim from the encoders (not saved: re-learnt after each boot)" if tp is not None else
             "no wheel trim (--no-trim)" if not on.trim else
             f"no wheel trim (robot {robot.name} has no encoders)")
-    return f"online learning: {table}; {trim}"
+    floor = ("each Sharp's floor (not saved: re-learnt after each boot)" if on.floor else "no Sharp floor (--no-floor)")
+    return f"online learning: {table}; {trim}; {floor}"
 
 
-def _online(on: bool, zeros: bool, save_every: int, no_trim: bool = False, frozen_table: bool = False):
+def _online(on: bool, zeros: bool, save_every: int, no_trim: bool = False, frozen_table: bool = False,
+            no_floor: bool = False):
     """The online-learning options, or None; the learning options alone are an error."""
     from bvq.errors import BvqError
 
     if not on:
-        if zeros or save_every != SAVE_EVERY or no_trim or frozen_table:
-            raise BvqError("--zeros, --save-every, --no-trim and --frozen-table are for --online-learning")
+        if zeros or save_every != SAVE_EVERY or no_trim or frozen_table or no_floor:
+            raise BvqError("--zeros, --save-every, --no-trim, --frozen-table and --no-floor are for --online-learning")
         return None
-    return OnlineOptions(zeros=zeros, save_every=save_every, trim=not no_trim, table=not frozen_table)
+    return OnlineOptions(zeros=zeros, save_every=save_every, trim=not no_trim, table=not frozen_table,
+                         floor=not no_floor)
 
 
 def _with_goal(robot, goal):

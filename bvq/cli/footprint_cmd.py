@@ -19,16 +19,17 @@ from bvq.verify import footprint
               help="the online-learning firmware (bvq export --online-learning): the int16 table in RAM counts")
 @click.option("--no-trim", is_flag=True, help="with --online-learning: without the wheel trim (export --no-trim)")
 @click.option("--frozen-table", is_flag=True, help="with --online-learning: the table frozen (export --frozen-table)")
-def command(policy_path, target, online_learning, no_trim, frozen_table) -> None:
+@click.option("--no-floor", is_flag=True, help="with --online-learning: without the Sharp floor (export --no-floor)")
+def command(policy_path, target, online_learning, no_trim, frozen_table, no_floor) -> None:
     """Build the firmware and read symbol sizes with pyelftools; exit 1 if over budget or a table is in RAM."""
     from bvq.cli.export_cmd import _online
     from bvq.codegen.export import ExportOptions
     from bvq.codegen.online import SAVE_EVERY
     from bvq.errors import BvqError
 
-    if (no_trim or frozen_table) and not online_learning:
-        raise BvqError("--no-trim and --frozen-table are for --online-learning")
-    online = _online(online_learning, False, SAVE_EVERY, no_trim, frozen_table)  # --frozen-table --no-trim: refused
+    if (no_trim or frozen_table or no_floor) and not online_learning:
+        raise BvqError("--no-trim, --frozen-table and --no-floor are for --online-learning")
+    online = _online(online_learning, False, SAVE_EVERY, no_trim, frozen_table, no_floor)  # nothing learns: refused
     policy = pf.load(resolve_policy(policy_path))
     fp = footprint.measure(policy, target, opts=ExportOptions(online=online))
     click.echo(footprint.report(fp))
