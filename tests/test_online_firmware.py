@@ -27,7 +27,8 @@ MEGA = get_board("arduino-mega")
 
 def test_the_boards_tick_learns_as_the_simulators_loop():
     """Episodes of bvq.learn.online fed, tick by tick, through pipeline/tick.py's board: the same
-    table, generator, update count and wheel trim (its t, sums and window) after each (the last
+    table, generator, update count, wheel trim (its t, sums and window) and Sharp floors (f and c,
+    as the firmware's export has them on) after each (the last
     sensing, after the last step, reaches the board when it is its arrival, as bvq hil
     --online-learning sends it)."""
     from bvq.boards import target_of
@@ -39,12 +40,13 @@ def test_the_boards_tick_learns_as_the_simulators_loop():
 
     pipe = POLICY.pipeline(target_of(DEFAULT.board.name))
     world = World(load_config("static"), pipeline=pipe, robot=DEFAULT)
-    lp, on = online.start(POLICY, {}, False, DEFAULT)
+    lp, on = online.start(POLICY, {"floor": True}, False, DEFAULT)
     learning = on.learning
-    assert on.tp is not None  # the default robot has encoders: the trim learns
+    assert on.tp is not None and on.fp is not None  # the default robot has encoders: the trim learns
     q8 = quantize(POLICY.q).q8
-    board = tk.BoardState.start(odo_params(DEFAULT, pipe.target.pwm_max), (0, 0), tk.Online.start(lp, q8, on.tp))
-    terminal, trims = 0, set()
+    board = tk.BoardState.start(odo_params(DEFAULT, pipe.target.pwm_max), (0, 0),
+                                tk.Online.start(lp, q8, on.tp, on.fp))
+    terminal, trims, floors = 0, set(), set()
     for ep in range(5):
         seen, sense = [], world.sense
         world.sense = lambda: seen.append(sense()) or seen[-1]  # reset's first reading too
@@ -58,8 +60,11 @@ def test_the_boards_tick_learns_as_the_simulators_loop():
         b = board.online.learning
         assert (b.q, b.rng, b.updates) == (learning.q, learning.rng, learning.updates), f"episode {ep}"
         assert vars(board.online.trim) == vars(on.trim), f"episode {ep}"
+        assert vars(board.online.floor) == vars(on.floor), f"episode {ep}"
         trims.add(on.trim.t)
+        floors.add(tuple(on.floor.f))
     assert terminal >= 3 and learning.updates > 200 and len(trims - {0}) >= 2
+    assert (on.fp.start, on.fp.start) not in floors  # the floors moved off their start
 
 
 def test_an_online_export_ships_the_learner_and_its_store():
@@ -76,11 +81,12 @@ def test_an_online_export_ships_the_learner_and_its_store():
 
 
 @pytest.mark.parametrize("args, message", [
-    (["--zeros"], "--zeros, --save-every, --no-trim and --frozen-table are for --online-learning"),
+    (["--zeros"], "--zeros, --save-every, --no-trim, --frozen-table and --no-floor are for --online-learning"),
     (["--no-trim"], "are for --online-learning"),
     (["--frozen-table"], "are for --online-learning"),
+    (["--no-floor"], "are for --online-learning"),
     (["--online-learning", "--save-every", "0"], "--save-every must be 1..65535"),
-    (["--online-learning", "--frozen-table", "--no-trim"], "the board would learn nothing"),
+    (["--online-learning", "--frozen-table", "--no-trim", "--no-floor"], "the board would learn nothing"),
 ])
 def test_export_options_bad_input_is_one_line(tmp_path, args, message):
     r = CliRunner().invoke(main, ["export", "--target", "arduino-mega", "-o", str(tmp_path / "fw"), *args])
@@ -105,9 +111,39 @@ def test_the_trim_is_on_by_default_and_the_options_turn_it_off_or_freeze_the_tab
     robot = trained_for(POLICY)
     blind = replace(robot, encoders=replace(robot.encoders, kind="none"))
     line = _online_summary(POLICY, ExportOptions(robot=blind, online=OnlineOptions()), "arduino-mega")
-    assert line.endswith(f"no wheel trim (robot {blind.name} has no encoders)"), line
+    assert f"; no wheel trim (robot {blind.name} has no encoders); " in line, line
     assert "#define BVQ_TRIM" not in "".join(render_files(POLICY, "arduino-mega", ExportOptions(
         robot=blind, online=OnlineOptions()))[0].values())
+
+
+def test_the_floor_is_on_by_default_and_no_floor_leaves_it_out(tmp_path):
+    from bvq.cli.export_cmd import _online_summary
+    from bvq.errors import BvqError
+    from bvq.robot import trained_for
+
+    def policy_h(**kw):
+        files, _ = render_files(POLICY, "arduino-mega", ExportOptions(online=OnlineOptions(**kw)))
+        return next(v for k, v in files.items() if k.endswith("bvq_policy.h"))
+
+    on, off = policy_h(), policy_h(floor=False)
+    fp = tk.floor_params(MEGA.target)
+    assert (fp.nominal, fp.start, fp.low, fp.unit_shift) == (61, 122, 8, 0)
+    for name, v in (("NOMINAL", 61), ("START", 122), ("LOW", 8), ("UNIT_SHIFT", 0)):
+        assert f"#define BVQ_FLOOR_{name} {v}" in on
+    assert "#define BVQ_FLOOR 1" in on and "bvq_floor_t floor;" in on and "BVQ_FLOOR" not in off
+    assert "#define BVQ_FLOOR_UNIT_SHIFT 2" in next(v for k, v in render_files(POLICY, "stm32f103", ExportOptions(
+        online=OnlineOptions()))[0].items() if k.endswith("bvq_policy.h"))
+    r = CliRunner().invoke(main, ["export", "--target", "arduino-mega", "--online-learning", "--frozen-table",
+                                  "--no-trim", "-o", str(tmp_path / "fw")])
+    assert r.exit_code == 0 and "frozen (--frozen-table); no wheel trim (--no-trim); each Sharp's floor" in r.output
+    line = _online_summary(POLICY, ExportOptions(online=OnlineOptions(floor=False)), "arduino-mega")
+    assert line.endswith("; no Sharp floor (--no-floor)"), line
+    robot = trained_for(POLICY)
+    blind = replace(robot, encoders=replace(robot.encoders, kind="none"))
+    with pytest.raises(BvqError, match="the board would learn nothing"):  # no encoders, no trim, no floor
+        render_files(POLICY, "arduino-mega", ExportOptions(robot=blind, online=OnlineOptions(table=False, floor=False)))
+    assert "#define BVQ_FLOOR 1" in "".join(render_files(POLICY, "arduino-mega", ExportOptions(
+        robot=blind, online=OnlineOptions(table=False)))[0].values())  # there only the floor learns
 
 
 @pytest.mark.toolchain
@@ -118,10 +154,14 @@ def test_the_online_tick_is_bit_exact_everywhere_and_a_planted_bug_is_caught(tmp
     require("gcc", "avr-gcc", "qemu-system-arm", "arm-none-eabi-gcc")
     require_file("/usr/include/simavr/sim_avr.h", "libsimavr-dev")
     rows = bitexact.verify_online_ticks(POLICY, bitexact.Sizes(ticks_host=20_000, ticks_emulated=1_500), tmp_path)
-    assert len(rows) == 7 and all(r.status == "ok" and r.mismatches == 0 for r in rows), rows
+    assert len(rows) == 8 and all(r.status == "ok" and r.mismatches == 0 for r in rows), rows
     assert all("arrivals (terminal)" in r.note and "whole tables (0 differ)" in r.note for r in rows)
-    assert all("wheel trim every tick" in r.note and " 0 steps up" not in r.note for r in rows)
+    trims = [r for r in rows if "only the Sharp floor" not in r.check]
+    assert all("wheel trim every tick" in r.note and " 0 steps up" not in r.note for r in trims)
     assert any("frozen table" in r.check and "learner: 0 updates" in r.note for r in rows)
+    assert all("Sharp floor every tick" in r.note and " 0 falls" not in r.note for r in rows)
+    host = [r for r in rows if r.check.startswith("host gcc") and r.vectors >= 20_000]
+    assert host and all(" 0 rises" not in r.note and " 0 window counts" not in r.note for r in host), host
     real = render.render
 
     def planted(name, ctx):  # the terminal update forgets that the episode ended
@@ -136,6 +176,19 @@ def test_the_online_tick_is_bit_exact_everywhere_and_a_planted_bug_is_caught(tmp
 
     monkeypatch.setattr(render, "render", wrong_way)
     assert _planted_row(tmp_path / "trim-bug").mismatches > 0
+
+    def every_tick(name, ctx):  # the floor's window counts every tick, not only on decision ticks
+        return real(name, ctx).replace("} else if (s->learn.due == 1u\n               && ++s->floor.c[side] == 0) {",
+                                       "} else if (++s->floor.c[side] == 0) {")
+
+    monkeypatch.setattr(render, "render", every_tick)
+    assert _planted_row(tmp_path / "floor-bug").mismatches > 0
+
+    def guard_on_codes(name, ctx):  # the rail guard reads the left sensor's corrected code, not its raw one
+        return real(name, ctx).replace("if (t->fault || rail_r) {", "if (bvq_at_rail(t->adc_left) || rail_r) {")
+
+    monkeypatch.setattr(render, "render", guard_on_codes)
+    assert _planted_row(tmp_path / "guard-bug").mismatches > 0
 
 
 def _planted_row(work: Path):
@@ -220,8 +273,9 @@ def test_trim_constants_the_c_cannot_hold_are_refused_in_one_line(field, value):
 
 
 @pytest.mark.parametrize("args, message", [
-    (["--no-trim"], "--no-trim and --frozen-table are for --online-learning"),
-    (["--online-learning", "--no-trim", "--frozen-table"], "the board would learn nothing"),
+    (["--no-trim"], "--no-trim, --frozen-table and --no-floor are for --online-learning"),
+    (["--no-floor"], "are for --online-learning"),
+    (["--online-learning", "--no-trim", "--frozen-table", "--no-floor"], "the board would learn nothing"),
 ])
 def test_verify_footprint_takes_the_exports_learning_options(args, message):
     r = CliRunner().invoke(main, ["verify-footprint", "--target", "arduino-mega", *args])

@@ -33,7 +33,7 @@ import numpy as np
 
 from bvq.boards import BARE_CORE, Board, all_boards
 from bvq.codegen.export import ExportOptions, render_files
-from bvq.codegen.online import OnlineOptions, learn_params, trim_for
+from bvq.codegen.online import OnlineOptions, floor_for, learn_params, trim_for
 from bvq.pipeline.trim import TrimParams
 from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
@@ -277,12 +277,14 @@ def verify(policy: pf.Policy, sizes: Sizes = Sizes(), work: Path | None = None,
 
 def seq_context(policy: pf.Policy, q8, robot: RobotProfile, target: Target,
                 online: OnlineOptions | None = None) -> sequences.SeqContext:
-    """The tick twin of one pipeline (and, with ``online``, its learner and wheel trim) for ``robot``."""
+    """The tick twin of one pipeline (and, with ``online``, its learner, wheel trim and Sharp floor)
+    for ``robot``."""
     on = online is not None
     return sequences.SeqContext(policy.pipeline(target), q8, odo_params(robot, target.pwm_max),
                                 (round_half_away(robot.goal.x_mm), round_half_away(robot.goal.y_mm)), robot.name,
                                 learn_params(policy, online) if on else None,
-                                trim_for(policy, online, robot, target.pwm_max) if on else None)
+                                trim_for(policy, online, robot, target.pwm_max) if on else None,
+                                floor_for(online, target) if on else None)
 
 
 def verify_online_ticks(policy: pf.Policy, sizes: Sizes = Sizes(), work: Path | None = None,
@@ -314,9 +316,11 @@ def verify_online_ticks(policy: pf.Policy, sizes: Sizes = Sizes(), work: Path | 
 
 
 #: the variants host gcc also runs (a tenth of the ticks each, on the first pipeline): the trim's
-#: constants all changed (so that its clamp binds often), and a table that does not learn
+#: constants all changed (so that its clamp binds often), a table that does not learn, and only
+#: the Sharp floor learning
 VARIANTS = {"-trimvar": ("wheel trim constants varied", OnlineOptions(trim_params=TrimParams(1, 3, 2, 5, 40))),
-            "-frozen": ("frozen table, the trim learns", OnlineOptions(table=False))}
+            "-frozen": ("frozen table, the trim and the floor learn", OnlineOptions(table=False)),
+            "-flooronly": ("only the Sharp floor learns", OnlineOptions(table=False, trim=False))}
 
 
 def _online_variants(policy: pf.Policy, q8, robot: RobotProfile, sizes: Sizes, work: Path) -> list[Row]:

@@ -17,7 +17,11 @@ its whole table is compared at the end of every episode. With the wheel trim (``
 each tick also compares the trim and its window (t, the four leaky sums, the window's start
 counts and duty sums; the driven duties are the tick's own): then half the segments drive forward
 with the motors' ratio (0.6 to 1.4, drawn again for 15 % of the episodes; and a jitter), so that
-windows count and the trim walks both ways and into its limits.
+windows count and the trim walks both ways and into its limits. With the Sharp floor
+(``floor=FloorParams``) each tick also compares the codes the LUT read and both floors' ``f`` and
+``c``; then a segment now and then dwells on floor values (below the estimate, at it, under
+``low``), and the sequence takes turns: 1,000-2,000 ticks as any, then 6,000-12,000 whose every
+reading lies above ``start``, their goals mostly far (so the window counts wrap and ``f`` rises back).
 """
 
 from __future__ import annotations
@@ -29,6 +33,7 @@ import numpy as np
 from bvq.codegen.core import near_code
 from bvq.pipeline import learner as fx
 from bvq.pipeline import tick as tk
+from bvq.pipeline.sensor_floor import FloorParams
 from bvq.pipeline.trim import TrimParams
 from bvq.pipeline.odometry import OdoParams
 from bvq.pipeline.spec import Pipeline
@@ -45,13 +50,17 @@ RECORD_LEARN = np.dtype(RECORD_OUT.descr + [("rng", "<u4"), ("updates", "<u4"), 
 TRIM_FIELDS = ("t", "cl", "cr", "ul", "ur", "at_l", "at_r", "sum_l", "sum_r")
 RECORD_TRIM = np.dtype(RECORD_LEARN.descr + [(f"trim_{n}", "<i2" if n in ("t", "sum_l", "sum_r") else "<u2")
                                              for n in TRIM_FIELDS])
+#: with the Sharp floor: the codes the LUT read, then both floors' estimates and window counts
+RECORD_FLOOR = [("code_l", "<u2"), ("code_r", "<u2"), ("floor_fl", "u1"), ("floor_fr", "u1"), ("floor_cl", "u1"),
+                ("floor_cr", "u1")]
 OP_TICK, OP_RESET, OP_GOAL, OP_LEARN, OP_TABLE = 0, 1, 2, 3, 4
 
 
-def _learner_ops(rng: np.random.Generator) -> list[tuple]:
-    """Between two segments: pause or resume the learner now and then, rarely reset it."""
+def _learner_ops(rng: np.random.Generator, reset: bool = True) -> list[tuple]:
+    """Between two segments: pause or resume the learner now and then, rarely reset it (unless
+    not ``reset``: a stretch that lets the Sharp floor's windows count up)."""
     r = rng.random()
-    op = tk.PAUSE if r < 0.08 else tk.RESUME if r < 0.3 else tk.RESET if r < 0.31 else 0
+    op = tk.PAUSE if r < 0.08 else tk.RESUME if r < 0.3 else tk.RESET if r < 0.31 and reset else 0
     return [(OP_LEARN, op, 0, 0, 0, 0)] if op else []
 
 
@@ -66,16 +75,32 @@ def _speeds(odo: OdoParams, rng: np.random.Generator, ratio: float | None) -> tu
     return (rng.integers(-30000, 30000, 2) if wild else rng.integers(-odo.dmax - 8, odo.dmax + 9, 2)), False
 
 
+def _floor_codes(fp: FloorParams, rng: np.random.Generator, adc: np.ndarray, high: bool, dip: bool) -> np.ndarray:
+    """A tick's codes for the floor: in a ``high`` stretch none at or under ``start`` (rails
+    stay rails); in a ``dip`` segment floor values (``low`` - 4 .. ``start`` + 4 units)."""
+    us, rail = fp.unit_shift, fp.rail
+    if dip:
+        return rng.integers(max(0, fp.low - 4) << us, (fp.start + 5) << us, 2)
+    if high:
+        real = (adc > rail) & (adc < fp.adc_max - rail)
+        return np.where(real, np.maximum(adc, (fp.start + 1) << us), adc)
+    return adc
+
+
 def _episode(p: Pipeline, odo: OdoParams, rng: np.random.Generator, n: int, near: int,
-             learn: bool = False, ratio: float | None = None) -> list[tuple]:
+             learn: bool = False, ratio: float | None = None, floor: FloorParams | None = None,
+             high: bool = False) -> list[tuple]:
     """One episode; ``near``: the least ADC code the memory reads as near; ``learn``: with the
-    learner's commands between segments and its table at the end; ``ratio``: the motors'."""
+    learner's commands between segments and its table at the end; ``ratio``: the motors';
+    ``floor``: the Sharp floor's, ``high`` a stretch above its start (:func:`_floor_codes`)."""
     top = p.target.adc_max
     rail = top >> tk.RAIL_SHIFT
     base = rng.integers(0, 65536, 2)
     out = [(OP_RESET, 0, 0, int(base[0]), int(base[1]), 0)]
     g = rng.integers(-2 * odo.zone_mm - 50, 2 * odo.zone_mm + 50, 2) if rng.random() < 0.8 else \
         rng.choice([-32768, -32767, -20000, 0, 20000, 32767], 2)
+    if high and rng.random() < 0.7:  # mostly far, so that the board decides on and the floor's windows count
+        g = rng.choice([-20000, 20000], 2)
     out.append((OP_GOAL, int(g[0]) & 0xFFFF, int(g[1]) & 0xFFFF, 0, 0, 0))
     cl, cr = int(base[0]), int(base[1])
     i = 0
@@ -86,7 +111,8 @@ def _episode(p: Pipeline, odo: OdoParams, rng: np.random.Generator, n: int, near
         if driving and rng.random() < 0.7:  # nothing near: the duties drive forward
             regime = 0.2
         if learn:
-            out += _learner_ops(rng)
+            out += _learner_ops(rng, not high)
+        dip = floor is not None and not high and rng.random() < 0.08
         for _ in range(min(seg, n - i)):
             jit = rng.integers(-2, 3, 2)
             cl, cr = (cl + int(speed[0] + jit[0])) & 0xFFFF, (cr + int(speed[1] + jit[1])) & 0xFFFF
@@ -98,33 +124,41 @@ def _episode(p: Pipeline, odo: OdoParams, rng: np.random.Generator, n: int, near
                 adc = rng.integers(max(0, near - 3), min(top, near + 3) + 1, 2)
             else:
                 adc = rng.integers(0, top + 1, 2)
+            if floor is not None:
+                adc = _floor_codes(floor, rng, adc, high, dip)
             out.append((OP_TICK, int(adc[0]), int(adc[1]), cl, cr, int(rng.integers(0, 256))))
             i += 1
     return out + ([(OP_TABLE, 0, 0, 0, 0, 0)] if learn else [])
 
 
 def random_sequence(p: Pipeline, odo: OdoParams, n_ticks: int, seed: int, near: int | None = None,
-                    learn: bool = False, trim: bool = False) -> np.ndarray:
-    """About ``n_ticks`` ticks in episodes of 20-400 ticks."""
+                    learn: bool = False, trim: bool = False, floor: FloorParams | None = None) -> np.ndarray:
+    """About ``n_ticks`` ticks in episodes of 20-400 ticks (with ``floor``, 1,000-2,000 ticks as
+    any, then 6,000-12,000 above its start with goals mostly far, and again)."""
     rng = np.random.default_rng(seed)
     recs: list[tuple] = []
-    ticks, ratio = 0, None
+    ticks, ratio, high, turn = 0, None, False, 0
     while ticks < n_ticks:
         n = int(rng.integers(20, 401))
         if trim and (ratio is None or rng.random() < 0.15):  # the robot's motors, now and then another's
             ratio = float(rng.uniform(0.6, 1.4))
-        recs += _episode(p, odo, rng, n, p.target.adc_max // 2 if near is None else near, learn, ratio)
+        if floor is not None and ticks >= turn:  # 1,000-2,000 ticks as any, then 6,000-12,000 above start
+            high = not high if ticks else False
+            turn = ticks + int(rng.integers(6000, 12001) if high else rng.integers(1000, 2001))
+        recs += _episode(p, odo, rng, n, p.target.adc_max // 2 if near is None else near, learn, ratio, floor, high)
         ticks += n
     return np.array(recs, dtype=RECORD_IN)
 
 
 def reference(p: Pipeline, q8, odo: OdoParams, goal: tuple[int, int], seq: np.ndarray,
-              learn: fx.LearnParams | None = None, trim: TrimParams | None = None
-              ) -> tuple[np.ndarray, np.ndarray]:
+              learn: fx.LearnParams | None = None, trim: TrimParams | None = None,
+              floor: FloorParams | None = None) -> tuple[np.ndarray, np.ndarray]:
     """What :mod:`bvq.pipeline.tick` gives for ``seq``: (every tick's record, every table dumped)
     (the harness starts from ``bvq_reset(0, 0)`` and the export's goal, as the board does at
-    power-up; with ``learn``, from its learner at boot, and ``trim``, its wheel trim)."""
-    on = tk.Online.start(learn, q8, trim) if learn is not None else None
+    power-up; with ``learn``, from its learner at boot, ``trim``, its wheel trim, and ``floor``, its
+    Sharp floor: the codes the LUT read are ``fix`` of the raw ones with the floors the tick left,
+    which ``Online.read`` returned)."""
+    on = tk.Online.start(learn, q8, trim, floor) if learn is not None else None
     w = on.trim if on is not None else None
     s = tk.BoardState.start(odo, goal, on)
     rows, tables = [], []
@@ -144,20 +178,27 @@ def reference(p: Pipeline, q8, odo: OdoParams, goal: tuple[int, int], seq: np.nd
             rows.append((o.bearing, x, y, h, dd.mm_left, dd.mm_right, dd.state, dd.action, o.driven[0], o.driven[1],
                          int(o.fault), int(o.arrived), *o.memory)
                         + ((on.learning.rng, on.learning.updates, on.learning.s) if on else ())
-                        + (tuple(getattr(w, n) for n in TRIM_FIELDS) if trim else ()))
-    return np.array(rows, dtype=record(learn, trim)), _tables(tables, learn)
+                        + (tuple(getattr(w, n) for n in TRIM_FIELDS) if trim else ())
+                        + (_floor_row(on, a, b) if floor else ()))
+    return np.array(rows, dtype=record(learn, trim, floor)), _tables(tables, learn)
 
 
-def record(learn, trim) -> np.dtype:
-    """A tick's record: the core's, the learner's, the wheel trim's."""
-    return RECORD_TRIM if learn is not None and trim is not None else RECORD_LEARN if learn is not None else RECORD_OUT
+def _floor_row(on: tk.Online, adc_l: int, adc_r: int) -> tuple:
+    fp, fl = on.fp, on.floor
+    return (fl.fix(fp, 0, adc_l), fl.fix(fp, 1, adc_r), *fl.f, *fl.c)
+
+
+def record(learn, trim, floor=None) -> np.dtype:
+    """A tick's record: the core's, the learner's, the wheel trim's, the Sharp floor's."""
+    rec = RECORD_TRIM if learn is not None and trim is not None else RECORD_LEARN if learn is not None else RECORD_OUT
+    return np.dtype(rec.descr + RECORD_FLOOR) if learn is not None and floor is not None else rec
 
 
 def split(seq: np.ndarray, raw: bytes, learn: fx.LearnParams | None,
-          trim: TrimParams | None = None) -> tuple[np.ndarray, np.ndarray]:
+          trim: TrimParams | None = None, floor: FloorParams | None = None) -> tuple[np.ndarray, np.ndarray]:
     """A harness's answer to ``seq`` as (tick records, tables), in the order of its ops; a
     short answer gives what it holds."""
-    rec = record(learn, trim)
+    rec = record(learn, trim, floor)
     n_q = learn.n_states * learn.n_actions if learn is not None else 0
     parts: dict[int, list[bytes]] = {OP_TICK: [], OP_TABLE: []}
     off = 0
@@ -199,21 +240,23 @@ class SeqContext:
     """One pipeline, table and odometry (and learner): the reference's answers for any sequence."""
 
     def __init__(self, p: Pipeline, q8, odo: OdoParams, goal: tuple[int, int], robot_name: str,
-                 learn: fx.LearnParams | None = None, trim: TrimParams | None = None):
+                 learn: fx.LearnParams | None = None, trim: TrimParams | None = None,
+                 floor: FloorParams | None = None):
         self.p, self.q8, self.odo, self.goal, self.robot_name, self.learn = p, q8, odo, goal, robot_name, learn
         self.trim = trim if learn is not None else None
+        self.floor = floor if learn is not None else None
         #: the least ADC code the memory reads as near (the sequences dwell on either side of it)
         self.near = near_code(p, p.memory.near_mm) if p.memory else p.target.adc_max // 2
 
     def sequence(self, n_ticks: int, seed: int) -> np.ndarray:
         return random_sequence(self.p, self.odo, n_ticks, seed, self.near, self.learn is not None,
-                               self.trim is not None)
+                               self.trim is not None, self.floor)
 
     def expected(self, seq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return reference(self.p, self.q8, self.odo, self.goal, seq, self.learn, self.trim)
+        return reference(self.p, self.q8, self.odo, self.goal, seq, self.learn, self.trim, self.floor)
 
     def answer(self, seq: np.ndarray, raw: bytes) -> tuple[np.ndarray, np.ndarray]:
-        return split(seq, raw, self.learn, self.trim)
+        return split(seq, raw, self.learn, self.trim, self.floor)
 
 
 def row(ctx: SeqContext, want: tuple[np.ndarray, np.ndarray], got: tuple[np.ndarray, np.ndarray], check: str,
@@ -234,6 +277,8 @@ def row(ctx: SeqContext, want: tuple[np.ndarray, np.ndarray], got: tuple[np.ndar
                  f"decision state every tick, {len(wq)} whole tables ({bad_q} differ)")
     if ctx.trim is not None:
         note += "; " + trim_note(wt)
+    if ctx.floor is not None:
+        note += "; " + floor_note(wt, ctx.floor.start)
     if bad:
         note += f"; first mismatch at tick {first}"
     if bad_q:
@@ -261,3 +306,16 @@ def trim_note(ticks: np.ndarray) -> str:
     return (f"wheel trim every tick: {int((d > 0).sum()):,} steps up, {int((d < 0).sum()):,} down, "
             f"t {int(t.min()) if len(t) else 0}..{int(t.max()) if len(t) else 0} "
             f"({int((np.abs(t) == top).sum()):,} ticks at |t| = {top})")
+
+
+def floor_note(ticks: np.ndarray, start: int) -> str:
+    """What the Sharp floor's records covered: its falls and rises (from ``start``, where the
+    board boots), its range, the window counts that wrapped."""
+    parts = []
+    for side in "lr":
+        f = ticks[f"floor_f{side}"].astype(np.int64)
+        d = np.diff(f, prepend=start)
+        lo, hi = (int(f.min()), int(f.max())) if len(f) else (0, 0)
+        parts.append(f"{side} {int((d < 0).sum()):,} falls, {int((d == 1).sum()):,} rises, f {lo}..{hi}")
+    wraps = sum(int((np.diff(ticks[f"floor_c{side}"].astype(np.int64)) == -255).sum()) for side in "lr")
+    return f"Sharp floor every tick ({'; '.join(parts)}; {wraps:,} window counts wrapped)"

@@ -7,7 +7,8 @@ run its own 50 Hz loop, and after every tick reads the sketch's ``bvq_now`` and 
 port registers. A tick passes when (1) the counters the sketch read are the edges it was sent
 (the interrupt counted every one, in the right direction), (2) the twin, fed the ADC codes,
 counters and flags the sketch read, gives the same pose, bearing, arrival, fault, decision and
-driven duties, and (3) the OCRnx compare registers, COM bits and direction pins drive exactly
+driven duties (on a board that learns its Sharp floor the twin is fed simavr's conversion of the
+voltages, and the sketch's corrected codes must be the twin's), and (3) the OCRnx compare registers, COM bits and direction pins drive exactly
 those duties (nothing at all on a fault or after arrival). GPIOR0 marks give the cycles of
 ``bvq_decide()`` and of the whole tick; the harness also times each encoder interrupt from its
 edge to the end of its ``reti``.
@@ -156,7 +157,7 @@ def _pins_drive(b: ArduinoAvrBoard, pins: MotorPins, regs: bytes, driven: tuple[
 def _check(policy, b, robot, pins, scenario, raw: bytes, now_size: int, addrs, online=None) -> list[TickResult]:
     p = policy.pipeline(b.target)
     q8 = quantize(policy.q).q8
-    learner = online_twin(policy, online, q8, robot, p.target.pwm_max) if online is not None else None
+    learner = online_twin(policy, online, q8, robot, p.target) if online is not None else None
     state = tk.BoardState.start(odo_params(robot, p.target.pwm_max), GOAL_MM, learner)
     edges = [e for s in scenario for e in [(s.edges_l, s.edges_r)] * s.ticks]
     count, dirs = [0, 0], [1, 1]
@@ -169,10 +170,12 @@ def _check(policy, b, robot, pins, scenario, raw: bytes, now_size: int, addrs, o
             "<IIHHIHI", raw[i + now_size + len(addrs): i + rec])
         _, adc_l, adc_r, enc_l, enc_r, bearing, x, y, head, flags, fault, arrived, mem_l, mem_r, *rest = now
         dec, driven = tuple(rest[:6]), tuple(rest[6:])
-        o = tk.tick(p, q8, state, adc_l, adc_r, enc_l, enc_r, flags)
-        twin = (o.bearing, *o.pose, int(o.fault), int(o.arrived), o.memory, tuple(o.decision), o.driven)
-        mine = (bearing, x, y, head, fault, arrived, (mem_l, mem_r), dec, driven)
-        results.append(TickResult((mv_l, mv_r), (adc_l, adc_r), (enc_l, enc_r), bearing, fault, arrived, dec, driven,
+        read = _raw_codes(learner, (mv_l, mv_r), (adc_l, adc_r))
+        o = tk.tick(p, q8, state, *read, enc_l, enc_r, flags)
+        twin = (o.bearing, *o.pose, int(o.fault), int(o.arrived), o.memory, tuple(o.decision), o.driven,
+                _read(learner, read))
+        mine = (bearing, x, y, head, fault, arrived, (mem_l, mem_r), dec, driven, (adc_l, adc_r))
+        results.append(TickResult((mv_l, mv_r), read, (enc_l, enc_r), bearing, fault, arrived, dec, driven,
                                   (enc_l, enc_r) == tuple(c & 0xFFFF for c in count), twin == mine,
                                   _pins_drive(b, pins, regs, driven), tick_cyc, dec_cyc, regs[-2] | regs[-1] << 8,
                                   isr_max, isr_n, learn_cyc))
@@ -181,6 +184,25 @@ def _check(policy, b, robot, pins, scenario, raw: bytes, now_size: int, addrs, o
     if not results:
         raise BvqError("the sketch ran no tick in simavr")
     return results
+
+
+#: simavr's ADC: code = min(1023, mV x 1023 / AVCC) (avr_adc.c), AVCC 5000 mV (simavr_load.h)
+SIMAVR_AVCC_MV = 5000
+
+
+def _raw_codes(learner, mv: tuple[int, int], seen: tuple[int, int]) -> tuple[int, int]:
+    """The codes the ADC read: the tick record's own, or on a board that learns its Sharp floor
+    (whose record holds the corrected codes) simavr's conversion of the voltages."""
+    if learner is None or learner.fp is None:
+        return seen
+    return tuple(min(1023, v * 1023 // SIMAVR_AVCC_MV) for v in mv)
+
+
+def _read(learner, raw: tuple[int, int]) -> tuple[int, int]:
+    """The codes the LUT read after the tick: the Sharp floor's (Online.read), else the raw ones."""
+    if learner is None or learner.fp is None:
+        return raw
+    return learner.floor.fix(learner.fp, 0, raw[0]), learner.floor.fix(learner.fp, 1, raw[1])
 
 
 def _count_edges(robot: RobotProfile, count: list[int], dirs: list[int], driven, edges) -> None:

@@ -8,7 +8,9 @@
  * update count (u32 each) and the state of its decision (i16); op 3 gives
  * the learner command a, op 4 writes its whole table (i16 each). With the
  * wheel trim (BVQ_TRIM) a tick then adds the trim's state (bvq_trim_t's nine
- * 16-bit members, in order).
+ * 16-bit members, in order). With the Sharp floor (BVQ_FLOOR) it then adds
+ * the codes the LUT read (u16 each: the tick's, which bvq_sense replaced) and
+ * the floors' f and c (u8 each, left then right).
  */
 #ifndef SEQ_TICK_H
 #define SEQ_TICK_H
@@ -105,6 +107,14 @@ static void seq_tick(uint8_t op, uint16_t a, uint16_t b, uint16_t c,
   OUT16(st.trim.at_r);
   OUT16((uint16_t)st.trim.sum_l);
   OUT16((uint16_t)st.trim.sum_r);
+#endif
+#ifdef BVQ_FLOOR
+  OUT16(t.adc_left);
+  OUT16(t.adc_right);
+  OUT8(st.floor.f[0]);
+  OUT8(st.floor.f[1]);
+  OUT8(st.floor.c[0]);
+  OUT8(st.floor.c[1]);
 #endif
 }
 
