@@ -1,7 +1,7 @@
 """``bvq hil --online-learning``: the online-learning Mega sketch in simavr on a real pty learns on
 20 capped episodes, and on two that end at the goal (the terminal update on the arrival tick);
 its table, read back over serial, is byte-identical to the Python fixed-point learner's on the
-same episodes, and so is every trajectory."""
+same episodes, and so are every trajectory and the Sharp floors (on, as the export has them)."""
 
 from __future__ import annotations
 
@@ -40,8 +40,9 @@ def board(tmp_path_factory):
     (["--online-learning", "2", "--seed", "4"], 1),
 ])
 def test_the_boards_table_is_the_python_learners(board, args, goals):
-    """... and its wheel trim (on by default) is the Python trim's: every trajectory is the same,
-    so is every duty driven, and the board's t after the episodes is the simulator's."""
+    """... and its wheel trim and Sharp floors (on by default) are the Python ones: every trajectory
+    is the same, so is every duty driven, and the board's t and f after the episodes are the
+    simulator's."""
     from bvq.hil.pull import Puller
     from bvq.hil.simavr import SimavrBoard
     from bvq.telemetry.link import Link
@@ -56,8 +57,10 @@ def test_the_boards_table_is_the_python_learners(board, args, goals):
     print("\n" + r.output.strip())
     assert r.exit_code == 0, r.output
     assert "byte-identical to the Python learner: all 160 entries" in r.output
-    assert int(re.search(r"(\d+) goals reached", r.output).group(1)) >= goals
     on = _python_learner(args)
+    assert f"the Sharp floors ({on.floor.f[0]}, {on.floor.f[1]})" in r.output, r.output
+    assert on.floor.f != [on.fp.start] * 2  # the simulated Sharps showed their floors
+    assert int(re.search(r"(\d+) goals reached", r.output).group(1)) >= goals
     assert st["flags"] & 8 and st["trim"] == on.trim.t and st["trim_limit"] == on.tp.limit, (st, on.trim)
 
 
@@ -73,7 +76,7 @@ def _python_learner(args):
     n, seed = int(args[1]), int(args[args.index("--seed") + 1])
     steps = int(args[args.index("--max-steps") + 1]) if "--max-steps" in args else None
     robot = trained_for(pol)
-    _, on = start(pol, {}, False, robot)
+    _, on = start(pol, {"floor": True}, False, robot)
     world = World(hil_config(pol, "static", steps), pol.pipeline(target_of(robot.board.name)), record=True,
                   robot=robot)
     for s in range(seed, seed + n):

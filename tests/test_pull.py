@@ -26,6 +26,7 @@ from bvq.robot import trained_for
 from bvq.robot.profile import odo_params
 from bvq.telemetry import codec
 from bvq.telemetry.fields import LEARN, LEARN_STATUS, TABLE, TELEMETRY, TABLE_REQ
+from bvq.verify.sketch import SIMAVR_AVCC_MV
 from toolchain import require, require_file
 
 MEGA = get_board("arduino-mega")
@@ -51,12 +52,12 @@ def online(tmp_path_factory):
 
 def _twin(pol, adc: tuple[int, int], updates: int) -> tk.Online:
     """The tick twin of the board's learner on its own loop (fixed Sharp codes, no encoder edges,
-    no contact) after ``updates`` updates: its table and its wheel trim."""
+    no contact) after ``updates`` updates: its table, its wheel trim and its Sharp floors."""
     pipe = pol.pipeline(MEGA.target)
     robot = trained_for(pol)
     q8 = quantize(pol.q).q8
     s = tk.BoardState.start(odo_params(robot, pipe.target.pwm_max), (round(robot.goal.x_mm), round(robot.goal.y_mm)),
-                            online_twin(pol, OnlineOptions(), q8, robot, pipe.target.pwm_max))
+                            online_twin(pol, OnlineOptions(), q8, robot, pipe.target))
     s.reset(0, 0)
     while s.online.learning.updates < updates:
         tk.tick(pipe, q8, s, adc[0], adc[1], 0, 0, 0)
@@ -83,7 +84,8 @@ def test_pull_reads_the_boards_table_and_the_learner_obeys_its_commands(online, 
     from bvq.telemetry.link import Link
 
     pol, out = online["policy"], tmp_path / "learned.json"
-    with SimavrBoard(online["harness"], MEGA.emulator.mcu, online["elf"], tmp_path / "m.txt", mv=(920, 600)) as b:
+    mv = (920, 450)  # the right one under the floor's start: its f falls to it
+    with SimavrBoard(online["harness"], MEGA.emulator.mcu, online["elf"], tmp_path / "m.txt", mv=mv) as b:
         time.sleep(0.5)
         r = CliRunner().invoke(main, ["pull", "--port", b.port, "-o", str(out), "--pause"])
         assert r.exit_code == 0, r.output
@@ -107,9 +109,13 @@ def test_pull_reads_the_boards_table_and_the_learner_obeys_its_commands(online, 
             link.close()
     info = learned.training["online"]
     assert info["updates"] > 0 and info["boot"] == "the flash table (nothing saved)"
-    twin = _twin(pol, (frame["adc_l"], frame["adc_r"]), info["updates"])
+    raw = tuple(min(1023, v * 1023 // SIMAVR_AVCC_MV) for v in mv)  # the frame's codes are the floor's
+    twin = _twin(pol, raw, info["updates"])
+    assert (frame["adc_l"], frame["adc_r"]) == tuple(twin.floor.fix(twin.fp, k, raw[k]) for k in (0, 1))
     assert [round(v * 256) for row in learned.q for v in row] == twin.learning.q
     assert info["trim"] == {"t": twin.trim.t, "params": dataclasses.asdict(twin.tp)}, info  # no encoder edges: t stays 0
+    assert info["floor"] == {"f": twin.floor.f, "params": dataclasses.asdict(twin.fp)}, info
+    assert twin.floor.f == [twin.fp.start, raw[1]]  # the left never read under the start, the right is its floor
     assert learned.q != pol.q and learned.encoder == pol.encoder and learned.actions == pol.actions
     r = CliRunner().invoke(main, ["export", "--target", "arduino-mega", "--policy", str(out), "-o", str(tmp_path / "fw")])
     assert r.exit_code == 0, r.output
@@ -150,7 +156,10 @@ class FakeBoard(threading.Thread):
                                                "updates": 7, "saves": 0, "boot": 1,
                                                "of_op": p.values["op"], "rx_errors": 0, "trim": -37,
                                                "trim_limit": 256, "trim_step": 1, "trim_leak": 4,
-                                               "trim_count_shift": 0, "trim_duty_shift": 2, "flags": 8})
+                                               "trim_count_shift": 0, "trim_duty_shift": 2, "flags": 8 | 16,
+                                               "floor_l": 70, "floor_r": 55, "floor_nominal": 61,
+                                               "floor_start": 122, "floor_low": 8, "floor_unit_shift": 0,
+                                               "floor_adc_max": 1023, "floor_rail": 7})
         first = p.values["first"]
         vals = {"first": first, "n_q": self.n_q, "updates": 7, **{f"q{i}": first + i for i in range(16)}}
         return self.damage(first, codec.encode(TABLE, vals))
@@ -216,6 +225,10 @@ def test_a_fake_board_whose_table_reads_clean_gives_the_table(tmp_path, monkeypa
     assert [round(v * 256) for row in pulled.q for v in row] == list(range(160))
     trim = pulled.training["online"]["trim"]  # the board's trim, in adapt's shape
     assert trim == {"t": -37, "params": {"count_shift": 0, "duty_shift": 2, "leak": 4, "step": 1, "limit": 256}}
+    floor = pulled.training["online"]["floor"]  # and its Sharp floors, in adapt's shape
+    assert floor == {"f": [70, 55], "params": {"nominal": 61, "start": 122, "low": 8, "unit_shift": 0,
+                                               "adc_max": 1023, "rail": 7}}
+    assert "; Sharp floors 70 and 55)" in r.output, r.output
 
 
 @pytest.mark.toolchain
@@ -238,3 +251,5 @@ def test_pull_reads_the_blue_pills_table_in_qemu(tmp_path):
     assert "wheel trim t = 0/1024" in r.output  # no encoder edges in QEMU: the trim stays 0
     online = pf.load(out).training["online"]
     assert online["updates"] >= 0 and online["trim"]["params"]["duty_shift"] == 2  # pwm_max 1000
+    assert online["floor"]["params"] == dataclasses.asdict(tk.floor_params(board.target))  # its 12-bit ADC's units
+    assert "Sharp floors" in r.output

@@ -27,8 +27,10 @@ from bvq.boards import names
                    "learner's boot state; its table, read back, must be the Python learner's on the same episodes")
 @click.option("--zeros", is_flag=True, help="with --online-learning: the firmware starts from zeros (export --zeros)")
 @click.option("--no-trim", is_flag=True, help="with --online-learning: the firmware learns no wheel trim (export --no-trim)")
+@click.option("--no-floor", is_flag=True,
+              help="with --online-learning: the firmware learns no Sharp floor (export --no-floor)")
 def command(port, baud, policy_path, scenario, seed, robot_path, target, max_steps, compare, gif_path, episodes,
-            zeros, no_trim):
+            zeros, no_trim, no_floor):
     """Firmware in the loop: the board decides, the simulator moves."""
     from bvq.cli.render_cmd import EVERY, hil_recorder, save
     from bvq.hil.episode import hil_config, run_hil
@@ -40,7 +42,8 @@ def command(port, baud, policy_path, scenario, seed, robot_path, target, max_ste
     robot = robot_for(pol, robot_path, policy_path, target)
     cfg = hil_config(pol, scenario, max_steps)  # a bad input fails before the port opens
     if episodes is not None:
-        return _learning(port, baud, pol, cfg, robot, range(seed, seed + episodes), compare, zeros, not no_trim)
+        return _learning(port, baud, pol, cfg, robot, range(seed, seed + episodes), compare, zeros, not no_trim,
+                         not no_floor)
     recorder = hil_recorder(gif_path, policy_path)
     link = Link(port, baud)
     try:
@@ -60,9 +63,10 @@ def command(port, baud, policy_path, scenario, seed, robot_path, target, max_ste
         click.echo(f"hil: drew {n} frames to {gif_path}, {size / 1e6:.2f} MB")
 
 
-def _learning(port, baud, policy, cfg, robot, seeds, compare: bool, zeros: bool, trims: bool) -> None:
+def _learning(port, baud, policy, cfg, robot, seeds, compare: bool, zeros: bool, trims: bool,
+              floors: bool = True) -> None:
     """``--online-learning``: the board's episodes, then (``compare``) the simulator's learning loop
-    on the same episodes; the tables and every trajectory must be the same."""
+    on the same episodes; the tables, the Sharp floors and every trajectory must be the same."""
     from bvq.boards import target_of
     from bvq.errors import BvqError
     from bvq.hil.learning import run_learning
@@ -80,7 +84,7 @@ def _learning(port, baud, policy, cfg, robot, seeds, compare: bool, zeros: bool,
                f"the board's table after them: {run.updates} updates")
     if not compare:
         return
-    lp, on = start(policy, {"trim": trims}, zeros, robot)
+    lp, on = start(policy, {"trim": trims, "floor": floors}, zeros, robot)
     learning = on.learning
     world = World(cfg, policy.pipeline(target_of(robot.board.name)), record=True, robot=robot)
     for k, s in enumerate(seeds):
@@ -91,5 +95,14 @@ def _learning(port, baud, policy, cfg, robot, seeds, compare: bool, zeros: bool,
         bad = sum(a != b for a, b in zip(run.table, learning.q))
         raise BvqError(f"the board's table differs from the Python learner's in {bad} of {len(learning.q)} entries "
                        f"({run.updates} against {learning.updates} updates)")
+    mine = on.floor.f if on.floor is not None else None
+    if run.floor != mine:
+        raise BvqError(f"the board's Sharp floors are {run.floor}, the Python learner's {mine} (--no-floor must match "
+                       "the firmware's export)")
     click.echo(f"hil: byte-identical to the Python learner: all {len(learning.q)} entries of the table "
-               f"({learning.updates} updates) and every trajectory of the {len(run.results)} episodes")
+               f"({learning.updates} updates){_floors_text(mine)} and every trajectory of the {len(run.results)} "
+               "episodes")
+
+
+def _floors_text(f: list[int] | None) -> str:
+    return f", the Sharp floors ({f[0]}, {f[1]})" if f is not None else ""

@@ -37,8 +37,12 @@ def command(port, baud, policy_path, out_path, pause) -> None:
     click.echo(f"pull: {st['n_q']} entries after {info['updates']} updates from {port} (its table at boot: "
                f"{BOOT_NAMES.get(st['boot'], '?')}; {st['saves']} saves since"
                f"{'; table frozen' if info.get('table') == 'frozen' else ''}"
-               f"{_trim_text(trim)}); wrote {out_path}")
+               f"{_trim_text(trim)}{_floor_text(info.get('floor'))}); wrote {out_path}")
 
 
 def _trim_text(trim: dict | None) -> str:
     return f"; wheel trim t = {trim['t']}/1024" if trim else "; no wheel trim"
+
+
+def _floor_text(floor: dict | None) -> str:
+    return f"; Sharp floors {floor['f'][0]} and {floor['f'][1]}" if floor else "; no Sharp floor"

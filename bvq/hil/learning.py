@@ -27,6 +27,7 @@ from bvq.telemetry import codec
 from bvq.telemetry.fields import HIL_ENTER, LEARN_RESET, LEARN_STATUS_OP
 
 TRIM_FLAG = 8  #: LEARN_STATUS flags: the board learns a wheel trim
+FLOOR_FLAG = 16  #: LEARN_STATUS flags: the board learns its Sharp floor
 
 
 @dataclass
@@ -37,6 +38,7 @@ class LearningRun:
     table: list[int] = field(default_factory=list)  #: the board's table after the last episode
     updates: int = 0
     trim: int | None = None  #: the board's wheel trim t after the last episode (None: it has none)
+    floor: list[int] | None = None  #: the board's Sharp floors f after the last episode (None: it has none)
 
 
 def run_learning(link, policy: Policy, cfg: SimConfig, robot: RobotProfile, seeds: Sequence[int]) -> LearningRun:
@@ -57,5 +59,6 @@ def run_learning(link, policy: Policy, cfg: SimConfig, robot: RobotProfile, seed
     run.table, run.updates = pl.table(st["n_q"])  # still in HIL mode: its own loop would learn on
     end = pl.command(LEARN_STATUS_OP)
     run.trim = end["trim"] if end["flags"] & TRIM_FLAG else None
+    run.floor = [end["floor_l"], end["floor_r"]] if end["flags"] & FLOOR_FLAG else None
     hil.close()
     return run

@@ -98,7 +98,7 @@ def pull(link, policy: Policy, pause: bool = False, source: str = "") -> tuple[P
         pl.command(LEARN_PAUSE)
     try:
         q, updates = pl.table(n_q)
-        end = pl.command(LEARN_STATUS_OP)  # the trim as the table was read (held still with --pause)
+        end = pl.command(LEARN_STATUS_OP)  # the trim and floors as the table was read (held with --pause)
     finally:
         if pause and not was_paused:
             pl.command(LEARN_RESUME)
@@ -108,6 +108,8 @@ def pull(link, policy: Policy, pause: bool = False, source: str = "") -> tuple[P
         info["table"] = "frozen"
     if end["flags"] & 8:
         info["trim"] = trim_info(end)
+    if end["flags"] & 16:
+        info["floor"] = floor_info(end)
     rows = fx.table_rows(len(policy.q[0]), q)
     return replace(policy, q=rows, training={**policy.training, "online": info}), st
 
@@ -118,3 +120,11 @@ def trim_info(st: dict) -> dict:
     params = {"count_shift": st["trim_count_shift"], "duty_shift": st["trim_duty_shift"], "leak": st["trim_leak"],
               "step": st["trim_step"], "limit": st["trim_limit"]}
     return {"t": st["trim"], "params": params}
+
+
+def floor_info(st: dict) -> dict:
+    """A LEARN_STATUS's Sharp floor as ``training.online.floor`` (the shape bvq.learn.online.adapt
+    writes: both estimates and ``asdict(FloorParams)``)."""
+    params = {"nominal": st["floor_nominal"], "start": st["floor_start"], "low": st["floor_low"],
+              "unit_shift": st["floor_unit_shift"], "adc_max": st["floor_adc_max"], "rail": st["floor_rail"]}
+    return {"f": [st["floor_l"], st["floor_r"]], "params": params}

@@ -112,8 +112,9 @@ TELEMETRY = Message(
     (
         Field("seq", "u16", "frame sequence number, +1 per telemetry frame sent, wraps at 65536"),
         Field("time_ms", "u32", "robot clock (millis()) at the start of the tick"),
-        Field("adc_l", "u16", "left Sharp sensor, raw ADC counts (10-bit AVR, 12-bit STM32)"),
-        Field("adc_r", "u16", "right Sharp sensor, raw ADC counts"),
+        Field("adc_l", "u16", "left Sharp sensor, raw ADC counts (10-bit AVR, 12-bit STM32); on a board that "
+                              "learns its Sharp floor, the corrected counts the LUT read"),
+        Field("adc_r", "u16", "right Sharp sensor, ADC counts (as adc_l)"),
         Field("enc_l", "u16", "left wheel-encoder counter (0 without encoders)"),
         Field("enc_r", "u16", "right wheel-encoder counter"),
         Field("bearing", "u16", "bearing to the goal from the odometry, binary angle (65536 = 360 deg)"),
@@ -242,7 +243,8 @@ LEARN_STATUS = Message(
         Field("boot", "u8", "the table at boot: 0 the flash table (nothing saved), 1 the saved one, 2 the flash "
                             "table (the saved one is another policy's or format's), 3 the flash table (bad CRC)"),
         Field("flags", "u8", "bit 0 paused, bit 1 a save under way, bit 2 the table is frozen (only the wheel "
-                             "trim learns), bit 3 the board learns a wheel trim"),
+                             "trim and the Sharp floor learn), bit 3 the board learns a wheel trim, bit 4 it "
+                             "learns its Sharp floor"),
         Field("of_op", "u8", "the LEARN op answered (0xFF: sent unasked)"),
         Field("rx_errors", "u16", "frames the robot refused so far"),
         Field("trim", "i16", "the wheel trim t, 1/1024 of a duty (> 0 slows the left wheel; 0 without a trim)"),
@@ -252,6 +254,16 @@ LEARN_STATUS = Message(
         Field("trim_leak", "u8", "the leaky sums' shift"),
         Field("trim_count_shift", "u8", "a window's counts >> this"),
         Field("trim_duty_shift", "u8", "a window's duty sum >> this"),
+        Field("floor_l", "u8", "the left Sharp's floor f, in units of 2^floor_unit_shift codes (0 without a "
+                               "floor)"),
+        Field("floor_r", "u8", "the right Sharp's"),
+        Field("floor_nominal", "u8", "the floor's constants (bvq.pipeline.sensor_floor.FloorParams; all 0 "
+                                     "without a floor): the floor the LUT assumes, units"),
+        Field("floor_start", "u8", "f at boot and its ceiling, units"),
+        Field("floor_low", "u8", "f at least, units"),
+        Field("floor_unit_shift", "u8", "a unit is 2^this codes"),
+        Field("floor_adc_max", "u16", "the ADC's full-scale code"),
+        Field("floor_rail", "u16", "codes this near a rail are not readings (the guard's)"),
     ),
 )
 
