@@ -37,9 +37,11 @@ typedef struct {
     uint16_t seq;
     /* robot clock (millis()) at the start of the tick */
     uint32_t time_ms;
-    /* left Sharp sensor, raw ADC counts (10-bit AVR, 12-bit STM32) */
+    /* left Sharp sensor, raw ADC counts (10-bit AVR, 12-bit STM32);
+     * on a board that learns its Sharp floor,
+     * the corrected counts the LUT read */
     uint16_t adc_l;
-    /* right Sharp sensor, raw ADC counts */
+    /* right Sharp sensor, ADC counts (as adc_l) */
     uint16_t adc_r;
     /* left wheel-encoder counter (0 without encoders) */
     uint16_t enc_l;
@@ -219,8 +221,8 @@ typedef struct {
 /* learn_status (robot->host): An online-learning board's learner:
  * at boot, with every HELLO, and in answer to LEARN. */
 #define BVQ_TLM_TYPE_LEARN_STATUS 0x23u
-#define BVQ_TLM_LEARN_STATUS_RAW_SIZE 29
-#define BVQ_TLM_LEARN_STATUS_FRAME_SIZE 32
+#define BVQ_TLM_LEARN_STATUS_RAW_SIZE 39
+#define BVQ_TLM_LEARN_STATUS_FRAME_SIZE 42
 typedef struct {
     /* the first 32 bits of the policy file's sha256 (as HELLO's) */
     uint32_t policy;
@@ -234,9 +236,9 @@ typedef struct {
      * 1 the saved one, 2 the flash table (the saved one is
      * another policy's or format's), 3 the flash table (bad CRC) */
     uint8_t boot;
-    /* bit 0 paused, bit 1 a save under way,
-     * bit 2 the table is frozen (only the wheel trim learns),
-     * bit 3 the board learns a wheel trim */
+    /* bit 0 paused, bit 1 a save under way, bit 2 the table is frozen
+     * (only the wheel trim and the Sharp floor learn), bit 3 the
+     * board learns a wheel trim, bit 4 it learns its Sharp floor */
     uint8_t flags;
     /* the LEARN op answered (0xFF: sent unasked) */
     uint8_t of_op;
@@ -256,6 +258,24 @@ typedef struct {
     uint8_t trim_count_shift;
     /* a window's duty sum >> this */
     uint8_t trim_duty_shift;
+    /* the left Sharp's floor f,
+     * in units of 2^floor_unit_shift codes (0 without a floor) */
+    uint8_t floor_l;
+    /* the right Sharp's */
+    uint8_t floor_r;
+    /* the floor's constants (bvq.pipeline.sensor_floor.FloorParams;
+     * all 0 without a floor): the floor the LUT assumes, units */
+    uint8_t floor_nominal;
+    /* f at boot and its ceiling, units */
+    uint8_t floor_start;
+    /* f at least, units */
+    uint8_t floor_low;
+    /* a unit is 2^this codes */
+    uint8_t floor_unit_shift;
+    /* the ADC's full-scale code */
+    uint16_t floor_adc_max;
+    /* codes this near a rail are not readings (the guard's) */
+    uint16_t floor_rail;
 } bvq_tlm_learn_status_t;
 
 /* table (robot->host): 16 entries of the live table
@@ -673,7 +693,15 @@ static inline uint8_t bvq_tlm_encode_learn_status(
     raw[24] = (uint8_t)m->trim_leak;
     raw[25] = (uint8_t)m->trim_count_shift;
     raw[26] = (uint8_t)m->trim_duty_shift;
-    return bvq_tlm_frame(raw, 27, out);
+    raw[27] = (uint8_t)m->floor_l;
+    raw[28] = (uint8_t)m->floor_r;
+    raw[29] = (uint8_t)m->floor_nominal;
+    raw[30] = (uint8_t)m->floor_start;
+    raw[31] = (uint8_t)m->floor_low;
+    raw[32] = (uint8_t)m->floor_unit_shift;
+    bvq_tlm_put16(raw + 33, (uint16_t)m->floor_adc_max);
+    bvq_tlm_put16(raw + 35, (uint16_t)m->floor_rail);
+    return bvq_tlm_frame(raw, 37, out);
 }
 
 /* Fields of a learn_status from a raw frame that
@@ -695,6 +723,14 @@ static inline void bvq_tlm_decode_learn_status(
     m->trim_leak = (uint8_t)raw[24];
     m->trim_count_shift = (uint8_t)raw[25];
     m->trim_duty_shift = (uint8_t)raw[26];
+    m->floor_l = (uint8_t)raw[27];
+    m->floor_r = (uint8_t)raw[28];
+    m->floor_nominal = (uint8_t)raw[29];
+    m->floor_start = (uint8_t)raw[30];
+    m->floor_low = (uint8_t)raw[31];
+    m->floor_unit_shift = (uint8_t)raw[32];
+    m->floor_adc_max = (uint16_t)bvq_tlm_get16(raw + 33);
+    m->floor_rail = (uint16_t)bvq_tlm_get16(raw + 35);
 }
 
 /* Encode one table into out, which must hold
