@@ -91,3 +91,34 @@ def test_a_robot_with_high_sharps_learns_their_floors():
     f = learned.training["online"]["floor"]["f"]
     assert f == [MEGA.adc_code(0.45), MEGA.adc_code(0.20)]  # the floors of these two units, exactly
     assert "trim" not in learned.training["online"]
+
+
+def test_the_classical_bv_drives_through_a_learned_calibration():
+    from types import SimpleNamespace
+
+    from bvq.controllers.base import Controller
+    from bvq.controllers.calibrated import Calibrated
+    from bvq.experiments.registry import CALIBRATED_BV, make_controller
+
+    seen = []
+
+    class Probe(Controller):
+        name, knows = "probe", "two IR ranges"
+
+        def reset(self, world):
+            pass
+
+        def act(self, world, sensing):
+            seen.append((sensing.mm_left, sensing.mm_right))
+            return 0.5, -0.5
+
+        def memory_bytes(self):
+            return 0
+
+    online = {"trim": {"t": -256}, "floor": {"f": [92, 61], "params": vars(P)}}
+    cal = Calibrated(Probe(), online)
+    world = SimpleNamespace(mm_table=list(range(2000, 2000 - 1024, -1)))  # a code's "distance"
+    sensing = __import__("collections").namedtuple("S", "adc_left adc_right mm_left mm_right")(300, 300, 0, 0)
+    assert cal.act(world, sensing) == (0.5, -0.5 * 768 / 1024)  # t < 0 slows the right wheel
+    assert seen == [(2000 - (300 - 31), 2000 - 300)]  # the left unit reads 31 codes high
+    assert make_controller(CALIBRATED_BV, SimpleNamespace(training={"online": online})).t == -256

@@ -24,6 +24,7 @@ from typing import Callable
 
 from bvq.errors import BvqError
 from bvq.experiments import trials as tr
+from bvq.experiments.registry import CALIBRATED_BV
 from bvq.experiments.runner import Cache, policy_id, run_all
 from bvq.learn import layouts
 from bvq.settings import setting
@@ -31,6 +32,8 @@ from bvq.settings import setting
 WHERE = "online study"
 NOMINAL = "nominal"
 BV, FROZEN = "classical_bv", "frozen"
+#: the classical BV driven through the calibration the judged learner learned in 100 episodes
+BV_CAL, CAL_K = "classical_bv+calibration", 100
 #: learner name -> what it learns
 LEARNERS = {"trim": {"table": False, "trim": True}, "table": {"table": True, "trim": False},
             "table+trim": {"table": True, "trim": True},
@@ -144,7 +147,14 @@ def jobs(s: Study) -> Jobs:
                 pid = policy_id(tr.key_of(spec))
                 out.trainings[pid] = spec
                 out.arms[name, arm(learner, k)] = [tr.trial_spec("qbv_float", sim, x, x, pid, rdict) for x in seeds]
+                if learner == s.learners[0] and k == CAL_K and _calibrates(learner):
+                    out.arms[name, BV_CAL] = [tr.trial_spec(CALIBRATED_BV, sim, x, x, pid, rdict) for x in seeds]
     return out
+
+
+def _calibrates(learner: str) -> bool:
+    kw = LEARNERS[learner]
+    return bool(kw.get("trim") or kw.get("floor"))
 
 
 def _learn_kw(s: Study, learner: str) -> dict:

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from bvq import atomic
 from bvq.experiments import trials as tr
-from bvq.experiments.adapt import BV, FROZEN, NOMINAL, Jobs, Study, arm, robots, slug
+from bvq.experiments.adapt import BV, BV_CAL, FROZEN, NOMINAL, Jobs, Study, arm, robots, slug
 from bvq.experiments.report import _csv
 from bvq.stats import format_p, mean_ci95, welch, wilson_ci95
 
@@ -20,8 +20,9 @@ def _ms(results: dict, specs: list[dict]) -> list[dict]:
     return [results[tr.key_of(x)]["metrics"] for x in specs]
 
 
-def arms(s: Study) -> list[tuple[str, int | None]]:
-    return [(BV, None), (FROZEN, 0)] + [(arm(learner, k), k) for learner in s.learners for k in s.episodes]
+def arms(s: Study, j: Jobs) -> list[tuple[str, int | None]]:
+    cal = [(BV_CAL, None)] if (NOMINAL, BV_CAL) in j.arms else []
+    return [(BV, None), *cal, (FROZEN, 0)] + [(arm(learner, k), k) for learner in s.learners for k in s.episodes]
 
 
 def judged(s: Study, row: list) -> bool:
@@ -33,16 +34,16 @@ def summary(s: Study, j: Jobs, results: dict) -> list[list]:
     rows = []
     for name, _ in robots(s):
         frozen = _ms(results, j.arms[name, FROZEN])
-        for arm, k in arms(s):
-            ms = _ms(results, j.arms[name, arm])
+        for label, k in arms(s, j):
+            ms = _ms(results, j.arms[name, label])
             n, ok = len(ms), sum(m["success"] for m in ms)
             lo, hi = wilson_ci95(ok, n)
             c, clo, chi = mean_ci95([m["collisions"] for m in ms])
             ps = pc = float("nan")
-            if arm != FROZEN:
+            if label != FROZEN:
                 ps = welch([float(m["success"]) for m in ms], [float(m["success"]) for m in frozen]).p
                 pc = welch([m["collisions"] for m in ms], [m["collisions"] for m in frozen]).p
-            rows.append([name, arm, "" if k is None else k, n, ok / n, lo, hi, c, clo, chi, ps, pc])
+            rows.append([name, label, "" if k is None else k, n, ok / n, lo, hi, c, clo, chi, ps, pc])
     return rows
 
 
@@ -105,8 +106,8 @@ def markdown(s: Study, rows: list[list], tgt: list[list], command: str) -> str:
              f"each arm on the same {s.trials} unseen layouts (eval seed {s.eval_seed}). Learning: the board's "
              f"fixed-point learner (alpha {s.learn.alpha:g}, gamma {s.learn.gamma:g}, epsilon {s.learn.epsilon:g}) "
              f"from the {'zero' if s.learn.zeros else 'exported int8'} table, on training layouts; learners "
-             f"{', '.join(s.learners)} (what each learns: the wheel trim, the table, or both; the target is "
-             f"judged on {s.learners[0]}).\n",
+             f"{', '.join(s.learners)} (each name says what it learns: the table, the wheel trim, the Sharp "
+             f"floors; the target is judged on {s.learners[0]}).\n",
              "| robot | arm | success % [95% CI] | contacts/ep [95% CI] | p success | p contacts |", "|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r[0]} | {r[1]} | {100 * r[4]:.0f} [{100 * r[5]:.0f}, {100 * r[6]:.0f}] | "

@@ -19,7 +19,9 @@ LABELS = {
     "dwa": "DWA",
 }
 
-NEEDS_POLICY = ("qbv_float", "qbv_int8")
+#: the classical BV through a learned policy's calibration (the online study's; no plan lists it)
+CALIBRATED_BV = "classical_bv_calibrated"
+NEEDS_POLICY = ("qbv_float", "qbv_int8", CALIBRATED_BV)
 
 
 def make_controller(name: str, policy=None, robot: RobotProfile = DEFAULT_ROBOT,
@@ -32,9 +34,14 @@ def make_controller(name: str, policy=None, robot: RobotProfile = DEFAULT_ROBOT,
         from bvq.controllers.classical_bv import BVGains, ClassicalBV
 
         return ClassicalBV(BVGains(**gains)) if gains is not None else ClassicalBV()
+    if name in NEEDS_POLICY and policy is None:
+        raise BvqError(f"controller {name} needs a trained policy")
+    if name == CALIBRATED_BV:  # the calibration a board learned (its policy's training.online)
+        from bvq.controllers.calibrated import Calibrated
+        from bvq.controllers.classical_bv import ClassicalBV
+
+        return Calibrated(ClassicalBV(), policy.training.get("online", {}))
     if name in NEEDS_POLICY:
-        if policy is None:
-            raise BvqError(f"controller {name} needs a trained policy")
         from bvq.controllers.qbv import QBV
 
         return QBV.from_policy(policy, quantized=(name == "qbv_int8"), target=robot.board.name)

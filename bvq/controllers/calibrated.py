@@ -1,0 +1,40 @@
+"""A controller driven through the calibrations a board learned (the wheel trim and the Sharp
+floors, ``training.online`` of a learned policy): the floors correct the ADC codes its distances
+come from, and the trim scales its duties.
+
+Why: the online study's learner wins back the perturbed robots' losses with these two, which
+are about the robot, not the table; any controller could use them. This wraps the classical BV,
+so that the study can say how much of the win is the calibration's.
+"""
+
+from __future__ import annotations
+
+from bvq.controllers.base import Controller
+from bvq.pipeline import sensor_floor as sf
+from bvq.pipeline.trim import ONE
+
+
+class Calibrated(Controller):
+    def __init__(self, inner: Controller, online: dict):
+        self.inner = inner
+        self.name = f"{inner.name} + learned calibration"
+        self.knows = inner.knows
+        self.t = int((online.get("trim") or {}).get("t", 0))
+        fl = online.get("floor")
+        self.floor = None if not fl else (sf.FloorParams(**fl["params"]), sf.Floor(list(fl["f"]), [0, 0]))
+
+    def reset(self, world) -> None:
+        self.inner.reset(world)
+
+    def act(self, world, sensing) -> tuple[float, float]:
+        if self.floor is not None:
+            fp, fl = self.floor
+            mm = world.mm_table
+            sensing = sensing._replace(mm_left=mm[fl.fix(fp, 0, sensing.adc_left)],
+                                       mm_right=mm[fl.fix(fp, 1, sensing.adc_right)])
+        left, right = self.inner.act(world, sensing)
+        t = self.t  # the trim's scale, in floats as the classical BV's duties are
+        return left * (ONE - max(t, 0)) / ONE, right * (ONE + min(t, 0)) / ONE
+
+    def memory_bytes(self) -> int:
+        return self.inner.memory_bytes() + 2 + (4 if self.floor else 0)
