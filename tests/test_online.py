@@ -134,7 +134,8 @@ def test_train_fixed_writes_a_policy_evaluate_and_export_accept(tmp_path):
     (["--learner", "fixed", "--variant", "paper"], "leave out --variant"),
     (["--start", str(SHIPPED)], "are for --learner fixed"),
     (["--frozen-table"], "are for --learner fixed"),
-    (["--learner", "fixed", "--frozen-table", "--no-trim"], "nothing to learn"),
+    (["--learner", "fixed", "--frozen-table", "--no-trim", "--no-floor"], "nothing to learn"),
+    (["--no-floor"], "are for --learner fixed"),
     (["--learner", "fixed", "--start", ""], "--start is empty"),
 ])
 def test_train_fixed_bad_input_is_one_line(tmp_path, args, message):

@@ -34,20 +34,22 @@ from bvq.cli.options import progress, robot_option
               help="--learner fixed: the policy the board starts from [default: the shipped policy]")
 @click.option("--from-zeros", is_flag=True, help="--learner fixed: start from a zero table instead of --start's")
 @click.option("--no-trim", is_flag=True, help="--learner fixed: learn no wheel trim (docs/online.md)")
-@click.option("--frozen-table", is_flag=True, help="--learner fixed: keep the table as exported, learn the wheel trim only")
+@click.option("--no-floor", is_flag=True, help="--learner fixed: learn no Sharp floors (docs/online.md)")
+@click.option("--frozen-table", is_flag=True,
+              help="--learner fixed: keep the table as exported, learn the wheel trim and the Sharp floors only")
 @click.option("--list-variants", is_flag=True, is_eager=True, expose_value=False,
               callback=lambda ctx, _p, v: _list_variants(ctx) if v else None, help="list variants and exit")
 def command(scenario, episodes, seed, output, variant, toml, robot_path, log_path, plot_path, no_plot, stop_at_plateau,
-            learner, start_path, from_zeros, no_trim, frozen_table):
+            learner, start_path, from_zeros, no_trim, no_floor, frozen_table):
     """Train a Q-table (the paper's Q-learning) and write a versioned policy file."""
     from bvq import atomic
 
-    learns = {"trim": not no_trim, "table": not frozen_table}
-    if _check_learner(learner, variant, stop_at_plateau, start_path, from_zeros or no_trim or frozen_table):
+    learns = {"trim": not no_trim, "table": not frozen_table, "floor": not no_floor}
+    if _check_learner(learner, variant, stop_at_plateau, start_path, from_zeros or no_trim or no_floor or frozen_table):
         if not any(learns.values()):
             from bvq.errors import BvqError
 
-            raise BvqError("--no-trim with --frozen-table leaves nothing to learn")
+            raise BvqError("--no-trim and --no-floor with --frozen-table leave nothing to learn")
         return _train_fixed(scenario, episodes, seed, output, toml, robot_path, log_path, start_path, from_zeros,
                             learns)
     from bvq.learn import curves, trainlog
@@ -112,7 +114,7 @@ def _check_learner(learner, variant, stop_at_plateau, start_path, fixed_only: bo
                            "leave out --variant and --stop-at-plateau")
         return True
     if start_path is not None or fixed_only:
-        raise BvqError("--start, --from-zeros, --no-trim and --frozen-table are for --learner fixed")
+        raise BvqError("--start, --from-zeros, --no-trim, --no-floor and --frozen-table are for --learner fixed")
     return False
 
 
@@ -155,6 +157,8 @@ def _train_fixed(scenario, episodes, seed, output, toml, robot_path, log_path, s
     atomic.write_all(files)
     info = policy.training["online"]
     trim = f", wheel trim {info['trim']['t']:+d}/1024" if "trim" in info else ", no wheel trim"
+    if "floor" in info:
+        trim += f", Sharp floors {info['floor']['f'][0]}/{info['floor']['f'][1]} (nominal {info['floor']['params']['nominal']})"
     click.echo(f"fixed learner: {episodes} episodes, {info['updates']} updates{trim}, success "
                f"{100 * info['success_rate']:.1f}% while learning; wrote {output}" + (f", {log_path}" if log_path else ""))
 
