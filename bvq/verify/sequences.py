@@ -21,7 +21,9 @@ windows count and the trim walks both ways and into its limits. With the Sharp f
 (``floor=FloorParams``) each tick also compares the codes the LUT read and both floors' ``f`` and
 ``c``; then a segment now and then dwells on floor values (below the estimate, at it, under
 ``low``), and the sequence takes turns: 1,000-2,000 ticks as any, then 6,000-12,000 whose every
-reading lies above ``start``, their goals mostly far (so the window counts wrap and ``f`` rises back).
+reading lies above ``start``, their goals mostly far and no RESET (so the window counts wrap and
+``f`` rises back); such a stretch begins with a RESET and a dip just under ``start``. The far
+codes stay far to the memory after the correction, whatever ``f``.
 """
 
 from __future__ import annotations
@@ -75,26 +77,47 @@ def _speeds(odo: OdoParams, rng: np.random.Generator, ratio: float | None) -> tu
     return (rng.integers(-30000, 30000, 2) if wild else rng.integers(-odo.dmax - 8, odo.dmax + 9, 2)), False
 
 
+#: a high stretch begins with its floors reset and dipped to at least this many units under start,
+#: so that they can rise and its far codes are still far after the correction
+HIGH_DIP = 3
+
+
 def _floor_codes(fp: FloorParams, rng: np.random.Generator, adc: np.ndarray, high: bool, dip: bool) -> np.ndarray:
     """A tick's codes for the floor: in a ``high`` stretch none at or under ``start`` (rails
-    stay rails); in a ``dip`` segment floor values (``low`` - 4 .. ``start`` + 4 units)."""
+    stay rails), its dip at ``start - HIGH_DIP`` .. ``start``; else in a ``dip`` segment floor
+    values (``low`` - 4 .. ``start`` + 4 units)."""
     us, rail = fp.unit_shift, fp.rail
     if dip:
-        return rng.integers(max(0, fp.low - 4) << us, (fp.start + 5) << us, 2)
+        lo, hi = (fp.start - HIGH_DIP, fp.start + 1) if high else (max(0, fp.low - 4), fp.start + 5)
+        return rng.integers(lo << us, hi << us, 2)
     if high:
         real = (adc > rail) & (adc < fp.adc_max - rail)
         return np.where(real, np.maximum(adc, (fp.start + 1) << us), adc)
     return adc
 
 
+def _far(fp: FloorParams | None, near: int, high: bool) -> tuple[int, int]:
+    """The far regime's codes [lo, hi), far to the memory after the floor's correction too (in a
+    high stretch ``f`` stays within ``HIGH_DIP`` of ``start``; else it may be anywhere down to
+    ``low``, which moves a code up by at most ``nominal - low`` units)."""
+    if fp is None:
+        return near, near
+    us = fp.unit_shift
+    lo = (fp.start + 1) << us if high else fp.rail + 1
+    hi = near + ((fp.start - HIGH_DIP - fp.nominal) << us) if high else near - ((fp.nominal - fp.low) << us)
+    return lo, max(lo + 1, hi)
+
+
 def _episode(p: Pipeline, odo: OdoParams, rng: np.random.Generator, n: int, near: int,
              learn: bool = False, ratio: float | None = None, floor: FloorParams | None = None,
-             high: bool = False) -> list[tuple]:
+             high: int = 0) -> list[tuple]:
     """One episode; ``near``: the least ADC code the memory reads as near; ``learn``: with the
     learner's commands between segments and its table at the end; ``ratio``: the motors';
-    ``floor``: the Sharp floor's, ``high`` a stretch above its start (:func:`_floor_codes`)."""
+    ``floor``: the Sharp floor's, ``high`` a stretch above its start (2: its first episode, which
+    resets the learner and dips; :func:`_floor_codes`)."""
     top = p.target.adc_max
     rail = top >> tk.RAIL_SHIFT
+    lo, hi = _far(floor, near, bool(high))
     base = rng.integers(0, 65536, 2)
     out = [(OP_RESET, 0, 0, int(base[0]), int(base[1]), 0)]
     g = rng.integers(-2 * odo.zone_mm - 50, 2 * odo.zone_mm + 50, 2) if rng.random() < 0.8 else \
@@ -103,6 +126,8 @@ def _episode(p: Pipeline, odo: OdoParams, rng: np.random.Generator, n: int, near
         g = rng.choice([-20000, 20000], 2)
     out.append((OP_GOAL, int(g[0]) & 0xFFFF, int(g[1]) & 0xFFFF, 0, 0, 0))
     cl, cr = int(base[0]), int(base[1])
+    if high == 2:
+        out.append((OP_LEARN, tk.RESET, 0, 0, 0, 0))
     i = 0
     while i < n:
         seg = int(rng.integers(5, 60))
@@ -112,14 +137,14 @@ def _episode(p: Pipeline, odo: OdoParams, rng: np.random.Generator, n: int, near
             regime = 0.2
         if learn:
             out += _learner_ops(rng, not high)
-        dip = floor is not None and not high and rng.random() < 0.08
+        dip = floor is not None and (rng.random() < 0.08 and not high or high == 2 and i == 0)
         for _ in range(min(seg, n - i)):
             jit = rng.integers(-2, 3, 2)
             cl, cr = (cl + int(speed[0] + jit[0])) & 0xFFFF, (cr + int(speed[1] + jit[1])) & 0xFFFF
             if regime < 0.1:  # at a rail
                 adc = rng.choice([0, rail, rail + 1, top - rail - 1, top - rail, top, top // 2], 2)
             elif regime < 0.35:  # far on both sides: the memory runs down
-                adc = rng.integers(rail + 1, max(rail + 2, near), 2)
+                adc = rng.integers(rail + 1, max(rail + 2, near), 2) if floor is None else rng.integers(lo, hi, 2)
             elif regime < 0.45:  # near on one side, or both, around the threshold
                 adc = rng.integers(max(0, near - 3), min(top, near + 3) + 1, 2)
             else:
@@ -142,10 +167,13 @@ def random_sequence(p: Pipeline, odo: OdoParams, n_ticks: int, seed: int, near: 
         n = int(rng.integers(20, 401))
         if trim and (ratio is None or rng.random() < 0.15):  # the robot's motors, now and then another's
             ratio = float(rng.uniform(0.6, 1.4))
+        entered = False
         if floor is not None and ticks >= turn:  # 1,000-2,000 ticks as any, then 6,000-12,000 above start
             high = not high if ticks else False
+            entered = high
             turn = ticks + int(rng.integers(6000, 12001) if high else rng.integers(1000, 2001))
-        recs += _episode(p, odo, rng, n, p.target.adc_max // 2 if near is None else near, learn, ratio, floor, high)
+        recs += _episode(p, odo, rng, n, p.target.adc_max // 2 if near is None else near, learn, ratio, floor,
+                         (2 if entered else 1) if high else 0)
         ticks += n
     return np.array(recs, dtype=RECORD_IN)
 
