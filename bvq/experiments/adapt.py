@@ -35,8 +35,9 @@ BV, FROZEN = "classical_bv", "frozen"
 #: the classical BV driven through the calibration the judged learner learned in 100 episodes
 BV_CAL, CAL_K = "classical_bv+calibration", 100
 #: learner name -> what it learns
-LEARNERS = {"trim": {"table": False, "trim": True}, "table": {"table": True, "trim": False},
-            "table+trim": {"table": True, "trim": True},
+LEARNERS = {"trim": {"table": False, "trim": True, "floor": False},
+            "table": {"table": True, "trim": False, "floor": False},
+            "table+trim": {"table": True, "trim": True, "floor": False},
             "trim+floor": {"table": False, "trim": True, "floor": True},
             "table+trim+floor": {"table": True, "trim": True, "floor": True}}
 

@@ -107,9 +107,9 @@ def table_rows(lp: fx.LearnParams, q: list[int]) -> list[list[float]]:
 def start(policy, lp_kw: dict, zeros: bool, robot=None, rng_seed: int = fx.RNG_SEED) -> tuple[fx.LearnParams, tick.Online]:
     """The board's learner as it boots with ``policy`` exported: its int8 table scaled (or zeros);
     with a ``robot``, its wheel trim (``lp_kw["trim"]``, default on, if it has encoders) and its
-    Sharp floor (``lp_kw["floor"]``, default off)."""
+    Sharp floors (``lp_kw["floor"]``, default on), as ``bvq export --online-learning`` does."""
     kw = dict(lp_kw)
-    trims, floors = kw.pop("trim", True), kw.pop("floor", False)
+    trims, floors = kw.pop("trim", True), kw.pop("floor", True)
     lp, q8 = fx.boot(policy.q, zeros, **kw)
     tp = fp = None
     if robot is not None:
