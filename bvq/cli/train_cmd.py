@@ -45,11 +45,7 @@ def command(scenario, episodes, seed, output, variant, toml, robot_path, log_pat
     from bvq import atomic
 
     learns = {"trim": not no_trim, "table": not frozen_table, "floor": not no_floor}
-    if _check_learner(learner, variant, stop_at_plateau, start_path, from_zeros or no_trim or no_floor or frozen_table):
-        if not any(learns.values()):
-            from bvq.errors import BvqError
-
-            raise BvqError("--no-trim and --no-floor with --frozen-table leave nothing to learn")
+    if _check_learner(learner, variant, stop_at_plateau, start_path, from_zeros or not all(learns.values()), learns):
         return _train_fixed(scenario, episodes, seed, output, toml, robot_path, log_path, start_path, from_zeros,
                             learns)
     from bvq.learn import curves, trainlog
@@ -104,14 +100,17 @@ def command(scenario, episodes, seed, output, variant, toml, robot_path, log_pat
     click.echo(f"wrote {out}" + (f", {log_path}" if log_path else "") + (f", {plot_path}" if png else ""))
 
 
-def _check_learner(learner, variant, stop_at_plateau, start_path, fixed_only: bool) -> bool:
-    """Whether this is the fixed learner's run; options that belong to the other learner fail."""
+def _check_learner(learner, variant, stop_at_plateau, start_path, fixed_only: bool, learns: dict) -> bool:
+    """Whether this is the fixed learner's run; options that belong to the other learner fail,
+    and so does a fixed learner left nothing to learn."""
     from bvq.errors import BvqError
 
     if learner == "fixed":
         if variant is not None or stop_at_plateau:
             raise BvqError("--learner fixed learns on --start's table with its variant's pipeline: "
                            "leave out --variant and --stop-at-plateau")
+        if not any(learns.values()):
+            raise BvqError("--no-trim and --no-floor with --frozen-table leave nothing to learn")
         return True
     if start_path is not None or fixed_only:
         raise BvqError("--start, --from-zeros, --no-trim, --no-floor and --frozen-table are for --learner fixed")
