@@ -95,8 +95,27 @@ def test_footprint_measured_and_budget(tmp_path, board):
     assert fp.ram_total + footprint.STACK_RESERVE <= board.mcu.ram_bytes
     print(f"\n{footprint.report(fp)}")
     # the computed (no compiler) table and tick-record sizes agree with the measured ones
-    comp = {i.symbol: i.size for i in footprint.computed(pol, board).items}
+    computed = footprint.computed(pol, board)
+    comp = {i.symbol: i.size for i in computed.items}
     assert all(comp[k] == by[k].size for k in comp if k in by)
+    assert computed.controller == fp.controller  # nothing counted that the board does not keep
+
+
+@pytest.mark.toolchain
+@pytest.mark.parametrize("board", [b for b in BUILT if b.nv is not None], ids=lambda b: b.name)
+def test_the_computed_online_footprint_is_the_measured_one(tmp_path, board):
+    """Without a compiler verify-footprint --online-learning computes the state's layout: it
+    must come to what the built firmware keeps (learner, trim, floors; no RAM encoder counters
+    on a board that counts in timers)."""
+    from bvq.codegen.export import ExportOptions
+    from bvq.codegen.online import OnlineOptions
+    from bvq.pipeline.defaults import resolve_policy
+    from bvq.pipeline.policy import load
+
+    require(*board.build.tools)
+    pol = load(resolve_policy(None))
+    fp = footprint.measure(pol, board.name, tmp_path, ExportOptions(online=OnlineOptions()))
+    assert fp.measured and footprint.computed(pol, board, True, True, True).controller == fp.controller
 
 
 def test_footprint_flags_tables_in_ram_and_overbudget():

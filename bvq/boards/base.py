@@ -90,6 +90,8 @@ class Board:
     doc: str = ""
     #: the wheel-encoder kinds its firmware can count
     encoder_kinds: tuple[str, ...] = ("none",)
+    #: its encoders count in hardware timers (no RAM counters, as the AVRs' interrupts keep)
+    counts_in_timers: bool = False
     #: where an online-learning export keeps its table (None: nowhere, it cannot learn online)
     nv: NvStore | None = None
 

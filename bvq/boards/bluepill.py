@@ -39,6 +39,7 @@ BOARD = BluePill(
     doc="register-level Makefile project, fixed pins (board.h), USART1 telemetry",
     # encoder mode on TIM4 (PB6/PB7) and TIM2 remapped (PA15/PB3) counts a quadrature pair only
     encoder_kinds=("quadrature", "none"),
+    counts_in_timers=True,
     # the last two 1 KB pages of the 64 KB flash (10,000 erase cycles a page)
     nv=NvStore("flash", "stm32/bvq_nv.c.j2", size=2048, stride=1024, addr=0x0800F800, rewrites=False),
 )

@@ -151,7 +151,7 @@ def computed(policy: pf.Policy, board: Board, online: bool = False, trim: bool =
         state += ((1, 1, 1, 1),)
     fp.items += [Item("bvq_now", "controller state", struct_size(tick, a), "RAM"),
                  Item("bvq_st", "controller state", struct_size(state, a), "RAM")]
-    if kind != "none":
+    if kind != "none" and not board.counts_in_timers:
         fp.items += [Item(f"bvq_enc_{s}", "controller state", 2, "RAM") for s in "lr"]
     if kind == "single":
         fp.items += [Item(f"bvq_dir_{s}", "controller state", 1, "RAM") for s in "lr"]
