@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from bvq.controllers.base import Controller
 from bvq.pipeline import sensor_floor as sf
-from bvq.pipeline.trim import ONE
+from bvq.pipeline.trim import ONE, learned_t
 
 
 class Calibrated(Controller):
@@ -19,9 +19,8 @@ class Calibrated(Controller):
         self.inner = inner
         self.name = f"{inner.name} + learned calibration"
         self.knows = inner.knows
-        self.t = int((online.get("trim") or {}).get("t", 0))
-        fl = online.get("floor")
-        self.floor = None if not fl else (sf.FloorParams(**fl["params"]), sf.Floor(list(fl["f"]), [0, 0]))
+        self.t = learned_t(online)
+        self.floor = sf.learned(online)
 
     def reset(self, world) -> None:
         self.inner.reset(world)

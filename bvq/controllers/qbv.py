@@ -23,18 +23,19 @@ from bvq.pipeline.quantize import quantize
 from bvq.pipeline.spec import Pipeline
 from bvq.pipeline import sensor_floor as sf
 from bvq.pipeline.tick import Hold, Memory, hold, memory_update
-from bvq.pipeline.trim import Trim
+from bvq.pipeline.trim import Trim, learned_t
 
 
 class QBV(Controller):
     knows = "two IR ranges + goal bearing"
 
     def __init__(self, pipeline: Pipeline, q: Sequence[Sequence[float]], quantized: bool = False,
-                 name: str = "Q-BV", trim: int = 0, floor: dict | None = None):
+                 name: str = "Q-BV", online: dict | None = None):
         self.pipeline = pipeline
-        self.trim = Trim(t=trim) if trim else None
-        #: the learned floors: (params, estimates), or None
-        self.floor = None if not floor else (sf.FloorParams(**floor["params"]), sf.Floor(list(floor["f"]), [0, 0]))
+        online = online or {}  #: a learned policy's training.online: its trim and floors, if any
+        t = learned_t(online)
+        self.trim = Trim(t=t) if t else None
+        self.floor = sf.learned(online)  #: (params, estimates), or None
         self._memory = Memory()
         self.quantized = quantized
         self.q = [list(r) for r in (quantize(q).q8 if quantized else q)]
@@ -47,9 +48,7 @@ class QBV(Controller):
 
     @classmethod
     def from_policy(cls, policy: Policy, quantized: bool = False, target: str = DEFAULT_BOARD) -> QBV:
-        online = policy.training.get("online", {})
-        return cls(policy.pipeline(target_of(target)), policy.q, quantized, trim=int((online.get("trim") or {}).get("t", 0)),
-                   floor=online.get("floor"))
+        return cls(policy.pipeline(target_of(target)), policy.q, quantized, online=policy.training.get("online"))
 
     def reset(self, world) -> None:
         self._held = Hold()
@@ -75,4 +74,5 @@ class QBV(Controller):
         lut = 2 * len(p.lut)
         duties = 2 * 2 * p.n_actions
         edges = sum(2 * len(f.edges) for f in p.encoder.features)
-        return table + lut + duties + edges + (4 if p.reflex_gain_q8 else 0) + (2 if self.trim else 0) + (4 if self.floor else 0)
+        learned = (2 if self.trim else 0) + (4 if self.floor else 0)
+        return table + lut + duties + edges + (4 if p.reflex_gain_q8 else 0) + learned

@@ -15,8 +15,8 @@ a board that learns its Sharp floor (:mod:`bvq.pipeline.sensor_floor`) reads eve
 through it, and its memory stage with them.
 
 Learning episodes run on training layouts (never an evaluation layout), drawn with the run's
-seed; the table, the generator and the trim carry over from one episode to the next, as on the
-board.
+seed; the table, the generator, the trim and the floors carry over from one episode to the next,
+as on the board.
 """
 
 from __future__ import annotations

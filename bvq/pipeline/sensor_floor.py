@@ -91,3 +91,9 @@ class Floor:
         """The code the later stages read for this raw one."""
         v = adc - ((self.f[side] - p.nominal) << p.unit_shift)
         return 0 if v < 0 else p.adc_max if v > p.adc_max else v
+
+
+def learned(online: dict) -> tuple[FloorParams, Floor] | None:
+    """The floors a learned policy file records (``training.online.floor``), or None."""
+    rec = online.get("floor")
+    return None if not rec else (FloorParams(**rec["params"]), Floor(list(rec["f"]), [0, 0]))

@@ -122,6 +122,11 @@ class Trim:
         self.start(count_l, count_r)
 
 
+def learned_t(online: dict) -> int:
+    """The trim a learned policy file records (``training.online.trim.t``), 0 if none."""
+    return int((online.get("trim") or {}).get("t", 0))
+
+
 def _leak(s: int, v: int, leak: int) -> int:
     return (s + v - (s >> leak)) & 0xFFFF
 
