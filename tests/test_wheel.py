@@ -15,7 +15,6 @@ import venv
 from pathlib import Path
 
 import pytest
-
 from toolchain import in_ci, require, require_file
 
 ROOT = Path(__file__).resolve().parent.parent

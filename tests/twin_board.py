@@ -1,6 +1,6 @@
 """A stand-in board for tests about the host side of HIL (the GIF of a HIL run, the host's own
 checks): it speaks the HIL protocol over an in-memory link and runs the Python twin of the
-board's tick (:mod:`bvq.pipeline.tick`). Not a proof of the firmware: tests/test_hil_simavr.py
+board's tick (:mod:`bvq.pipeline.tick`). Not a proof of the firmware: tests/hil/test_simavr.py
 and test_hil_qemu.py run the real firmware in simavr and QEMU for that."""
 
 from __future__ import annotations

@@ -5,7 +5,7 @@ Rerun after the default policy changes::
     python -m bvq.codegen.generated            # uses bvq/data/default_policy.json
     python -m bvq.codegen.generated POLICY.json
 
-``tests/test_codegen_generated.py`` regenerates in memory and compares byte for byte.
+``tests/codegen/test_generated.py`` regenerates in memory and compares byte for byte.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Tabular learners: how a Q-table is made, read greedily and updated, each defined once.
 
 The trainer (:func:`bvq.learn.qlearn.train`) makes every choice and every update through a
-:class:`Learner`, and ``tests/test_learners.py`` drives every learner in :data:`LEARNERS` on a
+:class:`Learner`, and ``tests/learn/test_learners.py`` drives every learner in :data:`LEARNERS` on a
 small MDP with a known Q* (and mutants of the update, which must fail there). A new learner
 (the fixed-point one planned for the firmware) is covered by registering it here.
 """

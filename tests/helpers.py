@@ -1,0 +1,76 @@
+"""Helpers shared by test files in several folders of the tree (a test file imports no other)."""
+
+from __future__ import annotations
+
+import random
+from concurrent.futures import Future
+
+from bvq.pipeline import policy as pf
+
+
+def one_line_error(result) -> str:
+    """The single ``bvq: error:`` line of a refused CLI run (exit 2, no traceback)."""
+    assert result.exit_code == 2, (result.exit_code, result.output, result.stderr)
+    lines = [ln for ln in result.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1, result.stderr
+    assert lines[0].startswith("bvq: error: ")
+    assert "Traceback" not in result.output + result.stderr
+    return lines[0]
+
+
+def policy_at_tick(tmp_path, dt_s: float):
+    """The shipped table, relabelled as trained at another control tick."""
+    from bvq.pipeline.defaults import DEFAULT_POLICY
+
+    p = pf.load(DEFAULT_POLICY)
+    p.config = dict(p.config, sim=dict(p.config["sim"], dt_s=dt_s))
+    path = tmp_path / "tick.json"
+    pf.save(p, path)
+    return path
+
+
+#: the smallest paper plan that still runs every section
+TINY = """
+trials = 2
+controllers = ["classical_bv", "qbv_float", "qbv_int8", "wall_follow", "astar", "potential_fields", "dwa"]
+[training]
+episodes = 12
+[noise_sweep]
+levels_pct = [0.0, 10.0]
+controllers = ["classical_bv", "qbv_int8"]
+[generalization]
+unseen_layouts = 2
+trials_per_layout = 2
+seen_trials = 2
+[figures]
+dynamic_trials = [0]
+corridor_trials = [1]
+"""
+
+
+class InlineExecutor:
+    """A concurrent.futures-style executor that runs each job at submit time (and counts them)."""
+
+    def __init__(self):
+        self.submitted = 0
+
+    def submit(self, fn, *args):
+        self.submitted += 1
+        f = Future()
+        try:
+            f.set_result(fn(*args))
+        except BaseException as e:  # pragma: no cover
+            f.set_exception(e)
+        return f
+
+
+def frame_values(seq: int, rng: random.Random) -> dict[str, int]:
+    """One plausible TELEMETRY frame's fields, drawn from ``rng``."""
+    adc_l, adc_r = rng.randint(60, 700), rng.randint(60, 700)
+    return {
+        "seq": seq & 0xFFFF, "time_ms": 20 * seq, "adc_l": adc_l, "adc_r": adc_r, "enc_l": (5 * seq) & 0xFFFF,
+        "enc_r": (5 * seq + 3) & 0xFFFF, "bearing": rng.randrange(65536), "x_mm": min(32767, seq), "y_mm": -7,
+        "heading": (seq * 40) & 0xFFFF, "mm_l": 80000 // adc_l, "mm_r": 80000 // adc_r, "state": rng.randrange(40),
+        "action": rng.choice([0, 0, 0, 1, 2, 3]), "mem_l": rng.choice([0, 50, 49]), "mem_r": 0, "pwm_l": 204,
+        "pwm_r": 204, "decide_cycles": rng.randint(300, 400), "rx_errors": 0, "flags": rng.choice([0, 0, 0, 1]),
+    }
