@@ -116,3 +116,100 @@ def test_the_rules_catch_a_back_edge(tmp_path):
     assert "cli" not in rules["experiments"] and "experiments" not in rules["learn"]
     assert "codegen" not in rules["telemetry"] and "telemetry" in rules["codegen"]
     assert rules["errors"] == set() and "errors" in rules["pipeline"]
+
+
+def module_name(path: Path) -> str:
+    """``bvq/experiments/adapt.py`` -> ``bvq.experiments.adapt`` (a package is its ``__init__``)."""
+    parts = path.relative_to(PKG.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def module_imports(path: Path, known: set[str]) -> set[str]:
+    """The bvq modules the file imports, at any depth: ``from bvq.a import b`` is ``bvq.a.b`` when
+    that is a module, else ``bvq.a``."""
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Import):
+            out |= {a.name for a in node.names if a.name in known}
+        elif isinstance(node, ast.ImportFrom):
+            subs = {f"{node.module}.{a.name}" for a in node.names} & known
+            out |= subs or ({node.module} & known)
+    return out
+
+
+def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """One cycle per strongly connected component of more than one module (or a self-import)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    out = []
+
+    def visit(v: str) -> None:  # Tarjan's algorithm
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        for w in sorted(graph.get(v, ())):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while not comp or comp[-1] != v:
+                comp.append(stack.pop())
+            if len(comp) > 1 or v in graph.get(v, ()):
+                out.append(sorted(comp))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return out
+
+
+SUBPACKAGES = sorted(p.name for p in PKG.iterdir() if (p / "__init__.py").exists())
+
+
+@pytest.mark.parametrize("sub", SUBPACKAGES)
+def test_no_import_circle_inside_a_subpackage(sub):
+    """Imports hidden inside functions count: a circle is a circle wherever its imports sit."""
+    files = {module_name(p): p for p in (PKG / sub).rglob("*.py")}
+    graph = {m: module_imports(p, set(files)) - {m} for m, p in files.items()}
+    found = cycles(graph)
+    assert not found, f"bvq/{sub}: import circles: " + "; ".join(" <-> ".join(c) for c in found)
+
+
+def test_a_circle_is_found(tmp_path):
+    pkg = tmp_path / "bvq" / "p"
+    pkg.mkdir(parents=True)
+    (pkg / "a.py").write_text("from bvq.p.b import x\n")
+    (pkg / "b.py").write_text("def f():\n    from bvq.p import c\n")
+    (pkg / "c.py").write_text("import bvq.p.a\n")
+    (pkg / "d.py").write_text("from bvq.p import a\n")
+    known = {"bvq.p.a", "bvq.p.b", "bvq.p.c", "bvq.p.d"}
+    graph = {f"bvq.p.{n}": module_imports(pkg / f"{n}.py", known) for n in "abcd"}
+    assert graph["bvq.p.b"] == {"bvq.p.c"} and graph["bvq.p.d"] == {"bvq.p.a"}
+    assert cycles(graph) == [["bvq.p.a", "bvq.p.b", "bvq.p.c"]]
+    assert cycles({**graph, "bvq.p.c": set()}) == []
+
+
+MAX_LINES = 60
+
+
+def long_functions(path: Path) -> list[str]:
+    """``name (n lines)`` for every function or method in the file longer than MAX_LINES."""
+    return [f"{node.name} ({node.end_lineno - node.lineno + 1} lines)"
+            for node in ast.walk(ast.parse(path.read_text(), str(path)))
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef))
+            and node.end_lineno - node.lineno + 1 > MAX_LINES]
+
+
+@pytest.mark.parametrize("path", MODULES, ids=lambda p: str(p.relative_to(PKG)))
+def test_no_function_over_60_lines(path):
+    long = long_functions(path)
+    assert not long, f"{path.relative_to(PKG.parent)}: over {MAX_LINES} lines: {', '.join(long)}"
+
+
+def test_a_long_function_is_found(tmp_path):
+    f = tmp_path / "m.py"
+    f.write_text("def short():\n    pass\n\n\nclass C:\n    def long(self):\n" + "        x = 1\n" * 60)
+    assert long_functions(f) == ["long (61 lines)"]
