@@ -18,16 +18,21 @@ target is judged on; the plan names it before the run (the others are shown besi
 from __future__ import annotations
 
 import hashlib
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 
 from bvq.errors import BvqError
 from bvq.experiments import trials as tr
+from bvq.experiments.quick import load_study
 from bvq.experiments.registry import CALIBRATED_BV
-from bvq.experiments.runner import Cache, policy_id, run_all
+from bvq.experiments.runner import policy_id
 from bvq.learn import layouts
-from bvq.settings import setting
+from bvq.pipeline.defaults import resolve_policy
+from bvq.pipeline.policy import loads
+from bvq.robot import robot_for
+from bvq.settings import setting, to_dict
+from bvq.sim.realities import perturbed
 
 WHERE = "online study"
 NOMINAL = "nominal"
@@ -77,8 +82,6 @@ def arm(learner: str, k: int) -> str:
 
 def load(data: dict, quick: bool) -> Study:
     """The study from a plan file's tables (``study = "online"`` already taken out)."""
-    from bvq.experiments.config import load_study
-
     return load_study(Study(), data, quick, WHERE, QUICK, _validate)
 
 
@@ -92,8 +95,6 @@ def _validate(s: Study) -> Study:
 
 
 def _policy_text(s: Study) -> str:
-    from bvq.pipeline.defaults import resolve_policy
-
     path = resolve_policy(s.policy or None)
     try:
         return Path(path).read_text()
@@ -103,8 +104,6 @@ def _policy_text(s: Study) -> str:
 
 def robots(s: Study) -> list[tuple[str, dict]]:
     """``(name, simulator overrides)``: the nominal robot first, then the perturbed ones."""
-    from bvq.sim.realities import perturbed
-
     return [(NOMINAL, {}), *perturbed(s.robots, s.robot_seed, s.harsh)]
 
 
@@ -115,8 +114,6 @@ def check(s: Study) -> None:
 
 def slug(name: str) -> str:
     """A robot's name as a file name."""
-    import re
-
     return re.sub(r"[^A-Za-z0-9.+-]+", "_", name).strip("_")
 
 
@@ -128,10 +125,6 @@ class Jobs:
 
 
 def jobs(s: Study) -> Jobs:
-    from bvq.pipeline.policy import loads
-    from bvq.robot import robot_for
-    from bvq.settings import to_dict
-
     text = _policy_text(s)
     policy = loads(text, where=s.policy or "the shipped policy")
     rdict = to_dict(robot_for(policy, None, f"{WHERE}: policy"))
@@ -161,15 +154,3 @@ def _calibrates(learner: str) -> bool:
 def _learn_kw(s: Study, learner: str) -> dict:
     return {"alpha": s.learn.alpha, "gamma": s.learn.gamma, "epsilon": s.learn.epsilon, "zeros": s.learn.zeros,
             **LEARNERS[learner]}
-
-
-def run_study(s: Study, out, executor, on_progress: Callable[[int, int], None] | None, command: str) -> dict:
-    from bvq.experiments import adapt_report
-
-    out = Path(out)
-    j = jobs(s)
-    out.mkdir(parents=True, exist_ok=True)
-    results, trained, st = run_all(j.trainings, [x for v in j.arms.values() for x in v], Cache(out / "cache"),
-                                   executor, on_progress, j.texts)
-    adapt_report.write(s, j, results, trained, out, command)
-    return {"ran": st.ran, "cached": st.cached, "jobs": sum(map(len, j.arms.values())) + len(j.trainings)}

@@ -7,7 +7,8 @@ from pathlib import Path
 from bvq import atomic
 from bvq.experiments import trials as tr
 from bvq.experiments.adapt import BV, BV_CAL, FROZEN, NOMINAL, Jobs, Study, arm, robots, slug
-from bvq.experiments.report import _csv
+from bvq.experiments.figures import new_figure, png_bytes
+from bvq.experiments.report import csv_text
 from bvq.stats import format_p, mean_ci95, welch, wilson_ci95
 
 SUMMARY_HEADER = ["robot", "arm", "episodes_learned", "n", "success", "success_lo", "success_hi", "contacts",
@@ -77,9 +78,7 @@ def targets(s: Study, rows: list[list]) -> list[list]:
 def figure(s: Study, rows: list[list], command: str) -> bytes:
     """Success and contacts against episodes learned (0 = the frozen table), one line per robot
     (labelled by the name's head: a drawn robot's errors are in the report)."""
-    from bvq.experiments.figures import _fig, _png
-
-    plt, fig, (ax_s, ax_c) = _fig(2, w=5.6, h=4.6)
+    plt, fig, (ax_s, ax_c) = new_figure(2, w=5.6, h=4.6)
     for ax in (ax_s, ax_c):  # up to 20 robots, each its own colour
         ax.set_prop_cycle(color=plt.cm.tab20.colors)
     for name, _ in robots(s):
@@ -97,7 +96,7 @@ def figure(s: Study, rows: list[list], command: str) -> bytes:
     ax_c.set_title("contacts")
     fig.legend(*ax_s.get_legend_handles_labels(), loc="lower center", ncol=5, fontsize=7, frameon=False)
     fig.suptitle(command, fontsize=7)
-    return _png(plt, fig, rect=(0, 0.13, 1, 0.95))
+    return png_bytes(plt, fig, rect=(0, 0.13, 1, 0.95))
 
 
 def markdown(s: Study, rows: list[list], tgt: list[list], command: str) -> str:
@@ -133,9 +132,9 @@ def write(s: Study, j: Jobs, results: dict, trained: dict, out: Path, command: s
                   for (name, arm), specs in j.arms.items() for i, x in enumerate(specs)
                   for m in [results[tr.key_of(x)]["metrics"]]]
     files: dict[Path, str | bytes] = {
-        out / "summary.csv": _csv(rows, SUMMARY_HEADER),
-        out / "target.csv": _csv(tgt, TARGET_HEADER),
-        out / "trials.csv": _csv(trial_rows, ["robot", "arm", "trial", "layout_seed", "success", "collisions",
+        out / "summary.csv": csv_text(rows, SUMMARY_HEADER),
+        out / "target.csv": csv_text(tgt, TARGET_HEADER),
+        out / "trials.csv": csv_text(trial_rows, ["robot", "arm", "trial", "layout_seed", "success", "collisions",
                                               "time_s"]),
         out / "fig_online.png": figure(s, rows, command),
         out / "report.md": markdown(s, rows, tgt, command),

@@ -14,6 +14,7 @@ from pathlib import Path
 from bvq import tomlfile
 from bvq.errors import BvqError
 from bvq.settings import apply
+from bvq.experiments import adapt, geometry
 from bvq.experiments.registry import LABELS
 from bvq.learn.variants import DEFAULT_VARIANT
 
@@ -130,12 +131,8 @@ def load_plan(path: str | Path | None, quick: bool = False):
         data = tomlfile.read(path, WHERE)
     study = data.pop("study", "paper")
     if study == "geometry":
-        from bvq.experiments import geometry
-
         return geometry.load(data, quick)
     if study == "online":
-        from bvq.experiments import adapt
-
         return adapt.load(data, quick)
     if study != "paper":
         _fail(f"study must be 'paper', 'geometry' or 'online', got {study!r}")
@@ -145,20 +142,6 @@ def load_plan(path: str | Path | None, quick: bool = False):
     plan = apply(Plan(), data, WHERE)
     quick_plan = validate(apply(plan, quick_data or QUICK, WHERE, "quick."))
     return quick_plan if quick else validate(plan)
-
-
-def load_study(default, data: dict, quick: bool, where: str, quick_default: dict, validate):
-    """A study's plan (``default`` with the file's tables, ranges checked, then ``validate``) or,
-    with ``quick``, that plan with its ``[quick]`` table (or ``quick_default``); the ``[quick]``
-    table is checked even when not used, so a typo shows at once."""
-    from bvq.settings import check_ranges
-
-    quick_data = data.pop("quick", {})
-    if not isinstance(quick_data, dict):
-        raise BvqError(f"{where}: quick must be a [table]")
-    plan = validate(check_ranges(apply(default, data, where), where))
-    quick_plan = validate(check_ranges(apply(plan, quick_data or quick_default, where, "quick."), where))
-    return quick_plan if quick else plan
 
 
 #: the smoke run's overrides when the file has no [quick] table

@@ -12,6 +12,7 @@ from typing import Callable
 from bvq import atomic
 from bvq.experiments import figures, report
 from bvq.experiments import plan as planmod
+from bvq.experiments import studies
 from bvq.experiments import trials as tr
 from bvq.experiments.config import Plan
 from bvq.experiments.registry import make_controller
@@ -34,12 +35,9 @@ def run_experiment(plan: Plan, out: str | Path, executor=None, workers: int | No
     out = Path(out)
     t0 = time.perf_counter()
     if not isinstance(plan, Plan):  # a geometry or online study
-        from bvq.experiments import adapt, geometry
-
-        study = geometry if isinstance(plan, geometry.Study) else adapt
-        study.check(plan)  # a robot that cannot be built fails before the folder exists
+        studies.check(plan)  # a robot that cannot be built fails before the folder exists
         with _executor(executor, workers, scheduler, scheduler_timeout) as ex:
-            info = study.run_study(plan, out, ex, on_progress, command)
+            info = studies.run_study(plan, out, ex, on_progress, command)
         return {**info, "elapsed_s": time.perf_counter() - t0}
     jobs = planmod.build(plan)  # a bad plan, policy or log fails here, before the folder exists
     with _executor(executor, workers, scheduler, scheduler_timeout) as ex:  # and a bad cluster here
@@ -91,29 +89,29 @@ def write_outputs(plan, jobs, results, policy_text, log_text, out: Path, elapsed
         norm_t.append(cols(j.tag) + [res["timing"]["decide_us"]])
     tag_cols = ["group", "condition", "controller", "layout", "trial"]
     files: dict[str, bytes | str] = {}
-    files["trials.csv"] = report._csv(norm, tag_cols + ["seed", "layout_seed", "success", "collisions", "path_length_m",
+    files["trials.csv"] = report.csv_text(norm, tag_cols + ["seed", "layout_seed", "success", "collisions", "path_length_m",
                                                         "time_s", "steps", "curvature_var", "contacts",
                                                         "low_speed_contacts", "memory_bytes"])
-    files["timing.csv"] = report._csv(norm_t, tag_cols + ["decide_us"])
+    files["timing.csv"] = report.csv_text(norm_t, tag_cols + ["decide_us"])
     groups = report.group(main, results, key)
-    files["summary.csv"] = report._csv(report.summary_rows(groups, "main"),
+    files["summary.csv"] = report.csv_text(report.summary_rows(groups, "main"),
                                        ["scenario", "controller", "n", *report.SUMMARY_HEADER])
     energy = report.energy_rows(groups)
-    files["energy.csv"] = report._csv(energy, report.ENERGY_HEADER)
+    files["energy.csv"] = report.csv_text(energy, report.ENERGY_HEADER)
     claims = report.claim_rows(groups)
-    files["claims.csv"] = report._csv(claims, report.CLAIM_HEADER)
+    files["claims.csv"] = report.csv_text(claims, report.CLAIM_HEADER)
     fails = report.failure_rows(groups)
-    files["failures.csv"] = report._csv(fails, report.FAILURE_HEADER)
+    files["failures.csv"] = report.csv_text(fails, report.FAILURE_HEADER)
     t1 = report.table1_rows(log_text) if log_text else []
-    files["table1.csv"] = report._csv(t1, report.TABLE1_HEADER)
+    files["table1.csv"] = report.csv_text(t1, report.TABLE1_HEADER)
     t2_scen = "static" if "static" in plan.scenarios else plan.scenarios[0]
     t2, t2t = report.table2_rows(groups, t2_scen, plan.controllers)
-    files["table2.csv"] = report._csv(t2, report.TABLE2_HEADER)
-    files["table2_timing.csv"] = report._csv(t2t, report.TABLE2_TIMING_HEADER)
+    files["table2.csv"] = report.csv_text(t2, report.TABLE2_HEADER)
+    files["table2_timing.csv"] = report.csv_text(t2t, report.TABLE2_TIMING_HEADER)
     sweep = report.sweep_table(groups)
-    files["noise_sweep.csv"] = report._csv(sweep, report.SWEEP_HEADER)
+    files["noise_sweep.csv"] = report.csv_text(sweep, report.SWEEP_HEADER)
     gen = report.gen_table(jobs.jobs, results, key)
-    files["generalization.csv"] = report._csv(gen, report.GEN_HEADER)
+    files["generalization.csv"] = report.csv_text(gen, report.GEN_HEADER)
     files["policy.json"] = policy_text
     if log_text:
         files["training_log.csv"] = log_text

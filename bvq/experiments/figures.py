@@ -14,7 +14,7 @@ COLORS = {"qbv_int8": "tab:blue", "qbv_float": "tab:cyan", "classical_bv": "tab:
           "astar": "tab:purple", "potential_fields": "tab:orange", "wall_follow": "tab:brown"}
 
 
-def _fig(ncols: int, w: float = 4.2, h: float = 4.2, **kw):
+def new_figure(ncols: int, w: float = 4.2, h: float = 4.2, **kw):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -24,7 +24,7 @@ def _fig(ncols: int, w: float = 4.2, h: float = 4.2, **kw):
     return plt, fig, list(axs[0])
 
 
-def _png(plt, fig, dpi: int = 90, rect=None) -> bytes:
+def png_bytes(plt, fig, dpi: int = 90, rect=None) -> bytes:
     buf = io.BytesIO()
     fig.tight_layout(rect=rect)
     fig.savefig(buf, format="png", dpi=dpi, metadata={"Software": None})
@@ -32,7 +32,7 @@ def _png(plt, fig, dpi: int = 90, rect=None) -> bytes:
     return buf.getvalue()
 
 
-def _world(ax, traj: dict) -> None:
+def draw_world(ax, traj: dict) -> None:
     import matplotlib.patches as mp
 
     w, h = traj["size"]
@@ -64,10 +64,10 @@ def training_png(rows: Sequence[Sequence], title: str) -> bytes:
 
 def dynamic_png(panels: list[tuple[int, dict[str, dict]]], command: str) -> bytes:
     """Fig. 2: per trial, each controller's path and the movers' paths (from the first run)."""
-    plt, fig, axs = _fig(len(panels))
+    plt, fig, axs = new_figure(len(panels))
     for ax, (trial, by_ctrl) in zip(axs, panels):
         first = next(iter(by_ctrl.values()))
-        _world(ax, first)
+        draw_world(ax, first)
         movers = first["movers"]
         for k in range(len(movers[0]) if movers else 0):
             xs = [m[k][0] for m in movers]
@@ -78,12 +78,12 @@ def dynamic_png(panels: list[tuple[int, dict[str, dict]]], command: str) -> byte
         ax.set_title(f"dynamic, trial {trial} (movers dotted, shown for the first controller's run)", fontsize=8)
         ax.legend(fontsize=7, loc="lower right")
     fig.suptitle(f"Fig. 2 trajectories among 3 moving obstacles; {command}", fontsize=8)
-    return _png(plt, fig)
+    return png_bytes(plt, fig)
 
 
 def noise_png(rows: list[list], command: str) -> bytes:
     """Fig. 3: success rate (Wilson 95% CI) against the noise sigma, one line per controller."""
-    plt, fig, axs = _fig(1, 6.0, 4.2)
+    plt, fig, axs = new_figure(1, 6.0, 4.2)
     ax = axs[0]
     by: dict[str, list] = {}
     for r in rows:
@@ -100,19 +100,19 @@ def noise_png(rows: list[list], command: str) -> bytes:
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title(f"Fig. 3 success vs noise; {command}", fontsize=8)
-    return _png(plt, fig)
+    return png_bytes(plt, fig)
 
 
 def corridor_png(panels: list[tuple[int, dict[str, dict]]], command: str) -> bytes:
     """Fig. 4: corridor paths of the chosen controllers, with each run's curvature variance."""
-    plt, fig, axs = _fig(len(panels))
+    plt, fig, axs = new_figure(len(panels))
     for ax, (trial, by_ctrl) in zip(axs, panels):
-        _world(ax, next(iter(by_ctrl.values())))
+        draw_world(ax, next(iter(by_ctrl.values())))
         _paths(ax, by_ctrl, lambda tj: f": κ var {tj['curvature_var']:.2f}, {'goal' if tj['success'] else 'fail'}")
         ax.set_title(f"corridor, trial {trial}", fontsize=8)
         ax.legend(fontsize=7, loc="lower right")
     fig.suptitle(f"Fig. 4 warehouse corridor; {command}", fontsize=8)
-    return _png(plt, fig)
+    return png_bytes(plt, fig)
 
 
 def energy_png(cells: list[dict], scenarios: Sequence[str], labels: Sequence[str], caption: str) -> bytes:
@@ -123,7 +123,7 @@ def energy_png(cells: list[dict], scenarios: Sequence[str], labels: Sequence[str
 
     lines = textwrap.wrap(caption, 200)
     ncol = 3
-    plt, fig, (ax, bx) = _fig(2, 5.5, 4.4 + 0.16 * math.ceil(len(labels) / ncol) + 0.1 * len(lines),
+    plt, fig, (ax, bx) = new_figure(2, 5.5, 4.4 + 0.16 * math.ceil(len(labels) / ncol) + 0.1 * len(lines),
                               width_ratios=[3, 2])
     w = 0.8 / len(labels)
     by = {(r["controller"], r["scenario"]): r for r in cells}
@@ -163,4 +163,4 @@ def energy_png(cells: list[dict], scenarios: Sequence[str], labels: Sequence[str
     leg = fig.legend(*ax.get_legend_handles_labels(), fontsize=7, ncol=ncol, loc="lower center",
                      bbox_to_anchor=(0.5, 0.01 + cap_h), frameon=False)
     leg_h = leg.get_window_extent(fig.canvas.get_renderer()).height / fig.bbox.height
-    return _png(plt, fig, dpi=120, rect=(0, 0.01 + cap_h + leg_h, 1, 1))
+    return png_bytes(plt, fig, dpi=120, rect=(0, 0.01 + cap_h + leg_h, 1, 1))

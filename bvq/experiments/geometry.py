@@ -20,12 +20,15 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass, field
-from typing import Callable
 
 from bvq.errors import BvqError
 from bvq.experiments import trials as tr
-from bvq.experiments.runner import Cache, policy_id, run_all
+from bvq.experiments.quick import load_study
+from bvq.experiments.runner import policy_id
 from bvq.learn import layouts
+from bvq.learn.variants import get_variant
+from bvq.robot import load as load_robot
+from bvq.robot.profile import validate
 from bvq.settings import apply, check_ranges, setting, to_dict
 
 
@@ -77,14 +80,10 @@ QUICK = {"angles_deg": [15.0, 45.0], "seeds": [0, 1], "episodes": 40, "validatio
 
 def load(data: dict, quick: bool) -> Study:
     """The study from a plan file's tables (``study = "geometry"`` already taken out)."""
-    from bvq.experiments.config import load_study
-
     return load_study(Study(), data, quick, WHERE, QUICK, _validate)
 
 
 def _validate(s: Study) -> Study:
-    from bvq.learn.variants import get_variant
-
     for key in ("angles_deg", "beams", "variants", "seeds"):
         vals = getattr(s, key)
         if not vals:
@@ -115,9 +114,6 @@ class Geometry:
 
 def geometries(s: Study) -> list[Geometry]:
     """Every (beam, angle) as a checked robot profile; one that cannot be built names itself."""
-    from bvq.robot import load as load_robot
-    from bvq.robot.profile import validate
-
     try:
         base = load_robot(s.robot or None)
     except BvqError as e:
@@ -240,32 +236,3 @@ def recommend(s: Study, geos: list[Geometry], ch: Chosen) -> tuple[str, str]:
     bv = [(ch.gains[g.gid].success < 0.95, ch.gains[g.gid].contacts if ch.gains[g.gid].success >= 0.95
            else -ch.gains[g.gid].success, i) for i, g in enumerate(geos)]
     return geos[min(bv)[2]].gid, s.variants[0]
-
-
-def run_study(s: Study, out, executor, on_progress: Callable[[int, int], None] | None, command: str) -> dict:
-    """Both stages on ``executor`` through the experiment cache in ``out/cache``; then the outputs."""
-    from pathlib import Path
-
-    from bvq.experiments import geometry_report
-
-    out = Path(out)
-    geos = geometries(s)
-    st = stage1(s, geos)
-    out.mkdir(parents=True, exist_ok=True)
-    cache = Cache(out / "cache")
-    n1 = sum(map(len, st.gain_specs.values())) + sum(map(len, st.table_specs.values())) + len(st.trainings)
-    per = (2 + len(s.variants))
-    total = n1 + per * (s.trials + (len(geos) - 1) * (min(s.trials, s.screen_trials) or s.trials))
-
-    def progress(base: int):
-        return None if on_progress is None else (lambda done, _: on_progress(base + done, total))
-
-    r1, trained, c1 = run_all(st.trainings, [x for v in (*st.gain_specs.values(), *st.table_specs.values())
-                                             for x in v], cache, executor, progress(0))
-    ch = pick(s, geos, st, r1)
-    rec = recommend(s, geos, ch)
-    test = stage2(s, geos, st, ch, rec[0])
-    texts = {pid: res["policy"] for pid, res in trained.items()}
-    r2, _, c2 = run_all({}, [x for v in test.values() for x in v], cache, executor, progress(n1), texts)
-    geometry_report.write(s, geos, st, ch, test, r2, texts, rec, out, command)
-    return {"ran": c1.ran + c2.ran, "cached": c1.cached + c2.cached, "jobs": total}

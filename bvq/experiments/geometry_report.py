@@ -7,7 +7,8 @@ from pathlib import Path
 from bvq import atomic
 from bvq.experiments import trials as tr
 from bvq.experiments.geometry import BV_SHIPPED, BV_TUNED, Chosen, Geometry, Stage1, Study
-from bvq.experiments.report import _csv
+from bvq.experiments.figures import new_figure, png_bytes
+from bvq.experiments.report import csv_text
 from bvq.stats import format_p, mean_ci95, welch, wilson_ci95
 
 SUMMARY_HEADER = ["geometry", "beam", "angle_deg", "arm", "n", "success", "success_lo", "success_hi",
@@ -68,9 +69,7 @@ def trial_rows(s: Study, geos: list[Geometry], test: dict, results: dict) -> lis
 def figure(s: Study, rows: list[list], command: str) -> bytes:
     """Contacts per episode and success against the mount angle: one line per arm, ray solid and
     cone dashed, 95 % intervals as bars."""
-    from bvq.experiments.figures import _fig, _png
-
-    plt, fig, (ax_c, ax_s) = _fig(2, w=5.2, h=4.0)
+    plt, fig, (ax_c, ax_s) = new_figure(2, w=5.2, h=4.0)
     colors = {BV_TUNED: "tab:red", BV_SHIPPED: "tab:gray"}
     palette = iter(["tab:blue", "tab:green", "tab:purple", "tab:orange", "tab:cyan"])
     for arm in arms(s):
@@ -95,7 +94,7 @@ def figure(s: Study, rows: list[list], command: str) -> bytes:
         ax.set_xticks(list(s.angles_deg))
         ax.grid(alpha=0.3)
     fig.suptitle(command, fontsize=7)
-    return _png(plt, fig, rect=(0, 0, 1, 0.95))
+    return png_bytes(plt, fig, rect=(0, 0, 1, 0.95))
 
 
 def target(rows: list[list], gid: str, variant: str, tol: float) -> tuple[bool, str]:
@@ -138,10 +137,10 @@ def write(s: Study, geos: list[Geometry], st: Stage1, ch: Chosen, test: dict, re
     gains, tables = validation_rows(s, geos, ch)
     met, line = target(rows, rec[0], rec[1], s.tolerance_pct)
     files: dict[Path, str | bytes] = {
-        out / "summary.csv": _csv(rows, SUMMARY_HEADER),
-        out / "gains.csv": _csv(gains, ["geometry", *s.gains.points()[0], "val_success", "val_contacts", "chosen"]),
-        out / "tables.csv": _csv(tables, ["geometry", "variant", "seed", "val_success", "val_contacts", "chosen"]),
-        out / "trials.csv": _csv(trial_rows(s, geos, test, results),
+        out / "summary.csv": csv_text(rows, SUMMARY_HEADER),
+        out / "gains.csv": csv_text(gains, ["geometry", *s.gains.points()[0], "val_success", "val_contacts", "chosen"]),
+        out / "tables.csv": csv_text(tables, ["geometry", "variant", "seed", "val_success", "val_contacts", "chosen"]),
+        out / "trials.csv": csv_text(trial_rows(s, geos, test, results),
                                  ["geometry", "arm", "trial", "layout_seed", "success", "collisions", "time_s"]),
         out / "fig_geometry.png": figure(s, rows, command),
         out / "report.md": markdown(s, rows, rec, line, met, command),

@@ -60,7 +60,7 @@ METRIC_LABEL = {"collisions": "collisions/episode", "success": "success (0/1)", 
                 "curvature_var": "curvature variance (rad/m)^2", "time_s": "completion time (s)"}
 
 
-def _csv(rows: Sequence[Sequence], header: Sequence[str]) -> str:
+def csv_text(rows: Sequence[Sequence], header: Sequence[str]) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(header)

@@ -13,7 +13,7 @@ from typing import Iterator
 
 import numpy as np
 
-from bvq.experiments.figures import _world
+from bvq.experiments.figures import draw_world
 from bvq.sim.world import BAM_PER_RAD
 from bvq.telemetry.fields import FLAG_CONTACT, FLAG_NAMES
 from bvq.viz.scene import Frame, Recording, Scene
@@ -50,7 +50,7 @@ def _figure(scene: Scene):
     bars.axvline(0.0, color="0.5", lw=0.6)
     bars.set_title("wheel duty", fontsize=7, pad=2)
     if scene.size is not None:
-        _world(ax, {"size": scene.size, "rects": scene.rects, "goal": scene.goal, "goal_radius": scene.goal_radius_m})
+        draw_world(ax, {"size": scene.size, "rects": scene.rects, "goal": scene.goal, "goal_radius": scene.goal_radius_m})
     else:
         ax.set_aspect("equal")
     ax.set_xticks([])

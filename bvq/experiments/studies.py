@@ -1,0 +1,56 @@
+"""Runs a geometry or an online study: its jobs through the experiment's cached runner, then its
+report. Kept apart from the study modules so that their reports can import them."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Callable
+
+from bvq.experiments import adapt, adapt_report, geometry, geometry_report
+from bvq.experiments.runner import Cache, run_all
+
+Progress = Callable[[int, int], None] | None
+
+
+def check(plan) -> None:
+    """What can fail before a run creates its folder (a robot that cannot be built)."""
+    (geometry if isinstance(plan, geometry.Study) else adapt).check(plan)
+
+
+def run_study(plan, out, executor, on_progress: Progress, command: str) -> dict:
+    """The study ``plan`` is on ``executor``, its outputs into ``out``; returns the run counts."""
+    run = run_geometry if isinstance(plan, geometry.Study) else run_online
+    return run(plan, Path(out), executor, on_progress, command)
+
+
+def run_online(s: adapt.Study, out: Path, executor, on_progress: Progress, command: str) -> dict:
+    j = adapt.jobs(s)
+    out.mkdir(parents=True, exist_ok=True)
+    results, trained, st = run_all(j.trainings, [x for v in j.arms.values() for x in v], Cache(out / "cache"),
+                                   executor, on_progress, j.texts)
+    adapt_report.write(s, j, results, trained, out, command)
+    return {"ran": st.ran, "cached": st.cached, "jobs": sum(map(len, j.arms.values())) + len(j.trainings)}
+
+
+def run_geometry(s: geometry.Study, out: Path, executor, on_progress: Progress, command: str) -> dict:
+    """Both stages through the experiment cache in ``out/cache``; then the outputs."""
+    geos = geometry.geometries(s)
+    st = geometry.stage1(s, geos)
+    out.mkdir(parents=True, exist_ok=True)
+    cache = Cache(out / "cache")
+    n1 = sum(map(len, st.gain_specs.values())) + sum(map(len, st.table_specs.values())) + len(st.trainings)
+    per = (2 + len(s.variants))
+    total = n1 + per * (s.trials + (len(geos) - 1) * (min(s.trials, s.screen_trials) or s.trials))
+
+    def progress(base: int):
+        return None if on_progress is None else (lambda done, _: on_progress(base + done, total))
+
+    r1, trained, c1 = run_all(st.trainings, [x for v in (*st.gain_specs.values(), *st.table_specs.values())
+                                             for x in v], cache, executor, progress(0))
+    ch = geometry.pick(s, geos, st, r1)
+    rec = geometry.recommend(s, geos, ch)
+    test = geometry.stage2(s, geos, st, ch, rec[0])
+    texts = {pid: res["policy"] for pid, res in trained.items()}
+    r2, _, c2 = run_all({}, [x for v in test.values() for x in v], cache, executor, progress(n1), texts)
+    geometry_report.write(s, geos, st, ch, test, r2, texts, rec, out, command)
+    return {"ran": c1.ran + c2.ran, "cached": c1.cached + c2.cached, "jobs": total}
