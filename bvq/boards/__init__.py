@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import importlib
 import pkgutil
+import sys
 from functools import lru_cache
 from importlib.metadata import entry_points
 
@@ -37,19 +38,29 @@ def _from_module(module, where: str) -> list[Board]:
     return list(boards)
 
 
-def discover(plugins=None) -> dict[str, Board]:
-    """Name -> board, from this package's modules and then the entry points (``plugins``:
-    the entry points to load instead of the installed ones, for tests)."""
-    found: list[Board] = []
-    for info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
-        if info.name not in _HELPERS:
-            found += _from_module(importlib.import_module(f"{__name__}.{info.name}"), info.name)
-    for ep in (entry_points(group=ENTRY_POINT_GROUP) if plugins is None else plugins):
+def plugin_modules(package, helpers: set[str], group: str, what: str, plugins=None) -> list[tuple[str, object]]:
+    """(where, module) of every module of ``package`` but ``helpers``, then of every entry point of
+    ``group`` (``plugins``: the entry points to load instead of the installed ones, for tests); a
+    broken one is a BvqError naming the ``what`` plugin. The board registry and the runner registry
+    (:mod:`bvq.verify.runners`) find their parts so."""
+    found = []
+    for info in sorted(pkgutil.iter_modules(package.__path__), key=lambda m: m.name):
+        if info.name not in helpers:
+            found.append((info.name, importlib.import_module(f"{package.__name__}.{info.name}")))
+    for ep in (entry_points(group=group) if plugins is None else plugins):
         try:
             module = ep.load()
         except Exception as e:  # a broken plugin names itself instead of crashing every command
-            raise BvqError(f"board plugin {ep.name!r} ({ep.value}) does not load: {e}") from None
-        found += _from_module(module, f"{ep.name} ({ep.value})")
+            raise BvqError(f"{what} plugin {ep.name!r} ({ep.value}) does not load: {e}") from None
+        found.append((f"{ep.name} ({ep.value})", module))
+    return found
+
+
+def discover(plugins=None) -> dict[str, Board]:
+    """Name -> board, from this package's modules and then the entry points (``plugins``:
+    the entry points to load instead of the installed ones, for tests)."""
+    found = [b for where, m in plugin_modules(sys.modules[__name__], _HELPERS, ENTRY_POINT_GROUP, "board", plugins)
+             for b in _from_module(m, where)]
     out: dict[str, Board] = {}
     for b in sorted(found, key=lambda b: b.name):
         if b.name in out:
