@@ -12,6 +12,7 @@ from bvq.codegen import cemit
 from bvq.errors import BvqError
 from bvq.pipeline import reference, trig
 from bvq.pipeline.actions import round_half_away
+from bvq.pipeline.features import KINDS, c_digit
 from bvq.pipeline.quantize import Quantized
 from bvq.pipeline.spec import Pipeline
 from bvq.pipeline.tick import FAULT_TICKS, RAIL_SHIFT
@@ -29,15 +30,10 @@ def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str,
     chunks, q_src = row_reads(p.n_actions, quads=not p.reflex_gain_q8 or p.n_actions <= 4)
     features = []
     for k, f in enumerate(p.encoder.features):
-        features.append(
-            {
-                "k": k,
-                "kind": f.kind,
-                "size": f.size,
-                "edges": list(f.edges),
-                "bits": f.sectors.bit_length() - 1 if f.is_bearing else 0,
-            }
-        )
+        kind = KINDS[f.kind]
+        features.append({"k": k, "kind": f.kind, "size": f.size, "edges": list(f.edges),
+                         "bits": f.sectors.bit_length() - 1 if f.is_bearing else 0,
+                         "bins": kind.c_bins, "reads": kind.reads, "c_digit": c_digit(f.kind, k)})
     # each row records how to read it back: q ~= q8 / scale + offset (per-state quantization)
     labels = [f"{state_label(p, s)}: /{sc:.4g} {off:+.4g}" for s, (sc, off) in enumerate(zip(qz.scales, qz.offsets))]
     rail = t.adc_max >> RAIL_SHIFT
@@ -200,8 +196,7 @@ def state_label(p: Pipeline, s: int) -> str:
     for f in reversed(p.encoder.features):
         digits.append((f.kind, s % f.size))
         s //= f.size
-    short = {"dmin": "d", "dleft": "dl", "dright": "dr", "bearing": "b", "contact": "c", "side": "s", "memory": "m"}
-    return " ".join(f"{short[k]}{v}" for k, v in reversed(digits))
+    return " ".join(f"{KINDS[k].short}{v}" for k, v in reversed(digits))
 
 
 def q8_rows(qz: Quantized) -> Sequence[Sequence[int]]:

@@ -31,6 +31,10 @@ from bvq.robot import RobotProfile
 MARKER = ".bvq-export"
 MARKER_TEXT = "written by `bvq export`; bvq may replace this folder on the next export\n"
 DEFAULT_NAME = "bvq_robot"
+#: the core's stage files (firmware_templates/stages/), one per pipeline module, beside
+#: bvq_policy.c, which includes them all: hand-written ones are copied, ``.j2`` ones rendered
+STAGES = ("bvq_flash.h", "bvq_lut.h", "bvq_encoders.h.j2", "bvq_actions.h.j2", "bvq_trig.h", "bvq_odometry.h",
+          "bvq_tick.h.j2")
 
 
 @dataclass(frozen=True)
@@ -80,7 +84,8 @@ def render_files(p: pf.Policy, target: str, opts: ExportOptions | None = None) -
     ctx["floor"] = floor_for(opts.online, pipe.target, ctx["rail"]) if opts.online is not None else None
     here = board.core_dir(opts.name)
     files = {here + "bvq_policy.h": render.render("bvq_policy.h.j2", ctx),
-             here + "bvq_policy.c": render.render("bvq_policy.c.j2", ctx)}
+             here + "bvq_policy.c": render.render("bvq_policy.c.j2", ctx),
+             **{here + out: text for out, text in stage_files(ctx).items()}}
     if opts.online is not None:
         files.update({here + k: v for k, v in learn_files(p, opts.online).items()})
     if not board.ticks:
@@ -98,6 +103,11 @@ def render_files(p: pf.Policy, target: str, opts: ExportOptions | None = None) -
     for out, tpl in board.board_files(opts.name, opts.telemetry is not None).items():
         files[out] = render.render(tpl, ctx)
     return files, qz
+
+
+def stage_files(ctx: dict) -> dict[str, str]:
+    """The stage headers bvq_policy.c includes, as {file name: text}, for one core context."""
+    return {name.removesuffix(".j2"): render.render("stages/" + name, ctx) for name in STAGES}
 
 
 def write_tree(out_dir: str | Path, files: dict[str, str], force: bool = False) -> Path:

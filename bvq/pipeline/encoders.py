@@ -9,9 +9,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from bvq.errors import BvqError
+from bvq.pipeline.features import KINDS
 
-FEATURE_KINDS = ("dmin", "dleft", "dright", "bearing", "contact", "side", "memory")
-DISTANCE_KINDS = ("dmin", "dleft", "dright")  #: the kinds that bin a distance by ``edges``
+FEATURE_KINDS = tuple(KINDS)
 
 
 @dataclass(frozen=True)
@@ -34,7 +34,7 @@ class Feature:
 
     @property
     def is_distance(self) -> bool:
-        return self.kind in DISTANCE_KINDS
+        return KINDS[self.kind].is_distance
 
     @property
     def is_bearing(self) -> bool:
@@ -42,11 +42,7 @@ class Feature:
 
     @property
     def size(self) -> int:
-        if self.is_distance:
-            return len(self.edges) + 1
-        if self.is_bearing:
-            return self.sectors
-        return 2
+        return KINDS[self.kind].size(self)
 
 
 @dataclass(frozen=True)
@@ -124,7 +120,7 @@ def validate(encoder: Encoder) -> None:
             raise BvqError(f"encoder {encoder.name!r}: bearing sectors must be a power of two 2..256")
         if f.kind == "memory" and not (0 < f.near_mm < 65536 and 1 <= f.hold <= 255):
             raise BvqError(f"encoder {encoder.name!r}: a memory needs near_mm 1..65535 and hold 1..255 ticks")
-        if f.kind.startswith("d") and (
+        if f.is_distance and (
             not f.edges or list(f.edges) != sorted(set(f.edges)) or not 0 < f.edges[0] <= f.edges[-1] < 65536
         ):
             raise BvqError(f"encoder {encoder.name!r}: distance edges must rise strictly within 1..65535 mm")

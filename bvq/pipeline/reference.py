@@ -1,18 +1,19 @@
 """The C-equivalent reference of the decision pipeline: pure integer Python.
 
-Every function here has a line-for-line twin in ``firmware_templates/bvq_policy.h.j2``; the
-verifier runs both over the input domain and demands identical outputs. Keep them integer:
-no float, no Python-only rounding, unsigned 16-bit wrap where C wraps.
+Every function here has a line-for-line twin in the C core's stage files
+(``firmware_templates/stages/``, composed by ``bvq_policy.c.j2``); the verifier runs both over
+the input domain and demands identical outputs. Keep them integer: no float, no Python-only rounding, unsigned 16-bit wrap where C wraps.
 """
 
 from __future__ import annotations
 
 from typing import NamedTuple, Sequence
 
+# the flags and bins are the feature registry's; named here too for the reference's readers
+from bvq.pipeline.features import FLAG_BLOCKED, FLAG_CONTACT, KINDS, SCALAR, bearing_bin, distance_bin
 from bvq.pipeline.spec import GOAL_G_MAX, GOAL_G_SHIFT, GOAL_W_SHIFT, Pipeline
 
-FLAG_CONTACT = 1  #: flags bit 0: bumper pressed or wheel stalled
-FLAG_BLOCKED = 2  #: flags bit 1: the memory stage's "the goal's side read near a moment ago"
+__all__ = ["FLAG_BLOCKED", "FLAG_CONTACT", "bearing_bin", "distance_bin"]
 
 
 class Decision(NamedTuple):
@@ -32,40 +33,13 @@ def adc_to_mm(p: Pipeline, adc: int) -> int:
     return hi - (((hi - lo) * frac) >> p.lut_shift)
 
 
-def distance_bin(edges: Sequence[int], mm: int) -> int:
-    """Number of edges at or below ``mm``: bin k holds edges[k-1] <= mm < edges[k]."""
-    b = 0
-    for e in edges:
-        if mm >= e:
-            b += 1
-    return b
-
-
-def bearing_bin(sectors: int, bearing: int) -> int:
-    """Sector of a uint16 binary angle (65536 = 360 deg), sectors centred on 0 deg."""
-    bits = sectors.bit_length() - 1
-    return ((bearing + (1 << (15 - bits))) & 0xFFFF) >> (16 - bits)
-
-
 def encode(p: Pipeline, mm_left: int, mm_right: int, bearing: int, flags: int) -> int:
-    """Mixed-radix state index, first feature most significant."""
+    """Mixed-radix state index, first feature most significant; each digit is its kind's
+    (:data:`bvq.pipeline.features.KINDS`)."""
     state = 0
     for f in p.encoder.features:
-        if f.kind == "dmin":
-            digit = distance_bin(f.edges, min(mm_left, mm_right))
-        elif f.kind == "dleft":
-            digit = distance_bin(f.edges, mm_left)
-        elif f.kind == "dright":
-            digit = distance_bin(f.edges, mm_right)
-        elif f.kind == "bearing":
-            digit = bearing_bin(f.sectors, bearing)
-        elif f.kind == "contact":
-            digit = flags & FLAG_CONTACT
-        elif f.kind == "memory":
-            digit = (flags & FLAG_BLOCKED) >> 1
-        else:  # side
-            digit = 1 if mm_right < mm_left else 0
-        state = state * f.size + digit
+        kind = KINDS[f.kind]
+        state = state * f.size + kind.digit(f, kind.source(SCALAR, mm_left, mm_right, bearing, flags))
     return state
 
 

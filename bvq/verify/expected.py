@@ -5,16 +5,16 @@ each stage of the pipeline depends on few inputs, so we call the reference funct
 distinct input of that stage and combine the results with array indexing:
 
 - ``adc_to_mm`` once per ADC code;
-- ``distance_bin`` once per distance (mm) per distance feature;
-- ``bearing_bin`` once per bearing angle (65,536) per bearing feature;
+- each feature's digit once per value of its input (:data:`bvq.pipeline.features.KINDS`: once
+  per distance for a distance bin, per bearing angle for a bearing, per flags byte for a flag);
 - ``argmax`` once per state row of the int8 table;
 - ``duty`` once per (action, mm): its left output depends only on the right distance and its
   right output only on the left one (the crossed reflex), so ``duty(a, m, m)`` gives both;
 - with a goal bias, ``goal_turn`` once per (action, w, g) of its inputs and ``cut`` once per mm
   instead, joined by the duty's sum and clamp.
 
-Only glue is repeated here in numpy: the mixed-radix sum of ``encode`` (min, ``<``, flag bits,
-``s * size + digit``) and, with a goal bias, how its inputs come from the distances and the
+Only glue is repeated here in numpy: the mixed-radix sum of ``encode`` (each kind's own input,
+with numpy's min and ``<``, and ``s * size + digit``) and, with a goal bias, how its inputs come from the distances and the
 bearing and the duty's ``clamp(base - turn - cut)``. :func:`self_check` compares this shortcut with ``reference.decide``
 call by call on random and boundary inputs; ``bvq verify`` runs it every time.
 """
@@ -28,10 +28,13 @@ from typing import Sequence
 import numpy as np
 
 from bvq.pipeline import reference as ref
+from bvq.pipeline.features import KINDS, Ops
 from bvq.pipeline.spec import GOAL_G_MAX, GOAL_G_SHIFT, GOAL_W_SHIFT, Pipeline
 
 FIELDS = ("mm_left", "mm_right", "state", "action", "duty_left", "duty_right")
 #: the harnesses' output record: u16 mm_l, u16 mm_r, u16 state, u8 action, i16 duty_l, i16 duty_r
+#: the registry's inputs over arrays
+VECTOR = Ops(np.minimum, lambda a, b: (a < b).astype(np.int64))
 RECORD = np.dtype([("mm_left", "<u2"), ("mm_right", "<u2"), ("state", "<u2"), ("action", "u1"),
                    ("duty_left", "<i2"), ("duty_right", "<i2")])
 
@@ -45,13 +48,8 @@ class Shortcut:
         p = self.p
         self.mm = np.array([ref.adc_to_mm(p, c) for c in range(p.target.adc_max + 1)], dtype=np.int64)
         top = int(self.mm.max()) + 1
-        self.dbins = {}
-        self.bbins = {}
-        for k, f in enumerate(p.encoder.features):
-            if f.is_distance:
-                self.dbins[k] = np.array([ref.distance_bin(f.edges, m) for m in range(top)], dtype=np.int64)
-            elif f.is_bearing:
-                self.bbins[k] = np.array([ref.bearing_bin(f.sectors, b) for b in range(65536)], dtype=np.int64)
+        self.digits = [np.array([KINDS[f.kind].digit(f, x) for x in range(KINDS[f.kind].domain(f, top))],
+                                dtype=np.int64) for f in p.encoder.features]
         self.best = np.array([ref.argmax(row) for row in self.q8], dtype=np.int64)
         if p.goal_q:
             self._goal_tables(top)
@@ -88,21 +86,8 @@ class Shortcut:
         adc_l, adc_r, bearing, flags = (np.asarray(x, dtype=np.int64) for x in (adc_l, adc_r, bearing, flags))
         mm_l, mm_r = self.mm[adc_l], self.mm[adc_r]
         state = np.zeros(np.broadcast(mm_l, mm_r, bearing, flags).shape, dtype=np.int64)
-        for k, f in enumerate(self.p.encoder.features):
-            if f.kind == "dmin":
-                digit = self.dbins[k][np.minimum(mm_l, mm_r)]
-            elif f.kind == "dleft":
-                digit = self.dbins[k][mm_l]
-            elif f.kind == "dright":
-                digit = self.dbins[k][mm_r]
-            elif f.kind == "bearing":
-                digit = self.bbins[k][bearing]
-            elif f.kind == "contact":
-                digit = flags & ref.FLAG_CONTACT
-            elif f.kind == "memory":
-                digit = (flags & ref.FLAG_BLOCKED) >> 1
-            else:  # side
-                digit = (mm_r < mm_l).astype(np.int64)
+        for f, digits in zip(self.p.encoder.features, self.digits):
+            digit = digits[KINDS[f.kind].source(VECTOR, mm_l, mm_r, bearing, flags)]
             state = state * f.size + digit
         action = self.best[state]
         if self.p.goal_q:

@@ -21,6 +21,9 @@ from bvq.verify.random_policy import make as make_random_policy
 TICKING = names(lambda b: b.ticks)
 ARDUINO = [b for b in all_boards() if isinstance(b, ArduinoAvrBoard)]
 MEGA = get_board("arduino-mega")
+#: the portable core: its header, its one translation unit and the stage headers it includes
+CORE = {"bvq_policy.h", "bvq_policy.c", "bvq_flash.h", "bvq_lut.h", "bvq_encoders.h", "bvq_actions.h",
+        "bvq_trig.h", "bvq_odometry.h", "bvq_tick.h"}
 
 def on(board: str, encoders: str = "quadrature"):
     """The shipped robot on ``board`` with ``encoders``."""
@@ -112,7 +115,7 @@ def test_export_layouts(board):
     files, qz = ex.render_files(random_policy(), board)
     b = get_board(board)
     core = b.core_dir("bvq_robot")
-    assert {core + "bvq_policy.h", core + "bvq_policy.c", core + "bvq_hooks.c"} <= set(files)
+    assert {core + f for f in CORE | {"bvq_hooks.c"}} <= set(files)
     assert set(b.board_files("bvq_robot", True)) <= set(files)
     assert qz.rule in files[core + "bvq_policy.h"]  # the int8 rule is recorded
     c = files[core + "bvq_policy.c"]
@@ -122,7 +125,7 @@ def test_export_layouts(board):
     if isinstance(b, ArduinoAvrBoard):
         assert f"default_fqbn: {b.build.fqbn}" in files["bvq_robot/sketch.yaml"]
         assert b.title in files["bvq_robot/bvq_robot.ino"]
-    assert set(ex.render_files(random_policy(), BARE_CORE)[0]) == {"bvq_policy.h", "bvq_policy.c"}
+    assert set(ex.render_files(random_policy(), BARE_CORE)[0]) == CORE
 
 
 @pytest.mark.parametrize("board", TICKING)
@@ -142,7 +145,7 @@ def test_export_refuses_foreign_folder(tmp_path):
     ex.export(random_policy(), BARE_CORE, out, force=True)
     assert not (out / "mine.txt").exists() and (out / ex.MARKER).is_file()
     ex.export(random_policy(seed=1), BARE_CORE, out)  # our own folder: no --force needed
-    assert sorted(p.name for p in out.iterdir()) == sorted([ex.MARKER, "bvq_policy.c", "bvq_policy.h"])
+    assert sorted(p.name for p in out.iterdir()) == sorted([ex.MARKER, *CORE])
 
 
 def test_export_atomic_on_failure(tmp_path, monkeypatch):

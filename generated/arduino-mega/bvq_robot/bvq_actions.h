@@ -1,0 +1,115 @@
+/*
+ * bvq_actions.h -- an action's duties, less the
+ * crossed BV reflex's cuts and turned by the goal
+ * bias: the twin of bvq/pipeline/actions.py and
+ * reference.cut, goal_turn and duty. Rendered per
+ * policy (bvq export): the reflex's product is
+ * the cheapest exact one for its gain and range
+ * (bvq/codegen/core.py reflex_mul).
+ */
+#ifndef BVQ_ACTIONS_H
+#define BVQ_ACTIONS_H
+
+#include "bvq_policy.h"
+#include "bvq_flash.h"
+
+/* Duty (left, right) per action. */
+static const int16_t bvq_duties[2][2] BVQ_FLASH = {
+  {204, 204}, /* bv */
+  {204, 204} /* bv_no_goal */
+};
+
+/* Crossed inhibitory BV reflex: an obstacle on
+ * one side slows the opposite wheel by
+ * cut = gain * prox >> 8, where
+ * prox = max(0, range - mm). */
+#define BVQ_REFLEX_GAIN_Q8 196 /* duty/mm, Q8 */
+#define BVQ_REFLEX_RANGE_MM 600u
+
+/* 0 <= gain < 256, prox = 256 hi + lo:
+ * gain * prox >> 8 is exactly
+ * gain * hi + (gain * lo >> 8), two 8 x 8
+ * products (two AVR muls), at most 65279 */
+BVQ_INLINE uint16_t bvq_cut(uint16_t mm)
+{
+  uint16_t prox;
+  uint8_t hi, lo;
+  if (mm >= BVQ_REFLEX_RANGE_MM) {
+    return 0u; /* out of range: no product */
+  }
+  prox = (uint16_t)(BVQ_REFLEX_RANGE_MM - mm);
+  hi = (uint8_t)(prox >> 8);
+  lo = (uint8_t)prox;
+  BVQ_BYTE(hi);
+  return (uint16_t)((uint16_t)BVQ_REFLEX_GAIN_Q8 * hi
+      + (uint8_t)((uint16_t)((uint16_t)
+      BVQ_REFLEX_GAIN_Q8 * lo) >> 8));
+}
+
+/* duty - cut, clamped. cut >= 0 and |duty| <=
+ * BVQ_PWM_MAX (checked at export), so only the
+ * lower bound can bite, and when it does not,
+ * duty - cut lies in -PWM_MAX..duty */
+static int16_t bvq_less(int16_t duty, uint16_t cut)
+{
+  if (cut > (uint16_t)(duty + BVQ_PWM_MAX)) {
+    return -BVQ_PWM_MAX;
+  }
+  return (int16_t)(duty - (int16_t)cut);
+}
+
+
+/* Goal bias, the classical BV's: turn towards
+ * the goal by (((w * g) >> 8) * k) >> SHIFT
+ * duty counts, w = nearest mm (up to the reflex
+ * range) / 4, g = |bearing| (up to 90 deg) / 128;
+ * + is left, 180 deg or more turns right. Two
+ * 8 x 8 products: w, g, (w * g) >> 8 and k are
+ * bytes (checked at export). */
+#define BVQ_GOAL_SHIFT 9
+static const uint8_t bvq_goal_k[2] BVQ_FLASH = {
+  174, 0
+};
+
+static uint8_t bvq_goal_w(uint16_t mm_l, uint16_t mm_r)
+{
+  uint16_t near = mm_l < mm_r ? mm_l : mm_r;
+  if (near > BVQ_REFLEX_RANGE_MM) {
+    near = BVQ_REFLEX_RANGE_MM;
+  }
+  return (uint8_t)(near >> 2);
+}
+
+static int16_t bvq_turn(uint8_t action, uint8_t w,
+                        uint16_t bearing)
+{
+  uint8_t k = BVQ_RD8(&bvq_goal_k[action]);
+  uint16_t b = bearing < 32768u ? bearing
+      : (uint16_t)(0u - bearing);
+  uint8_t g = (uint8_t)((b > 16384u ? 16384u : b)
+      >> 7);
+  uint8_t wg = (uint8_t)(((uint16_t)w * g) >> 8);
+  int16_t turn = (int16_t)(((uint16_t)wg * k)
+      >> BVQ_GOAL_SHIFT);
+  return bearing >= 32768u ? (int16_t)-turn : turn;
+}
+
+/* Duty (left, right) of an action, less the
+ * reflex cuts and turned by the goal
+ * bias. */
+static void bvq_duty(uint8_t action,
+                     uint16_t cut_l,
+                     uint16_t cut_r,
+                     int16_t turn,
+                     int16_t *left,
+                     int16_t *right)
+{
+  /* both duties in one read */
+  uint32_t lr = BVQ_RD_PAIR(bvq_duties[action]);
+  *left = bvq_less((int16_t)((int16_t)(uint16_t)lr
+      - turn), cut_l);
+  *right = bvq_less((int16_t)((int16_t)(uint16_t)
+      (lr >> 16) + turn), cut_r);
+}
+
+#endif /* BVQ_ACTIONS_H */
