@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Callable
 
 from bvq import atomic
-from bvq.experiments import figures, report
+from bvq.experiments import figures, report, report_md
 from bvq.experiments import plan as planmod
 from bvq.experiments import studies
 from bvq.experiments import trials as tr
@@ -18,6 +18,7 @@ from bvq.experiments.config import Plan
 from bvq.experiments.registry import make_controller
 from bvq.experiments.runner import Cache, run_all
 from bvq.learn import trainlog
+from bvq.pipeline.policy import loads
 
 OUTPUTS = ("report.md", "trials.csv", "timing.csv", "summary.csv", "energy.csv", "claims.csv", "failures.csv",
            "table1.csv", "table2.csv", "table2_timing.csv", "noise_sweep.csv", "generalization.csv", "training_log.csv",
@@ -71,16 +72,36 @@ def _executor(given, workers: int | None, scheduler: str | None, timeout: float)
 
 
 def write_outputs(plan, jobs, results, policy_text, log_text, out: Path, elapsed, counts, command) -> None:
-    from bvq.pipeline.policy import loads
-
-    key = tr.key_of
+    """Every table, figure and the report, written together so that the report and its tables agree."""
     main = [j for j in jobs.jobs if j.tag[0] in ("main", "sweep", "gen")]
+    files: dict[str, bytes | str] = _trial_tables(main, results)
+    groups = report.group(main, results, tr.key_of)
+    rows = _tables(plan, jobs, results, groups, log_text)
+    files.update({name: report.csv_text(r, header) for name, (r, header) in rows.items()})
+    files["policy.json"] = policy_text
+    if log_text:
+        files["training_log.csv"] = log_text
+    files.update(_figures(plan, jobs, results, log_text, rows["noise_sweep.csv"][0], command))
+    policy = loads(policy_text)
+    knows = {c: make_controller(c, policy, jobs.robot).knows for c in plan.controllers}
+    t = {name: r for name, (r, _) in rows.items()}
+    files["report.md"] = report_md.markdown(plan, groups, t["table1.csv"], t["table2.csv"], t["table2_timing.csv"],
+                                            t["claims.csv"], t["failures.csv"], t["noise_sweep.csv"],
+                                            t["generalization.csv"], knows, elapsed, counts, t["energy.csv"])
+    atomic.write_all({out / name: data for name, data in files.items()})  # the report and its tables agree
+    for name in OUTPUTS:  # an earlier run's figure or log that this plan does not make
+        if name not in files:
+            (out / name).unlink(missing_ok=True)
+
+
+def _trial_tables(main: list, results: dict) -> dict[str, str]:
+    """trials.csv and timing.csv: one row per trial of the main, sweep and generalization groups."""
     def cols(tag):  # group, condition, controller, layout (generalization only), trial
         return [str(tag[0]), str(tag[1]), str(tag[2]), str(tag[3]) if len(tag) == 5 else "", tag[-1]]
 
     norm, norm_t = [], []
     for j in main:
-        res = results[key(j.spec)]
+        res = results[tr.key_of(j.spec)]
         m = res["metrics"]
         norm.append(cols(j.tag) + [j.spec["seed"], j.spec["layout_seed"], m["success"], m["collisions"],
                                    m["path_length_m"], m["time_s"], m["steps"], m["curvature_var"],
@@ -88,35 +109,31 @@ def write_outputs(plan, jobs, results, policy_text, log_text, out: Path, elapsed
                                    m["memory_bytes"]])
         norm_t.append(cols(j.tag) + [res["timing"]["decide_us"]])
     tag_cols = ["group", "condition", "controller", "layout", "trial"]
-    files: dict[str, bytes | str] = {}
-    files["trials.csv"] = report.csv_text(norm, tag_cols + ["seed", "layout_seed", "success", "collisions", "path_length_m",
-                                                        "time_s", "steps", "curvature_var", "contacts",
-                                                        "low_speed_contacts", "memory_bytes"])
-    files["timing.csv"] = report.csv_text(norm_t, tag_cols + ["decide_us"])
-    groups = report.group(main, results, key)
-    files["summary.csv"] = report.csv_text(report.summary_rows(groups, "main"),
-                                       ["scenario", "controller", "n", *report.SUMMARY_HEADER])
-    energy = report.energy_rows(groups)
-    files["energy.csv"] = report.csv_text(energy, report.ENERGY_HEADER)
-    claims = report.claim_rows(groups)
-    files["claims.csv"] = report.csv_text(claims, report.CLAIM_HEADER)
-    fails = report.failure_rows(groups)
-    files["failures.csv"] = report.csv_text(fails, report.FAILURE_HEADER)
-    t1 = report.table1_rows(log_text) if log_text else []
-    files["table1.csv"] = report.csv_text(t1, report.TABLE1_HEADER)
-    t2_scen = "static" if "static" in plan.scenarios else plan.scenarios[0]
-    t2, t2t = report.table2_rows(groups, t2_scen, plan.controllers)
-    files["table2.csv"] = report.csv_text(t2, report.TABLE2_HEADER)
-    files["table2_timing.csv"] = report.csv_text(t2t, report.TABLE2_TIMING_HEADER)
-    sweep = report.sweep_table(groups)
-    files["noise_sweep.csv"] = report.csv_text(sweep, report.SWEEP_HEADER)
-    gen = report.gen_table(jobs.jobs, results, key)
-    files["generalization.csv"] = report.csv_text(gen, report.GEN_HEADER)
-    files["policy.json"] = policy_text
-    if log_text:
-        files["training_log.csv"] = log_text
-    # figures
-    cmd = command
+    return {"trials.csv": report.csv_text(norm, tag_cols + ["seed", "layout_seed", "success", "collisions",
+                                                            "path_length_m", "time_s", "steps", "curvature_var",
+                                                            "contacts", "low_speed_contacts", "memory_bytes"]),
+            "timing.csv": report.csv_text(norm_t, tag_cols + ["decide_us"])}
+
+
+def _tables(plan, jobs, results, groups, log_text) -> dict[str, tuple[list, list[str]]]:
+    """file name -> (rows, header) of every summary table."""
+    t2, t2t = report.table2_rows(groups, "static" if "static" in plan.scenarios else plan.scenarios[0],
+                                 plan.controllers)
+    return {"summary.csv": (report.summary_rows(groups, "main"), ["scenario", "controller", "n",
+                                                                  *report.SUMMARY_HEADER]),
+            "energy.csv": (report.energy_rows(groups), report.ENERGY_HEADER),
+            "claims.csv": (report.claim_rows(groups), report.CLAIM_HEADER),
+            "failures.csv": (report.failure_rows(groups), report.FAILURE_HEADER),
+            "table1.csv": (report.table1_rows(log_text) if log_text else [], report.TABLE1_HEADER),
+            "table2.csv": (t2, report.TABLE2_HEADER),
+            "table2_timing.csv": (t2t, report.TABLE2_TIMING_HEADER),
+            "noise_sweep.csv": (report.sweep_table(groups), report.SWEEP_HEADER),
+            "generalization.csv": (report.gen_table(jobs.jobs, results, tr.key_of), report.GEN_HEADER)}
+
+
+def _figures(plan, jobs, results, log_text, sweep: list, cmd: str) -> dict[str, bytes]:
+    """The figures this plan makes: Fig. 1 needs a training log, 2 and 4 their scenarios, 3 a sweep."""
+    files = {}
     if log_text:
         log_rows = trainlog.from_csv(log_text)
         files["fig1_training.png"] = figures.training_png(
@@ -126,7 +143,7 @@ def write_outputs(plan, jobs, results, policy_text, log_text, out: Path, elapsed
         panels: dict[int, dict] = {}
         for j in jobs.jobs:
             if j.tag[0] == fig:
-                res = results[key(j.spec)]
+                res = results[tr.key_of(j.spec)]
                 tj = dict(res["trajectory"], success=res["metrics"]["success"],
                           collisions=res["metrics"]["collisions"], curvature_var=res["metrics"]["curvature_var"])
                 panels.setdefault(j.tag[2], {})[j.tag[1]] = tj
@@ -134,11 +151,4 @@ def write_outputs(plan, jobs, results, policy_text, log_text, out: Path, elapsed
             files[name] = draw(sorted(panels.items()), cmd)
     if sweep:
         files["fig3_noise.png"] = figures.noise_png(sweep, cmd)
-    policy = loads(policy_text)
-    knows = {c: make_controller(c, policy, jobs.robot).knows for c in plan.controllers}
-    files["report.md"] = report.markdown(plan, groups, t1, t2, t2t, claims, fails, sweep, gen, knows, elapsed,
-                                         counts, energy)
-    atomic.write_all({out / name: data for name, data in files.items()})  # the report and its tables agree
-    for name in OUTPUTS:  # an earlier run's figure or log that this plan does not make
-        if name not in files:
-            (out / name).unlink(missing_ok=True)
+    return files

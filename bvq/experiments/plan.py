@@ -14,13 +14,16 @@ from __future__ import annotations
 import hashlib
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 from bvq.errors import BvqError
 from bvq.experiments import trials as tr
 from bvq.experiments.config import Plan
 from bvq.experiments.registry import NEEDS_POLICY
 from bvq.experiments.runner import policy_id
-from bvq.learn import layouts
+from bvq.learn import layouts, trainlog
+from bvq.learn.variants import get_variant
+from bvq.pipeline.policy import Policy, loads
 from bvq.robot import RobotProfile, load, robot_for
 from bvq.settings import to_dict
 
@@ -60,8 +63,6 @@ def _sim(key: str, scenario: str, overrides: dict) -> dict:
 
 def _check_log(text: str, path: str) -> None:
     """A given training log must be one (Table 1 and Fig. 1 read its columns by name)."""
-    from bvq.learn import trainlog
-
     try:
         trainlog.from_csv(text)
     except ValueError as e:
@@ -71,82 +72,112 @@ def _check_log(text: str, path: str) -> None:
 def build(plan: Plan) -> Jobs:
     """Every job of the plan; reads and checks the given policy and log, so a bad plan fails here,
     before a run creates its output folder."""
-    t = plan.training
     robot = _robot(plan)
     rdict = to_dict(robot)
-    trainings: dict[str, dict] = {}
-    texts: dict[str, str] = {}
-    log_text = None
-    given = None
-    if t.policy:
-        text = _read(t.policy, "training.policy")
-        from bvq.pipeline.policy import loads
+    src = _policy(plan, rdict)
 
-        given = loads(text, where=t.policy)
-        robot_for(given, plan.robot or None, f"experiment config: training.policy {t.policy}")
-        pid = "file:" + hashlib.sha256(text.encode()).hexdigest()
-        texts[pid] = text
-        if t.log:
-            log_text = _read(t.log, "training.log")
-            _check_log(log_text, t.log)
-    else:
-        from bvq.learn.variants import get_variant
+    def trial(ctrl: str, sim: dict, seed: int, layout_seed: int, record: bool = False) -> dict:
+        return tr.trial_spec(ctrl, sim, seed, layout_seed, src.pid if ctrl in NEEDS_POLICY else None,
+                             rdict, record)
 
+    sims = {s: _sim("scenarios", s, {}) for s in plan.scenarios}
+    jobs = [*_main_jobs(plan, sims, trial), *_sweep_jobs(plan, trial), *_gen_jobs(plan, trial),
+            *_figure_jobs(plan, sims, trial)]
+    if src.given is not None:
+        for dt in sorted({j.spec["sim"]["dt_s"] for j in jobs if j.spec["policy"]}):
+            src.given.require_tick(dt, "this experiment", f"give a training.policy trained at {1e3 * dt:g} ms "
+                                                          "(or none, to train it here)")
+    return Jobs(src.trainings, src.texts, src.pid, jobs, src.log_text, robot)
+
+
+@dataclass
+class _Source:
+    """Where the Q-BV's policy comes from: a training here, or a given file (``given``) and its log."""
+
+    pid: str
+    trainings: dict[str, dict]  #: policy id -> training spec
+    texts: dict[str, str]  #: policy id -> the given file's text
+    log_text: str | None = None
+    given: Policy | None = None
+
+
+def _policy(plan: Plan, rdict: dict) -> _Source:
+    """The training spec, or the given policy (read, checked against the plan's robot) with its log."""
+    t = plan.training
+    if not t.policy:
         get_variant(t.variant)  # an unknown one fails now, not in the training worker
         spec = tr.training_spec(t.variant, t.scenario, t.episodes, t.seed, rdict)
         pid = policy_id(tr.key_of(spec))
-        trainings[pid] = spec
+        return _Source(pid, {pid: spec}, {})
+    text = _read(t.policy, "training.policy")
+    given = loads(text, where=t.policy)
+    robot_for(given, plan.robot or None, f"experiment config: training.policy {t.policy}")
+    pid = "file:" + hashlib.sha256(text.encode()).hexdigest()
+    log_text = None
+    if t.log:
+        log_text = _read(t.log, "training.log")
+        _check_log(log_text, t.log)
+    return _Source(pid, {}, {pid: text}, log_text, given)
 
-    def trial(ctrl: str, sim: dict, seed: int, layout_seed: int, record: bool = False) -> dict:
-        return tr.trial_spec(ctrl, sim, seed, layout_seed, pid if ctrl in NEEDS_POLICY else None,
-                             rdict, record)
 
-    jobs: list[Job] = []
-    sims = {s: _sim("scenarios", s, {}) for s in plan.scenarios}
+Trial = Callable[..., dict]  #: (controller, sim, seed, layout seed, record=False) -> trial spec
+
+
+def _main_jobs(plan: Plan, sims: dict[str, dict], trial: Trial) -> list[Job]:
+    out = []
     for scen in plan.scenarios:
         for ctrl in plan.controllers:
             for i in range(plan.trials):
                 s = layouts.eval_layout(plan.eval_seed, i)
-                jobs.append(Job(("main", scen, ctrl, i), trial(ctrl, sims[scen], s, s)))
+                out.append(Job(("main", scen, ctrl, i), trial(ctrl, sims[scen], s, s)))
+    return out
+
+
+def _sweep_jobs(plan: Plan, trial: Trial) -> list[Job]:
     ns = plan.noise_sweep
+    out = []
     for level in ns.levels_pct:
         sim = _sim("noise_sweep", ns.scenario, {"sensor": {"noise_pct": float(level)}})
         for ctrl in ns.controllers:
             for i in range(plan.sweep_trials):
                 s = layouts.eval_layout(plan.eval_seed, i)
-                jobs.append(Job(("sweep", float(level), ctrl, i), trial(ctrl, sim, s, s)))
-    g = plan.generalization
+                out.append(Job(("sweep", float(level), ctrl, i), trial(ctrl, sim, s, s)))
+    return out
+
+
+def _gen_jobs(plan: Plan, trial: Trial) -> list[Job]:
+    g, t = plan.generalization, plan.training
     gsim = _sim("training.scenario", t.scenario, {})
     seen = layouts.train_layout(t.seed)
+    out = []
     try:
         for ctrl in g.controllers:
             for i in range(g.seen_trials):
-                jobs.append(Job(("gen", "seen", ctrl, 0, i),
-                                trial(ctrl, gsim, layouts.eval_layout(g.eval_seed, 1000 + i), seen)))
+                out.append(Job(("gen", "seen", ctrl, 0, i),
+                               trial(ctrl, gsim, layouts.eval_layout(g.eval_seed, 1000 + i), seen)))
             for k in range(g.unseen_layouts):
                 lay = layouts.eval_layout(g.eval_seed, k)
                 for i in range(g.trials_per_layout):
-                    jobs.append(Job(("gen", "unseen", ctrl, k, i),
-                                    trial(ctrl, gsim, layouts.eval_layout(g.eval_seed, 2000 + k * 1000 + i), lay)))
+                    out.append(Job(("gen", "unseen", ctrl, k, i),
+                                   trial(ctrl, gsim, layouts.eval_layout(g.eval_seed, 2000 + k * 1000 + i), lay)))
     except BvqError as e:  # seen trials start at layout 1000, unseen layout k's at 2000 + 1000 k
         raise BvqError(f"experiment config: generalization ({g.seen_trials} seen trials, {g.unseen_layouts} unseen "
                        f"layouts x {g.trials_per_layout}): {e}") from None
+    return out
+
+
+def _figure_jobs(plan: Plan, sims: dict[str, dict], trial: Trial) -> list[Job]:
+    """The recorded trials Fig. 2 (dynamic) and Fig. 4 (corridor) draw, if the plan runs that scenario."""
     f = plan.figures
-    if "dynamic" in sims:
-        for ctrl in f.dynamic_controllers:
-            for i in f.dynamic_trials:
-                s = layouts.eval_layout(plan.eval_seed, i)
-                jobs.append(Job(("fig2", ctrl, i), trial(ctrl, sims["dynamic"], s, s, record=True)))
-    if "corridor" in sims:
-        for ctrl in f.corridor_controllers:
-            for i in f.corridor_trials:
-                s = layouts.eval_layout(plan.eval_seed, i)
-                jobs.append(Job(("fig4", ctrl, i), trial(ctrl, sims["corridor"], s, s, record=True)))
-    if given is not None:
-        for dt in sorted({j.spec["sim"]["dt_s"] for j in jobs if j.spec["policy"]}):
-            given.require_tick(dt, "this experiment", f"give a training.policy trained at {1e3 * dt:g} ms "
-                                                      "(or none, to train it here)")
-    return Jobs(trainings, texts, pid, jobs, log_text, robot)
+    out = []
+    for fig, scen, ctrls, idx in (("fig2", "dynamic", f.dynamic_controllers, f.dynamic_trials),
+                                  ("fig4", "corridor", f.corridor_controllers, f.corridor_trials)):
+        if scen in sims:
+            for ctrl in ctrls:
+                for i in idx:
+                    s = layouts.eval_layout(plan.eval_seed, i)
+                    out.append(Job((fig, ctrl, i), trial(ctrl, sims[scen], s, s, record=True)))
+    return out
 
 
 def _robot(plan: Plan) -> RobotProfile:

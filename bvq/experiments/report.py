@@ -113,7 +113,7 @@ def group(jobs, results: dict[str, dict], key_of) -> dict[tuple, Group]:
     return out
 
 
-def _mci(xs: Sequence[float]) -> tuple[float, float, float]:
+def mean_ci(xs: Sequence[float]) -> tuple[float, float, float]:
     if not xs:
         return (math.nan, math.nan, math.nan)
     return mean_ci95(xs)
@@ -125,10 +125,10 @@ def summary_rows(groups: dict[tuple, Group], prefix: str) -> list[list]:
         if tag[0] != prefix:
             continue
         s_lo, s_hi = wilson_ci95(g.successes, g.n)
-        col = _mci(g.values("collisions"))
-        path = _mci(g.values("path_length_m"))
-        tm = _mci(g.values("time_s", successful_only=True))
-        cv = _mci(g.values("curvature_var"))
+        col = mean_ci(g.values("collisions"))
+        path = mean_ci(g.values("path_length_m"))
+        tm = mean_ci(g.values("time_s", successful_only=True))
+        cv = mean_ci(g.values("curvature_var"))
         imp = g.impacts()
         low = sum(1 for v in imp if v < 0.10) / len(imp) if imp else math.nan
         mem = max(int(m["memory_bytes"]) for m in g.metrics)
@@ -153,7 +153,7 @@ def energy_rows(groups: dict[tuple, Group]) -> list[list]:
     for tag, g in groups.items():
         if tag[0] != "main":
             continue
-        e = _mci(g.values("energy_j"))
+        e = mean_ci(g.values("energy_j"))
         watts = sum(g.values("energy_j")) / max(1e-12, sum(g.values("time_s")))
         rows.append([*tag[1:], g.n, *e, watts, max(g.values("peak_power_w")), max(g.values("peak_current_a")),
                      DEFAULT_MODEL.battery_life_h(watts)])
@@ -239,7 +239,7 @@ def table2_rows(groups: dict[tuple, Group], scenario: str, controllers: Sequence
             continue
         paper = PAPER_TABLE2.get(c, ("", "", "", ""))
         mem = max(int(m["memory_bytes"]) for m in g.metrics)
-        col = _mci(g.values("collisions"))
+        col = mean_ci(g.values("collisions"))
         rows.append([c, g.successes / g.n, mem, col[0], col[1], col[2], *paper])
         us = float(np.mean(g.timing))
         timing.append([c, us, float(np.percentile(g.timing, 95)), 100.0 * us / TICK_US, paper[2]])
@@ -255,113 +255,11 @@ TABLE2_TIMING_HEADER = ["controller", "decide_us_mean", "decide_us_p95_of_episod
 
 # --------------------------------------------------------------------------- markdown
 
-def _pct(x: float) -> str:
-    return "n/a" if x != x else f"{100 * x:.0f}%"
-
-
-def _num(x: float, d: int = 2) -> str:
-    return "n/a" if x != x else f"{x:.{d}f}"
-
-
-def markdown(plan, groups, t1, t2, t2_timing, claims, fails, sweep_rows, gen_rows, knows, elapsed_s, counts,
-             energy) -> str:
-    L = []
-    a = L.append
-    a("# bvq experiment report\n")
-    a(f"Plan: {plan.trials} trials per (controller, scenario); trial i uses layout and world seed "
-      f"`eval_layout({plan.eval_seed}, i)` for every controller. Q-BV: variant `{plan.training.variant}`, "
-      f"{plan.training.episodes} training episodes, seed {plan.training.seed}"
-      + (f" (policy file {plan.training.policy})" if plan.training.policy else "") + ".")
-    a(f"Work: {counts['ran']} jobs run, {counts['cached']} taken from the cache; wall time {elapsed_s:.0f} s.\n")
-    a("Host timing (µs per decision, % of the 20 ms tick) is the only non-deterministic number here; "
-      "every CSV except `timing.csv` and `table2_timing.csv` is byte-reproducible.\n")
-    a("## What each controller knows\n")
-    a("| controller | information used |\n|---|---|")
-    for c, k in knows.items():
-        a(f"| {LABELS[c]} | {k} |")
-    a("")
-    if t1:
-        a("## Table 1: training progress\n")
-        a("| episodes | collisions/ep (paper) | path m (paper) | Q stability % (paper) | success | mean reward |")
-        a("|---|---|---|---|---|---|")
-        for r in t1:
-            a(f"| {r[0]} | {r[2]:.2f} ({r[7]}) | {r[3]:.2f} ({r[8]}) | {r[4]:.0f} ({r[9]}) | {_pct(r[5])} | {r[6]:.1f} |")
-        a("")
-    a("## Table 2: algorithm comparison (static maze)\n")
-    a("| controller | success (paper) | memory bytes (paper 'KB') | µs/decision [% of tick] (paper CPU %) | collisions/ep [95% CI] (paper) |")
-    a("|---|---|---|---|---|")
-    tim = {r[0]: r for r in t2_timing}
-    for r in t2:
-        tr_ = tim[r[0]]
-        a(f"| {LABELS[r[0]]} | {_pct(r[1])} ({r[6] or '–'}) | {r[2]} ({r[7] or '–'}) | {tr_[1]:.1f} [{tr_[3]:.2f}%] "
-          f"({r[8] or '–'}) | {r[3]:.2f} [{r[4]:.2f}, {r[5]:.2f}] ({r[9] if r[9] != '' else '–'}) |")
-    a("")
-    a("## All scenarios\n")
-    a("| scenario | controller | success [95% CI] | collisions/ep [95% CI] | path m | time s (successful) | "
-      "curvature var mean (median) | contacts | low-speed share | memory B |")
-    a("|---|---|---|---|---|---|---|---|---|---|")
-    for tag, g in groups.items():
-        if tag[0] != "main":
-            continue
-        s_lo, s_hi = wilson_ci95(g.successes, g.n)
-        col = _mci(g.values("collisions"))
-        imp = g.impacts()
-        low = sum(1 for v in imp if v < 0.10) / len(imp) if imp else math.nan
-        a(f"| {tag[1]} | {LABELS[tag[2]]} | {_pct(g.successes / g.n)} [{_pct(s_lo)}, {_pct(s_hi)}] | "
-          f"{col[0]:.2f} [{col[1]:.2f}, {col[2]:.2f}] | {_num(_mci(g.values('path_length_m'))[0])} | "
-          f"{_num(_mci(g.values('time_s', True))[0], 1)} | {_num(_mci(g.values('curvature_var'))[0])} "
-          f"({_num(float(np.median(g.values('curvature_var'))))}) | "
-          f"{len(imp)} | {_pct(low)} | {max(int(m['memory_bytes']) for m in g.metrics)} |")
-    a("")
-    a("## The paper's claims, tested (two-tailed Welch t-tests)\n")
-    a("| scenario | metric | A vs B | mean A | mean B | t (df) | p | diff [95% CI] | Hedges g | paper |")
-    a("|---|---|---|---|---|---|---|---|---|---|")
-    for r in claims:
-        a(f"| {r[0]} | {METRIC_LABEL.get(r[1], r[1])} | {LABELS[r[2]]} vs {LABELS[r[3]]} | {r[4]:.3g} | {r[5]:.3g} | "
-          f"{r[6]:.2f} ({r[7]:.1f}) | {format_p(r[8])} | {r[4] - r[5]:+.3g} [{r[9]:+.3g}, {r[10]:+.3g}] | {r[11]:.2f} | {r[12]} |")
-    a("")
-    a("## Energy (docs/energy.md; the paper: ~6 h on 2000 mAh)\n")
-    a("| scenario | controller | energy J/ep [95% CI] | mean power W | peak power W | peak motor A | battery h |")
-    a("|---|---|---|---|---|---|---|")
-    for r in energy:
-        a(f"| {r[0]} | {LABELS[r[1]]} | {r[3]:.1f} [{r[4]:.1f}, {r[5]:.1f}] | {r[6]:.3f} | {r[7]:.2f} | "
-          f"{r[8]:.3f} | {r[9]:.1f} |")
-    a("")
-    a("## Failures and contact speed (paper 4.4)\n")
-    a("| scenario | controller | failures | with contact | only contacts < 10 cm/s | share |")
-    a("|---|---|---|---|---|---|")
-    for r in fails:
-        a(f"| {r[0]} | {LABELS[r[1]]} | {r[2]} | {r[3]} | {r[4]} | {_pct(r[5])} |")
-    a("")
-    if sweep_rows:
-        a("## Success versus sensor noise (Fig. 3)\n")
-        a("| noise σ % | controller | success [95% CI] | collisions/ep |")
-        a("|---|---|---|---|")
-        for r in sweep_rows:
-            a(f"| {r[0]:g} | {LABELS[r[1]]} | {_pct(r[3])} [{_pct(r[4])}, {_pct(r[5])}] | {r[6]:.2f} |")
-        a("")
-    if gen_rows:
-        a("## Generalization: trained on one layout, tested on unseen ones\n")
-        a("| layouts | controller | trials | success [95% CI] | collisions/ep [95% CI] |")
-        a("|---|---|---|---|---|")
-        for r in gen_rows:
-            a(f"| {r[0]} | {LABELS[r[1]]} | {r[2]} | {_pct(r[3])} [{_pct(r[4])}, {_pct(r[5])}] | "
-              f"{r[6]:.2f} [{r[7]:.2f}, {r[8]:.2f}] |")
-        a("")
-    a("## Figures\n")
-    for f, cap in (("fig1_training.png", "Fig. 1: training (Q-table stability, reward)"),
-                   ("fig2_dynamic.png", "Fig. 2: trajectories among moving obstacles"),
-                   ("fig3_noise.png", "Fig. 3: success versus sensor noise"),
-                   ("fig4_corridor.png", "Fig. 4: corridor trajectories, Q-BV against potential fields")):
-        a(f"![{cap}]({f})\n")
-    return "\n".join(L) + "\n"
-
-
 def sweep_table(groups) -> list[list]:
     rows = []
     for tag, g in sorted(((t, g) for t, g in groups.items() if t[0] == "sweep"), key=lambda x: (x[0][1], x[0][2])):
         lo, hi = wilson_ci95(g.successes, g.n)
-        rows.append([tag[1], tag[2], g.n, g.successes / g.n, lo, hi, _mci(g.values("collisions"))[0]])
+        rows.append([tag[1], tag[2], g.n, g.successes / g.n, lo, hi, mean_ci(g.values("collisions"))[0]])
     return rows
 
 
@@ -380,7 +278,7 @@ def gen_table(jobs, results, key_of) -> list[list]:
         n = len(ms)
         s = sum(1 for m in ms if m["success"])
         lo, hi = wilson_ci95(s, n)
-        col = _mci([float(m["collisions"]) for m in ms])
+        col = mean_ci([float(m["collisions"]) for m in ms])
         rows.append([which, ctrl, n, s / n, lo, hi, *col])
     return rows
 

@@ -56,67 +56,81 @@ def run_all(trainings: dict[str, dict], trials: Iterable[dict], cache: Cache, ex
     training (``"file:<sha>"`` ids). ``on_done(done, total)`` is called as work completes.
     Returns ``(trial results by key, training results by policy id, stats)``.
     """
-    stats = Stats()
-    texts: dict[str, str] = dict(policy_texts or {})
-    train_out: dict[str, dict] = {}
-    results: dict[str, dict] = {}
     unique: dict[str, dict] = {}
     for s in trials:
         unique.setdefault(tr.key_of(s), s)
-    total = len(unique) + len(trainings)
-    done = 0
-    futures: dict[Future, tuple[str, str, dict]] = {}  # future -> (kind, key or id, spec)
-    waiting: dict[str, list[tuple[str, dict]]] = {}
-
-    def tick():
-        if on_done:
-            on_done(done, total)
-
+    run = _Run(cache, executor, on_done, dict(policy_texts or {}), len(unique) + len(trainings))
     for pid, spec in trainings.items():
-        k = tr.key_of(spec)
-        hit = cache.get(k, "training")
-        if hit is not None:
-            train_out[pid] = hit
-            texts[pid] = hit["policy"]
-            done += 1
-            stats.cached += 1
-        else:
-            futures[executor.submit(tr.run, spec)] = ("training", pid, spec)
+        run.training(pid, spec)
     for k, spec in unique.items():
-        hit = cache.get(k, "trial")
-        if hit is not None:
-            results[k] = hit
-            done += 1
-            stats.cached += 1
-            continue
-        pid = spec.get("policy")
-        if pid and pid not in texts:
-            if pid not in trainings:
-                raise KeyError(f"trial needs policy {pid}, which nothing provides")
-            waiting.setdefault(pid, []).append((k, spec))
-        else:
-            futures[executor.submit(tr.run, spec, texts.get(pid) if pid else None)] = ("trial", k, spec)
-    tick()
+        run.trial(k, spec, trainings)
+    run.tick()
     try:
-        while futures:
-            finished, _ = wait(list(futures), return_when=FIRST_COMPLETED)
+        while run.futures:
+            finished, _ = wait(list(run.futures), return_when=FIRST_COMPLETED)
             for f in finished:
-                kind, ident, spec = futures.pop(f)
-                res = f.result()
-                done += 1
-                stats.ran += 1
-                if kind == "training":
-                    cache.put(tr.key_of(spec), "training", spec, res)
-                    train_out[ident] = res
-                    texts[ident] = res["policy"]
-                    for k, s in waiting.pop(ident, []):
-                        futures[executor.submit(tr.run, s, res["policy"])] = ("trial", k, s)
-                else:
-                    cache.put(ident, "trial", spec, res)
-                    results[ident] = res
-                tick()
+                run.finished(f)
     except BaseException:
-        for f in futures:
+        for f in run.futures:
             f.cancel()
         raise
-    return results, train_out, stats
+    return run.results, run.train_out, run.stats
+
+
+class _Run:
+    """One :func:`run_all`: what is done, what runs, and which trials wait for which training."""
+
+    def __init__(self, cache: Cache, executor, on_done, texts: dict[str, str], total: int):
+        self.cache, self.executor, self.on_done, self.texts, self.total = cache, executor, on_done, texts, total
+        self.stats = Stats()
+        self.done = 0
+        self.train_out: dict[str, dict] = {}
+        self.results: dict[str, dict] = {}
+        self.futures: dict[Future, tuple[str, str, dict]] = {}  # future -> (kind, key or id, spec)
+        self.waiting: dict[str, list[tuple[str, dict]]] = {}
+
+    def tick(self) -> None:
+        if self.on_done:
+            self.on_done(self.done, self.total)
+
+    def training(self, pid: str, spec: dict) -> None:
+        hit = self.cache.get(tr.key_of(spec), "training")
+        if hit is None:
+            self.futures[self.executor.submit(tr.run, spec)] = ("training", pid, spec)
+            return
+        self.train_out[pid] = hit
+        self.texts[pid] = hit["policy"]
+        self.done += 1
+        self.stats.cached += 1
+
+    def trial(self, k: str, spec: dict, trainings: dict[str, dict]) -> None:
+        hit = self.cache.get(k, "trial")
+        if hit is not None:
+            self.results[k] = hit
+            self.done += 1
+            self.stats.cached += 1
+            return
+        pid = spec.get("policy")
+        if pid and pid not in self.texts:
+            if pid not in trainings:
+                raise KeyError(f"trial needs policy {pid}, which nothing provides")
+            self.waiting.setdefault(pid, []).append((k, spec))
+        else:
+            self.futures[self.executor.submit(tr.run, spec, self.texts.get(pid) if pid else None)] = ("trial", k, spec)
+
+    def finished(self, f: Future) -> None:
+        """Cache a finished job; a finished training submits the trials that waited for it."""
+        kind, ident, spec = self.futures.pop(f)
+        res = f.result()
+        self.done += 1
+        self.stats.ran += 1
+        if kind == "training":
+            self.cache.put(tr.key_of(spec), "training", spec, res)
+            self.train_out[ident] = res
+            self.texts[ident] = res["policy"]
+            for k, s in self.waiting.pop(ident, []):
+                self.futures[self.executor.submit(tr.run, s, res["policy"])] = ("trial", k, s)
+        else:
+            self.cache.put(ident, "trial", spec, res)
+            self.results[ident] = res
+        self.tick()
