@@ -175,7 +175,7 @@ def test_steep_lut_falls_back_to_16_bit_interpolation(tmp_path, monkeypatch):
     pol = random_policy("paper", "veer", Reflex(3.0, 600), seed=31)
     assert max(a - b for a, b in zip(pol.pipeline(MEGA).lut, pol.pipeline(MEGA).lut[1:])) > 255
     files, _ = render_files(pol, BARE_CORE)
-    assert "lo = BVQ_RD16(k + 1);" in files["bvq_policy.c"]
+    assert "#define BVQ_LUT_STEP8 0" in files["bvq_policy.c"]
     rows = _host_and_avr(pol, tmp_path)
     assert all(r.status == "ok" and r.mismatches == 0 for r in rows), bitexact.table(rows)
     for lut in (lambda t: tuple(300 * v for v in real(t)), lambda t: tuple(reversed(real(t)))):
@@ -200,9 +200,9 @@ def test_a_decision_period_is_bit_exact_and_a_broken_hold_is_caught(tmp_path, re
     rows = [r for r in bitexact.verify(pol, SMALL, tmp_path / "ok") if "sequences" in r.check]
     assert rows and all(r.status == "ok" and r.mismatches == 0 for r in rows), bitexact.table(rows)
     core = bitexact._core(pol, DEFAULT_BOARD, tmp_path / "bug", ROBOT)
-    c = (core / "bvq_policy.c").read_text()
+    c = (core / "bvq_tick.h").read_text()
     assert "s->hold--;" in c
-    (core / "bvq_policy.c").write_text(c.replace("s->hold--;", ""))
+    (core / "bvq_tick.h").write_text(c.replace("s->hold--;", ""))
     sc = Shortcut(pol.pipeline(MEGA), quantize(pol.q).q8)
     ctx = sequences.SeqContext(sc.p, sc.q8, odo_params(ROBOT, 255), (3000, 0), ROBOT.name)
     exe = tools.build_host_vectors(core, tmp_path / "bug-exe")
