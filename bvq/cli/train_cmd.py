@@ -163,10 +163,20 @@ def _train_fixed(scenario, episodes, seed, output, toml, robot_path, log_path, s
 
 
 def _list_variants(ctx: click.Context) -> None:
-    from bvq.learn.variants import DEFAULT_VARIANT, VARIANTS
+    """The recommended variants first, each with what it is for; then the experiments' record."""
+    from bvq.learn.variants import DEFAULT_VARIANT, RECOMMENDED, VARIANTS
 
-    for v in VARIANTS.values():
+    def line(v, use: str = "") -> str:
         p = v.pipeline()
         mark = " (default)" if v.name == DEFAULT_VARIANT else ""
-        click.echo(f"{v.name}{mark}: {p.n_states}x{p.n_actions} = {v.table_bytes()} B int8 table. {v.doc}")
+        head = f"{v.name}{mark}: {p.n_states}x{p.n_actions} = {v.table_bytes()} B int8 table."
+        return f"{head} For {use}. {v.doc}" if use else f"{head} {v.doc}"
+
+    click.echo("Recommended:")
+    for name, use in RECOMMENDED.items():
+        click.echo(line(VARIANTS[name], use))
+    click.echo("\nThe record of experiments (docs/training.md, docs/energy.md; kept to reproduce their tables):")
+    for v in VARIANTS.values():
+        if v.name not in RECOMMENDED:
+            click.echo(line(v))
     ctx.exit(0)

@@ -184,6 +184,16 @@ VARIANTS: dict[str, Variant] = {
 #: What ``bvq train`` trains without ``--variant`` (see docs/training.md for why).
 DEFAULT_VARIANT = "memory-gate"
 
+#: The variants to choose from, and what each is for; every other one is the record of an
+#: experiment in docs/training.md or docs/energy.md, kept so that their tables can be reproduced.
+RECOMMENDED = {
+    "memory-gate": "training a policy for the board: the shipped one, a learned gate on the classical BV that "
+                   "starts as the BV",
+    "hybrid-veer": "trying a new reward: a learned drive under the BV's reflex, deciding every tick (one seed's "
+                   "table is a lottery: train several)",
+    "paper": "reproducing the paper: its literal set-up (it learns no usable policy in this simulator)",
+}
+
 
 def get_variant(name: str | None) -> Variant:
     name = DEFAULT_VARIANT if name is None else name
