@@ -9,8 +9,13 @@ from pathlib import Path
 
 import click
 
-from bvq.boards import DEFAULT_BOARD, names
+from bvq import atomic
+from bvq.boards import DEFAULT_BOARD, get_board, names
 from bvq.errors import BvqError
+from bvq.hil import emulate
+from bvq.pipeline import policy as pf
+from bvq.pipeline.defaults import resolve_policy
+from bvq.verify.runners import runner_for
 
 
 @click.command("emulate")
@@ -27,19 +32,13 @@ def command(target, policy_path, mv, keep):
 
     Point `bvq monitor --port PORT` or `bvq hil --port PORT --target TARGET` at the port; stop
     with Ctrl-C."""
-    from bvq import atomic
-    from bvq.boards import get_board
-    from bvq.pipeline.defaults import resolve_policy
-    from bvq.hil import emulate
-    from bvq.pipeline import policy as pf
-
     board = get_board(target)
     path = resolve_policy(policy_path)
     if keep is not None:
         atomic.check_folder_output("--keep", keep, {"--policy": path}, empty=True)
     policy = pf.load(path)
     emulate.check_tools(board)
-    if mv is not None and board.emulator.kind != "simavr":
+    if mv is not None and not runner_for(board).sets_adc:
         raise BvqError(f"--mv sets simavr's ADC inputs; {board.name} runs in {board.emulator.kind}, "
                        "whose image sweeps its ADC")
     stop = threading.Event()

@@ -53,11 +53,11 @@ def command(target, policy_path, robot_path, out_dir, name, force, goal, pwm_lef
             stby, fqbn, header_target, no_telemetry, online_learning, zeros, save_every, no_trim,
             frozen_table, no_floor) -> None:
     """Generate firmware from a policy for a robot: int8 Q-table, LUT, odometry, bvq_decide() and
-    the board code. The pins, the track, the encoders and the goal come from the robot profile
+    the board code. The pins, the wheelbase, the encoders and the goal come from the robot profile
     (the pin and --goal options override it); a policy trained for another geometry is refused."""
     from bvq.robot import robot_for
 
-    online = _online(online_learning, zeros, save_every, no_trim, frozen_table, no_floor)  # bad combos before any work
+    online = online_options(online_learning, zeros, save_every, no_trim, frozen_table, no_floor)  # bad combos before any work
     path = resolve_policy(policy_path)
     atomic.check_folder_output("-o", out_dir, {"--policy": path, "--robot": robot_path})
     policy = pf.load(path)
@@ -101,7 +101,7 @@ def _online_summary(policy, opts: ExportOptions, board: str) -> str:
     return f"online learning: {table}; {trim}; {floor}"
 
 
-def _online(on: bool, zeros: bool, save_every: int, no_trim: bool = False, frozen_table: bool = False,
+def online_options(on: bool, zeros: bool, save_every: int, no_trim: bool = False, frozen_table: bool = False,
             no_floor: bool = False):
     """The online-learning options, or None; the learning options alone are an error."""
     from bvq.errors import BvqError

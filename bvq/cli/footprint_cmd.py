@@ -5,8 +5,12 @@ from __future__ import annotations
 import click
 
 from bvq.boards import DEFAULT_BOARD, names
-from bvq.pipeline.defaults import resolve_policy
+from bvq.cli.export_cmd import online_options
+from bvq.codegen.export import ExportOptions
+from bvq.codegen.online import SAVE_EVERY
+from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
+from bvq.pipeline.defaults import resolve_policy
 from bvq.verify import footprint
 
 
@@ -22,14 +26,9 @@ from bvq.verify import footprint
 @click.option("--no-floor", is_flag=True, help="with --online-learning: without the Sharp floor (export --no-floor)")
 def command(policy_path, target, online_learning, no_trim, frozen_table, no_floor) -> None:
     """Build the firmware and read symbol sizes with pyelftools; exit 1 if over budget or a table is in RAM."""
-    from bvq.cli.export_cmd import _online
-    from bvq.codegen.export import ExportOptions
-    from bvq.codegen.online import SAVE_EVERY
-    from bvq.errors import BvqError
-
     if (no_trim or frozen_table or no_floor) and not online_learning:
         raise BvqError("--no-trim, --frozen-table and --no-floor are for --online-learning")
-    online = _online(online_learning, False, SAVE_EVERY, no_trim, frozen_table, no_floor)  # nothing learns: refused
+    online = online_options(online_learning, False, SAVE_EVERY, no_trim, frozen_table, no_floor)  # nothing learns: refused
     policy = pf.load(resolve_policy(policy_path))
     fp = footprint.measure(policy, target, opts=ExportOptions(online=online))
     click.echo(footprint.report(fp))

@@ -4,14 +4,19 @@ from __future__ import annotations
 
 import click
 
-from bvq.boards import names
+from bvq.boards import names, target_of
+from bvq.cli.render_cmd import EVERY, hil_recorder, save
+from bvq.errors import BvqError
+from bvq.pipeline import policy as pf
+from bvq.pipeline.defaults import resolve_policy
+from bvq.robot import robot_for
 
 
 @click.command("hil")
 @click.option("--port", "-p", required=True, help="serial port of the board running bvq firmware (HIL-capable)")
 @click.option("--baud", "-b", type=click.IntRange(1, 12_000_000), default=115200, show_default=True)
-@click.option("--policy", "policy_path", required=True, type=click.Path(exists=True, dir_okay=False),
-              help="the policy file the board's firmware was exported from")
+@click.option("--policy", "policy_path", default=None, type=click.Path(exists=True, dir_okay=False),
+              help="the policy file the board's firmware was exported from [default: the shipped one]")
 @click.option("--scenario", default="static", show_default=True)
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="episode seed (same seed: same world)")
 @click.option("--robot", "robot_path", type=click.Path(dir_okay=False), default=None,
@@ -32,19 +37,18 @@ from bvq.boards import names
 def command(port, baud, policy_path, scenario, seed, robot_path, target, max_steps, compare, gif_path, episodes,
             zeros, no_trim, no_floor):
     """Firmware in the loop: the board decides, the simulator moves."""
-    from bvq.cli.render_cmd import EVERY, hil_recorder, save
+    # deferred: the simulator (pymunk) and pyserial, which no other command's start should load
     from bvq.hil.episode import hil_config, run_hil
-    from bvq.pipeline import policy as pf
-    from bvq.robot import robot_for
     from bvq.telemetry.link import Link
 
-    pol = pf.load(policy_path)
-    robot = robot_for(pol, robot_path, policy_path, target)
+    path = str(resolve_policy(policy_path))
+    pol = pf.load(path)
+    robot = robot_for(pol, robot_path, path, target)
     cfg = hil_config(pol, scenario, max_steps)  # a bad input fails before the port opens
     if episodes is not None:
         return _learning(port, baud, pol, cfg, robot, range(seed, seed + episodes), compare, zeros, not no_trim,
                          not no_floor)
-    recorder = hil_recorder(gif_path, policy_path)
+    recorder = hil_recorder(gif_path, path)
     link = Link(port, baud)
     try:
         run = run_hil(link, pol, cfg, robot, seed, compare, recorder.around if recorder else None)
@@ -67,8 +71,7 @@ def _learning(port, baud, policy, cfg, robot, seeds, compare: bool, zeros: bool,
               floors: bool = True) -> None:
     """``--online-learning``: the board's episodes, then (``compare``) the simulator's learning loop
     on the same episodes; the tables, the Sharp floors and every trajectory must be the same."""
-    from bvq.boards import target_of
-    from bvq.errors import BvqError
+    # deferred: the simulator (pymunk) and pyserial, which no other command's start should load
     from bvq.hil.learning import run_learning
     from bvq.learn.online import episode, start
     from bvq.sim.world import World

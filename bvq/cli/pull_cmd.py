@@ -4,6 +4,12 @@ from __future__ import annotations
 
 import click
 
+from bvq import atomic
+from bvq.hil.pull import pull
+from bvq.pipeline import policy as pf
+from bvq.pipeline.defaults import resolve_policy
+from bvq.telemetry.fields import BOOT_NAMES
+
 
 @click.command("pull")
 @click.option("--port", "-p", required=True, help="serial port of a board running online-learning firmware")
@@ -16,12 +22,7 @@ import click
 def command(port, baud, policy_path, out_path, pause) -> None:
     """Read the board's table (TABLE frames, CRC-checked, chunk by chunk) into an ordinary policy file
     that bvq evaluate, verify and export accept: q = the int16 table / 256."""
-    from bvq import atomic
-    from bvq.hil.pull import pull
-    from bvq.pipeline import policy as pf
-    from bvq.pipeline.defaults import resolve_policy
-    from bvq.telemetry.fields import BOOT_NAMES
-    from bvq.telemetry.link import Link
+    from bvq.telemetry.link import Link  # deferred: pyserial, for the one command that opens a port
 
     path = resolve_policy(policy_path)
     atomic.check_outputs({"-o": out_path}, {"--policy": path})

@@ -2,15 +2,24 @@
 
 from __future__ import annotations
 
+import os
+import tempfile
+from dataclasses import replace
+from pathlib import Path
+
 import click
 
+from bvq import atomic
+from bvq.boards import all_boards
 from bvq.cli.options import robot_option
-from bvq.pipeline.defaults import resolve_policy
-from bvq.codegen.export import quantization_report
+from bvq.codegen.export import ExportOptions, export, quantization_report
 from bvq.pipeline import policy as pf
+from bvq.pipeline.defaults import resolve_policy
 from bvq.pipeline.quantize import quantize
-from bvq.verify import bitexact, firmware, sketch, tools
+from bvq.robot import robot_for
+from bvq.verify import bitexact, firmware, learncheck, sketch, tools
 from bvq.verify.rows import Row, skipped, table
+from bvq.verify.runners import runner_for
 
 
 @click.command("verify")
@@ -29,12 +38,6 @@ from bvq.verify.rows import Row, skipped, table
 def command(policy_path, robot_path, quick, firmware, strict, keep, online_learning) -> None:
     """Run the generated core (decisions and the whole tick: odometry, atan2, arrival, guard) on host
     gcc, in simavr and in QEMU against the Python reference; build and run the firmware."""
-    import tempfile
-    from pathlib import Path
-
-    from bvq import atomic
-    from bvq.robot import robot_for
-
     path = resolve_policy(policy_path)
     if keep is not None:
         atomic.check_folder_output("--keep", keep, {"--policy": path, "--robot": robot_path}, empty=True)
@@ -61,11 +64,6 @@ def command(policy_path, robot_path, quick, firmware, strict, keep, online_learn
 def online(policy: pf.Policy, robot, quick: bool, strict: bool, keep: str | None) -> None:
     """The learner's rows, then the online-learning core's whole tick; exit 1 on a mismatch, or on
     a skip under --strict or in CI (a green CI run must have run every platform)."""
-    import os
-    from pathlib import Path
-
-    from bvq.verify import learncheck
-
     n = 100_000 if quick else 1_000_000
     sizes = learncheck.LearnSizes(updates_host=n, decides_host=n // 5, rewards_host=n // 5, isqrt_host=n)
     work = Path(keep) if keep else None
@@ -85,18 +83,13 @@ def online(policy: pf.Policy, robot, quick: bool, strict: bool, keep: str | None
 def firmware_rows(policy: pf.Policy, robot, work) -> list[Row]:
     """Every board's firmware built; on each distinct simavr MCU the sketch also runs, tick by
     tick against the twin (encoder counts, pose, bearing, arrival, OCRnx, direction pins, the stops)."""
-    from dataclasses import replace
-
-    from bvq.boards import all_boards
-    from bvq.codegen.export import ExportOptions, export
-
     rows, ran = [], set()
     runnable = sketch.sketch_boards()
     for b in all_boards():
         if b.build is None:
             continue
         if b in runnable and b.emulator.mcu not in ran:
-            if m := tools.missing(*b.build.tools, "gcc", "libsimavr"):
+            if m := tools.missing(*b.build.tools, *runner_for(b).tools):
                 rows.append(skipped(f"sketch in simavr {b.emulator.mcu}", b.name, m))
                 continue
             ran.add(b.emulator.mcu)

@@ -14,23 +14,22 @@ from __future__ import annotations
 
 import argparse
 import tempfile
+from dataclasses import replace
 from pathlib import Path
+
+from bvq.boards import DEFAULT_BOARD, get_board
+from bvq.codegen.export import ExportOptions, export
+from bvq.pipeline.actions import ACTION_SETS
+from bvq.robot import DEFAULT as DEFAULT_ROBOT
+from bvq.telemetry.monitor import watch
+from bvq.telemetry.replay import plot_timeline
+from bvq.verify import random_policy
+from bvq.verify.firmware import build
+from bvq.verify.runners.simavr import SimavrBoard
+from bvq.verify.tools import build_simavr_pty
 
 
 def main(argv=None) -> None:
-    from bvq.boards import DEFAULT_BOARD, get_board
-    from dataclasses import replace
-
-    from bvq.codegen.export import ExportOptions, export
-    from bvq.hil.simavr import SimavrBoard
-    from bvq.pipeline.actions import ACTION_SETS
-    from bvq.robot import DEFAULT as DEFAULT_ROBOT
-    from bvq.telemetry.monitor import watch
-    from bvq.telemetry.replay import plot_timeline
-    from bvq.verify import random_policy
-    from bvq.verify.firmware import build
-    from bvq.verify.tools import build_simavr_pty
-
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default="docs")
     ap.add_argument("--frames", type=int, default=300)

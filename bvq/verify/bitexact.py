@@ -7,7 +7,7 @@ Checks, each a row of the summary, for every pipeline (ADC and PWM) the registry
    (the first and last of the sector) x every flag value the encoder reads, plus all 65,536
    bearings on a few ADC pairs; wider ADCs >= 10^6 random vectors plus every boundary combination;
 3. host gcc, the board's whole tick (:mod:`bvq.verify.sequences`): >= 10^6 random ticks;
-4. on each distinct emulated MCU (:mod:`bvq.verify.emulated`: avr-gcc in simavr, arm-none-eabi-gcc
+4. on each distinct emulated MCU (:mod:`bvq.verify.runchecks` on the board's runner: avr-gcc in simavr, arm-none-eabi-gcc
    in QEMU): boundaries plus random decision vectors, >= 10,000, with the cycles of every
    ``bvq_decide()``, and >= 10,000 random ticks;
 
@@ -39,13 +39,14 @@ from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
 from bvq.pipeline.actions import round_half_away
 from bvq.pipeline.quantize import quantize
-from bvq.pipeline.spec import Pipeline
 from bvq.pipeline.targets import Target
 from bvq.robot import RobotProfile, trained_for
 from bvq.robot.profile import odo_params
-from bvq.verify import emulated, sequences, tools, trigcheck
+from bvq.verify import runchecks, sequences, trigcheck
 from bvq.verify.expected import RECORD, Shortcut, compare, random_vectors, self_check
 from bvq.verify.rows import Row, skipped, table  # noqa: F401  (re-exported for the CLI)
+from bvq.verify.runners import Runner, host, runner_for
+from bvq.verify.vectors import bearing_edges, boundary_vectors, flag_values, mixed_vectors
 
 
 #: ADC widths whose every (left, right) pair host gcc checks; wider ones get boundaries + random
@@ -66,83 +67,9 @@ class Sizes:
     seed: int = 0
 
 
-# ---------------------------------------------------------------- input sets
-
-def flag_values(p: Pipeline) -> list[int]:
-    return [0, 1] if p.encoder.reads_contact else [0]
-
-
-def bearing_edges(p: Pipeline) -> list[int]:
-    """First and last angle of every sector of every bearing feature (just 0 without one)."""
-    out = {0}
-    for f in p.encoder.features:
-        if f.is_bearing:
-            w = 65536 // f.sectors
-            for k in range(f.sectors):
-                lo = (k * w - w // 2) & 0xFFFF
-                out.update((lo, (lo + w - 1) & 0xFFFF))
-    return sorted(out)
-
-
-def boundary_codes(p: Pipeline, mm: np.ndarray) -> list[int]:
-    """ADC codes where a stage's output changes, each with its neighbours, plus the rails."""
-    top = p.target.adc_max
-    codes = {0, 1, top - 1, top}
-    for k in range(65):
-        c = k << p.lut_shift
-        codes.update(x for x in (c - 1, c, c + 1) if 0 <= x <= top)
-    edges = {e for f in p.encoder.features for e in f.edges}
-    if p.reflex_gain_q8:
-        edges.add(p.reflex_range_mm)
-    for c in range(top):
-        a, b = int(mm[c]), int(mm[c + 1])
-        if any(min(a, b) < e <= max(a, b) for e in edges):
-            codes.update((c, c + 1))
-    return sorted(codes)
-
-
-def boundary_vectors(p: Pipeline, mm: np.ndarray) -> np.ndarray:
-    codes = boundary_codes(p, mm)
-    bears, flags = bearing_edges(p), flag_values(p)
-    grid = np.array(np.meshgrid(codes, codes, bears, flags, indexing="ij")).reshape(4, -1).T
-    return grid.astype(np.int64)
-
-
-def edge_vectors(p: Pipeline, mm: np.ndarray) -> np.ndarray:
-    """Each boundary code on each side, against a rotating partner boundary code, at every
-    sector edge and flag value: every edge is met, in ~1/100 of the full cross product."""
-    codes = boundary_codes(p, mm)
-    out = []
-    for i, c in enumerate(codes):
-        for j, b in enumerate(bearing_edges(p)):
-            partner = codes[(i * 7 + j * 13 + 1) % len(codes)]
-            for f in flag_values(p):
-                out += [(c, partner, b, f), (partner, c, b, f)]
-    return np.array(out, dtype=np.int64)
-
-
-def mixed_vectors(p: Pipeline, sc: Shortcut, n_random: int, seed: int, cross: bool = True) -> np.ndarray:
-    """Boundary vectors (full cross product, or :func:`edge_vectors`) then seeded random ones."""
-    rng = np.random.default_rng(seed)
-    b = boundary_vectors(p, sc.mm) if cross else edge_vectors(p, sc.mm)
-    r = np.stack([rng.integers(0, p.target.adc_max + 1, n_random), rng.integers(0, p.target.adc_max + 1, n_random),
-                  rng.integers(0, 65536, n_random), rng.integers(0, 256, n_random)], axis=1)
-    return np.concatenate([b, r]).astype(np.int64)
-
-
-def vector_file(v: np.ndarray) -> bytes:
-    rec = np.zeros(len(v), dtype=[("l", "<u2"), ("r", "<u2"), ("b", "<u2"), ("f", "u1")])
-    rec["l"], rec["r"], rec["b"], rec["f"] = v[:, 0], v[:, 1], v[:, 2], v[:, 3]
-    return b"V" + struct.pack("<I", len(v)) + rec.tobytes()
-
-
-def expect(sc: Shortcut, v: np.ndarray) -> dict[str, np.ndarray]:
-    return sc.decide(v[:, 0], v[:, 1], v[:, 2], v[:, 3])
-
-
 # ---------------------------------------------------------------- the checks
 
-def _core(p: pf.Policy, board: str, work: Path, robot: RobotProfile | None = None,
+def render_core(p: pf.Policy, board: str, work: Path, robot: RobotProfile | None = None,
           online: OnlineOptions | None = None, tag: str = "") -> Path:
     """The portable core with ``board``'s ADC and PWM, for ``robot`` (default: the policy's),
     written to ``work/core-<board>`` (``online``: with the learner, to ``work/online<tag>-<board>``)."""
@@ -163,10 +90,9 @@ def check_shortcut(sc: Shortcut, n: int, seed: int) -> Row:
                "ok" if bad == 0 else "FAIL")
 
 
-def check_host_grid(sc: Shortcut, core: Path, work: Path) -> Row:
-    """Every ADC pair x sector edges x flags, streamed from the C harness row by row."""
+def check_host_grid(sc: Shortcut, exe: Path, work: Path) -> Row:
+    """Every ADC pair x sector edges x flags, streamed from host gcc's vector harness ``exe`` row by row."""
     p = sc.p
-    exe = tools.build_host_vectors(core, work / "vectors-host10")
     codes = list(range(p.target.adc_max + 1))
     bears, flags = bearing_edges(p), flag_values(p)
     head = b"G" + struct.pack("<I", len(codes)) + struct.pack(f"<{len(codes)}H", *codes)
@@ -210,27 +136,11 @@ def check_host_grid(sc: Shortcut, core: Path, work: Path) -> Row:
 
 
 def run_vectors_host(sc: Shortcut, exe: Path, v: np.ndarray, work: Path, tag: str) -> Row:
-    fin, fout = work / f"{tag}.in", work / f"{tag}.out"
-    fin.write_bytes(vector_file(v))
-    tools.run([exe, fin, fout], what="host harness")
-    got = np.fromfile(fout, dtype=RECORD)
-    return row_from(sc, v, got, "host gcc", tag)
+    return runchecks.check_decisions(sc, v, host(), None, exe, work, tag)
 
 
-def row_from(sc: Shortcut, v: np.ndarray, got: np.ndarray, check: str, note: str, target: str = "") -> Row:
-    """The row of a vector check: ``got`` against the shortcut's answers for ``v``."""
-    where = f"{target or sc.p.target.name} ({sc.p.target.adc_bits}-bit)"
-    if len(got) != len(v):
-        return Row(check, where, len(v), len(v), "FAIL", f"harness returned {len(got)} of {len(v)} records")
-    mask = compare(expect(sc, v), got)
-    bad = int(mask.sum())
-    if bad:
-        note += f"; first mismatch at {tuple(int(x) for x in v[int(np.argmax(mask))])}"
-    return Row(check, where, len(v), bad, "ok" if bad == 0 else "FAIL", note)
-
-
-def check_host_sampled(sc: Shortcut, core: Path, work: Path, n_random: int, seed: int, cross: bool = True) -> Row:
-    exe = tools.build_host_vectors(core, work / f"vectors-host{sc.p.target.adc_bits}")
+def check_host_sampled(sc: Shortcut, exe: Path, work: Path, n_random: int, seed: int, cross: bool = True) -> Row:
+    """Boundary vectors (``cross``: their full cross product) and random ones through host gcc's ``exe``."""
     v = mixed_vectors(sc.p, sc, n_random, seed, cross)
     row = run_vectors_host(sc, exe, v, work, f"host{sc.p.target.adc_bits}")
     row.check = "host gcc, boundaries + random"
@@ -256,6 +166,11 @@ def emulated_boards(boards: Sequence[Board]) -> list[Board]:
             seen.add((b.core_cc, b.emulator))
             out.append(b)
     return out
+
+
+def emulated_runs(boards: Sequence[Board]) -> list[tuple[Board, Runner, list[str]]]:
+    """(board, its runner, what of their tools is not installed) of each of :func:`emulated_boards`."""
+    return [(b, r, r.missing(b)) for b in emulated_boards(boards) for r in (runner_for(b),)]
 
 
 def verify(policy: pf.Policy, sizes: Sizes = Sizes(), work: Path | None = None,
@@ -298,17 +213,18 @@ def verify_online_ticks(policy: pf.Policy, sizes: Sizes = Sizes(), work: Path | 
         work = Path(work or tmp)
         for k, (target, boards) in enumerate(pipeline_groups()):
             ctx = seq_context(policy, q8, robot, target, online)
-            core = _core(policy, boards[0].name, work, robot, online)
-            if m := tools.missing("gcc"):
+            core = render_core(policy, boards[0].name, work, robot, online)
+            if m := host().missing():
                 rows.append(skipped("host gcc, online tick sequences", target.name, m))
             else:
-                exe = tools.build_host_vectors(core, work / f"online-host{target.adc_bits}")
-                rows.append(sequences.check_host(ctx, exe, work, sizes.ticks_host, sizes.seed + k))
-            for b in emulated_boards(boards):
-                if m := tools.missing(b.core_cc.cc, *tools.EMULATOR_TOOLS[b.emulator.kind]):
+                exe = host().program(None, core, work)
+                rows.append(runchecks.check_sequences(ctx, host(), None, exe, work, sizes.ticks_host, sizes.seed + k))
+            for b, r, m in emulated_runs(boards):
+                if m:
                     rows.append(skipped(f"{b.core_cc.cc}, {b.emulator.kind}, online ticks", b.name, m))
                 else:
-                    rows.append(emulated.check_sequences(ctx, core, work, b, sizes.ticks_emulated, sizes.seed + k))
+                    rows.append(runchecks.check_sequences(ctx, r, b, r.program(b, core, work), work,
+                                                          sizes.ticks_emulated, sizes.seed + k))
         rows += _online_variants(policy, q8, robot, sizes, work)
     for r in rows:
         r.check = r.check.replace("tick sequences", "online tick sequences")
@@ -327,13 +243,12 @@ def _online_variants(policy: pf.Policy, q8, robot: RobotProfile, sizes: Sizes, w
     target, boards = pipeline_groups()[0]
     rows = []
     for tag, (what, opts) in VARIANTS.items():
-        if m := tools.missing("gcc"):
+        if m := host().missing():
             rows.append(skipped(f"host gcc, tick sequences ({what})", target.name, m))
             continue
         ctx = seq_context(policy, q8, robot, target, opts)
-        exe = tools.build_host_vectors(_core(policy, boards[0].name, work, robot, opts, tag),
-                                       work / f"online-host{tag}")
-        r = sequences.check_host(ctx, exe, work, max(1, sizes.ticks_host // 10), sizes.seed)
+        exe = host().program(None, render_core(policy, boards[0].name, work, robot, opts, tag), work)
+        r = runchecks.check_sequences(ctx, host(), None, exe, work, max(1, sizes.ticks_host // 10), sizes.seed)
         r.check = f"host gcc, tick sequences ({what})"
         rows.append(r)
     return rows
@@ -346,34 +261,34 @@ def verify_pipeline(policy: pf.Policy, q8, robot: RobotProfile, target: Target, 
     sc = Shortcut(policy.pipeline(target), q8)
     ctx = seq_context(policy, q8, robot, target)
     rows = [check_shortcut(sc, sizes.self_check, seed)]
-    core = _core(policy, boards[0].name, work, robot)
-    if m := tools.missing("gcc"):
+    core = render_core(policy, boards[0].name, work, robot)
+    if m := host().missing():
         rows.append(skipped("host gcc", target.name, m))
     else:
+        exe = host().program(None, core, work)
         if sizes.full_grid_10bit and target.adc_bits <= FULL_GRID_BITS:
-            rows.append(check_host_grid(sc, core, work))
+            rows.append(check_host_grid(sc, exe, work))
         else:
-            rows.append(check_host_sampled(sc, core, work, sizes.random_host, sizes.seed))
-        exe = tools.build_host_vectors(core, work / f"vectors-host{target.adc_bits}")
-        rows.append(sequences.check_host(ctx, exe, work, sizes.ticks_host, seed))
-    for b in emulated_boards(boards):
-        if m := tools.missing(b.core_cc.cc, *tools.EMULATOR_TOOLS[b.emulator.kind]):
+            rows.append(check_host_sampled(sc, exe, work, sizes.random_host, sizes.seed))
+        rows.append(runchecks.check_sequences(ctx, host(), None, exe, work, sizes.ticks_host, seed))
+    for b, r, m in emulated_runs(boards):
+        if m:
             rows.append(skipped(f"{b.core_cc.cc}, {b.emulator.kind}", b.name, m))
             continue
         v = mixed_vectors(sc.p, sc, sizes.random_emulated, sizes.seed, cross=False)
         note = f"{len(v) - sizes.random_emulated} boundary + {sizes.random_emulated} random"
-        check = emulated.check_avr if b.emulator.kind == "simavr" else emulated.check_arm
-        rows.append(check(sc, v, core, work, b, note))
-        rows.append(emulated.check_sequences(ctx, core, work, b, sizes.ticks_emulated, seed))
+        prog = r.program(b, core, work)
+        rows.append(runchecks.check_decisions(sc, v, r, b, prog, work, note))
+        rows.append(runchecks.check_sequences(ctx, r, b, prog, work, sizes.ticks_emulated, seed))
     return rows
 
 
 def check_trig(core: Path, work: Path, stride: int) -> Row:
     """bvq_atan2 over every dy of every ``stride``-th dx (all: the whole int16 x int16 range) and
     bvq_sin_q14 over every angle, host gcc against :mod:`bvq.pipeline.trig`."""
-    if m := tools.missing("gcc"):
+    if m := host().missing():
         return skipped("host gcc, atan2 and sin", "any", m)
-    exe = tools.build_host_vectors(core, work / "vectors-trig")
+    exe = host().program(None, core, work)
     cols = np.arange(-32768, 32768, stride, dtype=np.int32)
     if stride > 1:  # the edges always: the clamp, and every column near the axes and the origin
         cols = np.unique(np.concatenate([cols, [-32768, -32767, 32767], np.arange(-300, 301)]))

@@ -4,8 +4,9 @@ in QEMU (one run per distinct compiler and emulator among the boards).
 
 Each of the parameter sets of :func:`bvq.verify.learncases.variants` (the policy's own, then
 alpha_shift 0..15 with eps_q16 0, 65535 and others) is rendered, built with
-``harness/learn_main.c`` and fed one stream: random updates with choices (the updated entry,
-the action, the generator), rewards and start tables, episodes through the learner's state
+``harness/learn_main.c`` by each platform's runner (:mod:`bvq.verify.runners`) and fed one
+stream: random updates with choices (the updated entry, the action, the generator), rewards and
+start tables, episodes through the learner's state
 (``bvq_learn_decide`` and the rest, then the whole table), and on the first set isqrt on the
 edges, every k^2 - 1, k^2, k^2 + 1 and random uint32s. Every field of every record must match.
 """
@@ -26,12 +27,11 @@ from bvq.pipeline import learner as fx
 from bvq.pipeline import policy as pf
 from bvq.pipeline.quantize import quantize
 from bvq.verify import learncases as lc
-from bvq.verify import tools
+from bvq.verify import runners
 from bvq.verify.bitexact import emulated_boards as distinct_boards
 from bvq.verify.rows import Row, skipped
+from bvq.verify.runners import Run, Runner
 
-HARNESS = tools.HARNESS_DIR / "learn_main.c"
-FLAGS = [*tools.C_WARN, "-pedantic"]
 EMULATED_MAX_Q = 256  #: table entries the emulated harness holds (the ATmega328P has 2 kB of RAM)
 KINDS = {"update": "update + choose", "reward": "reward + start table", "sequence": "decide sequences",
          "isqrt": "isqrt"}
@@ -168,36 +168,12 @@ def _write(render: Renderer, p: fx.LearnParams, d: Path) -> Path:
     return d
 
 
-def host_run(src: Path, stream: bytes) -> tuple[bytes, np.ndarray]:
-    exe = src / "learn"
-    tools.run(["gcc", "-O2", *FLAGS, "-I", src, "-o", exe, HARNESS, src / "bvq_learn.c"], what="host gcc build")
-    (src / "learn.in").write_bytes(stream)
-    tools.run([exe, src / "learn.in", src / "learn.out"], what="host learner harness")
-    return (src / "learn.out").read_bytes(), np.array([], dtype=np.uint32)
+def platform_run(runner: Runner, board: Board | None, work: Path) -> Callable[[Path, bytes], Run]:
+    """``run(source folder, stream)`` of :func:`run_platform` on ``runner`` (``board`` None: host gcc)."""
+    return lambda src, stream: runner.learner(board, src, stream, work)
 
 
-def _avr(board: Board, runner: Path, src: Path, stream: bytes) -> tuple[bytes, np.ndarray]:
-    cc, elf = board.core_cc, src / "learn.elf"
-    tools.run([cc.cc, *cc.flags, *FLAGS, "-I", src, "-o", elf, HARNESS, src / "bvq_learn.c"], what=f"{cc.cc} build")
-    (src / "learn.in").write_bytes(stream)
-    tools.run([runner, "core", board.emulator.mcu, elf, src / "learn.in", src / "learn.out", src / "learn.cyc"],
-              what="simavr run", timeout=900)
-    return (src / "learn.out").read_bytes(), np.fromfile(src / "learn.cyc", dtype="<u4")
-
-
-def _arm(board: Board, src: Path, stream: bytes) -> tuple[bytes, np.ndarray]:
-    cc, elf = board.core_cc, src / "learn.elf"
-    # arm_start.c's vector table casts a data address to a function pointer: not -pedantic
-    tools.run([cc.cc, *cc.flags, *tools.C_WARN, "--specs=rdimon.specs", "-nostartfiles",
-               "-T", tools.HARNESS_DIR / "arm_qemu.ld", "-I", src, "-o", elf, tools.HARNESS_DIR / "arm_start.c",
-               HARNESS, src / "bvq_learn.c"], what=f"{cc.cc} build")
-    (src / "vin.bin").write_bytes(stream)
-    (src / "vout.bin").unlink(missing_ok=True)
-    tools.run(tools.qemu_cmd(board.emulator.machine, elf), cwd=src, what="qemu-system-arm run", timeout=900)
-    return (src / "vout.bin").read_bytes(), np.array([], dtype=np.uint32)
-
-
-def run_platform(check: str, target: str, run: Callable[[Path, bytes], tuple[bytes, np.ndarray]],
+def run_platform(check: str, target: str, run: Callable[[Path, bytes], Run],
                  sets: Sequence[fx.LearnParams], own: np.ndarray | None, sizes: LearnSizes, host: bool,
                  work: Path, render: Renderer, mhz: float = 0.0) -> list[Row]:
     """Every parameter set through one platform's ``run(source folder, stream)``, with the host's
@@ -218,15 +194,6 @@ def emulated_boards() -> list[Board]:
     return distinct_boards(all_boards())
 
 
-def emulator_run(b: Board, work: Path) -> tuple[str, Callable[[Path, bytes], tuple[bytes, np.ndarray]], float]:
-    """(check name, run, MHz for the cycle counts) of one emulated board."""
-    if b.emulator.kind == "simavr":
-        runner = tools.build_simavr_runner(work / "simavr_runner")
-        return (f"{b.core_cc.cc} -Os, simavr {b.emulator.mcu}", lambda src, s: _avr(b, runner, src, s),
-                b.target.f_cpu_hz / 1e6)
-    return f"{b.core_cc.cc} -Os, qemu {b.emulator.machine}", lambda src, s: _arm(b, src, s), 0.0
-
-
 def verify_learner(policy: pf.Policy | None = None, sizes: LearnSizes = LearnSizes(), work: Path | None = None,
                    host: bool = True, boards: Sequence[Board] | None = None,
                    render: Renderer | None = None) -> list[Row]:
@@ -243,14 +210,16 @@ def verify_learner(policy: pf.Policy | None = None, sizes: LearnSizes = LearnSiz
     with tempfile.TemporaryDirectory(prefix="bvq-learn-") as tmp:
         work = Path(work or tmp)
         work.mkdir(parents=True, exist_ok=True)
-        if host and (m := tools.missing("gcc")):
+        if host and (m := runners.host().missing()):
             rows.append(skipped("host gcc, learner", "any", m))
         elif host:
-            rows += run_platform("host gcc", "any", host_run, sets, own, sizes, True, work / "host", render)
+            rows += run_platform("host gcc", "any", platform_run(runners.host(), None, work), sets, own, sizes, True,
+                                 work / "host", render)
         for b in emulated_boards() if boards is None else boards:
-            if m := tools.missing(b.core_cc.cc, *tools.EMULATOR_TOOLS[b.emulator.kind]):
+            r = runners.runner_for(b)
+            if m := r.missing(b):
                 rows.append(skipped(f"{b.core_cc.cc}, {b.emulator.kind}, learner", b.name, m))
                 continue
-            check, run, mhz = emulator_run(b, work)
-            rows += run_platform(check, b.name, run, small, own_small, sizes, False, work / b.name, render, mhz)
+            rows += run_platform(r.label(b), b.name, platform_run(r, b, work), small, own_small, sizes, False,
+                                 work / b.name, render, b.target.f_cpu_hz / 1e6)
     return rows

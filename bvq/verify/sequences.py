@@ -28,8 +28,6 @@ codes stay far to the memory after the correction, whatever ``f``.
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
 from bvq.codegen.core import near_code
@@ -39,7 +37,6 @@ from bvq.pipeline.sensor_floor import FloorParams
 from bvq.pipeline.trim import TrimParams
 from bvq.pipeline.odometry import OdoParams
 from bvq.pipeline.spec import Pipeline
-from bvq.verify import tools
 from bvq.verify.rows import Row
 
 RECORD_IN = np.dtype([("op", "u1"), ("a", "<u2"), ("b", "<u2"), ("c", "<u2"), ("d", "<u2"), ("f", "u1")])
@@ -247,10 +244,6 @@ def _tables(values, learn: fx.LearnParams | None) -> np.ndarray:
     return np.asarray(values, dtype="<i2").reshape(-1, n_q) if n_q else np.zeros((0, 0), "<i2")
 
 
-def sequence_file(seq: np.ndarray) -> bytes:
-    return b"S" + np.uint32(len(seq)).tobytes() + seq.tobytes()
-
-
 def mismatches(want: np.ndarray, got: np.ndarray) -> tuple[int, int | None]:
     """(records that differ in any field, index of the first), or everything if the lengths differ."""
     if len(want) != len(got):
@@ -314,16 +307,6 @@ def row(ctx: SeqContext, want: tuple[np.ndarray, np.ndarray], got: tuple[np.ndar
     total = bad + bad_q
     return Row(check, f"{target} ({ctx.p.target.adc_bits}-bit)", len(wt), total, "ok" if total == 0 else "FAIL",
                note)
-
-
-def check_host(ctx: SeqContext, exe: Path, work: Path, n_ticks: int, seed: int) -> Row:
-    """``n_ticks`` random ticks through the host-gcc build of the core."""
-    seq = ctx.sequence(n_ticks, seed)
-    want = ctx.expected(seq)
-    (work / "seq.in").write_bytes(sequence_file(seq))
-    tools.run([exe, work / "seq.in", work / "seq.out"], what="host tick harness")
-    got = ctx.answer(seq, (work / "seq.out").read_bytes())
-    return row(ctx, want, got, "host gcc, tick sequences", ctx.p.target.name)
 
 
 def trim_note(ticks: np.ndarray) -> str:

@@ -34,6 +34,7 @@ from bvq.robot import DEFAULT as DEFAULT_ROBOT
 from bvq.robot import RobotProfile
 from bvq.robot.profile import odo_params
 from bvq.verify import firmware, tools
+from bvq.verify.runners import runner_for
 
 #: bvq_tick_t on AVR: packed, 40 bytes
 TICK_FMT = "<IHHHHHhhHBBBBBHHHBhhhh"
@@ -92,7 +93,8 @@ class TickResult:
 
 def sketch_boards() -> tuple[ArduinoAvrBoard, ...]:
     """The boards :func:`run_sketch` can run: Arduino AVR boards with a simavr core."""
-    return tuple(b for b in all_boards() if isinstance(b, ArduinoAvrBoard) and b.emulator and b.emulator.kind == "simavr")
+    return tuple(b for b in all_boards()
+                 if isinstance(b, ArduinoAvrBoard) and b.emulator and runner_for(b).runs_sketch)
 
 
 def run_sketch(policy: pf.Policy, work: Path, pins: MotorPins | None = None, scenario: Sequence[Step] = SCENARIO,

@@ -8,20 +8,10 @@ import subprocess
 from pathlib import Path
 from typing import Sequence
 
-from bvq.boards import CoreCompiler, Emulator
+from bvq.boards import CoreCompiler
 from bvq.errors import BvqError
 
 HARNESS_DIR = Path(__file__).resolve().parent / "harness"
-
-#: tool name -> what needs it (for messages)
-TOOLS = {
-    "gcc": "host verification",
-    "avr-gcc": "AVR builds",
-    "arm-none-eabi-gcc": "STM32 / Cortex-M3 builds",
-    "qemu-system-arm": "running the Cortex-M3 harness",
-    "arduino-builder": "building the Mega sketch",
-}
-
 
 def which(tool: str) -> str | None:
     return shutil.which(tool)
@@ -58,6 +48,9 @@ def run(cmd: Sequence[str], cwd: str | os.PathLike | None = None, timeout: float
 
 
 C_WARN = ["-std=c99", "-Wall", "-Wextra", "-Werror"]
+#: the learner's harness (:mod:`bvq.verify.learncheck`) and its flags wherever it may be -pedantic
+LEARN_HARNESS = HARNESS_DIR / "learn_main.c"
+LEARN_FLAGS = [*C_WARN, "-pedantic"]
 
 
 def core_sources(core_dir: Path) -> list[Path]:
@@ -111,16 +104,3 @@ def build_arm_vectors(cc: CoreCompiler, core_dir: Path, out: Path) -> Path:
          HARNESS_DIR / "arm_start.c", HARNESS_DIR / "vectors_main.c", *core_sources(core_dir)],
         what=f"{cc.cc} build")
     return out
-
-
-def qemu_cmd(machine: str, elf: Path, extra: Sequence[str] = ()) -> list[str]:
-    return ["qemu-system-arm", "-M", machine, "-nographic", "-monitor", "none", "-serial", "null",
-            "-semihosting-config", "enable=on,target=native", *extra, "-kernel", str(elf)]
-
-
-#: executables each kind of emulator needs ("libsimavr" stands for its headers)
-EMULATOR_TOOLS = {"simavr": ("gcc", "libsimavr"), "qemu": ("qemu-system-arm",)}
-
-
-def emulator_missing(emu: Emulator) -> list[str]:
-    return missing(*EMULATOR_TOOLS[emu.kind])

@@ -44,7 +44,7 @@ def test_the_boards_table_is_the_python_learners(board, args, goals):
     is the same, so is every duty driven, and the board's t and f after the episodes are the
     simulator's."""
     from bvq.hil.pull import Puller
-    from bvq.hil.simavr import SimavrBoard
+    from bvq.verify.runners.simavr import SimavrBoard
     from bvq.telemetry.link import Link
 
     with SimavrBoard(board["harness"], MEGA.emulator.mcu, board["elf"], board["dir"] / "marks.txt") as b:

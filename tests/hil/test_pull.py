@@ -80,7 +80,7 @@ def _packets(link, want, seconds: float = 2.0):
 @pytest.mark.toolchain
 def test_pull_reads_the_boards_table_and_the_learner_obeys_its_commands(online, tmp_path):
     from bvq.hil.pull import Puller
-    from bvq.hil.simavr import SimavrBoard
+    from bvq.verify.runners.simavr import SimavrBoard
     from bvq.telemetry.link import Link
 
     pol, out = online["policy"], tmp_path / "learned.json"
@@ -125,7 +125,7 @@ def test_pull_reads_the_boards_table_and_the_learner_obeys_its_commands(online, 
 
 @pytest.mark.toolchain
 def test_pulling_from_frozen_firmware_is_one_line(tmp_path_factory, tmp_path):
-    from bvq.hil.simavr import SimavrBoard
+    from bvq.verify.runners.simavr import SimavrBoard
 
     frozen = _board(tmp_path_factory, False)
     out = tmp_path / "x.json"
@@ -235,13 +235,13 @@ def test_a_fake_board_whose_table_reads_clean_gives_the_table(tmp_path, monkeypa
 def test_pull_reads_the_blue_pills_table_in_qemu(tmp_path):
     """The Blue Pill's online firmware (its `make emu` image: QEMU keeps no flash, so nothing is
     saved) answers LEARN and TABLE_REQ on USART1 as the Mega does."""
-    from bvq.hil.qemu import QemuBoard
-    from bvq.verify.firmware import build_emulator_image
+    from bvq.verify.runners.qemu import QemuBoard
+    from bvq.verify.runners import runner_for
 
     require("arm-none-eabi-gcc", "make", "qemu-system-arm")
     pol, board = pf.load(resolve_policy(None)), get_board("stm32f103")
     export(pol, board.name, tmp_path / "fw", ExportOptions(online=OnlineOptions()))
-    elf = build_emulator_image(board, tmp_path / "fw")
+    elf = runner_for(board).image(board, tmp_path / "fw", "bvq_robot")
     out = tmp_path / "learned.json"
     with QemuBoard(board.emulator.machine, elf, tmp_path / "qemu.out") as q:
         time.sleep(0.5)

@@ -36,19 +36,19 @@ QEMU_BOARDS = [b for b in all_boards() if b.emulator and b.emulator.kind == "qem
 @pytest.fixture(scope="module", params=QEMU_BOARDS, ids=lambda b: b.name)
 def board(request, tmp_path_factory):
     require("arm-none-eabi-gcc", "make", "qemu-system-arm")
-    from bvq.verify.firmware import build_emulator_image
+    from bvq.verify.runners import runner_for
 
     b = request.param
     d = tmp_path_factory.mktemp(f"hilqemu-{b.name}")
     pol = hil_policy()
     pf.save(pol, d / "policy.json")
     export(pol, b.name, d / "fw")
-    return {"dir": d, "policy": pol, "elf": build_emulator_image(b, d / "fw"), "board": b,
+    return {"dir": d, "policy": pol, "elf": runner_for(b).image(b, d / "fw", "bvq_robot"), "board": b,
             "machine": b.emulator.machine}
 
 
 def test_monitor_reads_500_frames_from_qemu(board, tmp_path):
-    from bvq.hil.qemu import QemuBoard
+    from bvq.verify.runners.qemu import QemuBoard
     from bvq.telemetry.csvlog import read_log as read_csv
 
     with QemuBoard(board["machine"], board["elf"], tmp_path / "qemu.out") as b:
@@ -78,7 +78,7 @@ def test_monitor_reads_500_frames_from_qemu(board, tmp_path):
 
 
 def test_hil_episode_through_qemu_matches_python(board, tmp_path):
-    from bvq.hil.qemu import QemuBoard
+    from bvq.verify.runners.qemu import QemuBoard
 
     with QemuBoard(board["machine"], board["elf"], tmp_path / "qemu.out") as b:
         r = CliRunner().invoke(main, ["hil", "--port", b.port, "--policy", str(board["dir"] / "policy.json"),
@@ -94,7 +94,7 @@ def test_hil_timeout_stops_the_motors_in_qemu(board, tmp_path):
     GPIOB's BSRR (direction pins, STBY). After the last HIL decision drove the wheels, the
     host goes quiet; the firmware's timeout must zero both PWMs and pull STBY (PB1) low."""
     from bvq.hil.controller import HilController
-    from bvq.hil.qemu import QemuBoard
+    from bvq.verify.runners.qemu import QemuBoard
     from bvq.sim.world import Sensing
     from bvq.telemetry.link import Link
 

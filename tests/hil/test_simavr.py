@@ -39,7 +39,7 @@ def board(request, tmp_path_factory):
 
 
 def test_monitor_reads_500_frames_from_simavr(board, tmp_path):
-    from bvq.hil.simavr import SimavrBoard, read_log, tick_jitter
+    from bvq.verify.runners.simavr import SimavrBoard, read_log, tick_jitter
     from bvq.telemetry.csvlog import read_log as read_csv
 
     log = tmp_path / "marks.txt"
@@ -75,7 +75,7 @@ def test_monitor_reads_500_frames_from_simavr(board, tmp_path):
 
 
 def test_hil_episode_matches_python_tick_for_tick(board):
-    from bvq.hil.simavr import SimavrBoard
+    from bvq.verify.runners.simavr import SimavrBoard
 
     with SimavrBoard(board["harness"], board["mcu"], board["elf"], board["dir"] / "hil_marks.txt") as b:
         r = CliRunner().invoke(main, ["hil", "--port", b.port, "--policy", str(board["dir"] / "policy.json"),
@@ -88,7 +88,7 @@ def test_hil_episode_matches_python_tick_for_tick(board):
 
 def test_motors_stop_within_100ms_when_host_goes_quiet(board, tmp_path):
     from bvq.hil.controller import HilController
-    from bvq.hil.simavr import F_CPU, SimavrBoard, read_log
+    from bvq.verify.runners.simavr import F_CPU, SimavrBoard, read_log
     from bvq.sim.world import Sensing
     from bvq.telemetry.link import Link
 

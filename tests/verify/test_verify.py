@@ -7,8 +7,9 @@ from toolchain import require, require_file
 from bvq.boards import BARE_CORE, DEFAULT_BOARD, target_of
 from bvq.pipeline.actions import Reflex
 from bvq.pipeline.quantize import quantize
-from bvq.verify import bitexact, emulated
+from bvq.verify import bitexact, runchecks, vectors
 from bvq.verify.expected import Shortcut, random_vectors, self_check
+from bvq.verify.runners import host, runner_for
 
 #: sampled sizes; the full ones (every 10-bit input, 10^6 ticks) are test_full_verify_path_paper_policy's
 SMALL = bitexact.Sizes(full_grid_10bit=False, random_host=20_000, random_emulated=2_000, self_check=2_000,
@@ -31,7 +32,7 @@ def test_shortcut_is_reference_decide(variant, target):
     pol = random_policy(*variant, seed=11)
     sc = Shortcut(pol.pipeline(target_of(target)), quantize(pol.q).q8)
     v = random_vectors(sc.p, 1500, seed=2)
-    b = bitexact.boundary_vectors(sc.p, sc.mm)
+    b = vectors.boundary_vectors(sc.p, sc.mm)
     v += [tuple(x) for x in b[:: max(1, len(b) // 1500)].tolist()]
     assert self_check(sc, v) == 0
 
@@ -39,12 +40,12 @@ def test_shortcut_is_reference_decide(variant, target):
 def test_boundaries_cover_every_edge():
     p = random_policy(reflex=Reflex(2.0, 300)).pipeline(MEGA)
     sc = Shortcut(p, quantize(random_policy().q).q8)
-    codes = set(bitexact.boundary_codes(p, sc.mm))
+    codes = set(vectors.boundary_codes(p, sc.mm))
     for c in range(p.target.adc_max):
         for e in (100, 200, 300, 400):
             if (sc.mm[c] >= e) != (sc.mm[c + 1] >= e):
                 assert {c, c + 1} <= codes
-    assert len(bitexact.bearing_edges(p)) == 17
+    assert len(vectors.bearing_edges(p)) == 17
 
 
 def _need_host():
@@ -59,8 +60,8 @@ def test_host_c_matches_on_sampled_domain_all_variants(tmp_path):
         for target in PIPELINES:
             sc = Shortcut(pol.pipeline(target_of(target)), quantize(pol.q).q8)
             w = tmp_path / f"{i}-{target}"
-            core = bitexact._core(pol, target, w)
-            row = bitexact.check_host_sampled(sc, core, w, 5_000, i, cross=False)
+            exe = host().program(None, bitexact.render_core(pol, target, w), w)
+            row = bitexact.check_host_sampled(sc, exe, w, 5_000, i, cross=False)
             assert row.status == "ok" and row.mismatches == 0 and row.vectors > 5_000, (v, target, row)
 
 
@@ -70,11 +71,11 @@ def test_planted_bug_is_caught(tmp_path):
     _need_host()
     pol = random_policy(seed=4)
     sc = Shortcut(pol.pipeline(MEGA), quantize(pol.q).q8)
-    core = bitexact._core(pol, DEFAULT_BOARD, tmp_path)
+    core = bitexact.render_core(pol, DEFAULT_BOARD, tmp_path)
     c = (core / "bvq_policy.c").read_text()
     assert "if (v > top) {" in c
     (core / "bvq_policy.c").write_text(c.replace("if (v > top) {", "if (v >= top) {"))
-    row = bitexact.check_host_sampled(sc, core, tmp_path, 2_000, 0, cross=False)
+    row = bitexact.check_host_sampled(sc, host().program(None, core, tmp_path), tmp_path, 2_000, 0, cross=False)
     assert row.status == "FAIL" and row.mismatches > 0 and "first mismatch" in row.note
 
 
@@ -132,12 +133,12 @@ def _host_and_avr(pol, tmp_path):
     for target, boards in bitexact.pipeline_groups():
         sc = Shortcut(pol.pipeline(target), quantize(pol.q).q8)
         w = tmp_path / target.name
-        core = bitexact._core(pol, boards[0].name, w)
-        rows.append(bitexact.check_host_sampled(sc, core, w, 5_000, 1, cross=False))
+        core = bitexact.render_core(pol, boards[0].name, w)
+        rows.append(bitexact.check_host_sampled(sc, host().program(None, core, w), w, 5_000, 1, cross=False))
         for b in bitexact.emulated_boards(boards):
-            if b.emulator.kind == "simavr":
-                v = bitexact.mixed_vectors(sc.p, sc, 2_000, 1, cross=False)
-                rows.append(emulated.check_avr(sc, v, core, w, b, "boundary + 2000 random"))
+            if (r := runner_for(b)).runs_sketch:  # the AVRs
+                v = vectors.mixed_vectors(sc.p, sc, 2_000, 1, cross=False)
+                rows.append(runchecks.check_decisions(sc, v, r, b, r.program(b, core, w), w, "boundary + 2000 random"))
     return rows
 
 
@@ -193,18 +194,17 @@ def test_a_decision_period_is_bit_exact_and_a_broken_hold_is_caught(tmp_path, re
     require_file("/usr/include/simavr/sim_avr.h", "libsimavr-dev")
     from bvq.robot import DEFAULT as ROBOT
     from bvq.robot.profile import odo_params
-    from bvq.verify import sequences, tools
+    from bvq.verify import sequences
 
     pol = random_policy("wide", "veer", reflex, seed=41)
     pol.training = {"decision_ticks": 5}
     rows = [r for r in bitexact.verify(pol, SMALL, tmp_path / "ok") if "sequences" in r.check]
     assert rows and all(r.status == "ok" and r.mismatches == 0 for r in rows), bitexact.table(rows)
-    core = bitexact._core(pol, DEFAULT_BOARD, tmp_path / "bug", ROBOT)
+    core = bitexact.render_core(pol, DEFAULT_BOARD, tmp_path / "bug", ROBOT)
     c = (core / "bvq_tick.h").read_text()
     assert "s->hold--;" in c
     (core / "bvq_tick.h").write_text(c.replace("s->hold--;", ""))
     sc = Shortcut(pol.pipeline(MEGA), quantize(pol.q).q8)
     ctx = sequences.SeqContext(sc.p, sc.q8, odo_params(ROBOT, 255), (3000, 0), ROBOT.name)
-    exe = tools.build_host_vectors(core, tmp_path / "bug-exe")
-    row = sequences.check_host(ctx, exe, tmp_path / "bug", 20_000, 0)
+    row = runchecks.check_sequences(ctx, host(), None, host().program(None, core, tmp_path), tmp_path / "bug", 20_000, 0)
     assert row.status == "FAIL" and row.mismatches > 0
