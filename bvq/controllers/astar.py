@@ -128,7 +128,7 @@ class AStarController(Controller):
         tx, ty = self._target(x, y)
         alpha = wrap(math.atan2(ty - y, tx - x) - th)
         v_max = self.cruise * self.p.v_max
-        w_max = 2 * self.p.v_max / self.p.track_m
+        w_max = 2 * self.p.v_max / self.p.wheelbase_m
         if abs(alpha) > math.radians(50):
             return vw_to_pwm(0.0, math.copysign(0.6 * w_max, alpha), self.p)
         gx, gy = world.goal[:2]

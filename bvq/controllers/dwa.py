@@ -105,7 +105,7 @@ class DWAController(Controller):
         self.ctg = np.where(finite, ctg, np.minimum(fill, big + 10))
         gy_, gx_ = np.gradient(self.ctg)
         self.down = np.arctan2(-gy_, -gx_)  # downhill direction per cell
-        self.w_max = 2 * self.p.v_max / self.p.track_m
+        self.w_max = 2 * self.p.v_max / self.p.wheelbase_m
         self.cmd = (0.0, 0.0)
         self.tick = 0
 

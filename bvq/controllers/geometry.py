@@ -15,14 +15,14 @@ import numpy as np
 @dataclass(frozen=True)
 class DriveParams:
     v_max: float  #: m/s at PWM 1.0 on both wheels
-    track_m: float  #: wheel separation
+    wheelbase_m: float  #: the distance between the wheels' contact points
     radius_m: float  #: robot body radius
 
 
 def robot_params(world) -> DriveParams:
     """Drive parameters from the world's robot profile."""
     r = world.robot
-    return DriveParams(float(r.drive.max_speed_mps), r.drive.wheelbase_mm / 1000.0, r.radius_m)
+    return DriveParams(float(r.drive.max_speed_mps), r.wheelbase_m, r.radius_m)
 
 
 def world_rects(world) -> np.ndarray:
@@ -39,8 +39,8 @@ def vw_to_pwm(v: float, w: float, p: DriveParams) -> tuple[float, float]:
 
     When a wheel would saturate, both are scaled together so the turn radius is kept.
     """
-    vl = v - w * p.track_m / 2
-    vr = v + w * p.track_m / 2
+    vl = v - w * p.wheelbase_m / 2
+    vr = v + w * p.wheelbase_m / 2
     left, right = vl / p.v_max, vr / p.v_max
     m = max(abs(left), abs(right), 1.0)
     return left / m, right / m

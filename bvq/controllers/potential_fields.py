@@ -135,7 +135,7 @@ class PotentialFieldController(Controller):
             force = f_att + f_rep
         heading = math.atan2(force[1], force[0])
         err = wrap(heading - th)
-        w_max = 2 * self.p.v_max / self.p.track_m
+        w_max = 2 * self.p.v_max / self.p.wheelbase_m
         w = max(-w_max, min(w_max, self.k_w * err))
         slow = min(1.0, max(gap, 0.0) / 0.15) if math.isfinite(gap) else 1.0
         v = self.cruise * self.p.v_max * max(math.cos(err), 0.0) * max(slow, 0.2)

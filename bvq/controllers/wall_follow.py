@@ -53,7 +53,7 @@ class WallFollowController(Controller):
         rl, rr = sensing.mm_left / 1000.0, sensing.mm_right / 1000.0  # what the ADC + LUT say
         b = bearing_rad(sensing)
         v_max = self.cruise * self.p.v_max
-        w_max = 2 * self.p.v_max / self.p.track_m
+        w_max = 2 * self.p.v_max / self.p.wheelbase_m
         if self.mode == "go":
             if min(rl, rr) < self.hit_m:
                 self.mode = "follow"

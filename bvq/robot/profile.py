@@ -3,7 +3,7 @@ evaluation, the export and firmware in the loop all read.
 
 Every default is here and only here (``bvq robot init`` writes them out, commented). A policy
 file records the profile it was trained with and its geometry hash; ``bvq export`` takes pins,
-track width, encoder constants and goal from the profile and refuses a policy whose geometry
+wheelbase, encoder constants and goal from the profile and refuses a policy whose geometry
 differs. The simulator's world (maze, movers, noise, floor) is not the robot's and stays in
 :mod:`bvq.sim.config`.
 
@@ -48,7 +48,7 @@ class Drive:
     """Two driven wheels and their motors."""
 
     wheelbase_mm: float = setting(150.0, lo=20, hi=2000, unit="mm")
-    """Distance between the two wheels' contact points (the track): measure it, docs/robot.md."""
+    """Distance between the two wheels' contact points: measure it, docs/robot.md."""
     wheel_radius_mm: float = setting(60.0, lo=5, hi=500, unit="mm")
     """The paper's 6 cm wheels."""
     max_speed_mps: float = setting(0.3, lo=0.01, hi=5, unit="m/s")
@@ -143,6 +143,11 @@ class RobotProfile:
     @property
     def radius_m(self) -> float:
         return self.body.radius_mm / 1000.0
+
+    @property
+    def wheelbase_m(self) -> float:
+        """The wheelbase in metres: the simulator's turn rate and the geometric baselines' kinematics."""
+        return self.drive.wheelbase_mm / 1000.0
 
     @property
     def diameter_m(self) -> float:

@@ -68,6 +68,6 @@ def robot_body(space: pymunk.Space, cfg: SimConfig, robot: RobotProfile,
     pivot.max_force = traction
     gear = pymunk.GearJoint(ctrl, body, 0.0, 1.0)
     gear.max_bias = 0.0
-    gear.max_force = traction * robot.drive.wheelbase_mm / 1000.0 / 2.0
+    gear.max_force = traction * robot.wheelbase_m / 2.0
     space.add(body, shape, ctrl, pivot, gear)
     return body, shape, ctrl

@@ -115,7 +115,7 @@ class World:
         real = cfg.reality  # the simulated robot's own motors and sensors (the board assumes the profile)
         self._vmax_l = drive.max_speed_mps * real.motor_gain_left
         self._vmax_r = drive.max_speed_mps * real.motor_gain_right
-        self._wb = drive.wheelbase_mm / 1000.0
+        self._wheelbase_m = robot.wheelbase_m
         self._debounce = int(round(cfg.contact_debounce_s / cfg.dt_s))
         self._sigma = s.noise_pct / 100.0
         self._period, self._jitter = s.update_period_s, s.update_jitter_s
@@ -364,7 +364,7 @@ class World:
             # around cpSpaceStep has nothing to do and is skipped.
             cp = self._cp_ctrl
             _lib.cpBodySetVelocity(cp, (v * math.cos(th), v * math.sin(th)))
-            _lib.cpBodySetAngularVelocity(cp, (vr - vl) / self._wb)
+            _lib.cpBodySetAngularVelocity(cp, (vr - vl) / self._wheelbase_m)
             _lib.cpSpaceStep(self._cp_space, self._dt)
             pos = _lib.cpBodyGetPosition(self._cp_body)
             x, y = pos.x, pos.y
@@ -372,7 +372,7 @@ class World:
         else:
             ctrl = self._ctrl
             ctrl.velocity = (v * math.cos(th), v * math.sin(th))
-            ctrl.angular_velocity = (vr - vl) / self._wb
+            ctrl.angular_velocity = (vr - vl) / self._wheelbase_m
             self.space.step(self._dt)
             x, y = self.body.position
             th = self._th = self.body.angle
@@ -429,7 +429,7 @@ class World:
         """Each wheel's angular speed (rad/s) from the chassis' actual motion after the last tick
         (rolling without slip): near 0 while the robot pushes against a wall."""
         v, w = self.velocity
-        half = 0.5 * self._wb * w
+        half = 0.5 * self._wheelbase_m * w
         inv = 1000.0 / self.robot.drive.wheel_radius_mm
         return (v - half) * inv, (v + half) * inv
 

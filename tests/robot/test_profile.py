@@ -3,18 +3,23 @@ every impossible robot is one line naming the key, and a policy records the geom
 
 from __future__ import annotations
 
+import re
 import tomllib
 from dataclasses import replace
+from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
 from helpers import one_line_error
 
 from bvq.cli import main
+from bvq.controllers.geometry import robot_params
 from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
 from bvq.robot import DEFAULT, load, robot_for, toml_text
 from bvq.robot.profile import RobotProfile
+from bvq.sim.config import load_config
+from bvq.sim.world import World
 
 
 def test_init_writes_the_defaults_commented_and_check_reads_them_back(tmp_path):
@@ -101,3 +106,15 @@ def test_a_policy_for_another_geometry_is_refused(tmp_path):
     p = tmp_path / "r.toml"
     p.write_text('[sensors]\nbeam = "cone"\n[goal]\nx_mm = 2500\n')
     assert robot_for(pol, p).goal.x_mm == 2500
+
+
+def test_the_wheelbase_is_turned_into_metres_once():
+    """The simulator's turn rate, its gear joint and the geometric baselines all read
+    ``RobotProfile.wheelbase_m``; no other module divides ``wheelbase_mm`` itself."""
+    robot = replace(DEFAULT, drive=replace(DEFAULT.drive, wheelbase_mm=120.0))
+    assert robot.wheelbase_m == 0.12
+    assert robot_params(World(load_config("static"), robot=robot)).wheelbase_m == 0.12
+    pkg = Path(__file__).resolve().parents[2] / "bvq"
+    converts = [str(p.relative_to(pkg)) for p in pkg.rglob("*.py")
+                if re.search(r"wheelbase_mm\s*/\s*1000|wheelbase_mm\s*\*\s*1e-3", p.read_text())]
+    assert converts == ["robot/profile.py"]
