@@ -45,7 +45,7 @@ from bvq.robot.profile import odo_params
 from bvq.verify import runchecks, sequences, trigcheck
 from bvq.verify.expected import RECORD, Shortcut, compare, random_vectors, self_check
 from bvq.verify.rows import Row, skipped, table  # noqa: F401  (re-exported for the CLI)
-from bvq.verify.runners import Runner, host, runner_for
+from bvq.verify.runners import Runner, host_runner, runner_for
 from bvq.verify.vectors import bearing_edges, boundary_vectors, flag_values, mixed_vectors
 
 
@@ -136,7 +136,7 @@ def check_host_grid(sc: Shortcut, exe: Path, work: Path) -> Row:
 
 
 def run_vectors_host(sc: Shortcut, exe: Path, v: np.ndarray, work: Path, tag: str) -> Row:
-    return runchecks.check_decisions(sc, v, host(), None, exe, work, tag)
+    return runchecks.check_decisions(sc, v, host_runner(), None, exe, work, tag)
 
 
 def check_host_sampled(sc: Shortcut, exe: Path, work: Path, n_random: int, seed: int, cross: bool = True) -> Row:
@@ -214,11 +214,11 @@ def verify_online_ticks(policy: pf.Policy, sizes: Sizes = Sizes(), work: Path | 
         for k, (target, boards) in enumerate(pipeline_groups()):
             ctx = seq_context(policy, q8, robot, target, online)
             core = render_core(policy, boards[0].name, work, robot, online)
-            if m := host().missing():
+            if m := host_runner().missing():
                 rows.append(skipped("host gcc, online tick sequences", target.name, m))
             else:
-                exe = host().program(None, core, work)
-                rows.append(runchecks.check_sequences(ctx, host(), None, exe, work, sizes.ticks_host, sizes.seed + k))
+                exe = host_runner().program(None, core, work)
+                rows.append(runchecks.check_sequences(ctx, host_runner(), None, exe, work, sizes.ticks_host, sizes.seed + k))
             for b, r, m in emulated_runs(boards):
                 if m:
                     rows.append(skipped(f"{b.core_cc.cc}, {b.emulator.kind}, online ticks", b.name, m))
@@ -243,12 +243,12 @@ def _online_variants(policy: pf.Policy, q8, robot: RobotProfile, sizes: Sizes, w
     target, boards = pipeline_groups()[0]
     rows = []
     for tag, (what, opts) in VARIANTS.items():
-        if m := host().missing():
+        if m := host_runner().missing():
             rows.append(skipped(f"host gcc, tick sequences ({what})", target.name, m))
             continue
         ctx = seq_context(policy, q8, robot, target, opts)
-        exe = host().program(None, render_core(policy, boards[0].name, work, robot, opts, tag), work)
-        r = runchecks.check_sequences(ctx, host(), None, exe, work, max(1, sizes.ticks_host // 10), sizes.seed)
+        exe = host_runner().program(None, render_core(policy, boards[0].name, work, robot, opts, tag), work)
+        r = runchecks.check_sequences(ctx, host_runner(), None, exe, work, max(1, sizes.ticks_host // 10), sizes.seed)
         r.check = f"host gcc, tick sequences ({what})"
         rows.append(r)
     return rows
@@ -262,15 +262,15 @@ def verify_pipeline(policy: pf.Policy, q8, robot: RobotProfile, target: Target, 
     ctx = seq_context(policy, q8, robot, target)
     rows = [check_shortcut(sc, sizes.self_check, seed)]
     core = render_core(policy, boards[0].name, work, robot)
-    if m := host().missing():
+    if m := host_runner().missing():
         rows.append(skipped("host gcc", target.name, m))
     else:
-        exe = host().program(None, core, work)
+        exe = host_runner().program(None, core, work)
         if sizes.full_grid_10bit and target.adc_bits <= FULL_GRID_BITS:
             rows.append(check_host_grid(sc, exe, work))
         else:
             rows.append(check_host_sampled(sc, exe, work, sizes.random_host, sizes.seed))
-        rows.append(runchecks.check_sequences(ctx, host(), None, exe, work, sizes.ticks_host, seed))
+        rows.append(runchecks.check_sequences(ctx, host_runner(), None, exe, work, sizes.ticks_host, seed))
     for b, r, m in emulated_runs(boards):
         if m:
             rows.append(skipped(f"{b.core_cc.cc}, {b.emulator.kind}", b.name, m))
@@ -286,9 +286,9 @@ def verify_pipeline(policy: pf.Policy, q8, robot: RobotProfile, target: Target, 
 def check_trig(core: Path, work: Path, stride: int) -> Row:
     """bvq_atan2 over every dy of every ``stride``-th dx (all: the whole int16 x int16 range) and
     bvq_sin_q14 over every angle, host gcc against :mod:`bvq.pipeline.trig`."""
-    if m := host().missing():
+    if m := host_runner().missing():
         return skipped("host gcc, atan2 and sin", "any", m)
-    exe = host().program(None, core, work)
+    exe = host_runner().program(None, core, work)
     cols = np.arange(-32768, 32768, stride, dtype=np.int32)
     if stride > 1:  # the edges always: the clamp, and every column near the axes and the origin
         cols = np.unique(np.concatenate([cols, [-32768, -32767, 32767], np.arange(-300, 301)]))

@@ -210,10 +210,10 @@ def verify_learner(policy: pf.Policy | None = None, sizes: LearnSizes = LearnSiz
     with tempfile.TemporaryDirectory(prefix="bvq-learn-") as tmp:
         work = Path(work or tmp)
         work.mkdir(parents=True, exist_ok=True)
-        if host and (m := runners.host().missing()):
+        if host and (m := runners.host_runner().missing()):
             rows.append(skipped("host gcc, learner", "any", m))
         elif host:
-            rows += run_platform("host gcc", "any", platform_run(runners.host(), None, work), sets, own, sizes, True,
+            rows += run_platform("host gcc", "any", platform_run(runners.host_runner(), None, work), sets, own, sizes, True,
                                  work / "host", render)
         for b in emulated_boards() if boards is None else boards:
             r = runners.runner_for(b)

@@ -193,12 +193,12 @@ def test_the_online_tick_is_bit_exact_everywhere_and_a_planted_bug_is_caught(tmp
 
 def _planted_row(work: Path):
     from bvq.verify import bitexact, runchecks
-    from bvq.verify.runners import host
+    from bvq.verify.runners import host_runner
 
     ctx = bitexact.seq_context(POLICY, quantize(POLICY.q).q8, bitexact.trained_for(POLICY), MEGA.target,
                                OnlineOptions())
     core = bitexact.render_core(POLICY, MEGA.name, work, online=OnlineOptions())
-    row = runchecks.check_sequences(ctx, host(), None, host().program(None, core, work), work, 20_000, 0)
+    row = runchecks.check_sequences(ctx, host_runner(), None, host_runner().program(None, core, work), work, 20_000, 0)
     assert row.status == "FAIL", row
     return row
 

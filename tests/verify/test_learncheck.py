@@ -14,7 +14,7 @@ from bvq.errors import BvqError
 from bvq.pipeline import learner as fx
 from bvq.verify import bitexact, learncases, learncheck, tools
 from bvq.verify.rows import Row
-from bvq.verify.runners import host
+from bvq.verify.runners import host_runner
 
 #: ~10^5 updates on the host, ~10^3 in each emulator (the CLI runs 10^6 and 10^4)
 HOST = learncheck.LearnSizes(updates_host=100_000, decides_host=20_000, rewards_host=20_000, isqrt_host=100_000)
@@ -77,7 +77,7 @@ def test_a_planted_bug_is_caught(tmp_path, mutant):
 
     sets = learncases.variants()[2:5]  # alpha_shift 2..4: the rounding has a half
     sizes = learncheck.LearnSizes(updates_host=3_000, decides_host=600, rewards_host=100, isqrt_host=100)
-    rows = learncheck.run_platform("host gcc", "any", learncheck.platform_run(host(), None, tmp_path), sets, None, sizes, True, tmp_path, planted)
+    rows = learncheck.run_platform("host gcc", "any", learncheck.platform_run(host_runner(), None, tmp_path), sets, None, sizes, True, tmp_path, planted)
     upd = rows[0]
     assert upd.status == "FAIL" and upd.mismatches > 0 and "first mismatch" in upd.note, upd
 

@@ -9,7 +9,7 @@ from bvq.pipeline.actions import Reflex
 from bvq.pipeline.quantize import quantize
 from bvq.verify import bitexact, runchecks, vectors
 from bvq.verify.expected import Shortcut, random_vectors, self_check
-from bvq.verify.runners import host, runner_for
+from bvq.verify.runners import host_runner, runner_for
 
 #: sampled sizes; the full ones (every 10-bit input, 10^6 ticks) are test_full_verify_path_paper_policy's
 SMALL = bitexact.Sizes(full_grid_10bit=False, random_host=20_000, random_emulated=2_000, self_check=2_000,
@@ -60,7 +60,7 @@ def test_host_c_matches_on_sampled_domain_all_variants(tmp_path):
         for target in PIPELINES:
             sc = Shortcut(pol.pipeline(target_of(target)), quantize(pol.q).q8)
             w = tmp_path / f"{i}-{target}"
-            exe = host().program(None, bitexact.render_core(pol, target, w), w)
+            exe = host_runner().program(None, bitexact.render_core(pol, target, w), w)
             row = bitexact.check_host_sampled(sc, exe, w, 5_000, i, cross=False)
             assert row.status == "ok" and row.mismatches == 0 and row.vectors > 5_000, (v, target, row)
 
@@ -75,7 +75,7 @@ def test_planted_bug_is_caught(tmp_path):
     c = (core / "bvq_policy.c").read_text()
     assert "if (v > top) {" in c
     (core / "bvq_policy.c").write_text(c.replace("if (v > top) {", "if (v >= top) {"))
-    row = bitexact.check_host_sampled(sc, host().program(None, core, tmp_path), tmp_path, 2_000, 0, cross=False)
+    row = bitexact.check_host_sampled(sc, host_runner().program(None, core, tmp_path), tmp_path, 2_000, 0, cross=False)
     assert row.status == "FAIL" and row.mismatches > 0 and "first mismatch" in row.note
 
 
@@ -134,7 +134,7 @@ def _host_and_avr(pol, tmp_path):
         sc = Shortcut(pol.pipeline(target), quantize(pol.q).q8)
         w = tmp_path / target.name
         core = bitexact.render_core(pol, boards[0].name, w)
-        rows.append(bitexact.check_host_sampled(sc, host().program(None, core, w), w, 5_000, 1, cross=False))
+        rows.append(bitexact.check_host_sampled(sc, host_runner().program(None, core, w), w, 5_000, 1, cross=False))
         for b in bitexact.emulated_boards(boards):
             if (r := runner_for(b)).runs_sketch:  # the AVRs
                 v = vectors.mixed_vectors(sc.p, sc, 2_000, 1, cross=False)
@@ -206,5 +206,5 @@ def test_a_decision_period_is_bit_exact_and_a_broken_hold_is_caught(tmp_path, re
     (core / "bvq_tick.h").write_text(c.replace("s->hold--;", ""))
     sc = Shortcut(pol.pipeline(MEGA), quantize(pol.q).q8)
     ctx = sequences.SeqContext(sc.p, sc.q8, odo_params(ROBOT, 255), (3000, 0), ROBOT.name)
-    row = runchecks.check_sequences(ctx, host(), None, host().program(None, core, tmp_path), tmp_path / "bug", 20_000, 0)
+    row = runchecks.check_sequences(ctx, host_runner(), None, host_runner().program(None, core, tmp_path), tmp_path / "bug", 20_000, 0)
     assert row.status == "FAIL" and row.mismatches > 0

@@ -18,7 +18,7 @@ from bvq.boards import Board, plugin_modules
 from bvq.errors import BvqError
 from bvq.verify.runners.base import Builder, Run, Runner, no_cycles
 
-__all__ = ["Builder", "Run", "Runner", "builder_for", "discover", "host", "no_cycles", "runner_for"]
+__all__ = ["Builder", "Run", "Runner", "builder_for", "discover", "host_runner", "no_cycles", "runner_for"]
 
 ENTRY_POINT_GROUP = "bvq.runners"
 #: the kind of the runner that builds and runs the core on this machine (no board names it)
@@ -70,7 +70,7 @@ def builder_for(board: Board) -> Builder:
     return _lookup(_registry().builders, board.build.kind, board, "builder for build")
 
 
-def host() -> Runner:
+def host_runner() -> Runner:
     """The runner of this machine's gcc."""
     return _registry().runners[HOST]
 
