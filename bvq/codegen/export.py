@@ -32,9 +32,11 @@ MARKER = ".bvq-export"
 MARKER_TEXT = "written by `bvq export`; bvq may replace this folder on the next export\n"
 DEFAULT_NAME = "bvq_robot"
 #: the core's stage files (firmware_templates/stages/), one per pipeline module, beside
-#: bvq_policy.c, which includes them all: hand-written ones are copied, ``.j2`` ones rendered
-STAGES = ("bvq_flash.h", "bvq_lut.h", "bvq_encoders.h.j2", "bvq_actions.h.j2", "bvq_trig.h", "bvq_odometry.h",
-          "bvq_tick.h.j2")
+#: bvq_policy.c, which includes them all: hand-written ones are copied, ``.j2`` ones rendered;
+#: each with the context key that must be set for the export to have that stage ("" = always)
+STAGES = (("bvq_flash.h", ""), ("bvq_lut.h", ""), ("bvq_encoders.h.j2", ""), ("bvq_actions.h.j2", ""),
+          ("bvq_trim.h", "trim"), ("bvq_sensor_floor.h", "floor"), ("bvq_online.h.j2", "online"),
+          ("bvq_trig.h", ""), ("bvq_odometry.h", ""), ("bvq_tick.h.j2", ""))
 
 
 @dataclass(frozen=True)
@@ -107,7 +109,8 @@ def render_files(p: pf.Policy, target: str, opts: ExportOptions | None = None) -
 
 def stage_files(ctx: dict) -> dict[str, str]:
     """The stage headers bvq_policy.c includes, as {file name: text}, for one core context."""
-    return {name.removesuffix(".j2"): render.render("stages/" + name, ctx) for name in STAGES}
+    return {name.removesuffix(".j2"): render.render("stages/" + name, ctx) for name, key in STAGES
+            if not key or ctx[key]}
 
 
 def write_tree(out_dir: str | Path, files: dict[str, str], force: bool = False) -> Path:

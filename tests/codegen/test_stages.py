@@ -1,0 +1,268 @@
+"""Each stage file of the C core (``firmware_templates/stages/``), compiled on its own on host gcc
+with the core's header and only the data it reads, against its Python module on many inputs.
+
+``bvq verify`` proves the whole core; these hold each stage to its twin alone, so a stage can be
+read, changed and tested without the rest. Each stage also has a planted bug here that its check
+must see (a check that passes a broken stage checks nothing).
+"""
+
+from __future__ import annotations
+
+import random
+import subprocess
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+from toolchain import require
+
+from bvq.boards import BARE_CORE, target_of
+from bvq.codegen import core, render
+from bvq.codegen import export as ex
+from bvq.pipeline import reference, trig
+from bvq.pipeline.actions import Reflex
+from bvq.pipeline.encoders import ENCODERS
+from bvq.pipeline.odometry import Odometry
+from bvq.robot import DEFAULT
+from bvq.robot.profile import odo_params
+from bvq.verify.random_policy import make as random_policy
+
+pytestmark = pytest.mark.toolchain
+
+#: the ADC widths the registry's boards have (10-bit AVR, 12-bit STM32)
+TARGETS = ("arduino-mega", "stm32f103")
+#: every product of the reflex (core.reflex_mul), the goal bias's gate, and none
+ACTIONS = [("veer", None), ("veer", Reflex(3.0, 600)), ("paper", Reflex(0.5, 300)), ("veer", Reflex(4.0, 250)),
+           ("spin-reverse", Reflex(-1.0, 300)), ("gate", Reflex(2.0, 300))]
+HEAD = '#include "bvq_policy.h"\n#include "bvq_flash.h"\n#include <stdio.h>\n'
+
+
+def stage_dir(tmp: Path, policy, target: str, robot=DEFAULT) -> tuple[Path, dict]:
+    """The export's files for a bare core deciding with ``target``'s ADC, and its core context."""
+    opts = ex.ExportOptions(header_target=target, robot=robot)
+    files, qz = ex.render_files(policy, BARE_CORE, opts)
+    tmp.mkdir(parents=True, exist_ok=True)
+    for name, text in files.items():
+        if name != "bvq_policy.c":  # the stage alone: never the translation unit that joins them
+            (tmp / name).write_text(text)
+    pipe = policy.pipeline(target_of(target))
+    return tmp, core.core_context(pipe, qz, ex.policy_sha(policy), policy.variant, robot)
+
+
+def run_c(d: Path, harness: str, lines: list[str], plant: tuple[str, str, str] | None = None) -> list[list[int]]:
+    """Compile ``harness`` (which includes the stage) warning-free, feed it ``lines`` on stdin and
+    read one row of integers per line back; ``plant`` = (file, old, new) breaks the stage first."""
+    require("gcc")
+    if plant:
+        f, old, new = plant
+        text = (d / f).read_text()
+        assert old in text, (f, old)
+        (d / f).write_text(text.replace(old, new))
+    (d / "harness.c").write_text(harness)
+    exe = d / "harness"
+    subprocess.run(["gcc", "-O2", "-std=c99", "-Wall", "-Wextra", "-Werror", "-I", str(d), "-o", str(exe),
+                    str(d / "harness.c")], check=True, capture_output=True, text=True)
+    out = subprocess.run([str(exe)], input="\n".join(lines) + "\n", capture_output=True, text=True, check=True)
+    return [[int(x) for x in row.split()] for row in out.stdout.splitlines()]
+
+
+def main(decl: str, scan: str, body: str) -> str:
+    return f"int main(void)\n{{\n  {decl}\n  while ({scan}) {{\n    {body}\n  }}\n  return 0;\n}}\n"
+
+
+# -- bvq_lut.h: pipeline/lut.py and reference.adc_to_mm ---------------------------------------
+
+def lut_harness(ctx: dict) -> str:
+    return (HEAD + f"#define BVQ_LUT_SHIFT {ctx['lut_shift']}\n#define BVQ_LUT_STEP8 {int(ctx['lut_step8'])}\n"
+            + ctx["lut_table"] + '\n#include "bvq_lut.h"\n'
+            + main("unsigned a;", 'scanf("%u", &a) == 1', 'printf("%u\\n", bvq_adc_to_mm((uint16_t)a));'))
+
+
+def lut_check(tmp: Path, target: str, plant=None) -> int:
+    d, ctx = stage_dir(tmp, random_policy(), target)
+    p = random_policy().pipeline(target_of(target))
+    top = p.target.adc_max
+    codes = list(range(top + 64))  # and past full scale, which the guard clamps
+    got = run_c(d, lut_harness(ctx), [str(c) for c in codes], plant)
+    return sum(g != [reference.adc_to_mm(p, min(c, top))] for g, c in zip(got, codes)) + abs(len(got) - len(codes))
+
+
+@pytest.mark.parametrize("target", TARGETS)
+def test_lut_stage_is_its_twin_on_every_code(tmp_path, target):
+    assert lut_check(tmp_path, target) == 0
+
+
+def test_lut_stage_16_bit_path_is_its_twin(tmp_path, monkeypatch):
+    """A LUT step over a byte takes bvq_mm's 16-bit product (BVQ_LUT_STEP8 0): exact too."""
+    from bvq.pipeline import spec
+
+    real = spec.build_lut
+    monkeypatch.setattr(spec, "build_lut", lambda t: tuple(3 * v for v in real(t)))
+    d, ctx = stage_dir(tmp_path, random_policy(), "arduino-mega")
+    assert not ctx["lut_step8"]
+    assert lut_check(tmp_path / "x", "arduino-mega") == 0
+
+
+def test_lut_stage_check_sees_a_planted_bug(tmp_path):
+    assert lut_check(tmp_path, "arduino-mega", ("bvq_lut.h", "adc = BVQ_ADC_MAX;", "adc = 0;")) > 0
+    assert lut_check(tmp_path / "b", "arduino-mega", ("bvq_lut.h", "* frac8) >> 8", "* frac8) >> 7")) > 0
+
+
+# -- bvq_encoders.h: pipeline/encoders.py, features.py and reference.encode -------------------
+
+def encode_inputs(p, n: int, seed: int) -> list[tuple[int, int, int, int]]:
+    """Random inputs plus every distance edge and its neighbour, on each side."""
+    rng = random.Random(seed)
+    lo, hi = min(p.lut), max(p.lut)
+    out = [(rng.randint(lo, hi), rng.randint(lo, hi), rng.randint(0, 65535), rng.randint(0, 255)) for _ in range(n)]
+    for f in p.encoder.features:
+        for e in f.edges:
+            out += [(e - 1, e, rng.randint(0, 65535), 1), (e, e - 1, 0, 2), (e, e, 32768, 3)]
+    return out
+
+
+def encode_check(tmp: Path, encoder: str, target: str, plant=None) -> int:
+    pol = random_policy(encoder)
+    d, _ = stage_dir(tmp, pol, target)
+    p = pol.pipeline(target_of(target))
+    v = encode_inputs(p, 4000, 1)
+    harness = HEAD + '#include "bvq_encoders.h"\n' + main(
+        "unsigned l, r, b, f;", 'scanf("%u %u %u %u", &l, &r, &b, &f) == 4',
+        'printf("%u\\n", bvq_encode((uint16_t)l, (uint16_t)r, (uint16_t)b, (uint8_t)f));')
+    got = run_c(d, harness, [" ".join(map(str, x)) for x in v], plant)
+    return sum(g != [reference.encode(p, *x)] for g, x in zip(got, v)) + abs(len(got) - len(v))
+
+
+@pytest.mark.parametrize("encoder", sorted(ENCODERS))
+def test_encoder_stage_is_its_twin(tmp_path, encoder):
+    assert encode_check(tmp_path, encoder, "arduino-mega") == 0
+
+
+def test_encoder_stage_check_sees_a_planted_bug(tmp_path):
+    assert encode_check(tmp_path, "side-contact", "arduino-mega", ("bvq_encoders.h", "mm_r < mm_l", "mm_r <= mm_l")) > 0
+
+
+# -- bvq_actions.h: pipeline/actions.py and reference.cut, goal_turn, duty --------------------
+
+DUTY = """#if defined(BVQ_GOAL_SHIFT)
+    bvq_duty((uint8_t)a, bvq_cut((uint16_t)r), bvq_cut((uint16_t)l),
+             bvq_turn((uint8_t)a, bvq_goal_w((uint16_t)l, (uint16_t)r), (uint16_t)b), &dl, &dr);
+#elif defined(BVQ_REFLEX_GAIN_Q8)
+    (void)b;
+    bvq_duty((uint8_t)a, bvq_cut((uint16_t)r), bvq_cut((uint16_t)l), &dl, &dr);
+#else
+    (void)b; (void)l; (void)r;
+    bvq_duty((uint8_t)a, &dl, &dr);
+#endif
+    printf("%d %d\\n", dl, dr);"""
+
+
+def duty_check(tmp: Path, actions: str, reflex, target: str, plant=None) -> int:
+    pol = random_policy("wide", actions, reflex)
+    d, _ = stage_dir(tmp, pol, target)
+    p = pol.pipeline(target_of(target))
+    rng = random.Random(2)
+    lo, hi = min(p.lut), max(p.lut)
+    v = [(rng.randrange(p.n_actions), rng.randint(lo, hi), rng.randint(lo, hi), rng.randint(0, 65535))
+         for _ in range(4000)]
+    v += [(a, m, m, b) for a in range(p.n_actions) for m in (lo, p.reflex_range_mm - 1, p.reflex_range_mm, hi)
+          if lo <= m <= hi for b in (0, 16384, 32768, 49152)]
+    harness = HEAD + '#include "bvq_actions.h"\n' + main(
+        "unsigned a, l, r, b; int16_t dl, dr;", 'scanf("%u %u %u %u", &a, &l, &r, &b) == 4', DUTY)
+    got = run_c(d, harness, [" ".join(map(str, x)) for x in v], plant)
+    want = [list(reference.duty(p, a, l, r, b)) for a, l, r, b in v]
+    return sum(g != w for g, w in zip(got, want)) + abs(len(got) - len(v))
+
+
+@pytest.mark.parametrize("target", TARGETS)
+@pytest.mark.parametrize("actions,reflex", ACTIONS, ids=lambda x: str(x))
+def test_actions_stage_is_its_twin(tmp_path, actions, reflex, target):
+    assert duty_check(tmp_path, actions, reflex, target) == 0
+
+
+def test_actions_stage_check_sees_a_planted_bug(tmp_path):
+    assert duty_check(tmp_path, "gate", Reflex(2.0, 300), "arduino-mega",
+                      ("bvq_actions.h", "? (int16_t)-turn : turn", "? turn : (int16_t)-turn")) > 0
+
+
+# -- bvq_trig.h: pipeline/trig.py -------------------------------------------------------------
+
+def trig_harness() -> str:
+    tables = core.robot_context(DEFAULT, 255)
+    body = """if (op == 's') {
+      printf("%d\\n", bvq_sin_q14((uint16_t)x));
+    } else {
+      printf("%u\\n", bvq_atan2((int16_t)x, (int16_t)y));
+    }"""
+    return ('#include "bvq_flash.h"\n#include <stdio.h>\n' + tables["sin_table"] + "\n" + tables["atan_table"]
+            + '\n#include "bvq_trig.h"\n' + main("char op; int x, y;", 'scanf(" %c %d %d", &op, &x, &y) == 3', body))
+
+
+def trig_check(tmp: Path, plant=None) -> int:
+    rng = random.Random(3)
+    edge = (-32768, -32767, -1, 0, 1, 4095, 4096, 32767)
+    pairs = [(rng.randint(-32768, 32767), rng.randint(-32768, 32767)) for _ in range(20000)]
+    pairs += [(y, x) for y in edge for x in edge] + [(rng.randint(-9, 9), rng.randint(-9, 9)) for _ in range(500)]
+    lines = [f"s {a} 0" for a in range(65536)] + [f"a {y} {x}" for y, x in pairs]
+    want = [[trig.sin_q14(a)] for a in range(65536)] + [[trig.atan2_bam(y, x)] for y, x in pairs]
+    tmp.mkdir(parents=True, exist_ok=True)
+    (tmp / "bvq_flash.h").write_text((render.template_dir() / "stages" / "bvq_flash.h").read_text())
+    (tmp / "bvq_trig.h").write_text((render.template_dir() / "stages" / "bvq_trig.h").read_text())
+    got = run_c(tmp, trig_harness(), lines, plant)
+    return sum(g != w for g, w in zip(got, want)) + abs(len(got) - len(want))
+
+
+def test_trig_stage_is_its_twin_on_every_angle(tmp_path):
+    assert trig_check(tmp_path) == 0
+
+
+def test_trig_stage_check_sees_a_planted_bug(tmp_path):
+    assert trig_check(tmp_path, ("bvq_trig.h", "return 4096u;", "return 4095u;")) > 0
+
+
+# -- bvq_odometry.h: pipeline/odometry.py -----------------------------------------------------
+
+ODO = """#if BVQ_ODO_OPEN_LOOP
+    bvq_odo_advance(&o, (int16_t)l, (int16_t)r);
+#else
+    bvq_odo_advance(&o, (int16_t)(uint16_t)((uint16_t)l - o.prev_l),
+                    (int16_t)(uint16_t)((uint16_t)r - o.prev_r));
+    o.prev_l = (uint16_t)l;
+    o.prev_r = (uint16_t)r;
+#endif
+    printf("%ld %ld %lu %d\\n", (long)o.x, (long)o.y, (unsigned long)o.th, bvq_mm16(o.x));"""
+
+
+def odo_check(tmp: Path, robot, plant=None) -> int:
+    d, ctx = stage_dir(tmp, random_policy(), "arduino-mega", robot)
+    op = odo_params(robot, 255)
+    rng = random.Random(4)
+    seq, a, b = [], 0, 0
+    for _ in range(5000):
+        if op.open_loop:  # the duties driven, within +-PWM_MAX
+            a, b = rng.randint(-255, 255), rng.randint(-255, 255)
+        else:  # counters that wrap, now and then by more than DMAX
+            a, b = (a + rng.randint(-40, 90)) & 0xFFFF, (b + rng.choice((-900, 5, 30, 90, 900))) & 0xFFFF
+        seq.append((a, b))
+    harness = (HEAD + ctx["sin_table"] + "\n" + ctx["atan_table"] + '\n#include "bvq_odometry.h"\n'
+               + main("bvq_odo_t o = {0}; int l, r;", 'scanf("%d %d", &l, &r) == 2', ODO))
+    got = run_c(d, harness, [f"{x} {y}" for x, y in seq], plant)
+    o = Odometry(op)
+    o.reset(0, 0)
+    want = []
+    for x, y in seq:
+        o.step(x, y)
+        want.append([o.x, o.y, o.th, o.pose_mm[0]])
+    return sum(g != w for g, w in zip(got, want)) + abs(len(got) - len(want))
+
+
+BLIND = replace(DEFAULT, encoders=replace(DEFAULT.encoders, kind="none"))
+
+
+@pytest.mark.parametrize("robot", [DEFAULT, BLIND], ids=["encoders", "open-loop"])
+def test_odometry_stage_is_its_twin(tmp_path, robot):
+    assert odo_check(tmp_path, robot) == 0
+
+
+def test_odometry_stage_check_sees_a_planted_bug(tmp_path):
+    assert odo_check(tmp_path, DEFAULT, ("bvq_odometry.h", "(dth >> 1)", "(dth >> 2)")) > 0
