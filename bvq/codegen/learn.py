@@ -2,7 +2,7 @@
 ``bvq_learn.c``, rendered from one :class:`~bvq.pipeline.learner.LearnParams`.
 
 ``bvq export --online-learning`` ships it beside the core, whose tick runs it
-(``bvq_online.c.j2``); ``bvq verify --online-learning`` (:mod:`bvq.verify.learncheck`) proves it
+(``stages/bvq_online.h.j2``); ``bvq verify --online-learning`` (:mod:`bvq.verify.learncheck`) proves it
 computes what the Python learner does.
 """
 

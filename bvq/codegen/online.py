@@ -1,5 +1,5 @@
 """What ``bvq export --online-learning`` adds to an export: the learner's C (``bvq_learn.h/.c``,
-:mod:`bvq.codegen.learn`), which the core's tick runs (``bvq_online.c.j2``), and its options."""
+:mod:`bvq.codegen.learn`), which the core's tick runs (``stages/bvq_online.h.j2``), and its options."""
 
 from __future__ import annotations
 
@@ -52,7 +52,7 @@ TRIM_LIMITS = {"count_shift": (0, 15), "duty_shift": (0, 15), "leak": (0, 4), "s
                "limit": (0, 1023)}
 
 
-SCALE_MAX = 32767 * 256 - 512  #: |duty x trim| the C's scale holds (bvq_online.c.j2, BVQ_TRIM_SCALE)
+SCALE_MAX = 32767 * 256 - 512  #: |duty x trim| the C's scale holds (stages/bvq_trim.h, BVQ_TRIM_SCALE)
 
 
 def trim_for(policy: pf.Policy, opts: OnlineOptions, robot: RobotProfile, pwm_max: int) -> wt.TrimParams | None:

@@ -17,7 +17,8 @@
  *   sha256 b235679a7cea0caa; quadrature encoders, 1493.88 counts/rev.
  *
  * Twin of bvq/pipeline/reference.py, trig.py,
- * odometry.py and tick.py, line for line;
+ * odometry.py and tick.py, line for line, one
+ * stage a header (bvq_<stage>.h, bvq_policy.c);
  * `bvq verify` proves both decide the same, bit for
  * bit. Integer only: no float anywhere here.
  */
