@@ -1,6 +1,7 @@
 """Code generation: C helpers, identifiers, export folder rules, every pipeline variant compiles."""
 
 import doctest
+import subprocess
 from dataclasses import replace
 
 import pytest
@@ -14,6 +15,7 @@ from bvq.codegen.core import state_label
 from bvq.errors import BvqError
 from bvq.pipeline.actions import ACTION_SETS, Reflex
 from bvq.pipeline.encoders import ENCODERS
+from bvq.pipeline.targets import TICK_HZ, TICK_US
 from bvq.robot import DEFAULT
 from bvq.verify.random_policy import make as make_random_policy
 
@@ -179,8 +181,6 @@ COMPILERS = [("gcc", ())] + sorted({(b.core_cc.cc, b.core_cc.flags) for b in all
 @pytest.mark.parametrize("cc,flags", COMPILERS, ids=lambda x: x if isinstance(x, str) else " ".join(x))
 def test_core_compiles_warning_free_every_variant(tmp_path, cc, flags):
     require(cc)
-    import subprocess
-
     for i, (e, a, r) in enumerate(VARIANTS + [v for v, _, _ in REFLEX_PATHS]):
         for target in PIPELINE_BOARDS:
             d = tmp_path / f"{i}-{target}"
@@ -210,8 +210,6 @@ def test_a_policy_that_decides_every_few_ticks_exports_its_hold(tmp_path):
 def test_board_export_refuses_a_policy_trained_at_another_tick(tmp_path):
     """The firmware ticks at TICK_US (rendered from that one constant); a table learned at
     another tick is refused, and the refusal leaves no folder behind."""
-    from bvq.pipeline.targets import TICK_HZ, TICK_US
-
     p = random_policy()
     p.config = {"sim": {"dt_s": 0.01}}
     for target in TICKING:

@@ -19,7 +19,7 @@ from toolchain import require
 from bvq.boards import BARE_CORE, target_of
 from bvq.codegen import core, render
 from bvq.codegen import export as ex
-from bvq.pipeline import reference, trig
+from bvq.pipeline import reference, spec, trig
 from bvq.pipeline.actions import Reflex
 from bvq.pipeline.encoders import ENCODERS
 from bvq.pipeline.odometry import Odometry
@@ -94,11 +94,9 @@ def test_lut_stage_is_its_twin_on_every_code(tmp_path, target):
 
 def test_lut_stage_16_bit_path_is_its_twin(tmp_path, monkeypatch):
     """A LUT step over a byte takes bvq_mm's 16-bit product (BVQ_LUT_STEP8 0): exact too."""
-    from bvq.pipeline import spec
-
     real = spec.build_lut
     monkeypatch.setattr(spec, "build_lut", lambda t: tuple(3 * v for v in real(t)))
-    d, ctx = stage_dir(tmp_path, random_policy(), "arduino-mega")
+    _, ctx = stage_dir(tmp_path, random_policy(), "arduino-mega")
     assert not ctx["lut_step8"]
     assert lut_check(tmp_path / "x", "arduino-mega") == 0
 
