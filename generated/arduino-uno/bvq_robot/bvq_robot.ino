@@ -179,51 +179,33 @@ static void decide(bvq_tick_t *t)
   bvq_decide_cycles = CYCLES() - c;
 }
 
-/* Telemetry and HIL on Serial (docs/telemetry.md). */
-static bvq_link_in_t bvq_in;
-
-/* HIL: the host's ADC codes and encoder counters
- * replace the robot's own; the tick runs on them,
- * drives and answers. */
-static void hil_tick(void)
+/* Telemetry and HIL on Serial (docs/telemetry.md):
+ * bvq_link's HIL loop asks the sketch for these. */
+uint32_t bvq_board_ms(void)
 {
-  bvq_tick_t *t = &bvq_now;
+  return millis();
+}
 
-  t->adc_left = bvq_in.hil.adc_l;
-  t->adc_right = bvq_in.hil.adc_r;
-  t->enc_left = bvq_in.hil.enc_l;
-  t->enc_right = bvq_in.hil.enc_r;
-  t->flags = bvq_in.hil.flags;
+/* The tick on the host's ADC codes and encoder
+ * counters: sense, decide, settle, drive. */
+uint32_t bvq_board_tick(bvq_tick_t *t)
+{
   bvq_sense(&bvq_st, t);
   t->bearing = bvq_hook_bearing(t->bearing);
   decide(t);
   bvq_settle(&bvq_st, t);
   drive(t);
-  bvq_link_hil_reply(bvq_in.hil.seq, t, bvq_decide_cycles);
-  t->tick++;
+  return bvq_decide_cycles;
 }
 
-/* 1 while HIL owns the loop. */
-static uint8_t hil_poll(void)
+void bvq_board_stop(void)
 {
-  uint8_t ev;
-  while ((ev = bvq_link_poll(millis(), &bvq_in))
-         != BVQ_LINK_NONE) {
-    if (ev == BVQ_LINK_HIL_INPUT) {
-      hil_tick();
-    } else if (ev == BVQ_LINK_GOAL) {
-      bvq_set_goal(&bvq_st, bvq_in.goal.x_mm,
-                   bvq_in.goal.y_mm);
-    } else if (ev == BVQ_LINK_HIL_EXIT) {
-      bvq_next_us = micros();
-    } else {
-      motors_off(); /* HIL entered, or host quiet */
-      if (ev == BVQ_LINK_HIL_ENTER) {
-        bvq_reset(&bvq_st, 0, 0); /* the host's start pose */
-      }
-    }
-  }
-  return bvq_link_hil_active();
+  motors_off();
+}
+
+void bvq_board_resume(void)
+{
+  bvq_next_us = micros();
 }
 
 /* One tick; the odometry runs while the first
@@ -279,7 +261,7 @@ void setup(void)
 void loop(void)
 {
   uint32_t now;
-  if (hil_poll()) {
+  if (bvq_link_hil(&bvq_st, &bvq_now)) {
     return;
   }
   now = micros();

@@ -4,6 +4,27 @@
  */
 #include "bvq_link.h"
 
+enum {
+  BVQ_LINK_NONE = 0,
+  /* in->hil holds inputs: run the tick on them, then
+   * hil_reply() */
+  BVQ_LINK_HIL_INPUT,
+  /* HIL mode on: stop the motors, reset the pose */
+  BVQ_LINK_HIL_ENTER,
+  /* back to the robot's own sensors */
+  BVQ_LINK_HIL_EXIT,
+  /* host quiet for the timeout: stop the motors */
+  BVQ_LINK_HIL_TIMEOUT,
+  /* in->goal holds a new goal (already acknowledged) */
+  BVQ_LINK_GOAL
+};
+
+/* What a host frame carried; the event says which. */
+typedef struct {
+  bvq_tlm_hil_input_t hil;
+  bvq_tlm_goal_t goal;
+} bvq_link_in_t;
+
 static bvq_tlm_rx_t rx;
 static uint8_t rx_ready;
 static uint16_t tlm_seq;
@@ -129,7 +150,9 @@ static uint8_t frame(uint8_t type, uint32_t now_ms, bvq_link_in_t *in)
   }
 }
 
-uint8_t bvq_link_poll(uint32_t now_ms, bvq_link_in_t *in)
+/* Drain received bytes; returns one BVQ_LINK_* event. Call it again:
+ * more may be queued. A GOAL is acknowledged here. */
+static uint8_t link_poll(uint32_t now_ms, bvq_link_in_t *in)
 {
   int16_t c;
   uint8_t type, ev;
@@ -152,13 +175,9 @@ uint8_t bvq_link_poll(uint32_t now_ms, bvq_link_in_t *in)
   return BVQ_LINK_NONE;
 }
 
-uint8_t bvq_link_hil_active(void)
-{
-  return hil_on;
-}
-
-void bvq_link_hil_reply(uint16_t seq, const bvq_tick_t *t,
-                        uint32_t cycles)
+/* Answer the HIL_INPUT with sequence number seq: the tick t made. */
+static void hil_reply(uint16_t seq, const bvq_tick_t *t,
+                      uint32_t cycles)
 {
   bvq_tlm_hil_decision_t m;
   uint8_t out[BVQ_TLM_HIL_DECISION_FRAME_SIZE];
@@ -178,4 +197,43 @@ void bvq_link_hil_reply(uint16_t seq, const bvq_tick_t *t,
   m.status = (uint8_t)(t->fault | (t->arrived << 1));
   m.decide_cycles = cycles;
   bvq_port_write(out, bvq_tlm_encode_hil_decision(&m, out));
+}
+
+static bvq_link_in_t hil_in;
+
+/* The host's ADC codes and encoder counters replace
+ * the robot's own; the board ticks on them, drives,
+ * and the decision goes back. */
+static void hil_tick(bvq_tick_t *t)
+{
+  uint32_t cycles;
+
+  t->adc_left = hil_in.hil.adc_l;
+  t->adc_right = hil_in.hil.adc_r;
+  t->enc_left = hil_in.hil.enc_l;
+  t->enc_right = hil_in.hil.enc_r;
+  t->flags = hil_in.hil.flags;
+  cycles = bvq_board_tick(t);
+  hil_reply(hil_in.hil.seq, t, cycles);
+  t->tick++;
+}
+
+uint8_t bvq_link_hil(bvq_state_t *s, bvq_tick_t *t)
+{
+  uint8_t ev;
+  while ((ev = link_poll(bvq_board_ms(), &hil_in)) != BVQ_LINK_NONE) {
+    if (ev == BVQ_LINK_HIL_INPUT) {
+      hil_tick(t);
+    } else if (ev == BVQ_LINK_GOAL) {
+      bvq_set_goal(s, hil_in.goal.x_mm, hil_in.goal.y_mm);
+    } else if (ev == BVQ_LINK_HIL_EXIT) {
+      bvq_board_resume();
+    } else {
+      bvq_board_stop(); /* HIL entered, or host quiet */
+      if (ev == BVQ_LINK_HIL_ENTER) {
+        bvq_reset(s, 0, 0); /* the host's start pose */
+      }
+    }
+  }
+  return hil_on;
 }

@@ -4,9 +4,9 @@
  * edit. Spec: docs/telemetry.md.
  *
  * The board file (sketch or main.c) provides the three bvq_port_*
- * functions for its UART, calls bvq_link_telemetry() once per control
- * tick outside the timed region, and bvq_link_poll() from its main
- * loop.
+ * functions for its UART and the four bvq_board_* hooks of the HIL
+ * loop, calls bvq_link_telemetry() once per control tick outside the
+ * timed region, and bvq_link_hil() from its main loop.
  */
 #ifndef BVQ_LINK_H
 #define BVQ_LINK_H
@@ -31,34 +31,20 @@ extern "C" {
 #endif
 #define BVQ_TLM_BAUD 115200UL
 
-/* Provided by the board file. */
+/* Provided by the board file: its UART, */
 uint16_t bvq_port_tx_free(void); /* bytes writable without blocking */
 void bvq_port_write(const uint8_t *p, uint8_t n); /* may block */
 int16_t bvq_port_read(void); /* next received byte, or -1 */
+/* and what the HIL loop asks of the board: */
+uint32_t bvq_board_ms(void); /* its ms clock */
+/* the tick on t's inputs (sense, decide, settle, drive); returns
+ * bvq_decide()'s cycles */
+uint32_t bvq_board_tick(bvq_tick_t *t);
+void bvq_board_stop(void); /* motors off */
+void bvq_board_resume(void); /* HIL left: own ticks from now on */
 
 /* A HELLO (policy and robot ids) every this many telemetry frames. */
 #define BVQ_HELLO_EVERY 50u
-
-enum {
-  BVQ_LINK_NONE = 0,
-  /* in->hil holds inputs: run the tick on them, then
-   * bvq_link_hil_reply() */
-  BVQ_LINK_HIL_INPUT,
-  /* HIL mode on: stop the motors, reset the pose */
-  BVQ_LINK_HIL_ENTER,
-  /* back to the robot's own sensors */
-  BVQ_LINK_HIL_EXIT,
-  /* host quiet for the timeout: stop the motors */
-  BVQ_LINK_HIL_TIMEOUT,
-  /* in->goal holds a new goal (already acknowledged) */
-  BVQ_LINK_GOAL
-};
-
-/* What a host frame carried; the event says which. */
-typedef struct {
-  bvq_tlm_hil_input_t hil;
-  bvq_tlm_goal_t goal;
-} bvq_link_in_t;
 
 /* Send one telemetry frame for tick t (every BVQ_TLM_EVERY-th call),
  * and a HELLO at the first and every BVQ_HELLO_EVERY-th frame. Never
@@ -67,16 +53,12 @@ typedef struct {
 void bvq_link_telemetry(const bvq_tick_t *t, uint32_t time_ms,
                         uint32_t cycles);
 
-/* Drain received bytes; returns one BVQ_LINK_* event. Call it again:
- * more may be queued. A GOAL is acknowledged here. */
-uint8_t bvq_link_poll(uint32_t now_ms, bvq_link_in_t *in);
-
-/* 1 while in HIL mode. */
-uint8_t bvq_link_hil_active(void);
-
-/* Answer the HIL_INPUT with sequence number seq: the tick t made. */
-void bvq_link_hil_reply(uint16_t seq, const bvq_tick_t *t,
-                        uint32_t cycles);
+/* The HIL loop, between ticks: drains every received frame. A
+ * HIL_INPUT's codes and counters replace the robot's own in t, the
+ * board ticks on them and the decision goes back; HIL_ENTER stops the
+ * motors and resets s's pose, a GOAL sets s's goal (acknowledged).
+ * Returns 1 while HIL owns the loop (the board skips its own tick). */
+uint8_t bvq_link_hil(bvq_state_t *s, bvq_tick_t *t);
 
 #ifdef __cplusplus
 }

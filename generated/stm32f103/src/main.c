@@ -201,46 +201,29 @@ static void run_tick(bvq_tick_t *t)
   drive(t);
 }
 
-/* Telemetry and HIL on USART1 (docs/telemetry.md). */
-static bvq_link_in_t bvq_in;
-
-/* HIL: the host's ADC codes and encoder counters
- * replace the robot's own; tick, drive, answer. */
-static void hil_tick(void)
+/* Telemetry and HIL on USART1 (docs/telemetry.md):
+ * bvq_link's HIL loop asks main.c for these. */
+uint32_t bvq_board_ms(void)
 {
-  bvq_tick_t *t = &bvq_now;
-
-  t->adc_left = bvq_in.hil.adc_l;
-  t->adc_right = bvq_in.hil.adc_r;
-  t->enc_left = bvq_in.hil.enc_l;
-  t->enc_right = bvq_in.hil.enc_r;
-  t->flags = bvq_in.hil.flags;
-  run_tick(t);
-  bvq_link_hil_reply(bvq_in.hil.seq, t, bvq_cycles_decide);
-  t->tick++;
+  return bvq_ms;
 }
 
-/* 1 while HIL owns the loop. */
-static uint8_t hil_poll(void)
+/* The tick on the host's ADC codes and encoder
+ * counters. */
+uint32_t bvq_board_tick(bvq_tick_t *t)
 {
-  uint8_t ev;
-  while ((ev = bvq_link_poll(bvq_ms, &bvq_in))
-         != BVQ_LINK_NONE) {
-    if (ev == BVQ_LINK_HIL_INPUT) {
-      hil_tick();
-    } else if (ev == BVQ_LINK_GOAL) {
-      bvq_set_goal(&bvq_st, bvq_in.goal.x_mm,
-                   bvq_in.goal.y_mm);
-    } else if (ev == BVQ_LINK_HIL_EXIT) {
-      bvq_due = 0; /* resume at the next period */
-    } else {
-      motors_off(); /* HIL entered, or host quiet */
-      if (ev == BVQ_LINK_HIL_ENTER) {
-        bvq_reset(&bvq_st, 0, 0); /* the host's start pose */
-      }
-    }
-  }
-  return bvq_link_hil_active();
+  run_tick(t);
+  return bvq_cycles_decide;
+}
+
+void bvq_board_stop(void)
+{
+  motors_off();
+}
+
+void bvq_board_resume(void)
+{
+  bvq_due = 0; /* resume at the next period */
 }
 
 static void tick(void)
@@ -281,7 +264,7 @@ int main(void)
   bvq_set_goal(&bvq_st, BVQ_GOAL_X_MM, BVQ_GOAL_Y_MM);
   for (;;) {
     (void)bvq_port_pump();
-    if (hil_poll()) {
+    if (bvq_link_hil(&bvq_st, &bvq_now)) {
       bvq_due = 0; /* no own ticks in HIL mode */
       idle();
       continue;
