@@ -2,7 +2,8 @@
 
 Every function here has a line-for-line twin in the C core's stage files
 (``firmware_templates/stages/``, composed by ``bvq_policy.c.j2``); the verifier runs both over
-the input domain and demands identical outputs. Keep them integer: no float, no Python-only rounding, unsigned 16-bit wrap where C wraps.
+the input domain and demands identical outputs. Keep them integer: no float, no Python-only
+rounding, unsigned 16-bit wrap where C wraps.
 """
 
 from __future__ import annotations

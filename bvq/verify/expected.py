@@ -14,9 +14,10 @@ distinct input of that stage and combine the results with array indexing:
   instead, joined by the duty's sum and clamp.
 
 Only glue is repeated here in numpy: the mixed-radix sum of ``encode`` (each kind's own input,
-with numpy's min and ``<``, and ``s * size + digit``) and, with a goal bias, how its inputs come from the distances and the
-bearing and the duty's ``clamp(base - turn - cut)``. :func:`self_check` compares this shortcut with ``reference.decide``
-call by call on random and boundary inputs; ``bvq verify`` runs it every time.
+with numpy's min and ``<``, and ``s * size + digit``) and, with a goal bias, how its inputs come
+from the distances and the bearing and the duty's ``clamp(base - turn - cut)``.
+:func:`self_check` compares this shortcut with ``reference.decide`` call by call on random and
+boundary inputs; ``bvq verify`` runs it every time.
 """
 
 from __future__ import annotations

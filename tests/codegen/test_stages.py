@@ -19,7 +19,7 @@ from toolchain import require
 from bvq.boards import BARE_CORE, target_of
 from bvq.codegen import core, render
 from bvq.codegen import export as ex
-from bvq.pipeline import reference, spec, trig
+from bvq.pipeline import reference, spec, tick, trig
 from bvq.pipeline.actions import Reflex
 from bvq.pipeline.encoders import ENCODERS
 from bvq.pipeline.odometry import Odometry
@@ -264,3 +264,72 @@ def test_odometry_stage_is_its_twin(tmp_path, robot):
 
 def test_odometry_stage_check_sees_a_planted_bug(tmp_path):
     assert odo_check(tmp_path, DEFAULT, ("bvq_odometry.h", "(dth >> 1)", "(dth >> 2)")) > 0
+
+
+# -- bvq_tick.h: pipeline/tick.py (the rail guard, the memory, the decision period) -----------
+
+TICK = """t.adc_left = (uint16_t)l;
+    t.adc_right = (uint16_t)r;
+    t.bearing = (uint16_t)b;
+    t.flags = (uint8_t)f;
+    bvq_sense_guard(&s, &t);
+    printf("%u %u %u %u %u ", s.guard, t.fault, t.mem_left, t.mem_right, t.flags & BVQ_FLAG_BLOCKED);
+    t.arrived = (uint8_t)arr;
+    t.d.mm_left = (uint16_t)ml;
+    t.d.mm_right = (uint16_t)mr;
+    t.d.action = (uint8_t)a;
+    t.d.duty_left = (int16_t)dl;
+    t.d.duty_right = (int16_t)dr;
+    bvq_settle(&s, &t);
+    printf("%u %d %d %d %d\\n", t.d.action, t.d.duty_left, t.d.duty_right, t.pwm_left, t.pwm_right);"""
+
+
+def tick_inputs(p, n: int, seed: int) -> list[tuple[int, ...]]:
+    """Ticks with runs at a rail, near and far readings, random bearings and actions."""
+    rng = random.Random(seed)
+    top, out = p.target.adc_max, []
+    for _ in range(n):
+        l, r = (rng.choice((0, 2, top, top - 3, rng.randint(0, top), rng.randint(top // 2, top)))
+                for _ in range(2))
+        if rng.random() < 0.7 and out:  # runs: the guard and the memory count over ticks
+            l, r = out[-1][0], out[-1][1]
+        out.append((l, r, rng.choice((0, 1, 16384, 32768, 32769, rng.randint(0, 65535))), rng.randint(0, 3),
+                    rng.random() < 0.1, rng.randrange(p.n_actions)))
+    return out
+
+
+def tick_check(tmp: Path, plant=None) -> int:
+    pol = random_policy("wide-memory", "veer", Reflex(2.0, 300))
+    pol.training = {"decision_ticks": 5}
+    d, ctx = stage_dir(tmp, pol, "arduino-mega")
+    p = pol.pipeline(target_of("arduino-mega"))
+    lines, want = [], []
+    guard, mem, held = 0, tick.Memory(), tick.Hold()
+    for l, r, b, f, arr, a in tick_inputs(p, 6000, 5):
+        ml, mr = reference.adc_to_mm(p, l), reference.adc_to_mm(p, r)
+        dl, dr = reference.duty(p, a, ml, mr, b)
+        lines.append(f"{l} {r} {b} {f} {int(arr)} {ml} {mr} {a} {dl} {dr}")
+        guard = tick.guard_update(p, guard, l, r)
+        blocked = tick.memory_update(p, mem, l, r, b)
+        out = tick.hold(p, held, reference.Decision(ml, mr, 0, a, dl, dr), b)
+        fault = guard >= tick.FAULT_TICKS
+        pwm = (0, 0) if fault or arr else (out.duty_left, out.duty_right)
+        want.append([guard, int(fault), mem.left, mem.right, blocked, out.action, out.duty_left, out.duty_right, *pwm])
+    harness = (HEAD + ctx["sin_table"] + "\n" + ctx["atan_table"] + '\n#include "bvq_tick.h"\n' + main(
+        "bvq_state_t s; bvq_tick_t t = {0}; int l, r, b, f, arr, ml, mr, a, dl, dr;\n  bvq_reset(&s, 0, 0);",
+        'scanf("%d %d %d %d %d %d %d %d %d %d", &l, &r, &b, &f, &arr, &ml, &mr, &a, &dl, &dr) == 10', TICK))
+    got = run_c(d, harness, lines, plant)
+    return sum(g != w for g, w in zip(got, want)) + abs(len(got) - len(want))
+
+
+def test_tick_stage_is_its_twin(tmp_path):
+    assert tick_check(tmp_path) == 0
+
+
+PLANTED_TICK = [("s->guard++;", "s->guard += 2;"), ("s->hold--;", ""),
+                ("? BVQ_MEM_HOLD : s->mem_l ? s->mem_l - 1u", "? BVQ_MEM_HOLD : s->mem_l ? s->mem_l")]
+
+
+@pytest.mark.parametrize("old,new", PLANTED_TICK, ids=["guard", "hold", "memory"])
+def test_tick_stage_check_sees_a_planted_bug(tmp_path, old, new):
+    assert tick_check(tmp_path, ("bvq_tick.h", old, new)) > 0
