@@ -13,15 +13,17 @@ the flash table.
 from __future__ import annotations
 
 import struct
+import tempfile
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from bvq.boards import Board
+from bvq.boards import DEFAULT_BOARD, Board, get_board
 from bvq.codegen.export import ExportOptions, export, policy_sha
 from bvq.codegen.online import SLOT_HEAD, OnlineOptions, learn_params, trim_for
 from bvq.errors import BvqError
 from bvq.pipeline import learner as fx
 from bvq.pipeline import policy as pf
+from bvq.pipeline.defaults import resolve_policy
 from bvq.pipeline.quantize import quantize
 from bvq.robot import trained_for
 from bvq.telemetry.crc import crc16
@@ -200,11 +202,6 @@ def wear(c: Cuts, stride: int) -> dict[str, float]:
 def main() -> None:
     """``python -m bvq.verify.powerloss``: the cuts on the shipped robot's board (the Mega), and a
     long run's EEPROM wear."""
-    import tempfile
-
-    from bvq.boards import DEFAULT_BOARD, get_board
-    from bvq.pipeline.defaults import resolve_policy
-
     policy, board = pf.load(resolve_policy(None)), get_board(DEFAULT_BOARD)
     with tempfile.TemporaryDirectory() as tmp:
         c = run_cuts(policy, board, Path(tmp) / "cuts")

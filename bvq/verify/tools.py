@@ -84,7 +84,7 @@ def build_simavr_sketch(out: Path) -> Path:
 
 
 def build_simavr_pty(out: Path) -> Path:
-    """The HIL board: a sketch in simavr with UART0 on a pty (:class:`bvq.hil.simavr.SimavrBoard`)."""
+    """The HIL board: a sketch in simavr with UART0 on a pty (:class:`bvq.verify.runners.simavr.SimavrBoard`)."""
     run(["gcc", "-O2", "-Wall", "-Wextra", "-Werror", "-I/usr/include/simavr", "-o", out, HARNESS_DIR / "simavr_pty.c",
          "-lsimavr", "-lsimavrparts", "-lutil", "-lpthread"], what="simavr pty harness build")
     return out
