@@ -2,8 +2,8 @@
  * bvq_sensor_floor.h -- the Sharp floor, the twin
  * of bvq/pipeline/sensor_floor.py. Hand-written;
  * it reads the BVQ_FLOOR_* constants and
- * bvq_floor_t of bvq_policy.h, and bvq_at_rail
- * (bvq_tick.h) as the guard's test.
+ * bvq_floor_t of bvq_policy.h; its caller passes
+ * the guard's rail test (bvq_at_rail, bvq_tick.h).
  */
 #ifndef BVQ_SENSOR_FLOOR_H
 #define BVQ_SENSOR_FLOOR_H
@@ -21,8 +21,6 @@
  * guard: each side reads only its own floor.
  * Inlined: a constant side folds its indexing
  * (the right's runs in the tick's critical path) */
-static uint8_t bvq_at_rail(uint16_t adc);
-
 BVQ_INLINE void bvq_floor_read(bvq_state_t *s, uint8_t side,
                                uint16_t *adc, uint8_t rail)
 {

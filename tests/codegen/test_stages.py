@@ -19,10 +19,13 @@ from toolchain import require
 from bvq.boards import BARE_CORE, target_of
 from bvq.codegen import core, render
 from bvq.codegen import export as ex
+from bvq.codegen.online import OnlineOptions, floor_for, trim_for
 from bvq.pipeline import reference, spec, tick, trig
 from bvq.pipeline.actions import Reflex
 from bvq.pipeline.encoders import ENCODERS
 from bvq.pipeline.odometry import Odometry
+from bvq.pipeline.sensor_floor import Floor
+from bvq.pipeline.trim import Trim
 from bvq.robot import DEFAULT
 from bvq.robot.profile import odo_params
 from bvq.verify.random_policy import make as random_policy
@@ -37,9 +40,9 @@ ACTIONS = [("veer", None), ("veer", Reflex(3.0, 600)), ("paper", Reflex(0.5, 300
 HEAD = '#include "bvq_policy.h"\n#include "bvq_flash.h"\n#include <stdio.h>\n'
 
 
-def stage_dir(tmp: Path, policy, target: str, robot=DEFAULT) -> tuple[Path, dict]:
+def stage_dir(tmp: Path, policy, target: str, robot=DEFAULT, online=None) -> tuple[Path, dict]:
     """The export's files for a bare core deciding with ``target``'s ADC, and its core context."""
-    opts = ex.ExportOptions(header_target=target, robot=robot)
+    opts = ex.ExportOptions(header_target=target, robot=robot, online=online)
     files, qz = ex.render_files(policy, BARE_CORE, opts)
     tmp.mkdir(parents=True, exist_ok=True)
     for name, text in files.items():
@@ -333,3 +336,99 @@ PLANTED_TICK = [("s->guard++;", "s->guard += 2;"), ("s->hold--;", ""),
 @pytest.mark.parametrize("old,new", PLANTED_TICK, ids=["guard", "hold", "memory"])
 def test_tick_stage_check_sees_a_planted_bug(tmp_path, old, new):
     assert tick_check(tmp_path, ("bvq_tick.h", old, new)) > 0
+
+
+# -- bvq_trim.h and bvq_sensor_floor.h: pipeline/trim.py and sensor_floor.py (online exports) --
+
+def online_policy():
+    """The stages' online export decides every tenth tick, as the shipped policy does."""
+    pol = random_policy()
+    pol.training = {"decision_ticks": 10}
+    return pol
+
+
+TRIM = """t.enc_left = (uint16_t)el;
+    t.enc_right = (uint16_t)er;
+    if (dec) {
+      s.learn.paused = (uint8_t)pz;
+      bvq_trim_close(&s, &t);
+    }
+    t.pwm_left = (int16_t)dl;
+    t.pwm_right = (int16_t)dr;
+    bvq_trim_drive(&s.trim, &t);
+    printf("%d %d %d %u %u %u %u\\n", t.pwm_left, t.pwm_right, s.trim.t, s.trim.cl, s.trim.cr, s.trim.ul,
+           s.trim.ur);"""
+
+
+def trim_check(tmp: Path, plant=None) -> int:
+    """A robot whose left wheel is 12 % stronger, counted by its encoders, decision ticks every
+    tenth, paused now and then: the C's driven duties and trim state against trim.Trim's."""
+    d, _ = stage_dir(tmp, online_policy(), "arduino-mega", online=OnlineOptions())
+    tp = trim_for(online_policy(), OnlineOptions(), DEFAULT, 255)
+    rng, w, enc, lines, want = random.Random(6), Trim(), [0, 0], [], []
+    w.start(0, 0)
+    for k in range(8000):
+        dec, paused = k % 10 == 0, rng.random() < 0.05
+        duty = (rng.randint(-60, 255), rng.randint(-60, 255))
+        lines.append(f"{enc[0]} {enc[1]} {int(dec)} {int(paused)} {duty[0]} {duty[1]}")
+        if dec:
+            w.close(tp, enc[0], enc[1], not paused)
+        driven = w.apply(*duty)
+        w.drove(*driven)
+        want.append([*driven, w.t, w.cl, w.cr, w.ul, w.ur])
+        enc = [(enc[0] + (driven[0] * 9 >> 6)) & 0xFFFF, (enc[1] + (driven[1] * 8 >> 6)) & 0xFFFF]
+    harness = HEAD + '#include "bvq_trim.h"\n' + main(
+        "static bvq_state_t s; bvq_tick_t t = {0}; int el, er, dec, pz, dl, dr;\n  bvq_trim_start(&s.trim, 0, 0);",
+        'scanf("%d %d %d %d %d %d", &el, &er, &dec, &pz, &dl, &dr) == 6', TRIM)
+    got = run_c(d, harness, lines, plant)
+    assert want[-1][2] != 0  # the trim moved: the check covers its steps
+    return sum(g != w_ for g, w_ in zip(got, want)) + abs(len(got) - len(want))
+
+
+def test_trim_stage_is_its_twin(tmp_path):
+    assert trim_check(tmp_path) == 0
+
+
+def test_trim_stage_check_sees_a_planted_bug(tmp_path):
+    assert trim_check(tmp_path, ("bvq_trim.h", "(512L - (int32_t)(d) * (k))", "(511L - (int32_t)(d) * (k))")) > 0
+
+
+FLOOR = """s.learn.paused = (uint8_t)pz;
+    s.learn.due = (uint8_t)due;
+    a = (uint16_t)adc;
+    bvq_floor_read(&s, (uint8_t)side, &a, (uint8_t)rail);
+    printf("%u %u %u\\n", a, s.floor.f[side], s.floor.c[side]);"""
+
+
+@pytest.mark.parametrize("target", TARGETS)
+def test_floor_stage_is_its_twin(tmp_path, target):
+    assert floor_check(tmp_path, target) == 0
+
+
+def test_floor_stage_check_sees_a_planted_bug(tmp_path):
+    plant = ("bvq_sensor_floor.h", "++s->floor.c[side] == 0", "++s->floor.c[side] == 1")
+    assert floor_check(tmp_path, "arduino-mega", plant) > 0
+
+
+def floor_check(tmp: Path, target: str, plant=None) -> int:
+    """Readings near and under the floor, at the rails, decision ticks and pauses, each side."""
+    d, ctx = stage_dir(tmp, online_policy(), target, online=OnlineOptions())
+    fp = floor_for(OnlineOptions(), target_of(target), ctx["rail"])
+    rng, fl, lines, want = random.Random(7), Floor.boot(fp), [], []
+    unit = 1 << fp.unit_shift
+    for k in range(30000):
+        side, paused, due = k & 1, rng.random() < 0.02, rng.choice((0, 1, 1, 2))
+        adc = rng.choice((rng.randint(0, fp.adc_max), (fp.low + rng.randint(-3, 3)) * unit,
+                          (fp.start + rng.randint(-3, 3)) * unit, rng.randint(0, fp.rail + 1), fp.adc_max))
+        adc = max(0, min(fp.adc_max, adc))
+        rail = adc <= fp.rail or adc >= fp.adc_max - fp.rail
+        lines.append(f"{side} {adc} {int(rail)} {int(paused)} {due}")
+        if not paused:
+            fl.see(fp, side, adc, due == 1)
+        want.append([fl.fix(fp, side, adc), fl.f[side], fl.c[side]])
+    harness = HEAD + '#include "bvq_sensor_floor.h"\n' + main(
+        "static bvq_state_t s; uint16_t a; int side, adc, rail, pz, due;\n"
+        "  s.floor.f[0] = s.floor.f[1] = BVQ_FLOOR_START;",
+        'scanf("%d %d %d %d %d", &side, &adc, &rail, &pz, &due) == 5', FLOOR)
+    got = run_c(d, harness, lines, plant)
+    return sum(g != w for g, w in zip(got, want)) + abs(len(got) - len(want))
