@@ -12,14 +12,25 @@ import pytest
 from click.testing import CliRunner
 from toolchain import require, require_file
 
-from bvq.boards import get_board
+from bvq.boards import get_board, target_of
 from bvq.cli import main
+from bvq.cli.export_cmd import _online_summary
+from bvq.codegen import render
 from bvq.codegen.export import ExportOptions, render_files
-from bvq.codegen.online import OnlineOptions
+from bvq.codegen.online import OnlineOptions, trim_for
+from bvq.errors import BvqError
+from bvq.learn import online
 from bvq.pipeline import policy as pf
 from bvq.pipeline import tick as tk
 from bvq.pipeline.defaults import resolve_policy
 from bvq.pipeline.quantize import quantize
+from bvq.pipeline.trim import TrimParams
+from bvq.robot import DEFAULT, trained_for
+from bvq.robot.profile import odo_params
+from bvq.sim.config import load_config
+from bvq.sim.world import World
+from bvq.verify import bitexact, footprint, powerloss, runchecks, sketch
+from bvq.verify.runners import host_runner
 
 POLICY = pf.load(resolve_policy(None))
 MEGA = get_board("arduino-mega")
@@ -31,12 +42,6 @@ def test_the_boards_tick_learns_as_the_simulators_loop():
     as the firmware's export has them on) after each (the last
     sensing, after the last step, reaches the board when it is its arrival, as bvq hil
     --online-learning sends it)."""
-    from bvq.boards import target_of
-    from bvq.learn import online
-    from bvq.robot import DEFAULT
-    from bvq.robot.profile import odo_params
-    from bvq.sim.config import load_config
-    from bvq.sim.world import World
 
     pipe = POLICY.pipeline(target_of(DEFAULT.board.name))
     world = World(load_config("static"), pipeline=pipe, robot=DEFAULT)
@@ -95,9 +100,6 @@ def test_export_options_bad_input_is_one_line(tmp_path, args, message):
 
 
 def test_the_trim_is_on_by_default_and_the_options_turn_it_off_or_freeze_the_table(tmp_path):
-    from bvq.cli.export_cmd import _online_summary
-    from bvq.robot import trained_for
-
     def policy_h(**kw):
         files, _ = render_files(POLICY, "arduino-mega", ExportOptions(online=OnlineOptions(**kw)))
         return "".join(v for k, v in files.items() if k.endswith(("bvq_policy.h", "bvq_learn.h")))
@@ -117,10 +119,6 @@ def test_the_trim_is_on_by_default_and_the_options_turn_it_off_or_freeze_the_tab
 
 
 def test_the_floor_is_on_by_default_and_no_floor_leaves_it_out(tmp_path):
-    from bvq.cli.export_cmd import _online_summary
-    from bvq.errors import BvqError
-    from bvq.robot import trained_for
-
     def policy_h(**kw):
         files, _ = render_files(POLICY, "arduino-mega", ExportOptions(online=OnlineOptions(**kw)))
         return next(v for k, v in files.items() if k.endswith("bvq_policy.h"))
@@ -148,9 +146,6 @@ def test_the_floor_is_on_by_default_and_no_floor_leaves_it_out(tmp_path):
 
 @pytest.mark.toolchain
 def test_the_online_tick_is_bit_exact_everywhere_and_a_planted_bug_is_caught(tmp_path, monkeypatch):
-    from bvq.codegen import render
-    from bvq.verify import bitexact
-
     require("gcc", "avr-gcc", "qemu-system-arm", "arm-none-eabi-gcc")
     require_file("/usr/include/simavr/sim_avr.h", "libsimavr-dev")
     rows = bitexact.verify_online_ticks(POLICY, bitexact.Sizes(ticks_host=20_000, ticks_emulated=1_500), tmp_path)
@@ -192,9 +187,6 @@ def test_the_online_tick_is_bit_exact_everywhere_and_a_planted_bug_is_caught(tmp
 
 
 def _planted_row(work: Path):
-    from bvq.verify import bitexact, runchecks
-    from bvq.verify.runners import host_runner
-
     ctx = bitexact.seq_context(POLICY, quantize(POLICY.q).q8, bitexact.trained_for(POLICY), MEGA.target,
                                OnlineOptions())
     core = bitexact.render_core(POLICY, MEGA.name, work, online=OnlineOptions())
@@ -205,8 +197,6 @@ def _planted_row(work: Path):
 
 @pytest.mark.toolchain
 def test_the_online_sketch_decides_as_its_twin_within_budget(tmp_path):
-    from bvq.verify import sketch
-
     require("avr-gcc", "arduino-builder", "gcc")
     require_file("/usr/include/simavr/sim_avr.h", "libsimavr-dev")
     ticks, _ = sketch.run_sketch(POLICY, tmp_path, online=OnlineOptions())
@@ -222,8 +212,6 @@ def test_the_online_sketch_decides_as_its_twin_within_budget(tmp_path):
 
 @pytest.mark.toolchain
 def test_every_online_firmware_builds_within_the_budget(tmp_path):
-    from bvq.verify import footprint
-
     require("avr-gcc", "arduino-builder", "arm-none-eabi-gcc", "make")
     for b in ("arduino-mega", "arduino-uno", "stm32f103"):
         fp = footprint.measure(POLICY, b, tmp_path / b, ExportOptions(
@@ -234,16 +222,11 @@ def test_every_online_firmware_builds_within_the_budget(tmp_path):
 
 
 def bitexact_robot():
-    from bvq.robot import trained_for
-
     return trained_for(POLICY)
 
 
 @pytest.mark.toolchain
 def test_a_power_cut_at_any_eeprom_write_leaves_the_previous_table_or_the_flash_table(tmp_path, monkeypatch):
-    from bvq.codegen import render
-    from bvq.verify import powerloss
-
     require("avr-gcc", "arduino-builder", "gcc")
     require_file("/usr/include/simavr/sim_avr.h", "libsimavr-dev")
     c = powerloss.run_cuts(POLICY, MEGA, tmp_path / "ok")
@@ -263,11 +246,6 @@ def test_a_power_cut_at_any_eeprom_write_leaves_the_previous_table_or_the_flash_
 
 @pytest.mark.parametrize("field, value", [("leak", 5), ("limit", 1024), ("step", 0), ("count_shift", 16)])
 def test_trim_constants_the_c_cannot_hold_are_refused_in_one_line(field, value):
-    from bvq.codegen.online import trim_for
-    from bvq.errors import BvqError
-    from bvq.pipeline.trim import TrimParams
-    from bvq.robot import trained_for
-
     tp = replace(TrimParams(0, 0), **{field: value})
     with pytest.raises(BvqError, match=f"wheel trim: {field} must be"):
         trim_for(POLICY, OnlineOptions(trim_params=tp), trained_for(POLICY), 255)
