@@ -9,6 +9,7 @@ from bvq.boards import DEFAULT_BOARD, all_boards, get_board, names, target_of
 from bvq.boards.avr import ArduinoAvrBoard
 from bvq.boards.base import Board
 from bvq.errors import BvqError
+from bvq.verify.runners import builder_for, runner_for
 
 
 def test_every_board_module_is_found():
@@ -36,8 +37,8 @@ def test_board_facts_are_complete(board):
         assert board.build.tools and board.board_files("x", True)
         assert board.mcu.ram_bytes > 0 and board.mcu.flash_bytes > 0
     if board.emulator is not None:
-        assert board.emulator.kind in ("simavr", "qemu") and board.emulator.package
-        assert board.core_cc is not None
+        assert runner_for(board).kind == board.emulator.kind and board.emulator.package  # a kind with a runner
+        assert board.core_cc is not None and builder_for(board).kind == board.build.kind
     if isinstance(board, ArduinoAvrBoard):
         board.check_pins(board.default_pins)  # the defaults are valid on their own board
         assert board.build.kind == "arduino" and board.build.fqbn.startswith("arduino:avr:")
