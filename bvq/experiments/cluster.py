@@ -21,6 +21,7 @@ import re
 from contextlib import contextmanager
 from pathlib import Path
 
+import bvq
 from bvq.errors import BvqError
 
 #: ``[tcp|tls://]HOST:PORT``; HOST a name, an IPv4 address or a bracketed IPv6 one
@@ -47,8 +48,6 @@ def source_hash(root: Path) -> str:
 
 def fingerprint() -> dict[str, str]:
     """What decides a task's bytes in this process: bvq's version and source, Python, the libraries."""
-    import bvq
-
     return {"bvq": bvq.__version__, "source": source_hash(Path(bvq.__file__).parent),
             "python": platform.python_version(), **{m: importlib.metadata.version(m) for m in _LIBRARIES}}
 
@@ -73,7 +72,7 @@ def run_checked(expected: dict, fn, *args):
     """A cluster task: refuse to compute with code other than the submitter's, then run ``fn``."""
     mine = loaded_fingerprint()
     if mine != expected:
-        from distributed import get_worker
+        from distributed import get_worker  # deferred: distributed is an optional extra
 
         raise BvqError(_mismatch(get_worker().address, mine, expected))
     return fn(*args)
@@ -90,7 +89,7 @@ class _Checked:
 
 
 async def _identity(address: str, timeout: float) -> dict:
-    from distributed.core import rpc
+    from distributed.core import rpc  # deferred: distributed is an optional extra
 
     r = rpc(address, timeout=timeout)
     try:
@@ -132,7 +131,7 @@ def connect(address: str, timeout: float):
     returns ``(client, fingerprint)``. Waits at most ``timeout`` for the scheduler, then as long
     for a first worker."""
     try:
-        import distributed
+        import distributed  # deferred: an optional extra, and its absence is one clear line
     except ImportError:
         raise BvqError("a cluster run needs the distributed package (bvq's cluster extra): "
                        "pip install distributed") from None

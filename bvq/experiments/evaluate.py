@@ -13,6 +13,8 @@ import math
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
+import numpy as np
+
 from bvq.controllers.classical_bv import ClassicalBV
 from bvq.controllers.episode import EpisodeResult, run_episode
 from bvq.controllers.qbv import QBV
@@ -20,6 +22,7 @@ from bvq.learn import layouts
 from bvq.pipeline import policy as pf
 from bvq.robot import RobotProfile, trained_for
 from bvq.sim.config import SimConfig, load_config
+from bvq.sim.power import DEFAULT_MODEL
 from bvq.sim.world import World
 from bvq.stats import Welch, mean_ci95, welch, wilson_ci95
 
@@ -46,8 +49,6 @@ class Summary:
     @property
     def battery_life_h(self) -> float:
         """Hours on the model's 2000 mAh pack at this mean power (the paper says ~6 h)."""
-        from bvq.sim.power import DEFAULT_MODEL
-
         return DEFAULT_MODEL.battery_life_h(self.mean_power_w)
 
     @property
@@ -91,8 +92,6 @@ def summarize(name: str, results: list[EpisodeResult], memory_bytes: int) -> Sum
 
 def odometry_error(results: list[EpisodeResult]) -> tuple[float, float]:
     """(mean, 95th percentile) of the board's position error at the end of each episode, mm."""
-    import numpy as np
-
     e = np.array([1000.0 * r.odometry_error_m for r in results]) if results else np.zeros(1)
     return float(e.mean()), float(np.percentile(e, 95))
 

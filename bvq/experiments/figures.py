@@ -9,13 +9,16 @@ import textwrap
 from typing import Sequence
 
 from bvq.experiments.registry import LABELS
+from bvq.learn.curves import render_png
+from bvq.sim.power import DEFAULT_MODEL, PAPER_BATTERY_LIFE_H
 
 COLORS = {"qbv_int8": "tab:blue", "qbv_float": "tab:cyan", "classical_bv": "tab:red", "dwa": "tab:green",
           "astar": "tab:purple", "potential_fields": "tab:orange", "wall_follow": "tab:brown"}
 
 
 def new_figure(ncols: int, w: float = 4.2, h: float = 4.2, **kw):
-    import matplotlib
+    """``(pyplot, figure, axes)``: ``ncols`` panels side by side, drawn off-screen (Agg)."""
+    import matplotlib  # deferred, here and below: matplotlib loads only when a figure is drawn
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -25,6 +28,7 @@ def new_figure(ncols: int, w: float = 4.2, h: float = 4.2, **kw):
 
 
 def png_bytes(plt, fig, dpi: int = 90, rect=None) -> bytes:
+    """The figure as PNG bytes without metadata (the same figure gives the same bytes); closes it."""
     buf = io.BytesIO()
     fig.tight_layout(rect=rect)
     fig.savefig(buf, format="png", dpi=dpi, metadata={"Software": None})
@@ -33,6 +37,7 @@ def png_bytes(plt, fig, dpi: int = 90, rect=None) -> bytes:
 
 
 def draw_world(ax, traj: dict) -> None:
+    """The arena, its obstacles and the goal of a recorded trajectory, on ``ax`` in metres."""
     import matplotlib.patches as mp
 
     w, h = traj["size"]
@@ -57,8 +62,6 @@ def _paths(ax, by_ctrl: dict[str, dict], note) -> None:
 
 def training_png(rows: Sequence[Sequence], title: str) -> bytes:
     """Fig. 1: the trainer's own curve renderer over its per-episode log."""
-    from bvq.learn.curves import render_png
-
     return render_png(rows, title)
 
 
@@ -119,8 +122,6 @@ def energy_png(cells: list[dict], scenarios: Sequence[str], labels: Sequence[str
     """``bvq energy report``: energy per episode split into electronics and motors; mean power
     against the power the paper's ~6 h would need from this pack. The legend and the wrapped
     caption sit below both panels, so neither covers a bar nor runs off the page."""
-    from bvq.sim.power import DEFAULT_MODEL, PAPER_BATTERY_LIFE_H
-
     lines = textwrap.wrap(caption, 200)
     ncol = 3
     plt, fig, (ax, bx) = new_figure(2, 5.5, 4.4 + 0.16 * math.ceil(len(labels) / ncol) + 0.1 * len(lines),

@@ -3,8 +3,16 @@
 from __future__ import annotations
 
 from bvq.boards import target_of
+from bvq.controllers.astar import AStarController
 from bvq.controllers.base import Controller
+from bvq.controllers.calibrated import Calibrated
+from bvq.controllers.classical_bv import BVGains, ClassicalBV
+from bvq.controllers.dwa import DWAController
+from bvq.controllers.potential_fields import PotentialFieldController
+from bvq.controllers.qbv import QBV
+from bvq.controllers.wall_follow import WallFollowController
 from bvq.errors import BvqError
+from bvq.pipeline.spec import build_pipeline
 from bvq.robot import DEFAULT as DEFAULT_ROBOT
 from bvq.robot import RobotProfile
 
@@ -31,35 +39,20 @@ def make_controller(name: str, policy=None, robot: RobotProfile = DEFAULT_ROBOT,
     if gains is not None and name != "classical_bv":
         raise BvqError(f"controller {name} takes no gains (only classical_bv does)")
     if name == "classical_bv":
-        from bvq.controllers.classical_bv import BVGains, ClassicalBV
-
         return ClassicalBV(BVGains(**gains)) if gains is not None else ClassicalBV()
     if name in NEEDS_POLICY and policy is None:
         raise BvqError(f"controller {name} needs a trained policy")
     if name == CALIBRATED_BV:  # the calibration a board learned (its policy's training.online)
-        from bvq.controllers.calibrated import Calibrated
-        from bvq.controllers.classical_bv import ClassicalBV
-
         return Calibrated(ClassicalBV(), policy.training.get("online", {}))
     if name in NEEDS_POLICY:
-        from bvq.controllers.qbv import QBV
-
         return QBV.from_policy(policy, quantized=(name == "qbv_int8"), target=robot.board.name)
     if name == "wall_follow":
-        from bvq.controllers.wall_follow import WallFollowController
-
         return WallFollowController()
     if name == "astar":
-        from bvq.controllers.astar import AStarController
-
         return AStarController()
     if name == "potential_fields":
-        from bvq.controllers.potential_fields import PotentialFieldController
-
         return PotentialFieldController()
     if name == "dwa":
-        from bvq.controllers.dwa import DWAController
-
         return DWAController()
     raise BvqError(f"unknown controller {name!r} (choose from {', '.join(LABELS)})")
 
@@ -67,8 +60,7 @@ def make_controller(name: str, policy=None, robot: RobotProfile = DEFAULT_ROBOT,
 def controller_in_world(name: str, policy, cfg, robot: RobotProfile = DEFAULT_ROBOT, gains: dict | None = None):
     """``(controller, world)``: the world simulates ``robot`` and senses through the policy's
     pipeline (its state encoder), or the default pipeline for the controllers without one."""
-    from bvq.pipeline.spec import build_pipeline
-    from bvq.sim.world import World
+    from bvq.sim.world import World  # deferred: pymunk; `bvq --help` reads this module's names
 
     ctrl = make_controller(name, policy, robot, gains)
     t = target_of(robot.board.name)

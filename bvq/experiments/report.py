@@ -17,11 +17,10 @@ from typing import Sequence
 
 import numpy as np
 
-from bvq.experiments.registry import LABELS
 from bvq.learn import trainlog
 from bvq.pipeline.targets import TICK_US
-from bvq.stats import format_p, mean_ci95, welch, wilson_ci95
-
+from bvq.sim.power import DEFAULT_MODEL
+from bvq.stats import mean_ci95, welch, wilson_ci95
 
 #: the paper's Table 2 (success %, "memory usage (KB)", "CPU utilization (%)", collisions/episode)
 PAPER_TABLE2 = {
@@ -147,8 +146,6 @@ def energy_rows(groups: dict[tuple, Group]) -> list[list]:
 
     Mean power is all trials' energy over all their time, the figure a battery sees.
     """
-    from bvq.sim.power import DEFAULT_MODEL
-
     rows = []
     for tag, g in groups.items():
         if tag[0] != "main":

@@ -23,14 +23,17 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
+from bvq import atomic
+from bvq.errors import BvqError
+from bvq.experiments.evaluate import evaluate_policy, load_inputs
+from bvq.learn import curves, trainlog
+from bvq.learn.train import train_policy
+from bvq.learn.variants import VARIANTS, get_variant
+from bvq.pipeline import policy as pf
+from bvq.stats import format_p
+
 
 def run_one(name: str, episodes: int, seed: int, trials: int, out: str, scenario: str = "static") -> dict:
-    from bvq import atomic
-    from bvq.experiments.evaluate import evaluate_policy, load_inputs
-    from bvq.learn import trainlog
-    from bvq.learn.train import train_policy
-    from bvq.pipeline import policy as pf
-
     d = Path(out)
     done = d / f"{name}.eval.json"
     run = {"episodes": episodes, "seed": seed, "trials": trials, "scenario": scenario}
@@ -64,8 +67,6 @@ def run_one(name: str, episodes: int, seed: int, trials: int, out: str, scenario
 
 
 def table(rows: list[dict]) -> str:
-    from bvq.stats import format_p
-
     head = ("| variant | table | Q-BV success | Q-BV coll./ep | BV success | BV coll./ep | Welch t (df) | p "
             "| int8 success | int8 coll./ep | int8 p | train wall |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n")
     lines = []
@@ -81,9 +82,6 @@ def table(rows: list[dict]) -> str:
 
 
 def main(argv=None) -> None:
-    from bvq.errors import BvqError
-    from bvq.learn.variants import VARIANTS, get_variant
-
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--episodes", type=int, default=5000)
     ap.add_argument("--seed", type=int, default=0)
@@ -110,9 +108,6 @@ def main(argv=None) -> None:
             print(json.dumps(rows[n]), flush=True)
     print(table([rows[n] for n in names]))
     if a.figure:
-        from bvq import atomic
-        from bvq.learn import curves, trainlog
-
         logs = {n: trainlog.from_csv((Path(a.out) / f"{n}.csv").read_text()) for n in names}
         title = f"python -m bvq.experiments.sweep --episodes {a.episodes} --seed {a.seed} (static, training)"
         bold = [n for n in names if get_variant(n).reflex is not None]
