@@ -15,9 +15,12 @@ profile, the simulator config and the experiment plan.
 
 from __future__ import annotations
 
+import ast
 import collections.abc
 import dataclasses
+import inspect
 import math
+import textwrap
 import typing
 from dataclasses import field, fields, is_dataclass, replace
 from typing import Any, Mapping
@@ -149,10 +152,6 @@ def json_ready(x: Any) -> Any:
 
 def field_docs(cls: type) -> dict[str, str]:
     """The string under each field of a dataclass (its docstring in the source), by name."""
-    import ast
-    import inspect
-    import textwrap
-
     try:
         tree = ast.parse(textwrap.dedent(inspect.getsource(cls)))
     except (OSError, TypeError):  # pragma: no cover - no source (frozen app)

@@ -98,7 +98,7 @@ class DWAController(Controller):
         finite = np.isfinite(ctg)
         big = (ctg[finite].max() if finite.any() else 0.0) + 1.0
         # occupied/unreachable cells: distance to the nearest reachable cell plus a penalty
-        from scipy import ndimage
+        from scipy import ndimage  # deferred: scipy takes ~0.4 s to import, and only DWA and A* need it
 
         _, (ir, ic) = ndimage.distance_transform_edt(~finite, return_indices=True)
         fill = ctg[ir, ic] + 2.0 * np.hypot(ir - np.arange(n)[:, None], ic - np.arange(n)[None, :]) * self.res_m

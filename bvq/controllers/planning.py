@@ -170,6 +170,6 @@ def nearest_free(grid: np.ndarray, cell: tuple[int, int], max_r: int = 20) -> tu
 
 def distance_transform(grid: np.ndarray, res_m: float) -> np.ndarray:
     """Euclidean distance (m) from each cell centre to the nearest occupied cell centre."""
-    from scipy import ndimage
+    from scipy import ndimage  # deferred: scipy takes ~0.4 s to import, and only DWA and A* need it
 
     return ndimage.distance_transform_edt(~grid) * res_m

@@ -26,7 +26,7 @@ def _moving(xs: Sequence[float], w: int) -> list[float]:
 
 def render_png(rows: Sequence[EpisodeLog], title: str, window: int = 200,
                plateau: int | None = None) -> bytes:
-    import matplotlib
+    import matplotlib  # deferred: matplotlib loads only when a curve is drawn
 
     matplotlib.use("Agg")
     from matplotlib.figure import Figure
@@ -81,7 +81,7 @@ def render_comparison(logs: dict[str, Sequence[EpisodeLog]], title: str, window:
     to 0.1), so they sit below what the greedy table reaches in evaluation. ``bold`` variants
     (the hybrids) are drawn thick, the rest thin, so a dozen lines stay readable.
     """
-    import matplotlib
+    import matplotlib  # deferred: matplotlib loads only when a curve is drawn
 
     matplotlib.use("Agg")
     from matplotlib.figure import Figure

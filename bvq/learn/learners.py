@@ -10,6 +10,9 @@ from __future__ import annotations
 
 from typing import Callable, NamedTuple, Sequence
 
+from bvq.pipeline import learner as fx
+from bvq.pipeline.learner import Q_ONE
+
 Table = list  #: one row per state, one entry per action, in the learner's own number type
 
 
@@ -66,8 +69,6 @@ def _fixed_update(q: list[list[int]], s: int, a: int, r: float, s2: int, termina
                   alpha: float, gamma: float) -> float:
     """The board's update (:func:`bvq.pipeline.learner.td_value`) with the reward, alpha and gamma
     turned into its integers as :func:`bvq.pipeline.learner.params` turns them."""
-    from bvq.pipeline import learner as fx
-
     p = fx.params(1, 1, alpha=alpha, gamma=gamma)
     old = q[s][a]
     q[s][a] = fx.td_value(old, max(q[s2]), fx.to_q(r), terminal, p.alpha_shift, p.gamma_q15)
@@ -75,8 +76,6 @@ def _fixed_update(q: list[list[int]], s: int, a: int, r: float, s2: int, termina
 
 
 def _fixed_values(q: list[list[int]]) -> list[list[float]]:
-    from bvq.pipeline.learner import Q_ONE
-
     return [[v / Q_ONE for v in row] for row in q]
 
 

@@ -21,15 +21,17 @@ as on the board.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, replace
 from typing import Callable
 
 import numpy as np
 
+from bvq.boards import target_of
 from bvq.learn import layouts
 from bvq.pipeline import learner as fx
 from bvq.pipeline import reference, tick
 from bvq.pipeline.spec import Pipeline
+from bvq.robot.profile import trim_params
 
 
 @dataclass(frozen=True)
@@ -113,9 +115,6 @@ def start(policy, lp_kw: dict, zeros: bool, robot=None, rng_seed: int = fx.RNG_S
     lp, q8 = fx.boot(policy.q, zeros, **kw)
     tp = fp = None
     if robot is not None:
-        from bvq.boards import target_of
-        from bvq.robot.profile import trim_params
-
         target = target_of(robot.board.name)
         tp = trim_params(robot, target.pwm_max, policy.decision_ticks) if trims else None
         fp = tick.floor_params(target) if floors else None
@@ -126,8 +125,6 @@ def start(policy, lp_kw: dict, zeros: bool, robot=None, rng_seed: int = fx.RNG_S
 
 def learned_policy(policy, lp: fx.LearnParams, learning: fx.Learning, info: dict):
     """``policy`` with the live table in place of its own, the learning recorded beside its training."""
-    from dataclasses import replace
-
     return replace(policy, q=table_rows(lp, learning.q), training={**policy.training, "online": info})
 
 
@@ -135,8 +132,6 @@ def adapt(policy, world, episodes: int, seed: int, lp_kw: dict | None = None, ze
           on_episode=None):
     """``(policy after learning, per-episode stats)``: ``episodes`` of the board's learner in ``world``
     from ``policy``'s exported table; the same arguments give the same bytes."""
-    from dataclasses import asdict
-
     p = world.pipeline
     lp, on = start(policy, lp_kw or {}, zeros, world.robot)
     stats = learn(world, p, on, episodes, seed, on_episode)

@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import dataclasses
+import textwrap
 import typing
 from pathlib import Path
 
 from bvq import tomlfile
+from bvq.boards import get_board
+from bvq.errors import BvqError
 from bvq.robot.profile import WHERE, RobotProfile, validate
 from bvq.settings import apply, field_docs
 
@@ -19,8 +22,6 @@ def load(path: str | Path | None) -> RobotProfile:
     if path is None:
         return DEFAULT
     if not str(path):
-        from bvq.errors import BvqError
-
         raise BvqError("--robot is empty: give a robot.toml, or leave the option out for the shipped robot")
     return validate(apply(RobotProfile(), tomlfile.read(path, WHERE), WHERE))
 
@@ -45,8 +46,6 @@ def toml_text(p: RobotProfile = DEFAULT) -> str:
 
 def board_pins(p: RobotProfile) -> dict[str, int]:
     """The pins the profile's board uses by default, by role (empty for fixed-pin boards)."""
-    from bvq.boards import get_board
-
     return get_board(p.board.name).pin_defaults(p.encoders.kind)
 
 
@@ -90,6 +89,4 @@ def _value(v) -> str:
 
 
 def _wrap(text: str, width: int = 96) -> list[str]:
-    import textwrap
-
     return textwrap.wrap(text, width) if text else []

@@ -107,7 +107,7 @@ def connected(free: np.ndarray, a: tuple[int, int], b: tuple[int, int]) -> bool:
     """True when cells ``a`` and ``b`` are in the same 4-connected component of ``free``."""
     if not (free[a] and free[b]):
         return False
-    from scipy import ndimage
+    from scipy import ndimage  # deferred: scipy takes ~0.4 s to import, and only this check needs it
 
     labels, _ = ndimage.label(free)
     return bool(labels[a] == labels[b])

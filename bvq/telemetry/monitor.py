@@ -12,6 +12,15 @@ import time
 from pathlib import Path
 from typing import Callable
 
+from rich.console import Console
+from rich.live import Live
+
+from bvq import atomic
+from bvq.telemetry.codec import StreamDecoder
+from bvq.telemetry.csvlog import CsvLog
+from bvq.telemetry.link import Link
+from bvq.telemetry.view import MonitorState, render, summary_line
+
 
 def _stop(_signum, _frame) -> None:
     raise KeyboardInterrupt
@@ -21,14 +30,6 @@ def watch(port, baud, csv_path, duration, max_frames, names, live, screenshot,
           echo: Callable[..., None], known: dict[int, list[str]] | None = None) -> None:
     """``names`` label the actions until the board's ``hello`` says which policy it runs;
     ``known`` (see :class:`~bvq.telemetry.view.MonitorState`) then picks the names."""
-    from rich.console import Console
-    from rich.live import Live
-
-    from bvq.telemetry.codec import StreamDecoder
-    from bvq.telemetry.csvlog import CsvLog
-    from bvq.telemetry.link import Link
-    from bvq.telemetry.view import MonitorState, render, summary_line
-
     ms = MonitorState(names, known=known)
     events_out = (lambda m: None) if live else (lambda m: echo(f"monitor: {m}", err=True))
 
@@ -101,10 +102,6 @@ SCREEN_FORMATS = (".svg", ".html", ".txt")
 
 
 def _save_screen(path: str, renderable) -> None:
-    from rich.console import Console
-
-    from bvq import atomic
-
     rec = Console(record=True, width=110, file=open("/dev/null", "w"), force_terminal=True, color_system="truecolor")
     rec.print(renderable)
     kind = Path(path).suffix.lower()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 import os
 
 from bvq import atomic
@@ -11,9 +12,7 @@ from bvq.telemetry.csvlog import read_log
 
 def plot_timeline(log: str | os.PathLike, out: str | os.PathLike, action_names: list[str] | None = None) -> int:
     """Write a PNG of the log; returns the number of frames plotted."""
-    import io
-
-    import matplotlib
+    import matplotlib  # deferred: matplotlib loads only when a timeline is drawn
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -37,7 +37,7 @@ def check_format(opt: str, path: str) -> None:
 
 
 def _palette():
-    from PIL import Image
+    from PIL import Image  # deferred: Pillow loads only when a GIF is written
 
     steps = [0, 51, 102, 153, 204, 255]
     colours = [(r, g, b) for r in steps for g in steps for b in steps]
@@ -49,7 +49,7 @@ def _palette():
 
 def gif_bytes(frames: Iterable[np.ndarray], n: int) -> bytes:
     """An endlessly looping GIF of ``n`` frames at :data:`FPS`, the last held :data:`HOLD_S`."""
-    from PIL import Image
+    from PIL import Image  # deferred: Pillow loads only when a GIF is written
 
     pal = _palette()
     images: Iterator = (Image.fromarray(f).quantize(palette=pal, dither=Image.Dither.NONE) for f in frames)

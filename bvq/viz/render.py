@@ -32,7 +32,7 @@ def pick(n: int, every: int) -> list[int]:
 
 
 def _figure(scene: Scene):
-    import matplotlib
+    import matplotlib  # deferred, here and below: matplotlib loads only when a frame is drawn
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
