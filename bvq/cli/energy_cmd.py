@@ -4,13 +4,17 @@ the energy-aware variant against the plain one. ``docs/energy.md`` quotes these 
 from __future__ import annotations
 
 import json
+import sys
 
 import click
 
+from bvq import atomic
 from bvq.errors import BvqError
 from bvq.experiments import MAX_JOBS
-from bvq.experiments.registry import LABELS
+from bvq.experiments.registry import LABELS, NEEDS_POLICY
 from bvq.learn.layouts import EVAL_STRIDE
+from bvq.pipeline import policy as pf
+from bvq.pipeline.defaults import DEFAULT_POLICY
 
 #: every registered controller but the float table: energy is measured on what a robot runs (int8)
 ALL_CONTROLLERS = tuple(n for n in LABELS if n != "qbv_float")
@@ -25,7 +29,7 @@ def command() -> None:
 @command.command("params")
 def params_cmd() -> None:
     """Print the power model's parts, derived constants and reference operating points."""
-    from bvq.sim.power import DEFAULT_MODEL as m
+    from bvq.sim.power import DEFAULT_MODEL as m  # deferred: pymunk (bvq.sim); `bvq --help` loads none of it
     from bvq.sim.power import PAPER_BATTERY_LIFE_H
 
     for k, v in m.describe().items():
@@ -41,8 +45,6 @@ def params_cmd() -> None:
 
 
 def _argv() -> list[str]:
-    import sys
-
     args = sys.argv[1:]
     return args[args.index("report") + 1:] if "report" in args else args
 
@@ -69,10 +71,7 @@ def _names(text: str, what: str) -> list[str]:
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None)
 def report_cmd(controllers, scenarios, trials, eval_seed, policy_paths, jobs, plot_path, json_path):
     """Energy per episode, mean/peak power, peak current and battery life, by controller and scenario."""
-    from bvq import atomic
-    from bvq.pipeline.defaults import DEFAULT_POLICY
-    from bvq.experiments import energy, figures
-    from bvq.experiments.registry import NEEDS_POLICY
+    from bvq.experiments import energy, figures  # deferred: pymunk and scipy, as above
     from bvq.sim.power import DEFAULT_MODEL, PAPER_BATTERY_LIFE_H
 
     ctrls = _names(controllers, "controllers")
@@ -123,9 +122,7 @@ def report_cmd(controllers, scenarios, trials, eval_seed, policy_paths, jobs, pl
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None)
 def compare_cmd(pol_a, pol_b, scenarios, trials, eval_seed, quantized, jobs, json_path):
     """Two policies on the same unseen layouts: Welch t-tests on collisions, success, path, energy."""
-    from bvq import atomic
-    from bvq.experiments import energy
-    from bvq.pipeline import policy as pf
+    from bvq.experiments import energy  # deferred: pymunk and scipy, as above
     from bvq.stats import format_p
 
     scens = _names(scenarios, "scenarios")

@@ -3,11 +3,17 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import click
 
+from bvq import atomic
+from bvq.boards import target_of
 from bvq.cli.options import robot_option
+from bvq.learn import layouts
 from bvq.learn.layouts import EVAL_STRIDE
+from bvq.pipeline.defaults import resolve_policy
+from bvq.robot import robot_for
 
 
 def _fmt_ci(m) -> str:
@@ -30,17 +36,10 @@ def _fmt_ci(m) -> str:
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None, help="also write the numbers as JSON")
 def command(policy_path, scenario, trials, quantized, seed, toml, robot_path, bearing, json_path):
     """Compare Q-BV and classical BV over seeded layouts never used in training."""
-    from rich.console import Console
+    from rich.console import Console  # deferred with the rest: rich, pymunk, scipy; `bvq --help` loads none
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from dataclasses import replace
-
-    from bvq import atomic
-    from bvq.boards import target_of
-    from bvq.pipeline.defaults import resolve_policy
-    from bvq.robot import robot_for
     from bvq.experiments.evaluate import evaluate_policy, load_inputs
-    from bvq.learn import layouts
     from bvq.sim.world import World
     from bvq.stats import format_p
 

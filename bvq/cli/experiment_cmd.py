@@ -8,8 +8,9 @@ import sys
 
 import click
 
+from bvq import atomic
+from bvq.errors import BvqError
 from bvq.experiments import MAX_JOBS
-
 
 #: options that say where the jobs run, not what they compute: left out of the figures' titles,
 #: so a cluster run's figures are byte for byte the local run's
@@ -45,11 +46,16 @@ def recorded_command(args: list[str]) -> str:
 @click.option("--no-progress", is_flag=True, help="no progress bar")
 def command(config_path, output, quick, jobs, scheduler, scheduler_timeout, no_progress):
     """Run every controller in every scenario (resumable, in parallel) and write report.md, CSVs, figures."""
-    from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+    from rich.console import Console  # deferred with the rest: rich, pymunk, scipy; `bvq --help` loads none
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
 
-    from bvq import atomic
-    from bvq.errors import BvqError
     from bvq.experiments.config import load_plan
     from bvq.experiments.experiment import run_experiment
 

@@ -9,10 +9,12 @@ import click
 from bvq import atomic
 from bvq.boards import DEFAULT_BOARD, get_board, names
 from bvq.cli.options import robot_option
-from bvq.pipeline.defaults import resolve_policy
-from bvq.codegen.export import DEFAULT_NAME, ExportOptions, export, quantization_report
-from bvq.codegen.online import SAVE_EVERY, OnlineOptions
+from bvq.codegen.export import DEFAULT_NAME, ExportOptions, export, pipeline_target, quantization_report
+from bvq.codegen.online import SAVE_EVERY, OnlineOptions, learn_params, trim_for
+from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
+from bvq.pipeline.defaults import resolve_policy
+from bvq.robot import robot_for, validate
 
 _D = get_board(DEFAULT_BOARD).default_options().pins
 
@@ -55,8 +57,6 @@ def command(target, policy_path, robot_path, out_dir, name, force, goal, pwm_lef
     """Generate firmware from a policy for a robot: int8 Q-table, LUT, odometry, bvq_decide() and
     the board code. The pins, the wheelbase, the encoders and the goal come from the robot profile
     (the pin and --goal options override it); a policy trained for another geometry is refused."""
-    from bvq.robot import robot_for
-
     online = online_options(online_learning, zeros, save_every, no_trim, frozen_table, no_floor)  # bad combos before any work
     path = resolve_policy(policy_path)
     atomic.check_folder_output("-o", out_dir, {"--policy": path, "--robot": robot_path})
@@ -84,9 +84,6 @@ def command(target, policy_path, robot_path, out_dir, name, force, goal, pwm_lef
 
 def _online_summary(policy, opts: ExportOptions, board: str) -> str:
     """One line: what the board learns, where its table starts, when it is saved."""
-    from bvq.codegen.export import pipeline_target
-    from bvq.codegen.online import learn_params, trim_for
-
     on = opts.online
     lp = learn_params(policy, on)
     robot = opts.robot
@@ -104,8 +101,6 @@ def _online_summary(policy, opts: ExportOptions, board: str) -> str:
 def online_options(on: bool, zeros: bool, save_every: int, no_trim: bool = False, frozen_table: bool = False,
             no_floor: bool = False):
     """The online-learning options, or None; the learning options alone are an error."""
-    from bvq.errors import BvqError
-
     if not on:
         if zeros or save_every != SAVE_EVERY or no_trim or frozen_table or no_floor:
             raise BvqError("--zeros, --save-every, --no-trim, --frozen-table and --no-floor are for --online-learning")
@@ -115,9 +110,6 @@ def online_options(on: bool, zeros: bool, save_every: int, no_trim: bool = False
 
 
 def _with_goal(robot, goal):
-    from bvq.errors import BvqError
-    from bvq.robot import validate
-
     r = dataclasses.replace(robot, goal=dataclasses.replace(robot.goal, x_mm=float(goal[0]), y_mm=float(goal[1])))
     try:
         return validate(r)

@@ -10,7 +10,9 @@ from __future__ import annotations
 import click
 
 from bvq.boards import DEFAULT_BOARD, names, target_of
+from bvq.pipeline import policy as pf
 from bvq.pipeline.actions import ACTION_SETS
+from bvq.pipeline.defaults import resolve_policy
 from bvq.pipeline.encoders import ENCODERS
 from bvq.pipeline.spec import build_pipeline
 
@@ -23,9 +25,6 @@ from bvq.pipeline.spec import build_pipeline
 @click.option("--actions", type=click.Choice(sorted(ACTION_SETS)), default=None, help="another action set [the policy's]")
 def command(target: str, policy_path: str | None, encoder: str | None, actions: str | None) -> None:
     """Show the LUT, bins, reflex and duty table the robot decides with."""
-    from bvq.pipeline.defaults import resolve_policy
-    from bvq.pipeline import policy as pf
-
     path = resolve_policy(policy_path)
     pol = pf.load(path)
     reflex = pol.reflex if encoder is None and actions is None else None

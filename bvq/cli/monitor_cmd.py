@@ -8,8 +8,12 @@ from pathlib import Path
 
 import click
 
+from bvq import atomic
+from bvq.codegen.export import policy_sha
 from bvq.errors import BvqError
+from bvq.pipeline import policy as pf
 from bvq.pipeline.actions import ACTION_SETS
+from bvq.pipeline.defaults import resolve_policy
 
 
 @click.command("monitor")
@@ -29,13 +33,11 @@ from bvq.pipeline.actions import ACTION_SETS
 @click.option("--output", "-o", type=click.Path(dir_okay=False), help="PNG for --replay")
 def command(port, baud, csv_path, duration, max_frames, policy_path, action_set, live, screenshot, replay, output):
     """Show what a running robot decides: state, action, rates, histograms, link errors."""
-    from bvq import atomic
-
     names, known = _names(policy_path, action_set)
     if replay:
         if port:
             raise BvqError("--replay reads a log; do not also give --port")
-        from bvq.telemetry.replay import plot_timeline
+        from bvq.telemetry.replay import plot_timeline  # deferred: matplotlib
 
         out = str(Path(replay).with_suffix(".png")) if output is None else output
         atomic.check_outputs({"-o": out}, {"--replay": replay, "--policy": policy_path})
@@ -50,7 +52,7 @@ def command(port, baud, csv_path, duration, max_frames, policy_path, action_set,
     if duration is not None and not (math.isfinite(duration) and duration > 0):
         raise BvqError(f"--duration {duration}: give a positive number of seconds")
     atomic.check_outputs({"--csv": csv_path, "--screenshot": screenshot}, {"--policy": policy_path})
-    from bvq.telemetry.monitor import SCREEN_FORMATS, watch
+    from bvq.telemetry.monitor import SCREEN_FORMATS, watch  # deferred: rich and pyserial
 
     if screenshot and Path(screenshot).suffix.lower() not in SCREEN_FORMATS:
         raise BvqError(f"--screenshot {screenshot}: name it *.svg, *.html or *.txt")
@@ -65,9 +67,6 @@ def _names(policy_path: str | None, action_set: str | None) -> tuple[list[str], 
         if policy_path:
             raise BvqError("--actions names the actions itself; give it or --policy, not both")
         return [a.name for a in ACTION_SETS[action_set].actions], None
-    from bvq.pipeline.defaults import resolve_policy
-    from bvq.codegen.export import policy_sha
-    from bvq.pipeline import policy as pf
 
     p = pf.load(resolve_policy(policy_path))
     names = [a.name for a in ACTION_SETS[p.actions].actions]

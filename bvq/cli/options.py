@@ -12,7 +12,7 @@ robot_option = click.option(
 
 def progress(label: str):
     """A rich progress bar on stderr with a free ``info`` field."""
-    from rich.console import Console
+    from rich.console import Console  # deferred: rich loads only when a bar is drawn
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
     return Progress(

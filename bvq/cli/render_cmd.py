@@ -11,12 +11,15 @@ from pathlib import Path
 
 import click
 
-from bvq.cli.options import robot_option
-
-from bvq.boards import DEFAULT_BOARD, names
+from bvq import atomic
+from bvq.boards import DEFAULT_BOARD, names, target_of
+from bvq.cli.options import progress, robot_option
 from bvq.errors import BvqError
-from bvq.experiments.registry import LABELS
+from bvq.experiments.registry import LABELS, NEEDS_POLICY, controller_in_world
+from bvq.pipeline import policy as pf
 from bvq.pipeline.actions import ACTION_SETS
+from bvq.pipeline.defaults import resolve_policy
+from bvq.robot import robot_for
 
 EVERY = 8  #: ticks per drawn frame: at 25 fps the 50 Hz episode plays 6.25x as fast as it ran
 
@@ -42,8 +45,7 @@ EVERY = 8  #: ticks per drawn frame: at 25 fps the 50 Hz episode plays 6.25x as 
 def command(policy_path, scenario, seed, controller, robot_path, target, max_steps, csv_path, action_set, every,
             output):
     """Draw an episode: maze, robot, beams, contacts, goal, state and action on every frame."""
-    from bvq import atomic
-    from bvq.viz import encode
+    from bvq.viz import encode  # deferred: pymunk, via bvq.viz; `bvq --help` loads none of it
 
     atomic.check_outputs({"-o": output}, {"--policy": policy_path, "--csv": csv_path, "--robot": robot_path})
     encode.check_format("-o", output)
@@ -62,11 +64,7 @@ def command(policy_path, scenario, seed, controller, robot_path, target, max_ste
 
 
 def _simulation(policy_path, scenario, seed, controller, target, max_steps, robot_path):
-    from bvq.pipeline.defaults import resolve_policy
-    from bvq.experiments.registry import NEEDS_POLICY, controller_in_world
-    from bvq.hil.episode import hil_config
-    from bvq.pipeline import policy as pf
-    from bvq.robot import robot_for
+    from bvq.hil.episode import hil_config  # deferred with the rest: pymunk; `bvq --help` loads none of it
     from bvq.viz.sources import simulate
 
     path = resolve_policy(policy_path)
@@ -80,15 +78,11 @@ def _simulation(policy_path, scenario, seed, controller, target, max_steps, robo
 
 def _policy_actions(policy_path: str | None) -> str:
     """The action set of the policy that ran (``--policy``, or the shipped one)."""
-    from bvq.pipeline.defaults import resolve_policy
-    from bvq.pipeline import policy as pf
-
     return pf.load(resolve_policy(policy_path)).actions
 
 
 def _log(csv_path, scenario, target, action_set):
-    from bvq.boards import target_of
-    from bvq.sim.config import load_config
+    from bvq.sim.config import load_config  # deferred with the rest: pymunk
     from bvq.sim.world import World
     from bvq.viz.sources import from_log, log_scene
 
@@ -100,8 +94,7 @@ def _log(csv_path, scenario, target, action_set):
 
 def save(output: str, rec, every: int) -> tuple[int, int]:
     """Draw and write ``rec`` with a progress bar on stderr; returns (frames, bytes)."""
-    from bvq.cli.options import progress
-    from bvq.viz import encode
+    from bvq.viz import encode  # deferred: pymunk, via bvq.viz
     from bvq.viz.render import pick
 
     total = len(pick(len(rec.frames), every))
@@ -113,8 +106,7 @@ def save(output: str, rec, every: int) -> tuple[int, int]:
 def hil_recorder(gif_path: str | None, policy_path: str):
     """For ``bvq hil --gif``: the recorder to wrap the board's controller in (its decisions are
     the board's), after checking the GIF can be written; None without ``--gif``."""
-    from bvq import atomic
-    from bvq.viz.sources import Recorder
+    from bvq.viz.sources import Recorder  # deferred: pymunk
 
     if not gif_path:
         return None
