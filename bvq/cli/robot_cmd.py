@@ -54,3 +54,37 @@ def check(profile) -> None:
     pins = {**board.pin_defaults(p.encoders.kind), **p.board.pins}
     if pins:
         click.echo("# pins: " + ", ".join(f"{k} {v}" for k, v in pins.items()))
+    _where(p)
+
+
+def _where(p) -> None:
+    """Inside the envelope: the nearest envelope profile; outside: a warning per field (the
+    profile still trains: the envelope is where bvq's figures were measured, not a limit)."""
+    from bvq.robot import envelope
+
+    away = envelope.outside(p)
+    for line in away:
+        click.echo(f"bvq: warning: {line}", err=True)
+    near = envelope.nearest(p, envelope.design())
+    where = "outside the envelope" if away else "inside the envelope"
+    click.echo(f"# {where} of docs/robot.md; the nearest envelope profile is {near.name} "
+               f"(experiments/robots/{near.name}.toml, its figures in docs/robot.md)")
+
+
+@command.command("envelope")
+@click.option("-o", "--output", required=True, type=click.Path(file_okay=False),
+              help="folder to write the envelope's profiles into (one TOML each)")
+def envelope_cmd(output) -> None:
+    """Write the envelope's robots (its corners and a seeded sample of its inside,
+    docs/robot.md): the profiles bvq's controllers are measured on."""
+    from pathlib import Path
+
+    from bvq import atomic
+    from bvq.robot import envelope, toml_text
+
+    profiles = envelope.design()
+    folder = Path(output)
+    folder.mkdir(parents=True, exist_ok=True)
+    for q in profiles:
+        atomic.write_text(folder / f"{q.name}.toml", toml_text(q))
+    click.echo(f"wrote {len(profiles)} profiles into {output}")
