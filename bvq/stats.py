@@ -84,3 +84,41 @@ def wilson_ci95(successes: int, n: int) -> tuple[float, float]:
     centre = (phat + z * z / (2 * n)) / denom
     half = z * math.sqrt(phat * (1 - phat) / n + z * z / (4 * n * n)) / denom
     return max(0.0, centre - half), min(1.0, centre + half)
+
+
+# ------------------------------------------------------------ results over training seeds
+# A learned figure is a distribution over training seeds (runs), on one or more robots (tasks):
+# the interquartile mean with a stratified bootstrap CI and the probability of improvement, as
+# rliable (Agarwal et al., 2021, "Deep RL at the edge of the statistical precipice") reports them.
+
+
+def iqm(x: Sequence[float]) -> float:
+    """Interquartile mean: the mean of the middle half (robust to one lucky or broken seed)."""
+    return float(sps.trim_mean(np.asarray(x, dtype=float).ravel(), 0.25))
+
+
+def iqm_ci95(scores: Sequence[Sequence[float]], reps: int = 2000, seed: int = 0) -> tuple[float, float, float]:
+    """(IQM, CI low, CI high) of ``scores[task][run]``: each bootstrap draw resamples the runs
+    within every task (stratified), so a task with few runs is not drowned by another."""
+    tasks = [np.asarray(t, dtype=float) for t in scores]
+    if not tasks or any(len(t) == 0 for t in tasks):
+        raise ValueError("iqm_ci95 needs at least one run for every task")
+    point = iqm(np.concatenate(tasks))
+    rng = np.random.default_rng(seed)
+    draws = np.empty(reps)
+    for i in range(reps):
+        draws[i] = iqm(np.concatenate([t[rng.integers(0, len(t), len(t))] for t in tasks]))
+    lo, hi = np.percentile(draws, [2.5, 97.5])
+    return point, float(lo), float(hi)
+
+
+def prob_improvement(x: Sequence[Sequence[float]], y: Sequence[Sequence[float]]) -> float:
+    """P(X > Y): for each task the chance that a run of X beats a run of Y (ties count half,
+    the Mann-Whitney U over n*m), averaged over tasks."""
+    if len(x) != len(y) or not x:
+        raise ValueError("prob_improvement needs the same tasks, at least one, for both")
+    out = []
+    for a, b in zip(x, y):
+        a, b = np.asarray(a, dtype=float)[:, None], np.asarray(b, dtype=float)[None, :]
+        out.append(float(((a > b) + 0.5 * (a == b)).mean()))
+    return float(np.mean(out))

@@ -24,7 +24,7 @@ def test_ci_runs_the_readme_test_command():
 
 
 def test_readme_main_job_trains_exports_and_measures(tmp_path):
-    """The README's first command, run as written (training shortened to 3 episodes)."""
+    """The README's first command, run as written (the fit shortened: 3 episodes, 2 seeds, 2 layouts a block)."""
     import shlex
     import subprocess
 
@@ -36,7 +36,8 @@ def test_readme_main_job_trains_exports_and_measures(tmp_path):
     for s in steps[1:]:
         argv = shlex.split(s)
         if argv[1] == "train":
-            argv += ["--episodes", "3"]
+            argv += ["--episodes", "3", "--seeds", "2", "--tune-trials", "2", "--select-trials", "2",
+                     "--test-trials", "2"]
         r = subprocess.run(argv, cwd=tmp_path, capture_output=True, text=True, timeout=300)
         assert r.returncode == 0, f"{s}: {r.stderr[-500:]}"
     assert (tmp_path / "policy.json").is_file()

@@ -37,17 +37,47 @@ from bvq.cli.options import progress, robot_option
 @click.option("--no-floor", is_flag=True, help="--learner fixed: learn no Sharp floors (docs/online.md)")
 @click.option("--frozen-table", is_flag=True,
               help="--learner fixed: keep the table as exported, learn the wheel trim and the Sharp floors only")
+@click.option("--seeds", type=click.IntRange(1, 64), default=4, show_default=True,
+              help="without --variant: training seeds of the memory gate over the tuned BV (seed*1000+k)")
+@click.option("--tune-trials", type=click.IntRange(2, 10_000), default=60, show_default=True,
+              help="without --variant: validation layouts the BV's gains are tuned on")
+@click.option("--select-trials", type=click.IntRange(2, 10_000), default=100, show_default=True,
+              help="without --variant: further validation layouts the exported controller is chosen on")
+@click.option("--test-trials", type=click.IntRange(2, 10_000), default=200, show_default=True,
+              help="without --variant: unseen layouts of the closing table")
+@click.option("-j", "--jobs", type=click.IntRange(1, 256), default=None,
+              help="without --variant: worker processes [default: all cores]")
+@click.option("--scheduler", metavar="tcp://HOST:PORT", default=None,
+              help="without --variant: run the jobs on this Dask cluster instead of local processes")
 @click.option("--list-variants", is_flag=True, is_eager=True, expose_value=False,
               callback=lambda ctx, _p, v: _list_variants(ctx) if v else None, help="list variants and exit")
 def command(scenario, episodes, seed, output, variant, toml, robot_path, log_path, plot_path, no_plot, stop_at_plateau,
-            learner, start_path, from_zeros, no_trim, no_floor, frozen_table):
-    """Train a Q-table (the paper's Q-learning) and write a versioned policy file."""
+            learner, start_path, from_zeros, no_trim, no_floor, frozen_table, seeds, tune_trials, select_trials,
+            test_trials, jobs, scheduler):
+    """Train a controller for the robot (--robot) and write a versioned policy file.
+
+    Without --variant: tune the classical BV's gains for this robot, train the memory gate over
+    that BV from --seeds seeds, export whichever of the two does better on validation layouts,
+    and print both with the shipped BV on unseen layouts. With --variant: train that one variant
+    from --seed (the paper's Q-learning and the experiments' set-ups)."""
     from bvq import atomic
 
     learns = {"trim": not no_trim, "table": not frozen_table, "floor": not no_floor}
     if _check_learner(learner, variant, stop_at_plateau, start_path, from_zeros or not all(learns.values()), learns):
         return _train_fixed(scenario, episodes, seed, output, toml, robot_path, log_path, start_path, from_zeros,
                             learns)
+    if variant is None:
+        return _fit(scenario, episodes, seed, output, toml, robot_path, log_path, plot_path, no_plot, stop_at_plateau,
+                    dict(seeds=seeds, tune_trials=tune_trials, select_trials=select_trials, test_trials=test_trials),
+                    {"workers": jobs, "scheduler": scheduler, "scheduler_timeout": 10.0})
+    _train_variant(scenario, episodes, seed, output, variant, toml, robot_path, log_path, plot_path, no_plot,
+                   stop_at_plateau)
+
+
+def _train_variant(scenario, episodes, seed, output, variant, toml, robot_path, log_path, plot_path, no_plot,
+                   stop_at_plateau) -> None:
+    """One named variant from one seed: the policy, its log and its curves, all or none."""
+    from bvq import atomic
     from bvq.learn import curves, trainlog
     from bvq.learn.train import prepare, train_policy
     from bvq.pipeline import policy as pf
@@ -98,6 +128,43 @@ def command(scenario, episodes, seed, output, variant, toml, robot_path, log_pat
         + (" (stopped there)" if result.stopped_at_plateau else "")
     )
     click.echo(f"wrote {out}" + (f", {log_path}" if log_path else "") + (f", {plot_path}" if png else ""))
+
+
+def _fit(scenario, episodes, seed, output, toml, robot_path, log_path, plot_path, no_plot, stop_at_plateau, sizes,
+         where) -> None:
+    """The default: a controller fitted to the robot (bvq.cli.train_fit)."""
+    from bvq import atomic
+    from bvq.cli.train_fit import run_fit
+    from bvq.errors import BvqError
+    from bvq.experiments.fit import FitPlan
+    from bvq.robot import load as load_robot
+    from bvq.learn import layouts
+    from bvq.sim.config import load_config, validate
+    from bvq.sim.world import World
+
+    if plot_path is None and not no_plot and output:
+        plot_path = str(Path(output).with_name(Path(output).stem + ".curves.png"))
+    atomic.check_outputs({"-o": output, "--log": log_path, "--plot": plot_path}, {"--config": toml, "--robot": robot_path})
+    atomic.check_suffix("--plot", plot_path, ".png")
+    cfg = validate(load_config(scenario, toml))  # a bad file fails as it does for a --variant run
+    robot = load_robot(robot_path)
+    World(cfg, robot=robot).reset(0, layouts.train_layout(seed))  # an impossible maze fails now, in one line
+    if toml is not None or stop_at_plateau:
+        raise BvqError("--config and --stop-at-plateau train one --variant: the fit tunes and trains in the "
+                       "scenario's own world (name --variant memory-gate for a single run)")
+    if where["scheduler"] is not None and where["workers"] is not None:
+        raise BvqError("--scheduler runs the jobs on the cluster's workers; leave out --jobs (local processes)")
+    _warn_outside(robot)
+    run_fit(robot, FitPlan(scenario=scenario, episodes=episodes, **sizes), seed, output, log_path,
+            None if no_plot else plot_path, where)
+
+
+def _warn_outside(robot) -> None:
+    """A profile outside the envelope trains, with a warning per field (docs/robot.md)."""
+    from bvq.robot.envelope import outside
+
+    for line in outside(robot):
+        click.echo(f"bvq: warning: {line}", err=True)
 
 
 def _check_learner(learner, variant, stop_at_plateau, start_path, fixed_only: bool, learns: dict) -> bool:

@@ -37,11 +37,11 @@ def run_experiment(plan: Plan, out: str | Path, executor=None, workers: int | No
     t0 = time.perf_counter()
     if not isinstance(plan, Plan):  # a geometry or online study
         studies.check(plan)  # a robot that cannot be built fails before the folder exists
-        with _executor(executor, workers, scheduler, scheduler_timeout) as ex:
+        with open_executor(executor, workers, scheduler, scheduler_timeout) as ex:
             info = studies.run_study(plan, out, ex, on_progress, command)
         return {**info, "elapsed_s": time.perf_counter() - t0}
     jobs = planmod.build(plan)  # a bad plan, policy or log fails here, before the folder exists
-    with _executor(executor, workers, scheduler, scheduler_timeout) as ex:  # and a bad cluster here
+    with open_executor(executor, workers, scheduler, scheduler_timeout) as ex:  # and a bad cluster here
         out.mkdir(parents=True, exist_ok=True)
         results, trained, stats = run_all(jobs.trainings, (j.spec for j in jobs.jobs), Cache(out / "cache"), ex,
                                           on_progress, jobs.policy_texts)
@@ -54,7 +54,7 @@ def run_experiment(plan: Plan, out: str | Path, executor=None, workers: int | No
 
 
 @contextmanager
-def _executor(given, workers: int | None, scheduler: str | None, timeout: float):
+def open_executor(given, workers: int | None, scheduler: str | None, timeout: float):
     """The run's executor; one opened here is closed when the run ends, its queued jobs cancelled."""
     if given is not None:
         yield given

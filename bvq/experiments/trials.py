@@ -56,9 +56,15 @@ def trial_spec(controller: str, sim: dict, seed: int, layout_seed: int, policy_s
     return spec
 
 
-def training_spec(variant: str, scenario: str, episodes: int, seed: int, robot: dict) -> dict:
-    return {"kind": "training", "variant": variant, "scenario": scenario, "episodes": int(episodes),
+def training_spec(variant: str, scenario: str, episodes: int, seed: int, robot: dict,
+                  gains: dict | None = None) -> dict:
+    """``gains``: a gate variant over a BV with these gains (bvq.learn.variants.with_bv_gains);
+    absent from the spec when not given, so earlier cached trainings stay valid."""
+    spec = {"kind": "training", "variant": variant, "scenario": scenario, "episodes": int(episodes),
             "seed": int(seed), "robot": robot}
+    if gains is not None:
+        spec["gains"] = dict(gains)
+    return spec
 
 
 def online_spec(policy_text: str, sim: dict, robot: dict, episodes: int, seed: int, learn: dict) -> dict:
@@ -149,10 +155,14 @@ def run_training(spec: dict) -> dict:
     """Train the Q-BV; returns the policy file text and the per-episode CSV log."""
     from bvq.learn import trainlog
     from bvq.learn.train import train_policy
+    from bvq.learn.variants import get_variant, with_bv_gains
     from bvq.pipeline.policy import dumps
     from bvq.robot import from_dict
 
-    policy, result, _ = train_policy(spec["scenario"], spec["episodes"], spec["seed"], spec["variant"],
+    variant = get_variant(spec["variant"])
+    if "gains" in spec:
+        variant = with_bv_gains(variant, **spec["gains"])
+    policy, result, _ = train_policy(spec["scenario"], spec["episodes"], spec["seed"], variant,
                                      None, False, robot=from_dict(spec["robot"]))
     return {"policy": dumps(policy), "log": trainlog.to_csv(result.log)}
 

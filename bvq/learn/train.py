@@ -4,7 +4,7 @@ and the variant sweep, so the same seed gives the same policy bytes from all thr
 from __future__ import annotations
 
 from bvq.learn import layouts, qlearn
-from bvq.learn.variants import get_variant, training_configs
+from bvq.learn.variants import Variant, get_variant, training_configs
 from bvq.pipeline.policy import Policy
 from bvq.robot import DEFAULT as DEFAULT_ROBOT
 from bvq.robot import RobotProfile
@@ -13,14 +13,14 @@ from bvq.sim.config import config_to_dict, load_config
 from bvq.sim.world import World
 
 
-def prepare(scenario: str, episodes: int, seed: int, variant_name: str | None, toml: str | None,
+def prepare(scenario: str, episodes: int, seed: int, variant_name: str | Variant | None, toml: str | None,
             stop_at_plateau: bool = False, robot: RobotProfile = DEFAULT_ROBOT):
     """Resolve and check everything training needs, before any episode runs.
 
     Each training world is reset once on the first training layout, so an impossible maze
     fails here with one line instead of in the middle of a progress bar.
     """
-    variant = get_variant(variant_name)
+    variant = variant_name if isinstance(variant_name, Variant) else get_variant(variant_name)
     cfg = load_config(scenario, toml)
     tcfg = variant.train_config(episodes, stop_at_plateau)
     pipe = variant.pipeline(robot.board.name)
@@ -30,7 +30,7 @@ def prepare(scenario: str, episodes: int, seed: int, variant_name: str | None, t
     return variant, cfg, tcfg, pipe, worlds
 
 
-def train_policy(scenario: str, episodes: int, seed: int, variant_name: str | None,
+def train_policy(scenario: str, episodes: int, seed: int, variant_name: str | Variant | None,
                  toml: str | None, stop_at_plateau: bool = False, on_episode=None, prepared=None,
                  robot: RobotProfile = DEFAULT_ROBOT):
     """Train and return ``(policy, result, variant)`` for ``robot``; raises BvqError on bad input."""

@@ -17,7 +17,7 @@ from typing import Any
 from bvq.boards import DEFAULT_BOARD, target_of
 from bvq.errors import BvqError
 from bvq.learn.qlearn import TrainConfig
-from bvq.pipeline.actions import BV_REFLEX, Reflex
+from bvq.pipeline.actions import BV_REFLEX, Reflex, gate_name
 from bvq.pipeline.spec import Pipeline, build_pipeline
 
 #: int8 table plus LUT and tables must stay under 1 kB: the table itself gets at most this.
@@ -204,6 +204,15 @@ def get_variant(name: str | None) -> Variant:
     if v.table_bytes() > MAX_TABLE_BYTES:  # pragma: no cover - guarded by a test over the registry
         raise BvqError(f"variant {name!r}: int8 table of {v.table_bytes()} bytes exceeds {MAX_TABLE_BYTES}")
     return v
+
+
+def with_bv_gains(variant: Variant, base: float, k_inh: float, k_goal: float, range_mm: int) -> Variant:
+    """``variant`` (a gate over the classical BV) over a BV with a robot's own gains (bvq.learn.tune):
+    the gate's action set carries base and goal bias, the reflex the inhibition over its range."""
+    if not variant.actions.startswith("gate"):
+        raise BvqError(f"variant {variant.name!r} is not a gate over the classical BV: it takes no BV gains")
+    reflex = Reflex(k_inh * 1000.0 / range_mm, int(range_mm))
+    return dataclasses.replace(variant, actions=gate_name(base, k_goal), reflex=reflex)
 
 
 def training_configs(variant: Variant, base) -> list:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 
 from bvq.errors import BvqError
@@ -55,6 +56,30 @@ def round_half_away(x: float) -> int:
     return int(x + 0.5) if x >= 0 else -int(-x + 0.5)
 
 
+def _gate(name: str, base: float, goal: float) -> ActionSet:
+    return ActionSet(
+        name,
+        (Action("bv", base, base, goal=goal), Action("bv_no_goal", base, base)),
+        "with the BV reflex underneath (BV_REFLEX), the classical BV itself and the same BV with "
+        "its goal bias off: a learned gate over the BV, whose zero table (ties to action 0) is the BV",
+    )
+
+
+#: the gate over a classical BV of another base duty and goal bias (a robot's own tuned gains,
+#: bvq.learn.tune): the name carries them, so a policy file names its action set as before
+GATE_FAMILY = re.compile(r"gate-b(0\.\d{1,3}|1)-g(0\.\d{1,3}|0|1)\Z")
+
+
+def gate_name(base: float, goal: float) -> str:
+    """The action-set name of the gate over a BV with these gains ("gate" for the shipped ones)."""
+    if (base, goal) == (BV_BASE, BV_GOAL):
+        return "gate"
+    name = f"gate-b{round(base, 3):g}-g{round(goal, 3):g}"
+    if not GATE_FAMILY.match(name) or not 0 < base <= 1:
+        raise BvqError(f"BV gains base {base:g}, goal {goal:g}: a gate needs 0 < base <= 1 and 0 <= goal <= 1")
+    return name
+
+
 ACTION_SETS: dict[str, ActionSet] = {
     s.name: s
     for s in (
@@ -104,15 +129,7 @@ ACTION_SETS: dict[str, ActionSet] = {
             "for a BV reflex underneath: forward, half speed, gentle veers (the classical BV's goal "
             "bias) and the paper's slight turns, both ways",
         ),
-        ActionSet(
-            "gate",
-            (
-                Action("bv", BV_BASE, BV_BASE, goal=BV_GOAL),
-                Action("bv_no_goal", BV_BASE, BV_BASE),
-            ),
-            "with the BV reflex underneath (BV_REFLEX), the classical BV itself and the same BV with "
-            "its goal bias off: a learned gate over the BV, whose zero table (ties to action 0) is the BV",
-        ),
+        _gate("gate", BV_BASE, BV_GOAL),
         ActionSet(
             "veer",
             (
@@ -129,7 +146,10 @@ ACTION_SETS: dict[str, ActionSet] = {
 
 
 def get_action_set(name: str) -> ActionSet:
-    try:
+    if name in ACTION_SETS:
         return ACTION_SETS[name]
-    except KeyError:
-        raise BvqError(f"unknown action set {name!r} (choose from {', '.join(ACTION_SETS)})") from None
+    m = GATE_FAMILY.match(name) if isinstance(name, str) else None
+    if m and float(m[1]) > 0:
+        return _gate(name, float(m[1]), float(m[2]))
+    raise BvqError(f"unknown action set {name!r} (choose from {', '.join(ACTION_SETS)}, "
+                   "or gate-b<base>-g<goal> for a gate over a BV with its own gains)")

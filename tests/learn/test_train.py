@@ -102,7 +102,7 @@ def test_same_command_twice_writes_identical_bytes(tmp_path, variant):
 
 def test_train_writes_policy_log_and_default_png(tmp_path):
     res = CliRunner().invoke(main, ["train", "--episodes", "3", "--seed", "1", "-o", str(tmp_path / "pol.json"),
-                                    "--log", str(tmp_path / "t.csv")])
+                                    "--variant", DEFAULT_VARIANT, "--log", str(tmp_path / "t.csv")])
     assert res.exit_code == 0, res.output + res.stderr
     png = tmp_path / "pol.curves.png"
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

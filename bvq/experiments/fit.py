@@ -1,0 +1,154 @@
+"""``bvq train`` for the user's own robot: the classical BV tuned for its profile, the memory
+gate trained over that BV from several seeds, one policy chosen on validation layouts, and a
+table on unseen layouts against the tuned BV and the BV with the shipped gains.
+
+Three blocks of layouts, none ever trained on (:mod:`bvq.learn.layouts`):
+
+* tuning: ``eval_layout(VALIDATION_SEED, i)``, ``i < tune_trials`` (the BV's gain grid);
+* choosing: the next ``select_trials`` of the same seed (the trained tables and the tuned BV as
+  a zero table, the candidate the firmware runs when learning does not pay);
+* testing: ``eval_layout(TEST_SEED, i)``, ``i < test_trials``, only for the report.
+
+Every job goes through the experiments' cached runner, so an interrupted run resumes from its
+cache folder and the jobs run in local processes or on a Dask cluster.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import asdict, dataclass
+from typing import Callable
+
+from bvq.controllers.classical_bv import BVGains
+from bvq.experiments import trials as tr
+from bvq.experiments.geometry import choose
+from bvq.experiments.runner import Cache, policy_id, run_all
+from bvq.learn import layouts
+from bvq.learn.tune import GRID, points
+from bvq.learn.variants import get_variant, with_bv_gains
+from bvq.pipeline import policy as pf
+from bvq.robot import RobotProfile
+from bvq.settings import to_dict
+from bvq.sim.config import config_to_dict, load_config
+from bvq.stats import mean_ci95, wilson_ci95
+
+VALIDATION_SEED = 20
+TEST_SEED = 21
+#: the choosing rule's tolerance: the fewest contacts within this many points of the best success
+TOLERANCE_PCT = 1.0
+
+
+@dataclass(frozen=True)
+class FitPlan:
+    """How much of each stage a fit runs (``bvq train``'s options)."""
+
+    scenario: str = "static"
+    variant: str = "memory-gate"
+    seeds: int = 4  #: training seeds, ``seed * 1000 + k``
+    episodes: int = 5000
+    tune_trials: int = 60
+    select_trials: int = 100
+    test_trials: int = 200
+
+
+@dataclass
+class Row:
+    """One controller on a block of layouts."""
+
+    name: str
+    successes: int
+    trials: int
+    contacts: list[int]
+
+    @property
+    def rate(self) -> float:
+        return self.successes / self.trials
+
+    def summary(self) -> dict:
+        lo, hi = wilson_ci95(self.successes, self.trials)
+        m, clo, chi = mean_ci95(self.contacts)  # a t interval: clipped at 0, contacts cannot be fewer
+        return {"name": self.name, "success": self.rate, "success_ci": [lo, hi], "trials": self.trials,
+                "contacts": m, "contacts_ci": [max(0.0, clo), chi]}
+
+
+@dataclass
+class Fit:
+    policy: pf.Policy  #: what to export: the chosen table, or the tuned BV as a zero table
+    gains: BVGains
+    learned: bool  #: the chosen candidate is a trained table (False: the tuned BV)
+    validation: list[Row]  #: the candidates on the choosing block, in order: BV, then the seeds
+    test: list[Row]  #: exported, tuned BV, shipped BV on the test block
+
+
+def _layouts(seed: int, start: int, n: int) -> list[int]:
+    return [layouts.eval_layout(seed, i) for i in range(start, start + n)]
+
+
+def _row(name: str, specs: list[dict], results: dict) -> Row:
+    ms = [results[tr.key_of(s)]["metrics"] for s in specs]
+    return Row(name, sum(m["success"] for m in ms), len(ms), [m["collisions"] for m in ms])
+
+
+def _trials(controller: str, sim: dict, robot: dict, seeds: list[int], policy: str | None = None,
+            gains: dict | None = None) -> list[dict]:
+    return [tr.trial_spec(controller, sim, s, s, policy, robot, gains=gains) for s in seeds]
+
+
+def _bv_policy(variant, robot: RobotProfile, scenario: str, sim_cfg) -> pf.Policy:
+    """The tuned BV as the firmware runs it: the gate over it with a zero table (ties to action 0)."""
+    pipe = variant.pipeline(robot.board.name)
+    return pf.Policy(
+        q=[[0.0] * pipe.n_actions for _ in range(pipe.n_states)], encoder=variant.encoder,
+        actions=variant.actions, reflex=variant.reflex, variant="tuned-bv", robot=to_dict(robot),
+        config={"scenario": scenario, "sim": config_to_dict(sim_cfg)},
+        training={"decision_ticks": variant.train.get("decision_ticks", 1), "episodes": 0,
+                  "board": robot.board.name, "scenario": scenario, "variant": {"name": "tuned-bv",
+                  "doc": "the classical BV with this robot's tuned gains, no learned table"}})
+
+
+def tune_gains(robot: dict, sim: dict, plan: FitPlan, cache: Cache, executor, on_done=None) -> tuple[BVGains, list]:
+    """The grid on the tuning block; the gains :func:`choose` keeps, and every point's row."""
+    seeds = _layouts(VALIDATION_SEED, 0, plan.tune_trials)
+    grid = points(GRID)
+    specs = {i: _trials("classical_bv", sim, robot, seeds, gains=asdict(g)) for i, g in enumerate(grid)}
+    results, _, _ = run_all({}, [s for v in specs.values() for s in v], cache, executor, on_done)
+    rows = [_row(f"bv {i}", specs[i], results) for i in range(len(grid))]
+    pick = choose([(r.successes, sum(r.contacts) / r.trials, r.trials) for r in rows], TOLERANCE_PCT)
+    return grid[pick.index], rows
+
+
+def fit(robot: RobotProfile, plan: FitPlan, seed: int, cache: Cache, executor,
+        on_stage: Callable[[str, int, int], None] | None = None) -> Fit:
+    """Tune, train, choose and test for ``robot``; ``on_stage(stage, done, total)`` reports progress."""
+    def progress(stage):
+        return (lambda d, t: on_stage(stage, d, t)) if on_stage else None
+
+    cfg = load_config(plan.scenario)
+    sim, rd = config_to_dict(cfg), to_dict(robot)
+    gains, _ = tune_gains(rd, sim, plan, cache, executor, progress("tuning the BV"))
+    g = asdict(gains)
+    variant = with_bv_gains(get_variant(plan.variant), **g)
+    bv = _bv_policy(variant, robot, plan.scenario, cfg)
+    bv_text = pf.dumps(bv)
+    bv_id = "file:" + hashlib.sha256(bv_text.encode()).hexdigest()
+    trainings = {}
+    for k in range(plan.seeds):
+        spec = tr.training_spec(plan.variant, plan.scenario, plan.episodes, seed * 1000 + k, rd, gains=g)
+        trainings[policy_id(tr.key_of(spec))] = spec
+    pick_seeds = _layouts(VALIDATION_SEED, plan.tune_trials, plan.select_trials)
+    cands = [bv_id, *trainings]
+    specs = {c: _trials("qbv_int8", sim, rd, pick_seeds, policy=c) for c in cands}
+    results, trained, _ = run_all(trainings, [s for v in specs.values() for s in v], cache, executor,
+                                  progress("training and choosing"), {bv_id: bv_text})
+    val = [_row("tuned BV" if c == bv_id else f"seed {trainings[c]['seed']}", specs[c], results) for c in cands]
+    pick = choose([(r.successes, sum(r.contacts) / r.trials, r.trials) for r in val], TOLERANCE_PCT)
+    chosen = cands[pick.index]
+    texts = {bv_id: bv_text, **{pid: out["policy"] for pid, out in trained.items()}}
+    test_seeds = _layouts(TEST_SEED, 0, plan.test_trials)
+    test_specs = {"exported": _trials("qbv_int8", sim, rd, test_seeds, policy=chosen),
+                  "tuned BV": _trials("classical_bv", sim, rd, test_seeds, gains=g),
+                  "shipped BV": _trials("classical_bv", sim, rd, test_seeds)}
+    results, _, _ = run_all({}, [s for v in test_specs.values() for s in v], cache, executor,
+                            progress("testing"), {chosen: texts[chosen]})
+    test = [_row(name, s, results) for name, s in test_specs.items()]
+    return Fit(pf.loads(texts[chosen], where="chosen policy"), gains, chosen != bv_id, val, test)

@@ -1,0 +1,89 @@
+"""``bvq train`` without ``--variant`` (bvq.experiments.fit, bvq.cli.train_fit): the BV tuned for
+the robot, the gate trained over it, the better one exported, a table on unseen layouts."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from click.testing import CliRunner
+
+from bvq.cli import main
+from bvq.experiments.fit import TEST_SEED, VALIDATION_SEED, FitPlan, fit
+from bvq.experiments.geometry import choose
+from bvq.experiments.runner import Cache
+from bvq.learn import layouts
+from bvq.pipeline import policy as pf
+from bvq.robot import DEFAULT
+from helpers import InlineExecutor, one_line_error
+
+SMALL = ["--episodes", "4", "--seeds", "2", "--tune-trials", "3", "--select-trials", "3", "--test-trials", "3",
+         "-j", "1"]
+
+
+def test_the_three_blocks_of_layouts_never_overlap():
+    plan = FitPlan(tune_trials=60, select_trials=100, test_trials=200)
+    tune = {layouts.eval_layout(VALIDATION_SEED, i) for i in range(plan.tune_trials)}
+    pick = {layouts.eval_layout(VALIDATION_SEED, plan.tune_trials + i) for i in range(plan.select_trials)}
+    test = {layouts.eval_layout(TEST_SEED, i) for i in range(plan.test_trials)}
+    assert not (tune & pick) and not (tune & test) and not (pick & test)
+    assert min(tune | pick | test) >= layouts.EVAL_BASE  # never a training layout
+
+
+def test_a_fit_exports_a_candidate_it_measured_and_resumes_from_its_cache(tmp_path):
+    plan = FitPlan(episodes=4, seeds=2, tune_trials=3, select_trials=3, test_trials=3)
+    ex = InlineExecutor()
+    first = fit(DEFAULT, plan, 0, Cache(tmp_path), ex)
+    assert [r.name for r in first.validation] == ["tuned BV", "seed 0", "seed 1"]
+    assert [r.name for r in first.test] == ["exported", "tuned BV", "shipped BV"]
+    rows = [(r.successes, sum(r.contacts) / r.trials, r.trials) for r in first.validation]
+    assert first.learned == (choose(rows, 1.0).index != 0)
+    # the exported policy drives the tuned BV's gains: its action set and reflex carry them
+    g = first.gains
+    assert first.policy.reflex.range_mm == g.range_mm
+    assert first.policy.reflex.gain == pytest.approx(g.k_inh * 1000 / g.range_mm)
+    ran = ex.submitted
+    again = InlineExecutor()
+    second = fit(DEFAULT, plan, 0, Cache(tmp_path), again)
+    assert again.submitted == 0 and ran > 0  # every job came from the cache
+    assert pf.dumps(second.policy) == pf.dumps(first.policy)
+
+
+def test_bvq_train_fits_writes_one_policy_with_its_record_and_the_same_bytes_twice(tmp_path):
+    outs = []
+    for d in ("a", "b"):
+        (tmp_path / d).mkdir()
+        res = CliRunner().invoke(main, ["train", "-o", str(tmp_path / d / "p.json"), *SMALL])
+        assert res.exit_code == 0, res.output + res.stderr
+        outs.append((tmp_path / d / "p.json").read_bytes())
+    assert outs[0] == outs[1]
+    assert "tuned BV" in res.output and "shipped BV" in res.output and "exported" in res.output
+    rec = json.loads(outs[0])["training"]["fit"]
+    assert rec["plan"]["seeds"] == 2 and [r["name"] for r in rec["test"]] == ["exported", "tuned BV", "shipped BV"]
+    assert (tmp_path / "a" / "p.curves.png").read_bytes()[:4] == b"\x89PNG"
+    exp = CliRunner().invoke(main, ["export", "--target", "arduino-uno", "--policy", str(tmp_path / "a" / "p.json"),
+                                    "-o", str(tmp_path / "fw")])
+    assert exp.exit_code == 0, exp.output + exp.stderr
+
+
+def test_a_robot_outside_the_envelope_trains_with_a_warning(tmp_path):
+    robot = tmp_path / "r.toml"
+    robot.write_text("[sensors.left]\nmount_deg = 5.0\nlook_deg = 5.0\n[sensors.right]\nmount_deg = -5.0\n"
+                     "look_deg = -5.0\n")
+    res = CliRunner().invoke(main, ["train", "--robot", str(robot), "-o", str(tmp_path / "p.json"), *SMALL])
+    assert res.exit_code == 0, res.output + res.stderr
+    assert "bvq: warning: sensors.left.mount_deg = 5 deg is outside the envelope" in res.stderr
+
+
+@pytest.mark.parametrize("extra,needle", [
+    (["--config", "CFG"], "train one --variant"),
+    (["--scheduler", "tcp://127.0.0.1:1"], "leave out --jobs"),
+    (["--robot", "BIG"], "must be at least the robot diameter"),
+])
+def test_bad_fit_input_is_one_line_and_writes_nothing(tmp_path, extra, needle):
+    (tmp_path / "c.toml").write_text("[maze]\ndensity = 0.3\n")
+    (tmp_path / "big.toml").write_text("[body]\nradius_mm = 200.0\n[drive]\nwheelbase_mm = 300.0\n")
+    extra = [{"CFG": str(tmp_path / "c.toml"), "BIG": str(tmp_path / "big.toml")}.get(a, a) for a in extra]
+    res = CliRunner().invoke(main, ["train", "-o", str(tmp_path / "p.json"), *SMALL, *extra])
+    assert needle in one_line_error(res)
+    assert not (tmp_path / "p.json").exists() and not (tmp_path / "p.json.cache").exists()
