@@ -213,3 +213,38 @@ def test_a_long_function_is_found(tmp_path):
     f = tmp_path / "m.py"
     f.write_text("def short():\n    pass\n\n\nclass C:\n    def long(self):\n" + "        x = 1\n" * 60)
     assert long_functions(f) == ["long (61 lines)"]
+
+
+def private_uses(path: Path) -> list[str]:
+    """``module._name`` for every private name the file takes from another bvq module: imported
+    (``from bvq.m import _name``) or read off an imported module (``m._name``)."""
+    tree = ast.parse(path.read_text(), str(path))
+    out, aliases = [], {}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("bvq"):
+            for a in node.names:
+                if a.name.startswith("_"):
+                    out.append(f"{node.module}.{a.name}")
+                aliases[a.asname or a.name] = f"{node.module}.{a.name}"
+        elif isinstance(node, ast.Import):
+            for a in node.names:
+                if a.name.startswith("bvq"):
+                    aliases[a.asname or a.name] = a.name
+    for node in ast.walk(tree):
+        if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id in aliases
+                and node.attr.startswith("_") and not node.attr.startswith("__")):
+            out.append(f"{aliases[node.value.id]}.{node.attr}")
+    return out
+
+
+@pytest.mark.parametrize("path", MODULES, ids=lambda p: str(p.relative_to(PKG)))
+def test_no_private_helper_is_used_across_modules(path):
+    used = private_uses(path)
+    assert not used, f"{path.relative_to(PKG.parent)} uses another module's private names: {', '.join(used)}"
+
+
+def test_a_private_use_is_found(tmp_path):
+    f = tmp_path / "m.py"
+    f.write_text("from bvq.experiments import report\nfrom bvq.experiments.figures import _fig, png\n"
+                 "import bvq.x as x\n\ndef f(obj):\n    return report._csv(1), x._y, obj._z, report.__name__\n")
+    assert sorted(private_uses(f)) == ["bvq.experiments.figures._fig", "bvq.experiments.report._csv", "bvq.x._y"]
