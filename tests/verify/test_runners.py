@@ -123,6 +123,18 @@ def test_a_runner_module_must_define_runners(tmp_path, monkeypatch):
             runners.discover()
 
 
+@pytest.mark.parametrize("text,message", [
+    ("from bvq.verify.runners.simavr import SimavrRunner\nRUNNERS = (SimavrRunner(),)\n",
+     "two runners are of kind 'simavr'"),
+    ("from bvq.verify.runners.make import MakeBuilder\nclass B(MakeBuilder):\n    kind = ''\nBUILDERS = (B(),)\n",
+     "must define RUNNERS or BUILDERS, .* with a kind"),
+])
+def test_a_runner_plugin_may_not_take_a_kind_twice_or_none(tmp_path, monkeypatch, text, message):
+    with plugin(tmp_path, monkeypatch, {"dup": text}, {"bvq.runners": {"dup": "bvqplug.dup"}}):
+        with pytest.raises(BvqError, match=message):
+            runners.discover()
+
+
 def test_a_board_of_an_existing_kind_is_one_module(tmp_path, monkeypatch):
     pol = pf.load(resolve_policy(None))
     with plugin(tmp_path, monkeypatch, {"board": SAME_KIND}, {"bvq.boards": {"plug": "bvqplug.board"}}):
