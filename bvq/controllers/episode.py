@@ -71,7 +71,7 @@ def run_episode(world, controller: Controller, seed: int, layout_seed: int | Non
     update_energy = meter.update
     poses = [world.pose]
     spent = 0
-    max_steps = world.cfg.max_steps
+    max_steps = world.max_steps
     clock = time.perf_counter_ns
     while world.steps < max_steps and not world.reached:
         t0 = clock()

@@ -54,7 +54,7 @@ def episode(world, p: Pipeline, on: tick.Online, seed: int, layout: int) -> Epis
     held, odo, memory = tick.Hold(), board.odo, tick.Memory()
     pwm = float(p.target.pwm_max)
     encode, duty, stage, drive = reference.encode, reference.duty, tick.learn_hold, on.drive
-    max_steps = world.cfg.max_steps
+    max_steps = world.max_steps
     before = learning.updates
     while world.steps < max_steps and not world.reached:
         learning.see(sens.flags)

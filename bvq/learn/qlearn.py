@@ -182,7 +182,7 @@ def train(
     for ep in range(cfg.episodes):
         stage = min(len(worlds) - 1, ep * len(worlds) // cfg.episodes)
         world = worlds[stage]
-        n_dec = -(-world.cfg.max_steps // cfg.decision_ticks)
+        n_dec = -(-world.max_steps // cfg.decision_ticks)
         eps = cfg.epsilon(ep)
         world_seed = int(rng.integers(0, layouts.EVAL_BASE))
         layout = single_layout if cfg.layouts == "single" else int(rng.integers(0, layouts.EVAL_BASE))
@@ -232,7 +232,7 @@ class _Episodes:
         greedy, update, encode = self.learner.greedy, self.learner.td_update, reference.encode
         gamma, k_shape, e_cost = cfg.gamma, cfg.shaping, cfg.energy_cost
         g_shape = gamma if cfg.shaping_kind == "ng" else 1.0
-        max_steps = world.cfg.max_steps
+        max_steps = world.max_steps
         sens = world.reset(world_seed, layout)
         s = encode(pipeline, sens.mm_left, sens.mm_right, sens.bearing, sens.flags)
         phi = -k_shape * goal_distance(world) if k_shape else 0.0

@@ -141,6 +141,10 @@ class SimConfig:
     """Control and physics tick (paper: 50 Hz)."""
     max_steps: int = setting(2000, lo=1, hi=100_000)
     """Ticks before an episode is truncated: 40 s, about 9.6 m at the forward action's speed."""
+    cap_speed_mps: float = setting(0.3, lo=0, hi=10, unit="m/s")
+    """max_steps holds for a robot this fast or faster; a slower one gets as much travel (its cap
+    is max_steps x cap_speed_mps / its top speed: 80 s at 0.15 m/s), so a slow robot is not failed
+    for being slow. 0: every robot gets max_steps."""
     contact: str = setting("slide", choices=("slide", "stick"))
     """"slide": frictionless contact (pymunk default friction 0), the body glides along walls;
     "stick": friction surface.stick_friction, the body stops against what it hits head-on."""

@@ -55,7 +55,7 @@ def decision_step(world, pipeline: Pipeline | None = None, ticks: int = 1,
     # Wheel commands per action without a reflex do not depend on the distances: precompute.
     fixed = None if p.reflex_gain_q8 else [(left / pwm, right / pwm) for left, right in p.duties]
     r_step, r_coll, r_goal = rewards.step, rewards.collision, rewards.goal
-    max_steps = world.cfg.max_steps
+    max_steps = world.max_steps
     step, sense, duty, in_zone = world.step, world.sense, reference.duty, world.in_goal_zone
     meter_update = meter.update if meter is not None else None
 

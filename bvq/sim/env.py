@@ -122,5 +122,5 @@ class BvqEnv(_Base):
             raise ValueError(f"action {action!r} outside 0..{self.pipeline.n_actions - 1}")
         s, reward, new, terminated = self._decide(self._sensing, a)
         self._sensing = s
-        truncated = not terminated and self.world.steps >= self.cfg.max_steps
+        truncated = not terminated and self.world.steps >= self.world.max_steps
         return self._obs(s), float(reward), terminated, truncated, self._info(new)

@@ -111,6 +111,8 @@ class World:
         self._gen = 0
         s, drive = cfg.sensor, robot.drive
         self._dt = cfg.dt_s
+        #: ticks before an episode is truncated: the cap in travel for a robot slower than cap_speed_mps
+        self.max_steps = max(cfg.max_steps, math.ceil(round(cfg.max_steps * cfg.cap_speed_mps / drive.max_speed_mps, 6)))
         self._alpha = 1.0 - math.exp(-cfg.dt_s / drive.motor_tau_s)
         real = cfg.reality  # the simulated robot's own motors and sensors (the board assumes the profile)
         self._vmax_l = drive.max_speed_mps * real.motor_gain_left

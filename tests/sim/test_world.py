@@ -238,3 +238,17 @@ def test_trajectory_recording_is_optional_and_matches_pose():
     quiet.reset(0)
     quiet.step(0.8, 0.7)
     assert quiet.trajectory == []
+
+
+def test_a_slow_robot_gets_the_same_travel_not_the_same_time():
+    from bvq.sim.config import apply_overrides
+
+    def robot(v):
+        return replace(DEFAULT, drive=replace(DEFAULT.drive, max_speed_mps=v))
+
+    cfg = load_config("static")
+    assert World(cfg, robot=robot(0.3)).max_steps == 2000 == World(cfg, robot=robot(0.5)).max_steps
+    assert World(cfg, robot=robot(0.15)).max_steps == 4000
+    assert World(cfg, robot=robot(0.2)).max_steps == 3000
+    flat = apply_overrides(cfg, {"cap_speed_mps": 0.0})
+    assert World(flat, robot=robot(0.15)).max_steps == 2000
