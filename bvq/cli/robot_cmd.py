@@ -2,7 +2,15 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import click
+
+from bvq import atomic
+from bvq.boards import get_board, target_of
+from bvq.errors import BvqError
+from bvq.robot import envelope, load, toml_text
+from bvq.robot.profile import odo_params
 
 
 @click.group("robot")
@@ -16,12 +24,6 @@ def command() -> None:
 @click.option("--force", is_flag=True, help="replace an existing file")
 def init(output, force) -> None:
     """Write the shipped robot's profile, every field commented."""
-    from pathlib import Path
-
-    from bvq import atomic
-    from bvq.errors import BvqError
-    from bvq.robot import toml_text
-
     atomic.check_outputs({"-o": output})
     if Path(output).exists() and not force:
         raise BvqError(f"-o {output}: exists (use --force to replace it)")
@@ -33,10 +35,6 @@ def init(output, force) -> None:
 @click.argument("profile", type=click.Path(dir_okay=False))
 def check(profile) -> None:
     """Validate a profile and print it with the numbers the firmware derives from it."""
-    from bvq.boards import get_board, target_of
-    from bvq.robot import load, toml_text
-    from bvq.robot.profile import odo_params
-
     p = load(profile)
     board = get_board(p.board.name)
     click.echo(toml_text(p).rstrip())
@@ -60,8 +58,6 @@ def check(profile) -> None:
 def _where(p) -> None:
     """Inside the envelope: the nearest envelope profile; outside: a warning per field (the
     profile still trains: the envelope is where bvq's figures were measured, not a limit)."""
-    from bvq.robot import envelope
-
     away = envelope.outside(p)
     for line in away:
         click.echo(f"bvq: warning: {line}", err=True)
@@ -77,11 +73,6 @@ def _where(p) -> None:
 def envelope_cmd(output) -> None:
     """Write the envelope's robots (its corners and a seeded sample of its inside,
     docs/robot.md): the profiles bvq's controllers are measured on."""
-    from pathlib import Path
-
-    from bvq import atomic
-    from bvq.robot import envelope, toml_text
-
     profiles = envelope.design()
     folder = Path(output)
     folder.mkdir(parents=True, exist_ok=True)

@@ -11,7 +11,17 @@ from pathlib import Path
 
 import click
 
+from bvq import atomic
+from bvq.boards import target_of
 from bvq.cli.options import progress, robot_option
+from bvq.errors import BvqError
+from bvq.learn import layouts
+from bvq.learn.online import adapt, log_csv
+from bvq.pipeline import policy as pf
+from bvq.pipeline.defaults import resolve_policy
+from bvq.robot import load as load_robot
+from bvq.robot import robot_for
+from bvq.robot.envelope import outside
 
 
 @click.command("train")
@@ -60,8 +70,6 @@ def command(scenario, episodes, seed, output, variant, toml, robot_path, log_pat
     that BV from --seeds seeds, export whichever of the two does better on validation layouts,
     and print both with the shipped BV on unseen layouts. With --variant: train that one variant
     from --seed (the paper's Q-learning and the experiments' set-ups)."""
-    from bvq import atomic
-
     learns = {"trim": not no_trim, "table": not frozen_table, "floor": not no_floor}
     if _check_learner(learner, variant, stop_at_plateau, start_path, from_zeros or not all(learns.values()), learns):
         return _train_fixed(scenario, episodes, seed, output, toml, robot_path, log_path, start_path, from_zeros,
@@ -77,11 +85,8 @@ def command(scenario, episodes, seed, output, variant, toml, robot_path, log_pat
 def _train_variant(scenario, episodes, seed, output, variant, toml, robot_path, log_path, plot_path, no_plot,
                    stop_at_plateau) -> None:
     """One named variant from one seed: the policy, its log and its curves, all or none."""
-    from bvq import atomic
-    from bvq.learn import curves, trainlog
+    from bvq.learn import curves, trainlog  # deferred with the rest: pymunk; `bvq --help` loads none of it
     from bvq.learn.train import prepare, train_policy
-    from bvq.pipeline import policy as pf
-    from bvq.robot import load as load_robot
 
     if plot_path is None and not no_plot and output:
         plot_path = str(Path(output).with_name(Path(output).stem + ".curves.png"))
@@ -133,12 +138,8 @@ def _train_variant(scenario, episodes, seed, output, variant, toml, robot_path, 
 def _fit(scenario, episodes, seed, output, toml, robot_path, log_path, plot_path, no_plot, stop_at_plateau, sizes,
          where) -> None:
     """The default: a controller fitted to the robot (bvq.cli.train_fit)."""
-    from bvq import atomic
-    from bvq.cli.train_fit import run_fit
-    from bvq.errors import BvqError
+    from bvq.cli.train_fit import run_fit  # deferred with the rest: pymunk and scipy
     from bvq.experiments.fit import FitPlan
-    from bvq.robot import load as load_robot
-    from bvq.learn import layouts
     from bvq.sim.config import load_config, validate
     from bvq.sim.world import World
 
@@ -161,8 +162,6 @@ def _fit(scenario, episodes, seed, output, toml, robot_path, log_path, plot_path
 
 def _warn_outside(robot) -> None:
     """A profile outside the envelope trains, with a warning per field (docs/robot.md)."""
-    from bvq.robot.envelope import outside
-
     for line in outside(robot):
         click.echo(f"bvq: warning: {line}", err=True)
 
@@ -170,8 +169,6 @@ def _warn_outside(robot) -> None:
 def _check_learner(learner, variant, stop_at_plateau, start_path, fixed_only: bool, learns: dict) -> bool:
     """Whether this is the fixed learner's run; options that belong to the other learner fail,
     and so does a fixed learner left nothing to learn."""
-    from bvq.errors import BvqError
-
     if learner == "fixed":
         if variant is not None or stop_at_plateau:
             raise BvqError("--learner fixed learns on --start's table with its variant's pipeline: "
@@ -187,14 +184,7 @@ def _check_learner(learner, variant, stop_at_plateau, start_path, fixed_only: bo
 def _train_fixed(scenario, episodes, seed, output, toml, robot_path, log_path, start_path, from_zeros,
                  learns: dict) -> None:
     """The board's learner in the simulator: a policy file of the table it ends with, and its log."""
-    from bvq import atomic
-    from bvq.errors import BvqError
-    from bvq.boards import target_of
-    from bvq.pipeline.defaults import resolve_policy
-    from bvq.learn.online import adapt, log_csv
-    from bvq.pipeline import policy as pf
-    from bvq.robot import robot_for
-    from bvq.sim.config import load_config
+    from bvq.sim.config import load_config  # deferred with the rest: pymunk
     from bvq.sim.world import World
 
     atomic.check_outputs({"-o": output, "--log": log_path}, {"--config": toml, "--robot": robot_path,
@@ -231,7 +221,7 @@ def _train_fixed(scenario, episodes, seed, output, toml, robot_path, log_path, s
 
 def _list_variants(ctx: click.Context) -> None:
     """The recommended variants first, each with what it is for; then the experiments' record."""
-    from bvq.learn.variants import DEFAULT_VARIANT, RECOMMENDED, VARIANTS
+    from bvq.learn.variants import DEFAULT_VARIANT, RECOMMENDED, VARIANTS  # deferred: pymunk, via the trainer
 
     def line(v, use: str = "") -> str:
         p = v.pipeline()

@@ -10,9 +10,8 @@ from pathlib import Path
 from typing import Callable
 
 from bvq import atomic
-from bvq.experiments import figures, report, report_md
+from bvq.experiments import cluster, figures, report, report_md, studies
 from bvq.experiments import plan as planmod
-from bvq.experiments import studies
 from bvq.experiments import trials as tr
 from bvq.experiments.config import Plan
 from bvq.experiments.registry import make_controller
@@ -59,8 +58,6 @@ def open_executor(given, workers: int | None, scheduler: str | None, timeout: fl
     if given is not None:
         yield given
     elif scheduler is not None:
-        from bvq.experiments import cluster
-
         with cluster.executor(scheduler, timeout) as ex:
             yield ex
     else:

@@ -15,6 +15,18 @@ import hashlib
 import json
 from typing import Any
 
+from bvq.boards import target_of
+from bvq.controllers.episode import run_episode
+from bvq.experiments.registry import controller_in_world
+from bvq.learn import trainlog
+from bvq.learn.online import adapt, log_csv
+from bvq.learn.train import train_policy
+from bvq.learn.variants import get_variant, with_bv_gains
+from bvq.pipeline.policy import dumps, loads
+from bvq.robot import from_dict
+from bvq.sim.config import apply_overrides, config_from_dict, config_to_dict, load_config
+from bvq.sim.world import World
+
 CODE_VERSION = 1  #: bump when a change alters trial outcomes, to invalidate old caches
 
 
@@ -28,8 +40,6 @@ def key_of(spec: dict) -> str:
 
 def sim_dict(scenario: str, overrides: dict | None = None) -> dict:
     """The resolved simulator config of a scenario with TOML-shaped overrides, as a dict."""
-    from bvq.sim.config import apply_overrides, config_to_dict, load_config
-
     cfg = load_config(scenario)
     if overrides:
         cfg = apply_overrides(cfg, overrides)
@@ -80,8 +90,6 @@ _POLICIES: dict[str, Any] = {}  #: per-process cache: policy sha -> Policy
 
 def _policy(sha: str, text: str | None):
     if sha not in _POLICIES:
-        from bvq.pipeline.policy import loads
-
         _POLICIES[sha] = loads(text, where=f"policy {sha[:12]}")
     return _POLICIES[sha]
 
@@ -111,11 +119,6 @@ class _Recorder:
 
 def run_trial(spec: dict, policy_text: str | None = None) -> dict:
     """Run one trial spec; returns ``{"metrics": ..., "timing": ..., ["trajectory": ...]}``."""
-    from bvq.controllers.episode import run_episode
-    from bvq.experiments.registry import controller_in_world
-    from bvq.robot import from_dict
-    from bvq.sim.config import config_from_dict
-
     cfg = config_from_dict(spec["sim"])
     policy = _policy(spec["policy"], policy_text) if spec.get("policy") else None
     ctrl, world = controller_in_world(spec["controller"], policy, cfg, from_dict(spec["robot"]), spec.get("gains"))
@@ -153,12 +156,6 @@ def run_trial(spec: dict, policy_text: str | None = None) -> dict:
 
 def run_training(spec: dict) -> dict:
     """Train the Q-BV; returns the policy file text and the per-episode CSV log."""
-    from bvq.learn import trainlog
-    from bvq.learn.train import train_policy
-    from bvq.learn.variants import get_variant, with_bv_gains
-    from bvq.pipeline.policy import dumps
-    from bvq.robot import from_dict
-
     variant = get_variant(spec["variant"])
     if "gains" in spec:
         variant = with_bv_gains(variant, **spec["gains"])
@@ -169,13 +166,6 @@ def run_training(spec: dict) -> dict:
 
 def run_online(spec: dict) -> dict:
     """Learn on the robot of ``spec`` (its sim's reality); returns the learned policy and its log."""
-    from bvq.boards import target_of
-    from bvq.learn.online import adapt, log_csv
-    from bvq.pipeline.policy import dumps, loads
-    from bvq.robot import from_dict
-    from bvq.sim.config import config_from_dict
-    from bvq.sim.world import World
-
     start = loads(spec["policy_text"], where="online start policy")
     robot = from_dict(spec["robot"])
     world = World(config_from_dict(spec["sim"]), pipeline=start.pipeline(target_of(robot.board.name)), robot=robot)

@@ -19,6 +19,7 @@ from bvq.errors import BvqError
 from bvq.learn.qlearn import TrainConfig
 from bvq.pipeline.actions import BV_REFLEX, Reflex, gate_name
 from bvq.pipeline.spec import Pipeline, build_pipeline
+from bvq.sim.config import apply_overrides
 
 #: int8 table plus LUT and tables must stay under 1 kB: the table itself gets at most this.
 MAX_TABLE_BYTES = 800
@@ -217,8 +218,6 @@ def with_bv_gains(variant: Variant, base: float, k_inh: float, k_goal: float, ra
 
 def training_configs(variant: Variant, base) -> list:
     """The SimConfig of each curriculum stage (or the one training world), overrides applied."""
-    from bvq.sim.config import apply_overrides
-
     cfg = apply_overrides(base, variant.sim) if variant.sim else base
     if not variant.curriculum:
         return [cfg]
