@@ -38,7 +38,7 @@ def png_bytes(plt, fig, dpi: int = 90, rect=None) -> bytes:
 
 def draw_world(ax, traj: dict) -> None:
     """The arena, its obstacles and the goal of a recorded trajectory, on ``ax`` in metres."""
-    import matplotlib.patches as mp
+    import matplotlib.patches as mp  # deferred, as in new_figure
 
     w, h = traj["size"]
     ax.add_patch(mp.Rectangle((0, 0), w, h, fill=False, lw=1.5, color="k"))

@@ -62,7 +62,7 @@ class _Artists:
     """Everything that changes from frame to frame, created once and updated in place."""
 
     def __init__(self, scene: Scene, ax, panel, bars, n_movers: int):
-        import matplotlib
+        import matplotlib  # deferred, as in _figure
         import matplotlib.patches as mp
         from matplotlib.collections import LineCollection
 
