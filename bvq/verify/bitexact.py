@@ -17,7 +17,7 @@ and once: ``bvq_atan2`` over every int16 pair and ``bvq_sin_q14`` over every ang
 "Boundaries" are the ADC codes where any stage changes its output (a LUT knot, a distance-bin
 edge, the reflex range, the rails), with their neighbours, crossed with the sector edges: the
 full cross product on the host, and on the emulators every boundary code on each side against
-a rotating partner (:func:`edge_vectors`), which meets every edge at a hundredth of the cost.
+a rotating partner (:func:`bvq.verify.vectors.edge_vectors`), which meets every edge at a hundredth of the cost.
 """
 
 from __future__ import annotations
@@ -70,7 +70,7 @@ class Sizes:
 # ---------------------------------------------------------------- the checks
 
 def render_core(p: pf.Policy, board: str, work: Path, robot: RobotProfile | None = None,
-          online: OnlineOptions | None = None, tag: str = "") -> Path:
+                online: OnlineOptions | None = None, tag: str = "") -> Path:
     """The portable core with ``board``'s ADC and PWM, for ``robot`` (default: the policy's),
     written to ``work/core-<board>`` (``online``: with the learner, to ``work/online<tag>-<board>``)."""
     d = work / f"{'online' + tag if online else 'core'}-{board}"
