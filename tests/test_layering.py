@@ -248,3 +248,36 @@ def test_a_private_use_is_found(tmp_path):
     f.write_text("from bvq.experiments import report\nfrom bvq.experiments.figures import _fig, png\n"
                  "import bvq.x as x\n\ndef f(obj):\n    return report._csv(1), x._y, obj._z, report.__name__\n")
     assert sorted(private_uses(f)) == ["bvq.experiments.figures._fig", "bvq.experiments.report._csv", "bvq.x._y"]
+
+
+def unexplained_local_imports(path: Path) -> list[str]:
+    """``function:line`` of every function whose imports come with no comment saying why they are
+    there (``deferred`` for a heavy import, ``cycle`` for one that breaks a circle), on an import's
+    line or on the line just above the first."""
+    lines = path.read_text().splitlines()
+    out = []
+    for f in ast.walk(ast.parse("\n".join(lines), str(path))):
+        if not isinstance(f, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            continue
+        imports = [n for n in ast.walk(f) if isinstance(n, (ast.Import, ast.ImportFrom))]
+        if not imports:
+            continue
+        first = min(n.lineno for n in imports)
+        text = " ".join([lines[first - 2], *(lines[n.lineno - 1] for n in imports)]).lower()
+        if "deferred" not in text and "cycle" not in text:
+            out.append(f"{f.name}:{first}")
+    return out
+
+
+@pytest.mark.parametrize("path", MODULES, ids=lambda p: str(p.relative_to(PKG)))
+def test_imports_inside_functions_say_why(path):
+    bad = unexplained_local_imports(path)
+    assert not bad, (f"{path.relative_to(PKG.parent)}: imports inside functions without a comment saying "
+                     f"which heavy import they defer or which cycle they break: {', '.join(bad)}")
+
+
+def test_an_unexplained_local_import_is_found(tmp_path):
+    f = tmp_path / "m.py"
+    f.write_text("def a():\n    import os\n    import re\n\n\ndef b():\n    import scipy  # deferred: slow\n"
+                 "    import numpy\n\n\ndef c():\n    # breaks the cycle a <-> c\n    from m import a\n")
+    assert unexplained_local_imports(f) == ["a:2"]
