@@ -143,7 +143,7 @@ def _panel_text(f: Frame, s: Scene) -> str:
 
 
 def _limits(ax, rec: Recording) -> None:
-    """A map sets its own limits; otherwise the track (or the lone robot's beams) is framed."""
+    """A map sets its own limits; otherwise the path (or the lone robot's beams) is framed."""
     if rec.scene.size is not None:
         return
     poses = [f.pose for f in rec.frames if f.pose is not None]

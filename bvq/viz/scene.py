@@ -11,7 +11,7 @@ Ray = tuple[tuple[float, float], tuple[float, float]]  #: body-frame (sensor fac
 @dataclass(frozen=True)
 class Scene:
     """What stays put for a whole episode. ``size`` is None when there is no map (a telemetry
-    log): the robot is then drawn on its own (or along its logged track)."""
+    log): the robot is then drawn on its own (or along its logged path)."""
 
     title: str
     rays: tuple[Ray, ...]  #: one beam per ray, the left sensor's rays first, then the right's

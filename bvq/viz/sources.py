@@ -110,7 +110,7 @@ def log_scene(world: World, action_names: tuple[str, ...], pwm_max: int, title: 
 
 
 def from_columns(cols: dict[str, list[float]], scene: Scene, where: str = "log") -> Recording:
-    """A log's columns as frames; the pose columns, when present, place the robot on its track."""
+    """A log's columns as frames; the pose columns, when present, place the robot on its path."""
     n = len(cols["seq"])
     if n == 0:
         raise BvqError(f"{where}: the log has no frames to render")
