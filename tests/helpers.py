@@ -6,6 +6,9 @@ import random
 from concurrent.futures import Future
 
 from bvq.pipeline import policy as pf
+from bvq.pipeline.actions import ACTION_SETS, Reflex
+from bvq.pipeline.encoders import ENCODERS
+from bvq.verify.random_policy import make as make_random_policy
 
 
 def one_line_error(result) -> str:
@@ -74,3 +77,27 @@ def frame_values(seq: int, rng: random.Random) -> dict[str, int]:
         "action": rng.choice([0, 0, 0, 1, 2, 3]), "mem_l": rng.choice([0, 50, 49]), "mem_r": 0, "pwm_l": 204,
         "pwm_r": 204, "decide_cycles": rng.randint(300, 400), "rx_errors": 0, "flags": rng.choice([0, 0, 0, 1]),
     }
+
+
+#: every encoder x action set x (no reflex, a reflex); a goal bias needs a reflex (it fades over
+#: its range), so the gate without one is left out (test_pipeline checks that it is refused)
+VARIANTS = [(e, a, r) for e in ENCODERS for a in ACTION_SETS for r in (None, Reflex(2.0, 300))
+            if r is not None or not any(x.goal for x in ACTION_SETS[a].actions)]
+
+#: one pipeline per C product of the reflex (bvq.codegen.core.reflex_mul) and proximity
+#: width, with the product each target gets; Reflex(2.0, 300) (Mega u8 with a byte-wide
+#: proximity, STM32 u32) is in VARIANTS above
+REFLEX_PATHS = [
+    (("wide-contact", "veer", Reflex(3.0, 600)), "u8", "u32"),  # Mega: 16-bit proximity
+    (("paper", "veer", Reflex(0.5, 600)), "u8", "u8"),  # 16-bit proximity on both
+    (("paper", "paper", Reflex(0.5, 300)), "u8", "u8"),  # byte proximity on both
+    (("wide", "veer", Reflex(4.0, 250)), "u16", "u32"),  # gain > 255 but gain * range fits
+    (("paper", "spin-reverse", Reflex(-1.0, 300)), "s32", "s32"),
+]
+
+
+def random_policy(encoder="paper", actions="paper", reflex=None, seed=0):
+    """verify's seeded random table, with a float tie in state 0 (the lowest index must win in C too)."""
+    p = make_random_policy(encoder, actions, reflex, seed)
+    p.q[0] = [1.0] * len(p.q[0])
+    return p

@@ -5,6 +5,7 @@ import subprocess
 from dataclasses import replace
 
 import pytest
+from helpers import REFLEX_PATHS, VARIANTS, random_policy
 from toolchain import require
 
 from bvq.boards import BARE_CORE, all_boards, get_board, names
@@ -13,11 +14,8 @@ from bvq.codegen import cemit, core
 from bvq.codegen import export as ex
 from bvq.codegen.core import state_label
 from bvq.errors import BvqError
-from bvq.pipeline.actions import ACTION_SETS, Reflex
-from bvq.pipeline.encoders import ENCODERS
 from bvq.pipeline.targets import TICK_HZ, TICK_US
 from bvq.robot import DEFAULT
-from bvq.verify.random_policy import make as make_random_policy
 
 #: every board with a firmware loop, and every Arduino AVR board (pins, timers), from the registry
 TICKING = names(lambda b: b.ticks)
@@ -30,30 +28,6 @@ CORE = {"bvq_policy.h", "bvq_policy.c", "bvq_flash.h", "bvq_lut.h", "bvq_encoder
 def on(board: str, encoders: str = "quadrature"):
     """The shipped robot on ``board`` with ``encoders``."""
     return replace(DEFAULT, board=replace(DEFAULT.board, name=board), encoders=replace(DEFAULT.encoders, kind=encoders))
-
-
-#: every encoder x action set x (no reflex, a reflex); a goal bias needs a reflex (it fades over
-#: its range), so the gate without one is left out (test_pipeline checks that it is refused)
-VARIANTS = [(e, a, r) for e in ENCODERS for a in ACTION_SETS for r in (None, Reflex(2.0, 300))
-            if r is not None or not any(x.goal for x in ACTION_SETS[a].actions)]
-
-#: one pipeline per C product of the reflex (bvq.codegen.core.reflex_mul) and proximity
-#: width, with the product each target gets; Reflex(2.0, 300) (Mega u8 with a byte-wide
-#: proximity, STM32 u32) is in VARIANTS above
-REFLEX_PATHS = [
-    (("wide-contact", "veer", Reflex(3.0, 600)), "u8", "u32"),  # Mega: 16-bit proximity
-    (("paper", "veer", Reflex(0.5, 600)), "u8", "u8"),  # 16-bit proximity on both
-    (("paper", "paper", Reflex(0.5, 300)), "u8", "u8"),  # byte proximity on both
-    (("wide", "veer", Reflex(4.0, 250)), "u16", "u32"),  # gain > 255 but gain * range fits
-    (("paper", "spin-reverse", Reflex(-1.0, 300)), "s32", "s32"),
-]
-
-
-def random_policy(encoder="paper", actions="paper", reflex=None, seed=0):
-    """verify's seeded random table, with a float tie in state 0 (the lowest index must win in C too)."""
-    p = make_random_policy(encoder, actions, reflex, seed)
-    p.q[0] = [1.0] * len(p.q[0])
-    return p
 
 
 def test_cemit_doctests():

@@ -3,7 +3,7 @@
 import doctest
 
 import pytest
-from test_codegen import random_policy
+from helpers import random_policy
 
 from bvq.boards import names
 from bvq.codegen import cemit, generated, telemetry

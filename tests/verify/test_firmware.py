@@ -6,7 +6,7 @@ from dataclasses import replace
 
 import pytest
 from click.testing import CliRunner
-from test_codegen import random_policy
+from helpers import random_policy
 from toolchain import require, require_file
 
 from bvq.boards import all_boards

@@ -1,7 +1,7 @@
 """bvq verify: the array shortcut is reference.decide; the C matches it; a planted bug is caught."""
 
 import pytest
-from test_codegen import REFLEX_PATHS, VARIANTS, random_policy
+from helpers import REFLEX_PATHS, VARIANTS, random_policy
 from toolchain import require, require_file
 
 from bvq.boards import BARE_CORE, DEFAULT_BOARD, target_of
