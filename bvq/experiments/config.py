@@ -14,7 +14,7 @@ from pathlib import Path
 from bvq import tomlfile
 from bvq.errors import BvqError
 from bvq.settings import apply
-from bvq.experiments import adapt, geometry
+from bvq.experiments import adapt, envelope, geometry
 from bvq.experiments.registry import LABELS
 from bvq.learn.variants import DEFAULT_VARIANT
 
@@ -134,8 +134,10 @@ def load_plan(path: str | Path | None, quick: bool = False):
         return geometry.load(data, quick)
     if study == "online":
         return adapt.load(data, quick)
+    if study == "envelope":
+        return envelope.load(data, quick, Path(path).parent if path is not None else Path.cwd())
     if study != "paper":
-        _fail(f"study must be 'paper', 'geometry' or 'online', got {study!r}")
+        _fail(f"study must be 'paper', 'geometry', 'online' or 'envelope', got {study!r}")
     quick_data = data.pop("quick", {})
     if not isinstance(quick_data, dict):
         _fail("quick must be a [table]")

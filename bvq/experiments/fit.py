@@ -49,6 +49,7 @@ class FitPlan:
     tune_trials: int = 60
     select_trials: int = 100
     test_trials: int = 200
+    test_every_seed: bool = False  #: also run every trained table on the test block (the study's replicates)
 
 
 @dataclass
@@ -78,6 +79,9 @@ class Fit:
     learned: bool  #: the chosen candidate is a trained table (False: the tuned BV)
     validation: list[Row]  #: the candidates on the choosing block, in order: BV, then the seeds
     test: list[Row]  #: exported, tuned BV, shipped BV on the test block
+    seeds: list[Row]  #: every trained table on the test block (``test_every_seed``; else empty)
+    ran: int = 0  #: jobs run, the rest came from the cache
+    cached: int = 0
 
 
 def _layouts(seed: int, start: int, n: int) -> list[int]:
@@ -106,15 +110,15 @@ def _bv_policy(variant, robot: RobotProfile, scenario: str, sim_cfg) -> pf.Polic
                   "doc": "the classical BV with this robot's tuned gains, no learned table"}})
 
 
-def tune_gains(robot: dict, sim: dict, plan: FitPlan, cache: Cache, executor, on_done=None) -> tuple[BVGains, list]:
-    """The grid on the tuning block; the gains :func:`choose` keeps, and every point's row."""
+def tune_gains(robot: dict, sim: dict, plan: FitPlan, cache: Cache, executor, on_done=None):
+    """The grid on the tuning block: the gains :func:`choose` keeps, every point's row, the run's stats."""
     seeds = _layouts(VALIDATION_SEED, 0, plan.tune_trials)
     grid = points(GRID)
     specs = {i: _trials("classical_bv", sim, robot, seeds, gains=asdict(g)) for i, g in enumerate(grid)}
-    results, _, _ = run_all({}, [s for v in specs.values() for s in v], cache, executor, on_done)
+    results, _, stats = run_all({}, [s for v in specs.values() for s in v], cache, executor, on_done)
     rows = [_row(f"bv {i}", specs[i], results) for i in range(len(grid))]
     pick = choose([(r.successes, sum(r.contacts) / r.trials, r.trials) for r in rows], TOLERANCE_PCT)
-    return grid[pick.index], rows
+    return grid[pick.index], rows, stats
 
 
 def fit(robot: RobotProfile, plan: FitPlan, seed: int, cache: Cache, executor,
@@ -125,7 +129,7 @@ def fit(robot: RobotProfile, plan: FitPlan, seed: int, cache: Cache, executor,
 
     cfg = load_config(plan.scenario)
     sim, rd = config_to_dict(cfg), to_dict(robot)
-    gains, _ = tune_gains(rd, sim, plan, cache, executor, progress("tuning the BV"))
+    gains, _, st1 = tune_gains(rd, sim, plan, cache, executor, progress("tuning the BV"))
     g = asdict(gains)
     variant = with_bv_gains(get_variant(plan.variant), **g)
     bv = _bv_policy(variant, robot, plan.scenario, cfg)
@@ -138,7 +142,7 @@ def fit(robot: RobotProfile, plan: FitPlan, seed: int, cache: Cache, executor,
     pick_seeds = _layouts(VALIDATION_SEED, plan.tune_trials, plan.select_trials)
     cands = [bv_id, *trainings]
     specs = {c: _trials("qbv_int8", sim, rd, pick_seeds, policy=c) for c in cands}
-    results, trained, _ = run_all(trainings, [s for v in specs.values() for s in v], cache, executor,
+    results, trained, st2 = run_all(trainings, [s for v in specs.values() for s in v], cache, executor,
                                   progress("training and choosing"), {bv_id: bv_text})
     val = [_row("tuned BV" if c == bv_id else f"seed {trainings[c]['seed']}", specs[c], results) for c in cands]
     pick = choose([(r.successes, sum(r.contacts) / r.trials, r.trials) for r in val], TOLERANCE_PCT)
@@ -148,7 +152,11 @@ def fit(robot: RobotProfile, plan: FitPlan, seed: int, cache: Cache, executor,
     test_specs = {"exported": _trials("qbv_int8", sim, rd, test_seeds, policy=chosen),
                   "tuned BV": _trials("classical_bv", sim, rd, test_seeds, gains=g),
                   "shipped BV": _trials("classical_bv", sim, rd, test_seeds)}
-    results, _, _ = run_all({}, [s for v in test_specs.values() for s in v], cache, executor,
-                            progress("testing"), {chosen: texts[chosen]})
+    every = {f"seed {trainings[c]['seed']}": _trials("qbv_int8", sim, rd, test_seeds, policy=c)
+             for c in trainings} if plan.test_every_seed else {}
+    results, _, st3 = run_all({}, [s for v in (*test_specs.values(), *every.values()) for s in v], cache, executor,
+                              progress("testing"), texts)
     test = [_row(name, s, results) for name, s in test_specs.items()]
-    return Fit(pf.loads(texts[chosen], where="chosen policy"), gains, chosen != bv_id, val, test)
+    seeds = [_row(name, s, results) for name, s in every.items()]
+    return Fit(pf.loads(texts[chosen], where="chosen policy"), gains, chosen != bv_id, val, test, seeds,
+               st1.ran + st2.ran + st3.ran, st1.cached + st2.cached + st3.cached)

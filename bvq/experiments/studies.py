@@ -6,7 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Callable
 
-from bvq.experiments import adapt, adapt_report, geometry, geometry_report
+from bvq.experiments import adapt, adapt_report, envelope, envelope_report, geometry, geometry_report
 from bvq.experiments.runner import Cache, run_all
 
 Progress = Callable[[int, int], None] | None
@@ -14,13 +14,27 @@ Progress = Callable[[int, int], None] | None
 
 def check(plan) -> None:
     """What can fail before a run creates its folder (a robot that cannot be built)."""
-    (geometry if isinstance(plan, geometry.Study) else adapt).check(plan)
+    _module(plan).check(plan)
+
+
+def _module(plan):
+    """The study module of a plan."""
+    return next(m for m in (geometry, adapt, envelope) if isinstance(plan, m.Study))
 
 
 def run_study(plan, out, executor, on_progress: Progress, command: str) -> dict:
     """The study ``plan`` is on ``executor``, its outputs into ``out``; returns the run counts."""
-    run = run_geometry if isinstance(plan, geometry.Study) else run_online
+    run = {geometry: run_geometry, adapt: run_online, envelope: run_envelope}[_module(plan)]
     return run(plan, Path(out), executor, on_progress, command)
+
+
+def run_envelope(s: envelope.Study, out: Path, executor, on_progress: Progress, command: str) -> dict:
+    """Every robot's fit (progress in robots), then the outputs."""
+    out.mkdir(parents=True, exist_ok=True)
+    fits = envelope.run(s, out, executor, on_progress)
+    envelope_report.write(s, fits, out, command)
+    ran, cached = sum(f.ran for _, f in fits), sum(f.cached for _, f in fits)
+    return {"ran": ran, "cached": cached, "jobs": ran + cached}
 
 
 def run_online(s: adapt.Study, out: Path, executor, on_progress: Progress, command: str) -> dict:
