@@ -58,3 +58,13 @@ def test_robot_envelope_writes_the_profiles(tmp_path):
     res = CliRunner().invoke(main, ["robot", "envelope", "-o", str(tmp_path / "robots")])
     assert res.exit_code == 0, res.output
     assert sorted(f.name for f in (tmp_path / "robots").iterdir()) == sorted(f.name for f in ROBOTS.glob("*.toml"))
+
+
+def test_the_docs_example_of_robot_check_is_what_it_prints(tmp_path):
+    """docs/robot.md shows `bvq robot check` on the shipped profile: the same lines, hashes included."""
+    doc = (Path(__file__).resolve().parents[2] / "docs" / "robot.md").read_text()
+    block = doc[doc.index("```\n# ok: bvq-default") + 4:]
+    block = block[:block.index("```")].rstrip()
+    assert CliRunner().invoke(main, ["robot", "init", "-o", str(tmp_path / "r.toml")]).exit_code == 0
+    res = CliRunner().invoke(main, ["robot", "check", str(tmp_path / "r.toml")])
+    assert res.output[res.output.index("# ok:"):].rstrip() == block
