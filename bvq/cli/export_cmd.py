@@ -10,7 +10,7 @@ from bvq import atomic
 from bvq.boards import DEFAULT_BOARD, get_board, names
 from bvq.cli.options import robot_option
 from bvq.codegen.export import DEFAULT_NAME, ExportOptions, export, pipeline_target, quantization_report
-from bvq.codegen.online import SAVE_EVERY, OnlineOptions, learn_params, trim_for
+from bvq.codegen.online import SAVE_EVERY, OnlineOptions, online_summary
 from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
 from bvq.pipeline.defaults import resolve_policy
@@ -79,23 +79,7 @@ def command(target, policy_path, robot_path, out_dir, name, force, goal, pwm_lef
                f"({robot.goal.x_mm:g}, {robot.goal.y_mm:g}) mm")
     click.echo(quantization_report(qz))
     if opts.online is not None:
-        click.echo(_online_summary(policy, opts, board))
-
-
-def _online_summary(policy, opts: ExportOptions, board: str) -> str:
-    """One line: what the board learns, where its table starts, when it is saved."""
-    on = opts.online
-    lp = learn_params(policy, on)
-    robot = opts.robot
-    tp = trim_for(policy, on, robot, pipeline_target(get_board(board), opts).pwm_max)
-    start = "zeros" if lp.init_k == 0 else f"the int8 table x {lp.init_k}"
-    table = (f"the table in RAM starts as {start}, frozen (--frozen-table)" if not on.table else
-             f"the table in RAM starts as {start}, saved every {on.save_every} updates and at each arrival")
-    trim = ("a wheel trim from the encoders (not saved: re-learnt after each boot)" if tp is not None else
-            "no wheel trim (--no-trim)" if not on.trim else
-            f"no wheel trim (robot {robot.name} has no encoders)")
-    floor = ("each Sharp's floor (not saved: re-learnt after each boot)" if on.floor else "no Sharp floor (--no-floor)")
-    return f"online learning: {table}; {trim}; {floor}"
+        click.echo(online_summary(policy, opts.online, robot, pipeline_target(get_board(board), opts).pwm_max))
 
 
 def online_options(on: bool, zeros: bool, save_every: int, no_trim: bool = False, frozen_table: bool = False,

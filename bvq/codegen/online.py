@@ -91,6 +91,22 @@ def online_twin(policy: pf.Policy, opts: OnlineOptions, q8, robot: RobotProfile,
                            floor_for(opts, target))
 
 
+def online_summary(policy: pf.Policy, opts: OnlineOptions, robot: RobotProfile, pwm_max: int) -> str:
+    """The line ``bvq export --online-learning`` prints: what the board learns, where its table
+    starts, when it is saved, so a user sees what the options (and the robot) left on."""
+    lp = learn_params(policy, opts)
+    tp = trim_for(policy, opts, robot, pwm_max)
+    start = "zeros" if lp.init_k == 0 else f"the int8 table x {lp.init_k}"
+    table = (f"the table in RAM starts as {start}, frozen (--frozen-table)" if not opts.table else
+             f"the table in RAM starts as {start}, saved every {opts.save_every} updates and at each arrival")
+    trim = ("a wheel trim from the encoders (not saved: re-learnt after each boot)" if tp is not None else
+            "no wheel trim (--no-trim)" if not opts.trim else
+            f"no wheel trim (robot {robot.name} has no encoders)")
+    floor = ("each Sharp's floor (not saved: re-learnt after each boot)" if opts.floor else
+             "no Sharp floor (--no-floor)")
+    return f"online learning: {table}; {trim}; {floor}"
+
+
 def learn_files(policy: pf.Policy, opts: OnlineOptions) -> dict[str, str]:
     """``bvq_learn.h`` and ``bvq_learn.c``, reading the start table from the core's ``bvq_q``."""
     return render_learn(learn_params(policy, opts), q8_in_flash=True)

@@ -14,10 +14,9 @@ from toolchain import require, require_file
 
 from bvq.boards import get_board, target_of
 from bvq.cli import main
-from bvq.cli.export_cmd import _online_summary
 from bvq.codegen import render
 from bvq.codegen.export import ExportOptions, render_files
-from bvq.codegen.online import OnlineOptions, trim_for
+from bvq.codegen.online import OnlineOptions, online_summary, trim_for
 from bvq.errors import BvqError
 from bvq.learn import online
 from bvq.pipeline import policy as pf
@@ -112,7 +111,7 @@ def test_the_trim_is_on_by_default_and_the_options_turn_it_off_or_freeze_the_tab
     assert r.exit_code == 0 and "frozen (--frozen-table); a wheel trim from the encoders" in r.output, r.output
     robot = trained_for(POLICY)
     blind = replace(robot, encoders=replace(robot.encoders, kind="none"))
-    line = _online_summary(POLICY, ExportOptions(robot=blind, online=OnlineOptions()), "arduino-mega")
+    line = online_summary(POLICY, OnlineOptions(), blind, MEGA.target.pwm_max)
     assert f"; no wheel trim (robot {blind.name} has no encoders); " in line, line
     assert "#define BVQ_TRIM" not in "".join(render_files(POLICY, "arduino-mega", ExportOptions(
         robot=blind, online=OnlineOptions()))[0].values())
@@ -134,7 +133,7 @@ def test_the_floor_is_on_by_default_and_no_floor_leaves_it_out(tmp_path):
     r = CliRunner().invoke(main, ["export", "--target", "arduino-mega", "--online-learning", "--frozen-table",
                                   "--no-trim", "-o", str(tmp_path / "fw")])
     assert r.exit_code == 0 and "frozen (--frozen-table); no wheel trim (--no-trim); each Sharp's floor" in r.output
-    line = _online_summary(POLICY, ExportOptions(online=OnlineOptions(floor=False)), "arduino-mega")
+    line = online_summary(POLICY, OnlineOptions(floor=False), DEFAULT, MEGA.target.pwm_max)
     assert line.endswith("; no Sharp floor (--no-floor)"), line
     robot = trained_for(POLICY)
     blind = replace(robot, encoders=replace(robot.encoders, kind="none"))
