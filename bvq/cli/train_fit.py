@@ -91,10 +91,10 @@ def report(result: Fit, plan: FitPlan) -> str:
     lines.append("the learned gate is exported: it beat the tuned BV on validation" if result.learned else
                  "the tuned BV is exported (a zero table): no trained gate beat it on validation")
     lines.append(f"on {plan.test_trials} unseen layouts (eval seed {TEST_SEED}), the board's odometry, 95% CIs:")
-    lines.append(f"  {'controller':<12} {'success':>24} {'contacts/episode':>26}")
+    lines.append(f"  {'controller':<12} {'success':>24} {'contacts/episode':>26} {'stops outside':>14}")
     for r in result.test:
         s = r.summary()
         lines.append(f"  {r.name:<12} {100 * s['success']:6.1f}% [{100 * s['success_ci'][0]:5.1f}, "
                      f"{100 * s['success_ci'][1]:5.1f}] {s['contacts']:12.2f} [{s['contacts_ci'][0]:5.2f}, "
-                     f"{s['contacts_ci'][1]:5.2f}]")
+                     f"{s['contacts_ci'][1]:5.2f}] {100 * s['stopped_out']:13.1f}%")
     return "\n".join(lines)

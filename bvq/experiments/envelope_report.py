@@ -16,7 +16,7 @@ from bvq.robot import RobotProfile
 from bvq.stats import iqm_ci95, prob_improvement
 
 SUMMARY_HEADER = ["robot", "base", "k_inh", "k_goal", "range_mm", "exported", "controller", "success", "success_lo",
-                  "success_hi", "contacts", "contacts_lo", "contacts_hi", "meets_target"]
+                  "success_hi", "contacts", "contacts_lo", "contacts_hi", "stopped_out", "meets_target"]
 
 
 def _meets(s: Study, row: dict) -> bool:
@@ -32,7 +32,7 @@ def summary(s: Study, fits: list[tuple[RobotProfile, Fit]]) -> list[list]:
         for r in f.test:
             d = r.summary()
             rows.append([p.name, *g.values(), kind, r.name, d["success"], *d["success_ci"], d["contacts"],
-                         *d["contacts_ci"], _meets(s, d)])
+                         *d["contacts_ci"], d["stopped_out"], _meets(s, d)])
     return rows
 
 
@@ -71,7 +71,7 @@ def figure(s: Study, fits: list[tuple[RobotProfile, Fit]], command: str) -> byte
 
 def _cell(d: dict) -> str:
     lo, hi = d["success_ci"]
-    return f"{100 * d['success']:.1f} % [{100 * lo:.1f}, {100 * hi:.1f}], {d['contacts']:.2f}"
+    return f"{100 * d['success']:.1f} % [{100 * lo:.1f}, {100 * hi:.1f}], {d['contacts']:.2f}, {100 * d['stopped_out']:.1f} %"
 
 
 def markdown(s: Study, fits, summary_rows, rep_rows, command: str) -> str:
@@ -80,8 +80,9 @@ def markdown(s: Study, fits, summary_rows, rep_rows, command: str) -> str:
            f"(eval seed 21), the board's odometry. Target: the exported controller reaches "
            f">= {100 * s.target_success:g} % with <= {s.target_contacts:g} contacts per episode: met on "
            f"{met} of {len(fits)}.\n",
-           "| robot | tuned gains (base, inh, goal, range) | exported | exported: success, contacts | "
-           "tuned BV | shipped BV |", "|---|---|---|---|---|---|"]
+           "Each cell: goals [95 % CI], contacts per episode, stops outside the goal zone.\n",
+           "| robot | tuned gains (base, inh, goal, range) | exported | exported | tuned BV | shipped BV |",
+           "|---|---|---|---|---|---|"]
     for p, f in fits:
         g = f.gains
         cells = {r.name: _cell(r.summary()) for r in f.test}

@@ -30,6 +30,7 @@ from bvq.pipeline import policy as pf
 from bvq.robot import RobotProfile
 from bvq.settings import to_dict
 from bvq.sim.config import config_to_dict, load_config
+from bvq.sim.world import World
 from bvq.stats import mean_ci95, wilson_ci95
 
 VALIDATION_SEED = 20
@@ -60,6 +61,7 @@ class Row:
     successes: int
     trials: int
     contacts: list[int]
+    stopped_out: int = 0  #: episodes the board ended, sure it had arrived, outside the goal zone
 
     @property
     def rate(self) -> float:
@@ -69,7 +71,7 @@ class Row:
         lo, hi = wilson_ci95(self.successes, self.trials)
         m, clo, chi = mean_ci95(self.contacts)  # a t interval: clipped at 0, contacts cannot be fewer
         return {"name": self.name, "success": self.rate, "success_ci": [lo, hi], "trials": self.trials,
-                "contacts": m, "contacts_ci": [max(0.0, clo), chi]}
+                "contacts": m, "contacts_ci": [max(0.0, clo), chi], "stopped_out": self.stopped_out / self.trials}
 
 
 @dataclass
@@ -88,9 +90,11 @@ def _layouts(seed: int, start: int, n: int) -> list[int]:
     return [layouts.eval_layout(seed, i) for i in range(start, start + n)]
 
 
-def _row(name: str, specs: list[dict], results: dict) -> Row:
+def row_of(name: str, specs: list[dict], results: dict, cap: int = 0) -> Row:
+    """``cap``: the world's step cap; a failed episode that ended before it was a stop outside the zone."""
     ms = [results[tr.key_of(s)]["metrics"] for s in specs]
-    return Row(name, sum(m["success"] for m in ms), len(ms), [m["collisions"] for m in ms])
+    out = sum(1 for m in ms if not m["success"] and m["steps"] < cap)
+    return Row(name, sum(m["success"] for m in ms), len(ms), [m["collisions"] for m in ms], out)
 
 
 def _trials(controller: str, sim: dict, robot: dict, seeds: list[int], policy: str | None = None,
@@ -116,7 +120,7 @@ def tune_gains(robot: dict, sim: dict, plan: FitPlan, cache: Cache, executor, on
     grid = points(GRID)
     specs = {i: _trials("classical_bv", sim, robot, seeds, gains=asdict(g)) for i, g in enumerate(grid)}
     results, _, stats = run_all({}, [s for v in specs.values() for s in v], cache, executor, on_done)
-    rows = [_row(f"bv {i}", specs[i], results) for i in range(len(grid))]
+    rows = [row_of(f"bv {i}", specs[i], results) for i in range(len(grid))]
     pick = choose([(r.successes, sum(r.contacts) / r.trials, r.trials) for r in rows], TOLERANCE_PCT)
     return grid[pick.index], rows, stats
 
@@ -144,7 +148,7 @@ def fit(robot: RobotProfile, plan: FitPlan, seed: int, cache: Cache, executor,
     specs = {c: _trials("qbv_int8", sim, rd, pick_seeds, policy=c) for c in cands}
     results, trained, st2 = run_all(trainings, [s for v in specs.values() for s in v], cache, executor,
                                   progress("training and choosing"), {bv_id: bv_text})
-    val = [_row("tuned BV" if c == bv_id else f"seed {trainings[c]['seed']}", specs[c], results) for c in cands]
+    val = [row_of("tuned BV" if c == bv_id else f"seed {trainings[c]['seed']}", specs[c], results) for c in cands]
     pick = choose([(r.successes, sum(r.contacts) / r.trials, r.trials) for r in val], TOLERANCE_PCT)
     chosen = cands[pick.index]
     texts = {bv_id: bv_text, **{pid: out["policy"] for pid, out in trained.items()}}
@@ -156,7 +160,8 @@ def fit(robot: RobotProfile, plan: FitPlan, seed: int, cache: Cache, executor,
              for c in trainings} if plan.test_every_seed else {}
     results, _, st3 = run_all({}, [s for v in (*test_specs.values(), *every.values()) for s in v], cache, executor,
                               progress("testing"), texts)
-    test = [_row(name, s, results) for name, s in test_specs.items()]
-    seeds = [_row(name, s, results) for name, s in every.items()]
+    cap = World(cfg, robot=robot).max_steps
+    test = [row_of(name, s, results, cap) for name, s in test_specs.items()]
+    seeds = [row_of(name, s, results, cap) for name, s in every.items()]
     return Fit(pf.loads(texts[chosen], where="chosen policy"), gains, chosen != bv_id, val, test, seeds,
                st1.ran + st2.ran + st3.ran, st1.cached + st2.cached + st3.cached)

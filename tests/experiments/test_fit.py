@@ -87,3 +87,15 @@ def test_bad_fit_input_is_one_line_and_writes_nothing(tmp_path, extra, needle):
     res = CliRunner().invoke(main, ["train", "-o", str(tmp_path / "p.json"), *SMALL, *extra])
     assert needle in one_line_error(res)
     assert not (tmp_path / "p.json").exists() and not (tmp_path / "p.json.cache").exists()
+
+
+def test_a_failure_before_the_cap_is_a_stop_outside_the_zone():
+    from bvq.experiments import trials as tr
+    from bvq.experiments.fit import row_of
+
+    specs = [{"kind": "trial", "n": i} for i in range(4)]
+    metrics = [(True, 700), (False, 900), (False, 2000), (False, 1999)]
+    results = {tr.key_of(s): {"metrics": {"success": ok, "steps": n, "collisions": 1}} for s, (ok, n) in
+               zip(specs, metrics)}
+    row = row_of("x", specs, results, cap=2000)
+    assert (row.successes, row.stopped_out) == (1, 2) and row.summary()["stopped_out"] == 0.5
