@@ -124,8 +124,8 @@ def validate(plan: Plan) -> Plan:
 def load_plan(path: str | Path | None, quick: bool = False):
     """The plan from a TOML file (or the built-in defaults), with ``[quick]`` applied if asked.
     A ``[quick]`` table is checked (keys and types) even when not used, so a typo shows at once.
-    A file with ``study = "geometry"`` or ``"online"`` is that study's plan instead
-    (:mod:`bvq.experiments.geometry`, :mod:`bvq.experiments.adapt`)."""
+    A file with ``study = "geometry"``, ``"online"`` or ``"envelope"`` is that study's plan instead
+    (:mod:`bvq.experiments.geometry`, :mod:`bvq.experiments.adapt`, :mod:`bvq.experiments.envelope`)."""
     data: dict = {}
     if path is not None:
         data = tomlfile.read(path, WHERE)

@@ -1,4 +1,4 @@
-"""Runs a geometry or an online study: its jobs through the experiment's cached runner, then its
+"""Runs a geometry, an online or an envelope study: its jobs through the experiment's cached runner, then its
 report. Kept apart from the study modules so that their reports can import them."""
 
 from __future__ import annotations
