@@ -29,7 +29,7 @@ from bvq.robot.envelope import outside
 @click.option("--episodes", type=click.IntRange(min=1), default=5000, show_default=True)
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True)
 @click.option("-o", "--output", type=click.Path(dir_okay=False), required=True, help="policy file to write")
-@click.option("--variant", default=None, help="training variant (default: see `bvq train --list-variants`)")
+@click.option("--variant", default=None, help="train this one variant from --seed (`bvq train --list-variants`); without it, fit the robot (above)")
 @click.option("--config", "toml", type=click.Path(dir_okay=False), default=None, help="TOML overrides of the scenario")
 @robot_option
 @click.option("--log", "log_path", type=click.Path(dir_okay=False), default=None, help="per-episode CSV log")
