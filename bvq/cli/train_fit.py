@@ -14,12 +14,10 @@ from bvq.cli.options import progress
 from bvq.errors import BvqError
 from bvq.experiments.experiment import open_executor
 from bvq.experiments.fit import TEST_SEED, VALIDATION_SEED, Fit, FitPlan, fit
-from bvq.experiments import trials as tr
 from bvq.experiments.runner import Cache
 from bvq.learn import curves, trainlog
 from bvq.learn.qlearn import TrainConfig
 from bvq.pipeline import policy as pf
-from bvq.settings import to_dict
 
 #: the curves' moving window, as a --variant run draws them
 WINDOW = TrainConfig(episodes=1).window
@@ -52,10 +50,10 @@ def run_fit(robot, plan: FitPlan, seed: int, output: str, log_path, plot_path, w
     policy = result.policy
     policy.training = {**policy.training, "fit": record(result, plan, seed)}
     files: dict = {output: pf.dumps(policy)}
-    log = _chosen_log(result, cache, plan, seed, robot)
-    if log_path and log is not None:
+    log = result.log
+    if log_path:
         files[log_path] = log
-    if plot_path and log is not None:
+    if plot_path:
         title = (f"bvq train --seed {seed}: the chosen seed's {plan.variant}" if result.learned else
                  f"bvq train --seed {seed}: {plan.variant} seed {seed * 1000}, not exported (the tuned BV is)")
         files[plot_path] = curves.render_png(trainlog.from_csv(log), title, WINDOW, None)
@@ -63,15 +61,6 @@ def run_fit(robot, plan: FitPlan, seed: int, output: str, log_path, plot_path, w
     click.echo(report(result, plan))
     written = [output] + [p for p in (log_path, plot_path) if p and p in files]
     click.echo(f"wrote {', '.join(map(str, written))} (finished jobs kept in {cache_folder(output)})")
-
-
-def _chosen_log(result: Fit, cache: Cache, plan: FitPlan, seed: int, robot) -> str | None:
-    """The chosen table's training log; the first seed's when the tuned BV was chosen."""
-    train_seed = result.policy.training["seed"] if result.learned else seed * 1000
-    spec = tr.training_spec(plan.variant, plan.scenario, plan.episodes, train_seed, to_dict(robot),
-                            gains=asdict(result.gains))
-    hit = cache.get(tr.key_of(spec), "training")
-    return None if hit is None else hit["log"]
 
 
 def record(result: Fit, plan: FitPlan, seed: int) -> dict:

@@ -24,6 +24,7 @@ from bvq.experiments import trials as tr
 from bvq.experiments.geometry import choose
 from bvq.experiments.runner import Cache, policy_id, run_all
 from bvq.learn import layouts
+from bvq.learn.learners import zeros
 from bvq.learn.tune import GRID, points
 from bvq.learn.variants import get_variant, with_bv_gains
 from bvq.pipeline import policy as pf
@@ -82,6 +83,7 @@ class Fit:
     validation: list[Row]  #: the candidates on the choosing block, in order: BV, then the seeds
     test: list[Row]  #: exported, tuned BV, shipped BV on the test block
     seeds: list[Row]  #: every trained table on the test block (``test_every_seed``; else empty)
+    log: str = ""  #: the chosen table's training log (the first seed's when the tuned BV is chosen)
     ran: int = 0  #: jobs run, the rest came from the cache
     cached: int = 0
 
@@ -106,7 +108,7 @@ def _bv_policy(variant, robot: RobotProfile, scenario: str, sim_cfg) -> pf.Polic
     """The tuned BV as the firmware runs it: the gate over it with a zero table (ties to action 0)."""
     pipe = variant.pipeline(robot.board.name)
     return pf.Policy(
-        q=[[0.0] * pipe.n_actions for _ in range(pipe.n_states)], encoder=variant.encoder,
+        q=zeros(pipe.n_states, pipe.n_actions), encoder=variant.encoder,
         actions=variant.actions, reflex=variant.reflex, variant="tuned-bv", robot=to_dict(robot),
         config={"scenario": scenario, "sim": config_to_dict(sim_cfg)},
         training={"decision_ticks": variant.train.get("decision_ticks", 1), "episodes": 0,
@@ -163,5 +165,6 @@ def fit(robot: RobotProfile, plan: FitPlan, seed: int, cache: Cache, executor,
     cap = World(cfg, robot=robot).max_steps
     test = [row_of(name, s, results, cap) for name, s in test_specs.items()]
     seeds = [row_of(name, s, results, cap) for name, s in every.items()]
-    return Fit(pf.loads(texts[chosen], where="chosen policy"), gains, chosen != bv_id, val, test, seeds,
+    log = trained[chosen if chosen in trained else cands[1]]["log"]
+    return Fit(pf.loads(texts[chosen], where="chosen policy"), gains, chosen != bv_id, val, test, seeds, log,
                st1.ran + st2.ran + st3.ran, st1.cached + st2.cached + st3.cached)
