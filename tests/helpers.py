@@ -38,6 +38,7 @@ trials = 2
 controllers = ["classical_bv", "qbv_float", "qbv_int8", "wall_follow", "astar", "potential_fields", "dwa"]
 [training]
 episodes = 12
+replicates = 3
 [noise_sweep]
 levels_pct = [0.0, 10.0]
 controllers = ["classical_bv", "qbv_int8"]

@@ -27,6 +27,9 @@ class Training:
     variant: str = DEFAULT_VARIANT  #: bvq.learn.variants name; the shipped one, as experiments/paper.toml
     episodes: int = 5000
     seed: int = 0  #: training seed; the single training layout is layouts.train_layout(seed)
+    replicates: int = 1
+    """Training seeds ``seed .. seed + replicates - 1``, each measured on the main scenarios'
+    trials (``replicates.csv``: the seeds' IQM and bootstrap CI); every other table is ``seed``'s."""
     scenario: str = "static"
     policy: str = ""  #: a policy file to use instead of training ("" = train here)
     log: str = ""  #: its training log CSV (for Table 1), when ``policy`` is given
@@ -108,6 +111,10 @@ def validate(plan: Plan) -> Plan:
         _fail("training.episodes must be at least 1")
     if t.seed < 0:
         _fail(f"training.seed must be >= 0, got {t.seed}")
+    if not 1 <= t.replicates <= 64:
+        _fail(f"training.replicates must be 1..64, got {t.replicates}")
+    if t.replicates > 1 and t.policy:
+        _fail("training.replicates needs training here (a given training.policy is one table)")
     if t.log and not t.policy:
         _fail("training.log needs training.policy (it is that policy's training log)")
     if g.unseen_layouts < 1 or g.trials_per_layout < 1:

@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Callable
 
 from bvq import atomic
-from bvq.experiments import cluster, figures, report, report_md, studies
+from bvq.experiments import cluster, figures, replicates, report, report_md, studies
 from bvq.experiments import plan as planmod
 from bvq.experiments import trials as tr
 from bvq.experiments.config import Plan
@@ -20,7 +20,8 @@ from bvq.learn import trainlog
 from bvq.pipeline.policy import loads
 
 OUTPUTS = ("report.md", "trials.csv", "timing.csv", "summary.csv", "energy.csv", "claims.csv", "failures.csv",
-           "table1.csv", "table2.csv", "table2_timing.csv", "noise_sweep.csv", "generalization.csv", "training_log.csv",
+           "table1.csv", "table2.csv", "table2_timing.csv", "noise_sweep.csv", "generalization.csv", "replicates.csv",
+           "training_log.csv",
            "fig1_training.png", "fig2_dynamic.png", "fig3_noise.png", "fig4_corridor.png", "policy.json")
 
 
@@ -74,6 +75,9 @@ def write_outputs(plan, jobs, results, policy_text, log_text, out: Path, elapsed
     files: dict[str, bytes | str] = _trial_tables(main, results)
     groups = report.group(main, results, tr.key_of)
     rows = _tables(plan, jobs, results, groups, log_text)
+    reps = replicates.rows(jobs.jobs, results, tr.key_of)
+    if reps:
+        rows["replicates.csv"] = (reps, replicates.HEADER)
     files.update({name: report.csv_text(r, header) for name, (r, header) in rows.items()})
     files["policy.json"] = policy_text
     if log_text:
@@ -84,7 +88,8 @@ def write_outputs(plan, jobs, results, policy_text, log_text, out: Path, elapsed
     t = {name: r for name, (r, _) in rows.items()}
     files["report.md"] = report_md.markdown(plan, groups, t["table1.csv"], t["table2.csv"], t["table2_timing.csv"],
                                             t["claims.csv"], t["failures.csv"], t["noise_sweep.csv"],
-                                            t["generalization.csv"], knows, elapsed, counts, t["energy.csv"])
+                                            t["generalization.csv"], knows, elapsed, counts, t["energy.csv"],
+                                            replicates.markdown(reps, plan.training.seed))
     atomic.write_all({out / name: data for name, data in files.items()})  # the report and its tables agree
     for name in OUTPUTS:  # an earlier run's figure or log that this plan does not make
         if name not in files:

@@ -81,8 +81,10 @@ def build(plan: Plan) -> Jobs:
                              rdict, record)
 
     sims = {s: _sim("scenarios", s, {}) for s in plan.scenarios}
+    reps = _replicates(plan, rdict)
+    src.trainings.update(reps.values())
     jobs = [*_main_jobs(plan, sims, trial), *_sweep_jobs(plan, trial), *_gen_jobs(plan, trial),
-            *_figure_jobs(plan, sims, trial)]
+            *_figure_jobs(plan, sims, trial), *_replicate_jobs(plan, sims, rdict, reps)]
     if src.given is not None:
         for dt in sorted({j.spec["sim"]["dt_s"] for j in jobs if j.spec["policy"]}):
             src.given.require_tick(dt, "this experiment", f"give a training.policy trained at {1e3 * dt:g} ms "
@@ -130,6 +132,29 @@ def _main_jobs(plan: Plan, sims: dict[str, dict], trial: Trial) -> list[Job]:
             for i in range(plan.trials):
                 s = layouts.eval_layout(plan.eval_seed, i)
                 out.append(Job(("main", scen, ctrl, i), trial(ctrl, sims[scen], s, s)))
+    return out
+
+
+def _replicates(plan: Plan, rdict: dict) -> dict[int, tuple[str, dict]]:
+    """Training seed -> (policy id, training spec) of every replicate (none for one seed)."""
+    t = plan.training
+    if t.replicates < 2:
+        return {}
+    specs = {seed: tr.training_spec(t.variant, t.scenario, t.episodes, seed, rdict)
+             for seed in range(t.seed, t.seed + t.replicates)}
+    return {seed: (policy_id(tr.key_of(spec)), spec) for seed, spec in specs.items()}
+
+
+def _replicate_jobs(plan: Plan, sims: dict[str, dict], rdict: dict, reps: dict[int, tuple[str, dict]]) -> list[Job]:
+    """Every training seed's table on the main trials, tagged ``("rep", scenario, controller, seed,
+    i)``; seed ``training.seed``'s are the main jobs' specs (the runner runs a spec once)."""
+    out = []
+    for seed, (pid, _) in reps.items():
+        for scen in plan.scenarios:
+            for ctrl in (c for c in plan.controllers if c in NEEDS_POLICY):
+                for i in range(plan.trials):
+                    s = layouts.eval_layout(plan.eval_seed, i)
+                    out.append(Job(("rep", scen, ctrl, seed, i), tr.trial_spec(ctrl, sims[scen], s, s, pid, rdict)))
     return out
 
 

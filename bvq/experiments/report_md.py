@@ -25,10 +25,10 @@ def _num(x: float, d: int = 2) -> str:
 
 
 def markdown(plan, groups, t1, t2, t2_timing, claims, fails, sweep_rows, gen_rows, knows, elapsed_s, counts,
-             energy) -> str:
+             energy, replicates_md: list[str]) -> str:
     """The whole report; a table with no rows (Table 1 without a log, no sweep) is left out."""
     lines = [*_head(plan, knows, elapsed_s, counts), *(_table1(t1) if t1 else []), *_table2(t2, t2_timing),
-             *_scenarios(groups), *_claims(claims), *_energy(energy), *_failures(fails),
+             *_scenarios(groups), *replicates_md, *_claims(claims), *_energy(energy), *_failures(fails),
              *(_sweep(sweep_rows) if sweep_rows else []), *(_generalization(gen_rows) if gen_rows else []),
              "## Figures\n", *(f"![{cap}]({f})\n" for f, cap in FIGURES)]
     return "\n".join(lines) + "\n"

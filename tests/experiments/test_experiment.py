@@ -64,6 +64,12 @@ def test_plan_errors_are_one_line(tmp_path):
     bad.write_text("trails = 3\n")
     with pytest.raises(BvqError, match="trails is not a known setting"):
         load_plan(bad)
+    bad.write_text("[training]\nreplicates = 0\n")
+    with pytest.raises(BvqError, match="training.replicates must be 1..64, got 0"):
+        load_plan(bad)
+    bad.write_text('[training]\nreplicates = 2\npolicy = "p.json"\n')
+    with pytest.raises(BvqError, match="replicates needs training here"):
+        load_plan(bad)
 
 
 def test_paper_toml_is_the_paper_plan():
@@ -108,8 +114,12 @@ def test_quick_experiment_writes_every_table_and_figure_and_resumes(tmp_path):
     assert len(sweep) == 1 + 2 * 2
     gen = (out / "generalization.csv").read_text()
     assert "seen,qbv_int8" in gen and "unseen,qbv_int8" in gen
+    reps = [r.split(",") for r in (out / "replicates.csv").read_text().splitlines()]
+    assert reps[0][:3] == ["scenario", "controller", "seeds"] and len(reps) == 1 + 4 * 2
+    for r in reps[1:]:  # three seeds' rates, the IQM between the worst and the best
+        assert r[2] == "3" and len(r[-1].split(";")) == 3 and float(r[6]) <= float(r[3]) <= float(r[7])
     report = (out / "report.md").read_text()
-    for head in ("Table 1", "Table 2", "claims", "Energy", "Generalization", "Success versus sensor noise", "fig4_corridor.png"):
+    for head in ("Training seeds as replicates", "Table 1", "Table 2", "claims", "Energy", "Generalization", "Success versus sensor noise", "fig4_corridor.png"):
         assert head in report
     before = {n: (out / n).read_bytes() for n in OUTPUTS}
     # resume: every trial comes from the cache; deterministic outputs are byte-identical
