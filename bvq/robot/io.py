@@ -10,7 +10,7 @@ from pathlib import Path
 from bvq import tomlfile
 from bvq.boards import get_board
 from bvq.errors import BvqError
-from bvq.robot.profile import WHERE, RobotProfile, validate
+from bvq.robot.profile import WHERE, OdometryCal, RobotProfile, validate
 from bvq.settings import apply, field_docs
 
 #: the shipped robot: every field at its default
@@ -36,7 +36,7 @@ def toml_text(p: RobotProfile = DEFAULT) -> str:
     out = ["# bvq robot profile: the robot the simulator trains and evaluates and the firmware drives.",
            "# Millimetres and degrees; angles counter-clockwise from the nose (left positive).",
            "# `bvq robot check FILE` validates it; docs/robot.md explains every field.", ""]
-    _table(p, "", out)
+    _table(p, "", out, skip=() if p.odometry != OdometryCal() else ("odometry",))
     text = "\n".join(out).rstrip() + "\n"
     if not p.board.pins:  # show the board's own pins, commented, where a user would change them
         defaults = "\n".join(f"# {k} = {v}" for k, v in board_pins(p).items())
@@ -49,11 +49,14 @@ def board_pins(p: RobotProfile) -> dict[str, int]:
     return get_board(p.board.name).pin_defaults(p.encoders.kind)
 
 
-def _table(obj, prefix: str, out: list[str]) -> None:
+def _table(obj, prefix: str, out: list[str], skip: tuple[str, ...] = ()) -> None:
+    """``skip``: tables left out (an uncalibrated [odometry]: a file without it reads the same)."""
     docs = field_docs(type(obj))
     hints = typing.get_type_hints(type(obj))
     nested = []
     for f in dataclasses.fields(obj):
+        if f.name in skip:
+            continue
         v = getattr(obj, f.name)
         if dataclasses.is_dataclass(v):
             nested.append((f.name, v))

@@ -100,6 +100,18 @@ class Encoders:
 
 
 @dataclass(frozen=True)
+class OdometryCal:
+    """What the board's odometry takes for its wheels where they were measured (`bvq calibrate --odometry`)."""
+
+    wheel_radius_left_mm: float = setting(0.0, lo=0, hi=500, unit="mm")
+    """The left wheel's effective radius as the odometry counts it (0: drive.wheel_radius_mm)."""
+    wheel_radius_right_mm: float = setting(0.0, lo=0, hi=500, unit="mm")
+    """The right wheel's (0: drive.wheel_radius_mm)."""
+    track_mm: float = setting(0.0, lo=0, hi=2000, unit="mm")
+    """The effective distance between the wheels' contact points (0: drive.wheelbase_mm)."""
+
+
+@dataclass(frozen=True)
 class Board:
     """Which board, and its pins by role (roles left out take the board's defaults)."""
 
@@ -137,6 +149,7 @@ class RobotProfile:
     encoders: Encoders = field(default_factory=Encoders)
     board: Board = field(default_factory=Board)
     goal: Goal = field(default_factory=Goal)
+    odometry: OdometryCal = field(default_factory=OdometryCal)
 
     # ------------------------------------------------------------ derived numbers
 
@@ -167,7 +180,7 @@ class RobotProfile:
         full scale); ``bvq evaluate`` with that board's profile measures its own decisions."""
         d = to_dict(self)
         d["drive"].pop("driver")
-        del d["goal"], d["name"], d["board"]
+        del d["goal"], d["name"], d["board"], d["odometry"]  # the odometry's calibration: the board's belief
         return d
 
     @property
@@ -176,7 +189,17 @@ class RobotProfile:
 
     @property
     def sha(self) -> str:
-        return _sha(to_dict(self))
+        d = to_dict(self)
+        if self.odometry == OdometryCal():  # an uncalibrated profile hashes as before the table existed
+            del d["odometry"]
+        return _sha(d)
+
+    def odometry_wheels(self) -> tuple[float, float, float]:
+        """(left radius, right radius, track) in mm as the board's odometry takes them: the
+        ``[odometry]`` calibration where it gives one, else the drive's."""
+        o, d = self.odometry, self.drive
+        return (o.wheel_radius_left_mm or d.wheel_radius_mm, o.wheel_radius_right_mm or d.wheel_radius_mm,
+                o.track_mm or d.wheelbase_mm)
 
 
 def _sha(d: dict) -> str:
@@ -207,6 +230,7 @@ def validate(p: RobotProfile) -> RobotProfile:
             _fail(f"sensors.left.{what}", f"({getattr(left, what):g} deg) is right of the right sensor's "
                                           f"({getattr(right, what):g} deg)")
     _check_encoders(p)
+    _check_odometry(p)
     if math.hypot(p.goal.x_mm, p.goal.y_mm) <= p.goal.radius_mm:
         _fail("goal", f"({p.goal.x_mm:g}, {p.goal.y_mm:g}) mm is inside its own radius: the robot starts there")
     if p.goal.stop_mm > p.goal.radius_mm:
@@ -243,6 +267,17 @@ def _check_encoders(p: RobotProfile) -> None:
                                          f"speed, over the firmware's {MAX_COUNTS_PER_TICK}")
 
 
+def _check_odometry(p: RobotProfile) -> None:
+    """A calibrated value is the measured one, near the drive's: 0 (not calibrated) or within 20 %."""
+    o, d = p.odometry, p.drive
+    for key, val, nominal in (("wheel_radius_left_mm", o.wheel_radius_left_mm, d.wheel_radius_mm),
+                              ("wheel_radius_right_mm", o.wheel_radius_right_mm, d.wheel_radius_mm),
+                              ("track_mm", o.track_mm, d.wheelbase_mm)):
+        if val and not 0.8 * nominal <= val <= 1.2 * nominal:
+            _fail(f"odometry.{key}", f"({val:g} mm) is more than 20 % from the drive's {nominal:g} mm: "
+                                     "recalibrate, or correct the [drive] table")
+
+
 def _counts_per_tick(p: RobotProfile) -> float:
     """Encoder counts a wheel moves in one 20 ms tick at full speed."""
     rev_per_tick = p.drive.max_speed_mps * 1000 / (2 * math.pi * p.drive.wheel_radius_mm) * 0.02
@@ -259,7 +294,8 @@ def trim_params(robot: RobotProfile, pwm_max: int, decision_ticks: int) -> TrimP
 def odo_params(robot: RobotProfile, pwm_max: int) -> OdoParams:
     """The board's odometry constants for a robot (from its encoders, or from its duties)."""
     d, e, g = robot.drive, robot.encoders, robot.goal
+    left, right, track = robot.odometry_wheels()
     if robot.has_encoders:
-        return encoder_params(d.wheel_radius_mm, e.counts_per_rev, d.wheelbase_mm, d.max_speed_mps, g.stop_mm,
-                              g.radius_mm)
-    return open_loop_params(pwm_max, d.wheelbase_mm, d.max_speed_mps, g.stop_mm, g.radius_mm)
+        return encoder_params(left, e.counts_per_rev, track, d.max_speed_mps, g.stop_mm, g.radius_mm, right)
+    return open_loop_params(pwm_max, track, d.max_speed_mps, g.stop_mm, g.radius_mm,
+                            left / d.wheel_radius_mm, right / d.wheel_radius_mm)

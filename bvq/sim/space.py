@@ -21,6 +21,14 @@ COLLISION_SLOP_M = 0.001  #: pymunk's allowed overlap (its default 0.1 is meant 
 GRAVITY = 9.81
 
 
+def ray_filter(group: int = 0) -> pymunk.ShapeFilter:
+    """What a robot's rays hit: walls, obstacles and movers; with a ``group`` (several robots in
+    one space, :mod:`bvq.sim.arena`) also every robot's body but the one in that group."""
+    if not group:
+        return RAY_FILTER
+    return pymunk.ShapeFilter(group=group, categories=CAT_ROBOT, mask=CAT_STATIC | CAT_MOVER | CAT_ROBOT)
+
+
 def arena(cfg: SimConfig, lay: Layout) -> pymunk.Space:
     """A space holding the layout's obstacles and four walls just outside its edges."""
     space = pymunk.Space()
@@ -42,14 +50,15 @@ def arena(cfg: SimConfig, lay: Layout) -> pymunk.Space:
 
 
 def robot_body(space: pymunk.Space, cfg: SimConfig, robot: RobotProfile,
-               pose: tuple[float, float, float]) -> tuple[pymunk.Body, pymunk.Circle, pymunk.Body]:
+               pose: tuple[float, float, float], group: int = 0) -> tuple[pymunk.Body, pymunk.Circle, pymunk.Body]:
     """The chassis (a disc) at ``pose`` and the kinematic body its wheels follow: (body, shape,
     control body).
 
     The wheels drive the body through the floor: the control body carries the commanded
     velocity and two velocity constraints (no position bias) pull the chassis along with at most
     the traction force / torque, so contacts can stop or deflect it. The traction is the floor's
-    ``ground_friction`` times this robot's ``reality.floor_friction_scale`` (x 1.0 is exact)."""
+    ``ground_friction`` times this robot's ``reality.floor_friction_scale`` (x 1.0 is exact).
+    ``group`` is the body's shape-filter group (:func:`ray_filter`; 0: none)."""
     body_r, mass = robot.radius_m, robot.body.mass_kg
     x, y, th = pose
     body = pymunk.Body(mass, pymunk.moment_for_circle(mass, 0.0, body_r))
@@ -59,7 +68,7 @@ def robot_body(space: pymunk.Space, cfg: SimConfig, robot: RobotProfile,
     shape.friction = surf.slide_friction if cfg.contact == "slide" else surf.stick_friction
     shape.elasticity = 0.0
     shape.collision_type = CT_ROBOT
-    shape.filter = pymunk.ShapeFilter(categories=CAT_ROBOT)
+    shape.filter = pymunk.ShapeFilter(group=group, categories=CAT_ROBOT)
     ctrl = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
     ctrl.position, ctrl.angle = (x, y), th
     traction = surf.ground_friction * cfg.reality.floor_friction_scale * mass * GRAVITY

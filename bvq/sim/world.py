@@ -45,7 +45,7 @@ from bvq.sim.maze import Layout, generate_layout
 from bvq.sim.movers import CT_MOVER, CT_STATIC, Movers
 from bvq.sim.realities import true_sensors
 from bvq.sim.sensors import sensor_rays
-from bvq.sim.space import CT_ROBOT, RAY_FILTER, arena, robot_body
+from bvq.sim.space import CT_ROBOT, arena, ray_filter, robot_body
 
 TAU = 2.0 * math.pi
 BAM_PER_RAD = 65536.0 / TAU  #: binary angle units (uint16, 65536 = 360 deg) per radian
@@ -168,24 +168,35 @@ class World:
     def reset(self, seed: int, layout_seed: int | None = None) -> Sensing:
         """Start an episode: layout from ``layout_seed`` (default ``seed``), everything else
         (start jitter, sensor phase and noise, movers) from ``seed``."""
+        self.layout_seed = int(seed if layout_seed is None else layout_seed)
+        lay = self._layout(self.layout_seed)
+        self.join(arena(self.cfg, lay), lay, seed, lay.start, lay.goal)
+        self.start_movers()
+        self._setup_handlers(self._gen)
+        return self.power_up()
+
+    def join(self, space, lay: Layout, seed: int, start: tuple[float, float, float], goal: tuple[float, float],
+             stream: int = 0, group: int = 0) -> None:
+        """Put this robot into a fresh episode's ``space`` at ``start`` (jittered from ``seed``)
+        heading for ``goal``: :meth:`reset`'s first part, and how :mod:`bvq.sim.arena` puts several
+        robots into one space. ``stream`` k > 0 draws from ``default_rng((seed, k))`` instead of
+        ``default_rng(seed)``; ``group`` > 0 puts the body in that pymunk shape-filter group, so its
+        rays skip only its own body and see the other robots'."""
         cfg = self.cfg
         self.seed = int(seed)
-        self.layout_seed = int(seed if layout_seed is None else layout_seed)
-        lay = self.layout = self._layout(self.layout_seed)
-        self.rng = np.random.default_rng(self.seed)
+        self.layout = lay
+        self.rng = np.random.default_rng((self.seed, stream) if stream else self.seed)
         self._ui = self._ni = _RNG_BLOCK  # empty buffers: first draw fills them
         self._gen += 1
-        gen = self._gen
-
-        space = self.space = arena(cfg, lay)
-
-        sx, sy, sth = lay.start
+        self.space = space
+        sx, sy, sth = start
         pn, hn = cfg.start_pos_noise_m, cfg.start_heading_noise_rad
         sx += (2.0 * self._uniform() - 1.0) * pn
         sy += (2.0 * self._uniform() - 1.0) * pn
         sth += (2.0 * self._uniform() - 1.0) * hn
-        body, shape, ctrl = robot_body(space, cfg, self.robot, (sx, sy, sth))
+        body, shape, ctrl = robot_body(space, cfg, self.robot, (sx, sy, sth), group)
         self.body, self.shape, self._ctrl = body, shape, ctrl
+        self._ray_filter = ray_filter(group)
         if self.fast:
             self._cp_space, self._cp_body, self._cp_ctrl = space._space, body._body, ctrl._body
             self._qinfo = _ffi.new("cpSegmentQueryInfo *")
@@ -203,16 +214,20 @@ class World:
         self._new = 0
         self._active = 0
         self._last_sep: dict = {}
-        self.goal = lay.goal
-        self._gx, self._gy = lay.goal
+        self.goal = goal
+        self._gx, self._gy = goal
         self.trajectory = [(sx, sy, sth)] if self.record else []
         self._start = (sx, sy, sth)
-        self.board.reset(self._start, lay.goal)
+        self.board.reset(self._start, goal)
 
-        self._movers.reset(space, lay, self._uniform, lambda: gen == self._gen)
-        self._setup_handlers(gen)
+    def start_movers(self) -> None:
+        """Place the config's moving discs in this robot's space, drawn from its generator."""
+        gen = self._gen
+        self._movers.reset(self.space, self.layout, self._uniform, lambda: gen == self._gen)
 
-        # sensors: both read once at power-up, then on their own jittered clocks
+    def power_up(self) -> Sensing:
+        """Both sensors read once (every body of the episode in place), then on their own
+        jittered clocks; the arrival judged at the start. Ends :meth:`reset` and :meth:`join`."""
         self._adc_l, self._rng_l = self._sample(0)
         self._adc_r, self._rng_r = self._sample(1)
         if self._memory:
@@ -224,32 +239,38 @@ class World:
         self._arrive()
         return self.sense()
 
-    def _setup_handlers(self, gen: int) -> None:
-        space = self.space
+    def contact_begin(self, arb) -> bool:
+        """A pymunk ``begin`` between this robot's body and another shape: True when it is a new
+        contact event (not chatter within the debounce time of the last one with that shape)."""
+        self._active += 1
+        other = arb.shapes[1] if arb.shapes[0] is self.shape else arb.shapes[0]
+        last = self._last_sep.get(other)
+        if last is not None and self.steps - last <= self._debounce:
+            return False
+        n = arb.normal
+        vr = self.body.velocity
+        vo = other.body.velocity
+        self._new += 1
+        self.impact_speeds.append(abs((vr.x - vo.x) * n.x + (vr.y - vo.y) * n.y))
+        return True
 
+    def contact_end(self, arb) -> None:
+        """A pymunk ``separate`` of this robot's body from another shape."""
+        self._active -= 1
+        other = arb.shapes[1] if arb.shapes[0] is self.shape else arb.shapes[0]
+        self._last_sep[other] = self.steps
+
+    def _setup_handlers(self, gen: int) -> None:
         def robot_begin(arb, _space, _data):
-            if gen != self._gen:
-                return
-            self._active += 1
-            other = arb.shapes[1] if arb.shapes[0] is self.shape else arb.shapes[0]
-            last = self._last_sep.get(other)
-            if last is not None and self.steps - last <= self._debounce:
-                return
-            n = arb.normal
-            vr = self.body.velocity
-            vo = other.body.velocity
-            self._new += 1
-            self.impact_speeds.append(abs((vr.x - vo.x) * n.x + (vr.y - vo.y) * n.y))
+            if gen == self._gen:
+                self.contact_begin(arb)
 
         def robot_separate(arb, _space, _data):
-            if gen != self._gen:
-                return
-            self._active -= 1
-            other = arb.shapes[1] if arb.shapes[0] is self.shape else arb.shapes[0]
-            self._last_sep[other] = self.steps
+            if gen == self._gen:
+                self.contact_end(arb)
 
-        space.on_collision(CT_ROBOT, CT_STATIC, begin=robot_begin, separate=robot_separate)
-        space.on_collision(CT_ROBOT, CT_MOVER, begin=robot_begin, separate=robot_separate)
+        self.space.on_collision(CT_ROBOT, CT_STATIC, begin=robot_begin, separate=robot_separate)
+        self.space.on_collision(CT_ROBOT, CT_MOVER, begin=robot_begin, separate=robot_separate)
 
     def place(self, x: float, y: float, theta: float) -> Sensing:
         """Teleport the robot (at rest) and take a fresh reading of both sensors: for tests,
@@ -280,10 +301,10 @@ class World:
             by = ay + (s * dx + c * dy) * L
             if self.fast:
                 info = self._qinfo
-                hit = _lib.cpSpaceSegmentQueryFirst(self._cp_space, (ax, ay), (bx, by), 0.0, RAY_FILTER, info)
+                hit = _lib.cpSpaceSegmentQueryFirst(self._cp_space, (ax, ay), (bx, by), 0.0, self._ray_filter, info)
                 alpha = -1.0 if hit == _ffi.NULL else info.alpha
             else:
-                hit = self.space.segment_query_first((ax, ay), (bx, by), 0.0, RAY_FILTER)
+                hit = self.space.segment_query_first((ax, ay), (bx, by), 0.0, self._ray_filter)
                 alpha = -1.0 if hit is None else hit.alpha
             if alpha >= 0.0:
                 d = alpha * L - back
@@ -352,6 +373,12 @@ class World:
 
     def step(self, left: float, right: float) -> Tick:
         """Advance one tick with wheel PWM fractions ``left``, ``right`` (clamped to [-1, 1])."""
+        self.drive(left, right)
+        self.step_space()
+        return self.settle()
+
+    def drive(self, left: float, right: float) -> None:
+        """A tick's first part: the motors follow the duties and the wheels pull on the chassis."""
         left = -1.0 if left < -1.0 else 1.0 if left > 1.0 else left
         right = -1.0 if right < -1.0 else 1.0 if right > 1.0 else right
         self._duty_l, self._duty_r = left, right
@@ -362,20 +389,31 @@ class World:
         th = self._th
         self._new = 0
         if self.fast:
-            # No objects are added or removed during a step, so pymunk's post-step bookkeeping
-            # around cpSpaceStep has nothing to do and is skipped.
             cp = self._cp_ctrl
             _lib.cpBodySetVelocity(cp, (v * math.cos(th), v * math.sin(th)))
             _lib.cpBodySetAngularVelocity(cp, (vr - vl) / self._wheelbase_m)
-            _lib.cpSpaceStep(self._cp_space, self._dt)
-            pos = _lib.cpBodyGetPosition(self._cp_body)
-            x, y = pos.x, pos.y
-            th = self._th = _lib.cpBodyGetAngle(self._cp_body)
         else:
             ctrl = self._ctrl
             ctrl.velocity = (v * math.cos(th), v * math.sin(th))
             ctrl.angular_velocity = (vr - vl) / self._wheelbase_m
+
+    def step_space(self) -> None:
+        """The physics of one tick, for every body in this robot's space."""
+        if self.fast:
+            # No objects are added or removed during a step, so pymunk's post-step bookkeeping
+            # around cpSpaceStep has nothing to do and is skipped.
+            _lib.cpSpaceStep(self._cp_space, self._dt)
+        else:
             self.space.step(self._dt)
+
+    def settle(self) -> Tick:
+        """A tick's last part, after the physics: pose, path, movers, encoders and odometry, the
+        sensors whose sample is due, the memory stage and the arrival."""
+        if self.fast:
+            pos = _lib.cpBodyGetPosition(self._cp_body)
+            x, y = pos.x, pos.y
+            th = self._th = _lib.cpBodyGetAngle(self._cp_body)
+        else:
             x, y = self.body.position
             th = self._th = self.body.angle
         self.steps += 1
@@ -386,7 +424,7 @@ class World:
             self.trajectory.append((x, y, th))
         if self._movers.bodies:
             self._movers.move()
-        self.board.tick(vl, vr, left, right, self._dt)
+        self.board.tick(self._vl, self._vr, self._duty_l, self._duty_r, self._dt)
         if t >= self._next_l:
             self._adc_l, self._rng_l = self._sample(0)
             self._next_l += self._period + (2.0 * self._uniform() - 1.0) * self._jitter
