@@ -47,6 +47,10 @@ def check(profile) -> None:
                    f"clamp +-{odo.dmax} counts per tick")
     else:
         click.echo(f"# odometry: none (open loop from the duties), k_d {odo.k_d}, k_t {odo.k_t}")
+    if odo.per_wheel:
+        left, right, track = p.odometry_wheels()
+        click.echo(f"# calibrated odometry: wheels {left:g} / {right:g} mm, track {track:g} mm; the right wheel's "
+                   f"k_d {odo.k_dr}, k_t {odo.k_tr}")
     click.echo(f"# by its own estimate the board stops within {p.goal.stop_mm:g} mm of the goal, or at its closest "
                f"approach inside {p.goal.radius_mm:g} mm; a stop farther than {p.goal.radius_mm:g} mm is a failure")
     pins = {**board.pin_defaults(p.encoders.kind), **p.board.pins}

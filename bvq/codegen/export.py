@@ -27,6 +27,7 @@ from bvq.pipeline.quantize import Quantized, quantize
 from bvq.pipeline.targets import TICK_HZ, TICK_US, Target
 from bvq.robot import DEFAULT as DEFAULT_ROBOT
 from bvq.robot import RobotProfile
+from bvq.robot.curve import unit_pipeline, units
 
 MARKER = ".bvq-export"
 MARKER_TEXT = "written by `bvq export`; bvq may replace this folder on the next export\n"
@@ -36,7 +37,7 @@ DEFAULT_NAME = "bvq_robot"
 #: each with the context key that must be set for the export to have that stage ("" = always)
 STAGES = (("bvq_flash.h", ""), ("bvq_lut.h", ""), ("bvq_encoders.h.j2", ""), ("bvq_actions.h.j2", ""),
           ("bvq_trim.h", "trim"), ("bvq_sensor_floor.h", "floor"), ("bvq_online.h.j2", "online"),
-          ("bvq_trig.h", ""), ("bvq_odometry.h", ""), ("bvq_tick.h.j2", ""))
+          ("bvq_trig.h", ""), ("bvq_odometry.h.j2", ""), ("bvq_tick.h.j2", ""))
 
 
 @dataclass(frozen=True)
@@ -79,11 +80,14 @@ def render_files(p: pf.Policy, target: str, opts: ExportOptions | None = None) -
     sha = policy_sha(p)  # checks every field first (the variant goes into C comments)
     if board.ticks:  # the board firmware runs a TICK_US tick (and holds a decision for decision_ticks)
         p.require_tick(TICK_US / 1e6, f"the {target} firmware", f"train with dt_s = {TICK_US / 1e6:g}")
-    pipe = p.pipeline(pipeline_target(board, opts))
+    pipe = unit_pipeline(p.pipeline(pipeline_target(board, opts)), opts.robot)  # each Sharp through its unit's LUT
     qz = quantize(p.q)
     trim = trim_for(p, opts.online, opts.robot, pipe.target.pwm_max) if opts.online is not None else None
     ctx = dict(core_context(pipe, qz, sha, p.variant, opts.robot), online=opts.online is not None, trim=trim)
     ctx["floor"] = floor_for(opts.online, pipe.target, ctx["rail"]) if opts.online is not None else None
+    if ctx["floor"] is not None and any(units(opts.robot.sensors)):
+        raise BvqError(f"{opts.robot.name}: its calibrated Sharp curves already read each unit right, and a learned "
+                       "Sharp floor would correct them again: export with --no-floor")
     here = board.core_dir(opts.name)
     files = {here + "bvq_policy.h": render.render("bvq_policy.h.j2", ctx),
              here + "bvq_policy.c": render.render("bvq_policy.c.j2", ctx),

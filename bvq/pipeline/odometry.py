@@ -5,17 +5,20 @@ One step per 20 ms tick, at the tick's start, from the wheel motion since the la
 ``dl, dr`` are the counts each wheel moved (the uint16 counters' difference as int16) or, open
 loop, the signed duties driven during the last tick; each is clamped to ``+-dmax``. Then::
 
-    d    = ((dl + dr) * k_d + 2**(s_d - 1)) >> s_d    distance, mm Q8: k_d = round(m / 2 * 256 * 2**s_d)
-    dth  = (dr - dl) * k_t * 2**s_t                    turn, 2**32 per revolution: k_t = round(m / wb * 2**(32 - s_t) / 2 pi)
+    d    = (dl * k_d + dr * k_dr + 2**(s_d - 1)) >> s_d    distance, mm Q8: k_d = round(m_l / 2 * 256 * 2**s_d)
+    dth  = (dr * k_tr - dl * k_t) * 2**s_t                 turn, 2**32 per revolution: k_t = round(m_l / wb * 2**(32 - s_t) / 2 pi)
     mid  = (th + (dth >> 1)) >> 16                     heading half way through, binary angle
     x   += (d * sin_q14(mid + 2**14) + 2**13) >> 14    mm Q8 (the cosine)
     y   += (d * sin_q14(mid) + 2**13) >> 14
     th   = (th + dth) mod 2**32
 
-with ``m`` the millimetres one count (or one duty count for one tick) moves a wheel and ``wb``
-the wheelbase; ``>>`` floors, as gcc's shift of a negative int32 does. ``k_d`` and ``k_t`` are
-fitted to 15 bits (``s_d`` as large, ``s_t`` as small as that allows), and ``d`` stays within
-int16, so every product is 16 x 16 -> 32 bits: one cheap multiply on an 8-bit AVR. The goal (gx, gy) is in
+with ``m_l`` the millimetres one count (or one duty count for one tick) moves the left wheel
+(``k_dr``, ``k_tr`` the same of the right wheel's ``m_r``: equal to ``k_d``, ``k_t`` unless the
+profile's ``[odometry]`` gives the wheels different radii, and then ``d`` and ``dth`` are the
+same integers as ``(dl + dr) * k_d`` and ``(dr - dl) * k_t``, which the C computes then) and ``wb``
+the track; ``>>`` floors, as gcc's shift of a negative int32 does. The constants are
+fitted to 15 bits (``s_d`` as large, ``s_t`` as small as the larger wheel's allows), and ``d``
+stays within int16, so every product is 16 x 16 -> 32 bits: one cheap multiply on an 8-bit AVR. The goal (gx, gy) is in
 mm Q8 from the start pose; ``ex = (gx - x) >> 8``, ``ey = (gy - y) >> 8`` (whole mm, clamped to
 +-32767), the bearing is ``atan2_bam(ey, ex) - (th >> 16)``, and the board has arrived once
 ``d2 = ex*ex + ey*ey <= stop_mm**2``, or ``d2 <= zone_mm**2`` and ``d2`` no smaller than at
@@ -52,6 +55,13 @@ class OdoParams:
     stop_mm: int  #: arrived within this many mm of the goal, by the board's own estimate
     open_loop: bool  #: no encoders: dl, dr are the last tick's duties
     zone_mm: int  #: ... or, inside this, as soon as the goal gets no nearer (its closest approach)
+    k_dr: int  #: the right wheel's k_d (k_d itself is the left's)
+    k_tr: int  #: the right wheel's k_t
+
+    @property
+    def per_wheel(self) -> bool:
+        """The wheels' constants differ (the C then multiplies each wheel by its own)."""
+        return (self.k_dr, self.k_tr) != (self.k_d, self.k_t)
 
     @property
     def stop2(self) -> int:
@@ -63,39 +73,48 @@ class OdoParams:
 
 
 def params(mm_per_unit: float, wheelbase_mm: float, dmax: int, stop_mm: float, zone_mm: float,
-           open_loop: bool) -> OdoParams:
-    """Constants for a wheel that moves ``mm_per_unit`` per count (or per duty count per tick);
-    raises ValueError when a product could overflow 32 bits (the profile check names the key)."""
+           open_loop: bool, mm_per_unit_right: float | None = None) -> OdoParams:
+    """Constants for a left wheel that moves ``mm_per_unit`` per count (or per duty count per
+    tick) and a right one that moves ``mm_per_unit_right`` (default: the same); raises
+    ValueError when a product could overflow 32 bits (the profile check names the key)."""
     if not 1 <= dmax <= 16383:
         raise ValueError(f"a wheel moves up to {dmax} units per tick: over the odometry's 16383")
+    ml, mr = mm_per_unit, mm_per_unit if mm_per_unit_right is None else mm_per_unit_right
+    big = max(ml, mr)
     s_d = 16  # the C's bvq_shr takes 1..16
-    while s_d > 1 and round_half_away(mm_per_unit * 128 * (1 << s_d)) > INT15:
+    while s_d > 1 and round_half_away(big * 128 * (1 << s_d)) > INT15:
         s_d -= 1
-    k_d = round_half_away(mm_per_unit * 128 * (1 << s_d))
-    s_t, turn = 0, mm_per_unit / wheelbase_mm * TURN / (2 * math.pi)
+    k_d, k_dr = (round_half_away(m * 128 * (1 << s_d)) for m in (ml, mr))
+    s_t, turn = 0, big / wheelbase_mm * TURN / (2 * math.pi)
     while round_half_away(turn / (1 << s_t)) > INT15:
         s_t += 1
-    k_t = round_half_away(turn / (1 << s_t))
-    d_max_q8 = (2 * dmax * k_d + (1 << (s_d - 1))) >> s_d
-    if k_d < 64 or k_t < 64 or d_max_q8 > INT15 or 2 * dmax * k_t * (1 << s_t) > INT32_MAX:
-        raise ValueError(f"{mm_per_unit:.4g} mm per unit over +-{dmax} per tick on a {wheelbase_mm:g} mm "
+    k_t, k_tr = (round_half_away(m / wheelbase_mm * TURN / (2 * math.pi) / (1 << s_t)) for m in (ml, mr))
+    d_max_q8 = (dmax * (k_d + k_dr) + (1 << (s_d - 1))) >> s_d
+    if min(k_d, k_dr, k_t, k_tr) < 64 or d_max_q8 > INT15 or dmax * (k_t + k_tr) * (1 << s_t) > INT32_MAX:
+        raise ValueError(f"{big:.4g} mm per unit over +-{dmax} per tick on a {wheelbase_mm:g} mm "
                          "wheelbase does not fit the odometry's 16- and 32-bit steps")
-    return OdoParams(k_d, s_d, k_t, s_t, dmax, round_half_away(stop_mm), open_loop, round_half_away(zone_mm))
+    return OdoParams(k_d, s_d, k_t, s_t, dmax, round_half_away(stop_mm), open_loop, round_half_away(zone_mm),
+                     k_dr, k_tr)
 
 
 def encoder_params(wheel_radius_mm: float, counts_per_rev: float, wheelbase_mm: float, max_speed_mps: float,
-                   stop_mm: float, zone_mm: float) -> OdoParams:
-    """Odometry from wheel encoders; the clamp is twice a full-speed tick's counts (plus one)."""
+                   stop_mm: float, zone_mm: float, wheel_radius_right_mm: float | None = None) -> OdoParams:
+    """Odometry from wheel encoders; the clamp is twice a full-speed tick's counts (plus one).
+    ``wheel_radius_mm`` is the left wheel's, and the right one's too unless given."""
     m = 2 * math.pi * wheel_radius_mm / counts_per_rev
-    per_tick = max_speed_mps * 1000 / TICK_HZ / m
-    return params(m, wheelbase_mm, int(math.ceil(2 * per_tick)) + 1, stop_mm, zone_mm, False)
+    right = wheel_radius_mm if wheel_radius_right_mm is None else wheel_radius_right_mm
+    per_tick = max_speed_mps * 1000 / TICK_HZ / min(m, 2 * math.pi * right / counts_per_rev)
+    return params(m, wheelbase_mm, int(math.ceil(2 * per_tick)) + 1, stop_mm, zone_mm, False,
+                  None if right == wheel_radius_mm else 2 * math.pi * right / counts_per_rev)
 
 
 def open_loop_params(pwm_max: int, wheelbase_mm: float, max_speed_mps: float, stop_mm: float,
-                     zone_mm: float) -> OdoParams:
-    """Dead reckoning from the duties: a duty count moves a wheel max_speed / pwm_max for one tick."""
+                     zone_mm: float, scale_left: float = 1.0, scale_right: float = 1.0) -> OdoParams:
+    """Dead reckoning from the duties: a duty count moves a wheel max_speed / pwm_max for one tick
+    (times its ``scale``: a calibrated wheel's radius over the drive's)."""
     m = max_speed_mps * 1000 / TICK_HZ / pwm_max
-    return params(m, wheelbase_mm, pwm_max, stop_mm, zone_mm, True)
+    return params(m * scale_left, wheelbase_mm, pwm_max, stop_mm, zone_mm, True,
+                  None if scale_right == scale_left else m * scale_right)
 
 
 @dataclass(slots=True)
@@ -138,8 +157,8 @@ class Odometry:
         lim = p.dmax
         dl = -lim if dl < -lim else lim if dl > lim else dl
         dr = -lim if dr < -lim else lim if dr > lim else dr
-        d = ((dl + dr) * p.k_d + (1 << (p.s_d - 1))) >> p.s_d
-        dth = ((dr - dl) * p.k_t) << p.s_t
+        d = (dl * p.k_d + dr * p.k_dr + (1 << (p.s_d - 1))) >> p.s_d
+        dth = (dr * p.k_tr - dl * p.k_t) << p.s_t
         th = self.th
         mid = ((th + (dth >> 1)) & 0xFFFFFFFF) >> 16
         self.x += (d * SIN_ALL[(mid + 16384) & 0xFFFF] + 8192) >> 14  # int32 in C: +-8 km, far beyond any arena

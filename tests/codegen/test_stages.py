@@ -27,7 +27,7 @@ from bvq.pipeline.odometry import Odometry
 from bvq.pipeline.sensor_floor import Floor
 from bvq.pipeline.trim import Trim
 from bvq.robot import DEFAULT
-from bvq.robot.profile import odo_params
+from bvq.robot.profile import OdometryCal, odo_params
 from bvq.verify.random_policy import make as random_policy
 
 pytestmark = pytest.mark.toolchain
@@ -258,11 +258,19 @@ def odo_check(tmp: Path, robot, plant=None) -> int:
 
 
 BLIND = replace(DEFAULT, encoders=replace(DEFAULT.encoders, kind="none"))
+#: wheels of their own radii and a measured track (the profile's [odometry]): the per-wheel branch
+CALIBRATED = replace(DEFAULT, odometry=OdometryCal(59.1, 61.4, 154.2))
 
 
-@pytest.mark.parametrize("robot", [DEFAULT, BLIND], ids=["encoders", "open-loop"])
+@pytest.mark.parametrize("robot", [DEFAULT, BLIND, CALIBRATED, replace(BLIND, odometry=CALIBRATED.odometry)],
+                         ids=["encoders", "open-loop", "calibrated", "calibrated-open-loop"])
 def test_odometry_stage_is_its_twin(tmp_path, robot):
+    assert odo_params(robot, 255).per_wheel == (robot is not DEFAULT and robot is not BLIND)
     assert odo_check(tmp_path, robot) == 0
+
+
+def test_per_wheel_odometry_check_sees_a_planted_bug(tmp_path):
+    assert odo_check(tmp_path, CALIBRATED, ("bvq_odometry.h", "(int32_t)dr * BVQ_ODO_KDR", "(int32_t)dr * BVQ_ODO_KD")) > 0
 
 
 def test_odometry_stage_check_sees_a_planted_bug(tmp_path):

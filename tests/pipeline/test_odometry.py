@@ -6,13 +6,14 @@ place comes back to its heading, the counters may wrap, and the stated error bou
 """
 
 import math
+from dataclasses import replace
 
 import pytest
 
 from bvq.pipeline import odometry, trig
 from bvq.pipeline.odometry import NO_D2, Odometry, encoder_params, open_loop_params
 from bvq.robot import DEFAULT as ROBOT
-from bvq.robot.profile import odo_params
+from bvq.robot.profile import OdometryCal, odo_params
 
 BAM = 65536 / (2 * math.pi)
 
@@ -150,3 +151,38 @@ def test_encoder_params_of_the_shipped_robot():
     p = encoder_params(60.0, 1493.88, 150.0, 0.3, 50, 200)
     assert p.k_d <= 32767 and p.k_t <= 32767 and not p.open_loop
     assert p == odo_params(ROBOT, 255)
+
+
+def _calibrated(left_mm: float, right_mm: float, track_mm: float):
+    """The shipped robot with its odometry calibrated to these wheels (the profile's [odometry])."""
+    return replace(ROBOT, odometry=OdometryCal(left_mm, right_mm, track_mm))
+
+
+def test_equal_calibrated_wheels_give_the_uncalibrated_constants():
+    p = odo_params(_calibrated(60.0, 60.0, 150.0), 255)
+    assert p == odo_params(ROBOT, 255) and not p.per_wheel
+
+
+def test_each_wheel_moves_by_its_own_radius():
+    """A right wheel 2 % larger: equal counts on both wheels drive a left curve whose radius the
+    geometry gives (the track's 152 mm), and the distance is the mean of the two wheels'."""
+    robot = _calibrated(60.0, 61.2, 152.0)
+    p = odo_params(robot, 255)
+    assert p.per_wheel and p.k_dr > p.k_d and p.k_tr > p.k_t
+    o = Odometry(p)
+    o.reset()
+    o.set_goal(3000, 0)
+    _drive(o, 1000.0, 1000.0, 200)  # counts of 1 m on the nominal wheel
+    sl, sr = 1000.0, 1000.0 * 61.2 / 60.0
+    th = (sr - sl) / 152.0
+    r = (sl + sr) / 2 / th
+    x, y, bam = o.pose_mm
+    assert abs(bam - th * BAM) <= 3
+    assert abs(x - r * math.sin(th)) <= 2 and abs(y - r * (1 - math.cos(th))) <= 2
+
+
+def test_open_loop_wheels_scale_with_their_calibrated_radius():
+    robot = _calibrated(60.0, 63.0, 0.0)
+    blind = replace(robot, encoders=replace(robot.encoders, kind="none"))
+    p, q = odo_params(blind, 255), open_loop_params(255, 150.0, 0.3, 50, 200)
+    assert p.k_d == q.k_d and p.k_t == q.k_t and abs(p.k_dr / p.k_d - 1.05) < 1e-3

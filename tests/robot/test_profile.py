@@ -16,6 +16,7 @@ from bvq.cli import main
 from bvq.controllers.geometry import robot_params
 from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
+from bvq.pipeline.defaults import resolve_policy
 from bvq.robot import DEFAULT, load, robot_for, toml_text
 from bvq.robot.profile import RobotProfile
 from bvq.sim.config import load_config
@@ -66,6 +67,8 @@ BAD = [
     ("[board.pins]\nenc_left_b = 22\n", "pin 22 given twice"),
     ('[board]\nname = "stm32f103"\n[encoders]\nkind = "single"\n', "single encoders are not supported"),
     ('[board]\nname = "stm32f103"\n[board.pins]\npwm_left = 1\n', "its pins are fixed"),
+    ("[odometry]\ntrack_mm = 300\n", "odometry.track_mm"),  # a calibration 100 % off the drive's
+    ("[odometry]\nwheel_radius_left_mm = -1\n", "odometry.wheel_radius_left_mm"),
 ]
 
 
@@ -118,3 +121,23 @@ def test_the_wheelbase_is_turned_into_metres_once():
     converts = [str(p.relative_to(pkg)) for p in pkg.rglob("*.py")
                 if re.search(r"wheelbase_mm\s*/\s*1000|wheelbase_mm\s*\*\s*1e-3", p.read_text())]
     assert converts == ["robot/profile.py"]
+
+
+def test_an_odometry_calibration_is_the_boards_belief_not_the_geometry(tmp_path):
+    """A calibrated [odometry] changes the board's constants and the profile hash, not the geometry
+    hash: a policy trained for the uncalibrated robot runs on the calibrated one; an uncalibrated
+    profile hashes and prints as before the table existed."""
+    path = tmp_path / "cal.toml"
+    path.write_text("[odometry]\nwheel_radius_left_mm = 59.5\nwheel_radius_right_mm = 60.7\ntrack_mm = 153.1\n")
+    cal = load(path)
+    assert cal.geometry_sha == DEFAULT.geometry_sha and cal.sha != DEFAULT.sha
+    assert DEFAULT.sha.startswith("c3656dd037a63584") and "[odometry]" not in toml_text(DEFAULT)
+    assert load_text(tmp_path, toml_text(cal)) == cal
+    policy = pf.load(resolve_policy(None))
+    assert robot_for(policy, path) == cal
+
+
+def load_text(tmp_path, text: str):
+    p = tmp_path / "again.toml"
+    p.write_text(text)
+    return load(p)
