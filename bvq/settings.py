@@ -34,10 +34,13 @@ MIN_POSITIVE = 1e-6
 
 
 def setting(default: Any, *, lo: float | None = None, hi: float | None = None, unit: str = "",
-            positive: bool = False, choices: tuple | None = None, factory: Any = None) -> Any:
+            positive: bool = False, choices: tuple | None = None, factory: Any = None,
+            omit_empty: bool = False) -> Any:
     """A dataclass field with its allowed values: a closed range ``[lo, hi]`` (``positive``:
-    also > 0), or ``choices``. A number without ``lo``/``hi`` is refused when it is not finite."""
-    meta = {"lo": lo, "hi": hi, "unit": unit, "positive": positive, "choices": choices}
+    also > 0), or ``choices``. A number without ``lo``/``hi`` is refused when it is not finite.
+    ``omit_empty``: an optional table that :func:`to_dict` leaves out while it is empty, so that
+    adding one changes no existing record or hash."""
+    meta = {"lo": lo, "hi": hi, "unit": unit, "positive": positive, "choices": choices, "omit_empty": omit_empty}
     if factory is not None:
         return field(default_factory=factory, metadata=meta)
     if isinstance(default, (dict, list)):
@@ -138,8 +141,19 @@ def check_ranges(obj: Any, where: str, prefix: str = "") -> Any:
 
 
 def to_dict(obj: Any) -> dict:
-    """JSON-able nested dict, the same shape a TOML file has (tuples become lists)."""
-    return json_ready(dataclasses.asdict(obj))
+    """JSON-able nested dict, the same shape a TOML file has (tuples become lists; an empty
+    ``omit_empty`` field left out)."""
+    return _prune(obj, json_ready(dataclasses.asdict(obj)))
+
+
+def _prune(obj: Any, d: dict) -> dict:
+    for f in fields(obj):
+        v = getattr(obj, f.name)
+        if f.metadata.get("omit_empty") and not v:
+            del d[f.name]
+        elif is_dataclass(v):
+            _prune(v, d[f.name])
+    return d
 
 
 def json_ready(x: Any) -> Any:

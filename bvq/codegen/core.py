@@ -65,8 +65,9 @@ def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str,
 
 def lut_context(p: Pipeline) -> dict[str, Any]:
     """The LUT and how ``bvq_mm`` interpolates it: one 8 x 8 -> 16 bit product when every step
-    fits a byte and the fraction has at most 8 bits, else a 16-bit product."""
-    steps = [a - b for a, b in zip(p.lut, p.lut[1:])]
+    fits a byte and the fraction has at most 8 bits, else a 16-bit product; the right sensor's
+    own LUT (``bvq_lut_r``, read by ``bvq_mm_r``) when its unit has one."""
+    steps = [a - b for lut in p.luts for a, b in zip(lut, lut[1:])]
     step = max(steps)
     if min(steps) < 0:
         raise BvqError("the LUT rises somewhere: the C interpolation needs it non-increasing")
@@ -74,7 +75,10 @@ def lut_context(p: Pipeline) -> dict[str, Any]:
     if not step8 and step * ((1 << p.lut_shift) - 1) > 0xFFFF:
         raise BvqError("LUT steps too steep for 16-bit interpolation")
     return {"lut_shift": p.lut_shift, "lut_step_max": step, "lut_step8": step8,
-            "lut_table": cemit.c_table("uint16_t", "bvq_lut", p.lut, per_line=8)}
+            "lut_table": cemit.c_table("uint16_t", "bvq_lut", p.lut, per_line=8),
+            "lut_right": bool(p.lut_right),
+            "lut_right_table": cemit.c_table("uint16_t", "bvq_lut_r", p.lut_right, per_line=8) if p.lut_right else "",
+            "lut_sides": [("bvq_mm", "bvq_lut")] + ([("bvq_mm_r", "bvq_lut_r")] if p.lut_right else [])}
 
 
 def reflex_context(p: Pipeline) -> dict[str, Any]:
@@ -103,14 +107,16 @@ def stage_context(p: Pipeline) -> dict[str, Any]:
         "goal_table": cemit.c_table("uint8_t", "bvq_goal_k", p.goal_q, per_line=8) if p.goal_q else "",
         "memory": mem,
         "memory_near_adc": near_code(p, mem.near_mm) if mem else 0,
+        "memory_near_adc_right": near_code(p, mem.near_mm, True) if mem else 0,
     }
 
 
-def near_code(p: Pipeline, near_mm: int) -> int:
-    """The least ADC code that reads nearer than ``near_mm``: the C's one compare is the
-    reference's ``adc_to_mm(code) < near_mm`` for every code (checked here; the LUT falls)."""
+def near_code(p: Pipeline, near_mm: int, right: bool = False) -> int:
+    """The least ADC code that reads nearer than ``near_mm`` (in the right sensor's LUT with
+    ``right``): the C's one compare is the reference's ``adc_to_mm(code) < near_mm`` for every
+    code (checked here; the LUT falls)."""
     codes = range(p.target.adc_max + 1)
-    near = [reference.adc_to_mm(p, c) < near_mm for c in codes]
+    near = [reference.adc_to_mm(p, c, right) < near_mm for c in codes]
     first = near.index(True) if True in near else p.target.adc_max + 1
     if any(n != (c >= first) for c, n in zip(codes, near)):
         raise BvqError(f"the LUT is not monotonic around {near_mm} mm: the memory's threshold is not one code")

@@ -20,13 +20,15 @@ def lut_shift(target: Target) -> int:
     return target.adc_bits - INDEX_BITS
 
 
-def build_lut(target: Target) -> tuple[int, ...]:
-    """Distance in mm at ADC codes ``k << shift`` for k = 0..64 (the last one just past full scale)."""
+def build_lut(target: Target, curve: sharp.Curve | None = None) -> tuple[int, ...]:
+    """Distance in mm at ADC codes ``k << shift`` for k = 0..64 (the last one just past full
+    scale), on the typical unit's far branch or on ``curve``, a calibrated unit's."""
+    far_branch_distance = sharp.far_branch_distance if curve is None else curve.far_branch_distance
     shift = lut_shift(target)
     out = []
     for k in range((1 << INDEX_BITS) + 1):
         volts = (k << shift) * target.vref_mv / (1 << target.adc_bits) / 1000.0
-        mm = sharp.far_branch_distance(volts) * 10.0
+        mm = far_branch_distance(volts) * 10.0
         out.append(min(MAX_MM, max(MIN_MM, round_half_away(mm) if mm != float("inf") else MAX_MM)))
     assert all(a >= b for a, b in zip(out, out[1:])), "LUT must not rise with ADC counts"
     return tuple(out)

@@ -26,11 +26,13 @@ class Decision(NamedTuple):
     duty_right: int
 
 
-def adc_to_mm(p: Pipeline, adc: int) -> int:
-    """LUT lookup on the top bits, linear interpolation on the low bits (all unsigned 16-bit)."""
+def adc_to_mm(p: Pipeline, adc: int, right: bool = False) -> int:
+    """LUT lookup on the top bits, linear interpolation on the low bits (all unsigned 16-bit),
+    in the left sensor's LUT or (``right``) the right one's."""
+    lut = p.luts[1] if right else p.lut
     i = adc >> p.lut_shift
     frac = adc & ((1 << p.lut_shift) - 1)
-    hi, lo = p.lut[i], p.lut[i + 1]
+    hi, lo = lut[i], lut[i + 1]
     return hi - (((hi - lo) * frac) >> p.lut_shift)
 
 
@@ -94,7 +96,7 @@ def _clamp(x: int, limit: int) -> int:
 def decide(p: Pipeline, q: Sequence[Sequence], adc_left: int, adc_right: int, bearing: int, flags: int = 0) -> Decision:
     """The whole pipeline for one tick: what ``bvq_decide()`` computes on the robot."""
     mm_l = adc_to_mm(p, adc_left)
-    mm_r = adc_to_mm(p, adc_right)
+    mm_r = adc_to_mm(p, adc_right, True)
     state = encode(p, mm_l, mm_r, bearing, flags)
     action = argmax(q[state])
     d_l, d_r = duty(p, action, mm_l, mm_r, bearing)

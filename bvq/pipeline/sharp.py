@@ -6,11 +6,16 @@ shape of the sensor (V ~ a/d + b). Below the 7 cm peak the output folds back lin
 Beyond 80 cm the output decays smoothly to ``V_FLOOR`` (nothing in range).
 This float model is used only off the decision path: by the simulator to make a voltage,
 and by the LUT builder to invert the far branch.
+
+A unit of its own (:class:`Curve`, fitted by ``bvq calibrate``) replaces the far branch by
+``V = a / (d + b) + c``; its fold-back below the peak is the datasheet's, as above.
 """
 
 from __future__ import annotations
 
 import bisect
+import math
+from dataclasses import dataclass
 
 #: Datasheet table (cm, V), typical unit.
 DATASHEET_CM = (10.0, 15.0, 20.0, 25.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0)
@@ -58,3 +63,38 @@ def far_branch_distance(volts: float) -> float:
     i = min(max(bisect.bisect_left(_INV_V, volts), 1), len(_INV_V) - 1)
     v0, v1, x0, x1 = _INV_V[i - 1], _INV_V[i], _INV[i - 1], _INV[i]
     return 1.0 / (x0 + (x1 - x0) * (volts - v0) / (v1 - v0))
+
+
+@dataclass(frozen=True)
+class Curve:
+    """One unit's far branch, ``V = a / (d + b) + c`` (d in cm, V in volts): the sensor's 1/d
+    shape with a gain ``a``, a distance offset ``b`` and a level ``c``. Three numbers are what
+    10-80 cm of a unit's readings pin down (the typical table fits to 7 mV, 1.3 % in distance:
+    :data:`TYPICAL`); below ``PEAK_CM`` the output folds back linearly to ``V_AT_ZERO``."""
+
+    a: float
+    b: float
+    c: float
+
+    def far(self, distance_cm: float) -> float:
+        return self.a / (distance_cm + self.b) + self.c
+
+    def voltage(self, distance_cm: float) -> float:
+        """Output for an object at ``distance_cm`` (>= 0), the fold-back included."""
+        d = max(0.0, distance_cm)
+        if d < PEAK_CM:
+            return V_AT_ZERO + (self.far(PEAK_CM) - V_AT_ZERO) * d / PEAK_CM
+        return self.far(d)
+
+    def far_branch_distance(self, volts: float) -> float:
+        """Distance (cm) on the far branch that gives ``volts``: the peak's above it, infinite at
+        or below the level ``c`` the curve tends to."""
+        if volts >= self.far(PEAK_CM):
+            return PEAK_CM
+        if volts <= self.c:
+            return math.inf
+        return self.a / (volts - self.c) - self.b
+
+
+#: the datasheet's typical table fitted by the unit model (scipy curve_fit over 10-80 cm)
+TYPICAL = Curve(26.664, 2.0638, 0.08913)

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from bvq.pipeline import encoders as enc
 from bvq.pipeline.actions import ActionSet, Reflex, get_action_set, round_half_away
 from bvq.pipeline.lut import build_lut, lut_shift
 from bvq.errors import BvqError
+from bvq.pipeline.sharp import Curve
 from bvq.pipeline.targets import Target
 
 MAX_DECISION_TICKS = 255
@@ -33,6 +34,9 @@ class Pipeline:
     goal_shift: int = 0
     memory: enc.Feature | None = None
     """The encoder's memory feature (:func:`bvq.pipeline.tick.memory_update`), if it has one."""
+    lut_right: tuple[int, ...] = ()
+    """The right Sharp's own LUT when its unit reads unlike the left's (:func:`with_units`); ():
+    ``lut`` serves both."""
 
     @property
     def n_states(self) -> int:
@@ -41,6 +45,18 @@ class Pipeline:
     @property
     def n_actions(self) -> int:
         return len(self.actions.actions)
+
+    @property
+    def luts(self) -> tuple[tuple[int, ...], tuple[int, ...]]:
+        """(left, right): the LUT each sensor's codes are read through."""
+        return self.lut, self.lut_right or self.lut
+
+
+def with_units(p: Pipeline, left: Curve | None, right: Curve | None) -> Pipeline:
+    """``p`` reading each Sharp through its own unit's LUT (None: the typical unit's); one table
+    when the two come out the same, so an uncalibrated robot's pipeline is unchanged."""
+    lut_l, lut_r = build_lut(p.target, left), build_lut(p.target, right)
+    return replace(p, lut=lut_l, lut_right=() if lut_r == lut_l else lut_r)
 
 
 def build_pipeline(

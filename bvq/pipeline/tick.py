@@ -179,7 +179,7 @@ class Memory:
 def memory_update(p: Pipeline, m: Memory, adc_l: int, adc_r: int, bearing: int) -> int:
     """One tick of the memory stage (:func:`memory_count` on the LUT distances, then
     :func:`memory_flag`)."""
-    memory_count(p, m, reference.adc_to_mm(p, adc_l), reference.adc_to_mm(p, adc_r))
+    memory_count(p, m, reference.adc_to_mm(p, adc_l), reference.adc_to_mm(p, adc_r, True))
     return memory_flag(p, m, bearing)
 
 

@@ -58,6 +58,8 @@ def _table(obj, prefix: str, out: list[str], skip: tuple[str, ...] = ()) -> None
         if f.name in skip:
             continue
         v = getattr(obj, f.name)
+        if f.metadata.get("omit_empty") and not v:  # an optional table not given (a unit's curve)
+            continue
         if dataclasses.is_dataclass(v):
             nested.append((f.name, v))
             continue

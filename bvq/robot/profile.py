@@ -22,6 +22,7 @@ from typing import Mapping
 from bvq.boards import DEFAULT_BOARD, BoardOptions, get_board
 from bvq.errors import BvqError
 from bvq.pipeline import trim
+from bvq.robot import curve
 from bvq.pipeline.odometry import OdoParams, encoder_params, open_loop_params
 from bvq.pipeline.trim import TrimParams
 from bvq.settings import check_ranges, setting, to_dict
@@ -69,6 +70,9 @@ class Sensor:
     """Beam direction, degrees counter-clockwise from the heading (forward-looking: at most 90 either side)."""
     inset_mm: float = setting(0.0, lo=0, hi=1000, unit="mm")
     """How far the sensor face sits inside the rim; 0 = flush (touching reads 0 cm: fold-back)."""
+    curve: Mapping[str, float] = setting({}, omit_empty=True)
+    """This unit's own curve from `bvq calibrate`: a, b, c of V = a / (d + b) + c (d in cm, V in
+    volts); none: the datasheet's typical unit. Not in the geometry hash (the LUT reads distances)."""
 
 
 @dataclass(frozen=True)
@@ -180,6 +184,8 @@ class RobotProfile:
         full scale); ``bvq evaluate`` with that board's profile measures its own decisions."""
         d = to_dict(self)
         d["drive"].pop("driver")
+        for side in ("left", "right"):  # a unit's own curve: its LUT reads the same distances
+            d["sensors"][side].pop("curve", None)
         del d["goal"], d["name"], d["board"], d["odometry"]  # the odometry's calibration: the board's belief
         return d
 
@@ -241,6 +247,11 @@ def validate(p: RobotProfile) -> RobotProfile:
         _fail("board.name", f"{p.board.name!r}: {e}")
     if not board.ticks or board.target is None:
         _fail("board.name", f"{board.name!r} is not a board a robot runs on")
+    for side in ("left", "right"):
+        try:
+            curve.checked(f"sensors.{side}.curve", getattr(p.sensors, side).curve, board.target)
+        except BvqError as e:
+            raise BvqError(f"{WHERE}: {e}") from None
     if p.drive.driver == "l298n" and p.board.pins.get("stby", -1) >= 0:
         _fail("board.pins.stby", f"({p.board.pins['stby']}): an L298N has no standby input (leave stby out)")
     try:

@@ -41,6 +41,7 @@ from bvq.pipeline.actions import round_half_away
 from bvq.pipeline.quantize import quantize
 from bvq.pipeline.targets import Target
 from bvq.robot import RobotProfile, trained_for
+from bvq.robot.curve import unit_pipeline
 from bvq.robot.profile import odo_params
 from bvq.verify import runchecks, sequences, trigcheck
 from bvq.verify.expected import RECORD, Shortcut, compare, random_vectors, self_check
@@ -83,7 +84,7 @@ def render_core(p: pf.Policy, board: str, work: Path, robot: RobotProfile | None
 
 
 def check_shortcut(sc: Shortcut, n: int, seed: int) -> Row:
-    v = [tuple(x) for x in boundary_vectors(sc.p, sc.mm)[:: max(1, len(boundary_vectors(sc.p, sc.mm)) // 5000)].tolist()]
+    v = [tuple(x) for x in boundary_vectors(sc.p, sc.sides)[:: max(1, len(boundary_vectors(sc.p, sc.sides)) // 5000)].tolist()]
     v += random_vectors(sc.p, n, seed)
     bad = self_check(sc, v)
     return Row("array shortcut = reference.decide", f"python {sc.p.target.adc_bits}-bit", len(v), bad,
@@ -195,7 +196,7 @@ def seq_context(policy: pf.Policy, q8, robot: RobotProfile, target: Target,
     """The tick twin of one pipeline (and, with ``online``, its learner, wheel trim and Sharp floor)
     for ``robot``."""
     on = online is not None
-    return sequences.SeqContext(policy.pipeline(target), q8, odo_params(robot, target.pwm_max),
+    return sequences.SeqContext(unit_pipeline(policy.pipeline(target), robot), q8, odo_params(robot, target.pwm_max),
                                 (round_half_away(robot.goal.x_mm), round_half_away(robot.goal.y_mm)), robot.name,
                                 learn_params(policy, online) if on else None,
                                 trim_for(policy, online, robot, target.pwm_max) if on else None,
@@ -258,7 +259,7 @@ def verify_pipeline(policy: pf.Policy, q8, robot: RobotProfile, target: Target, 
                     sizes: Sizes, work: Path, seed: int) -> list[Row]:
     """The rows of one pipeline: the shortcut, host gcc (decisions, the whole tick), and the
     core on each distinct emulated MCU."""
-    sc = Shortcut(policy.pipeline(target), q8)
+    sc = Shortcut(unit_pipeline(policy.pipeline(target), robot), q8)  # each Sharp through its unit's LUT
     ctx = seq_context(policy, q8, robot, target)
     rows = [check_shortcut(sc, sizes.self_check, seed)]
     core = render_core(policy, boards[0].name, work, robot)

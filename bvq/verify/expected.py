@@ -4,7 +4,7 @@
 each stage of the pipeline depends on few inputs, so we call the reference functions once per
 distinct input of that stage and combine the results with array indexing:
 
-- ``adc_to_mm`` once per ADC code;
+- ``adc_to_mm`` once per ADC code and sensor (each may read its own unit's LUT);
 - each feature's digit once per value of its input (:data:`bvq.pipeline.features.KINDS`: once
   per distance for a distance bin, per bearing angle for a bearing, per flags byte for a flag);
 - ``argmax`` once per state row of the int8 table;
@@ -48,7 +48,8 @@ class Shortcut:
     def __post_init__(self) -> None:
         p = self.p
         self.mm = np.array([ref.adc_to_mm(p, c) for c in range(p.target.adc_max + 1)], dtype=np.int64)
-        top = int(self.mm.max()) + 1
+        self.mm_r = np.array([ref.adc_to_mm(p, c, True) for c in range(p.target.adc_max + 1)], dtype=np.int64)
+        top = int(max(self.mm.max(), self.mm_r.max())) + 1
         self.digits = [np.array([KINDS[f.kind].digit(f, x) for x in range(KINDS[f.kind].domain(f, top))],
                                 dtype=np.int64) for f in p.encoder.features]
         self.best = np.array([ref.argmax(row) for row in self.q8], dtype=np.int64)
@@ -82,10 +83,15 @@ class Shortcut:
         right = np.clip(self.base[action, 1] + turn - self.cut[mm_l], -top, top)
         return left, right
 
+    @property
+    def sides(self) -> np.ndarray:
+        """(2, codes): each sensor's distance at every ADC code."""
+        return np.stack([self.mm, self.mm_r])
+
     def decide(self, adc_l, adc_r, bearing, flags) -> dict[str, np.ndarray]:
         """Vectorised :func:`reference.decide` over equal-length integer arrays."""
         adc_l, adc_r, bearing, flags = (np.asarray(x, dtype=np.int64) for x in (adc_l, adc_r, bearing, flags))
-        mm_l, mm_r = self.mm[adc_l], self.mm[adc_r]
+        mm_l, mm_r = self.mm[adc_l], self.mm_r[adc_r]
         state = np.zeros(np.broadcast(mm_l, mm_r, bearing, flags).shape, dtype=np.int64)
         for f, digits in zip(self.p.encoder.features, self.digits):
             digit = digits[KINDS[f.kind].source(VECTOR, mm_l, mm_r, bearing, flags)]

@@ -31,7 +31,8 @@ def bearing_edges(p: Pipeline) -> list[int]:
 
 
 def boundary_codes(p: Pipeline, mm: np.ndarray) -> list[int]:
-    """ADC codes where a stage's output changes, each with its neighbours, plus the rails."""
+    """ADC codes where a stage's output changes, each with its neighbours, plus the rails; ``mm``
+    is one distance per code, or one row per sensor (:attr:`Shortcut.sides`: their union)."""
     top = p.target.adc_max
     codes = {0, 1, top - 1, top}
     for k in range(65):
@@ -40,10 +41,11 @@ def boundary_codes(p: Pipeline, mm: np.ndarray) -> list[int]:
     edges = {e for f in p.encoder.features for e in f.edges}
     if p.reflex_gain_q8:
         edges.add(p.reflex_range_mm)
-    for c in range(top):
-        a, b = int(mm[c]), int(mm[c + 1])
-        if any(min(a, b) < e <= max(a, b) for e in edges):
-            codes.update((c, c + 1))
+    for side in np.atleast_2d(mm):
+        for c in range(top):
+            a, b = int(side[c]), int(side[c + 1])
+            if any(min(a, b) < e <= max(a, b) for e in edges):
+                codes.update((c, c + 1))
     return sorted(codes)
 
 
@@ -70,7 +72,7 @@ def edge_vectors(p: Pipeline, mm: np.ndarray) -> np.ndarray:
 def mixed_vectors(p: Pipeline, sc: Shortcut, n_random: int, seed: int, cross: bool = True) -> np.ndarray:
     """Boundary vectors (full cross product, or :func:`edge_vectors`) then seeded random ones."""
     rng = np.random.default_rng(seed)
-    b = boundary_vectors(p, sc.mm) if cross else edge_vectors(p, sc.mm)
+    b = boundary_vectors(p, sc.sides) if cross else edge_vectors(p, sc.sides)
     r = np.stack([rng.integers(0, p.target.adc_max + 1, n_random), rng.integers(0, p.target.adc_max + 1, n_random),
                   rng.integers(0, 65536, n_random), rng.integers(0, 256, n_random)], axis=1)
     return np.concatenate([b, r]).astype(np.int64)

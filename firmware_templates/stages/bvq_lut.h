@@ -10,13 +10,22 @@
  *   bvq_lut[]      65 knots, mm, never rising; the
  *                  last past full scale, so i + 1
  *                  never runs off the end
+{% if lut_right %}
+ *   bvq_lut_r[]    the right sensor's own unit's
+ *                  knots, read by bvq_mm_r (the
+ *                  same code on its table)
+{% endif %}
  */
 #ifndef BVQ_LUT_H
 #define BVQ_LUT_H
 
 #include "bvq_flash.h"
 
-static uint16_t bvq_mm(uint16_t adc)
+{% for fn, table in lut_sides %}
+{% if not loop.first %}
+
+{% endif %}
+static uint16_t {{ fn }}(uint16_t adc)
 {
   const uint16_t *k;
   uint16_t hi;
@@ -29,7 +38,7 @@ static uint16_t bvq_mm(uint16_t adc)
   if (adc > BVQ_ADC_MAX) {
     adc = BVQ_ADC_MAX;
   }
-  k = &bvq_lut[adc >> BVQ_LUT_SHIFT];
+  k = &{{ table }}[adc >> BVQ_LUT_SHIFT];
   hi = BVQ_RD16(k);
 #if BVQ_LUT_STEP8
   /* the LUT never rises and no step exceeds a
@@ -57,6 +66,7 @@ static uint16_t bvq_mm(uint16_t adc)
       >> BVQ_LUT_SHIFT));
 #endif
 }
+{% endfor %}
 
 uint16_t bvq_adc_to_mm(uint16_t adc)
 {
