@@ -108,6 +108,11 @@ class RealityConfig:
     +-0.15 V at 80 cm): +0.15 V reads nearer than the typical curve the board's LUT inverts."""
     sharp_shift_right_v: float = setting(0.0, lo=-0.5, hi=0.5, unit="V")
     """The same for the right Sharp."""
+    sharp_gain_left: float = setting(1.0, lo=0.5, hi=1.5)
+    """Multiplies the left Sharp's typical output before the shift is added: the unit's slope
+    (the datasheet's 80-to-10 cm span is 1.65-2.15 V, 1.9 typical; bvq.sim.units)."""
+    sharp_gain_right: float = setting(1.0, lo=0.5, hi=1.5)
+    """The same for the right Sharp."""
     motor_gain_left: float = setting(1.0, lo=0.5, hi=1.5)
     """The left wheel's true rim speed at a duty over the profile's (0.85: 15 % slower motor); the
     encoder counts the true rim travel."""
@@ -118,6 +123,9 @@ class RealityConfig:
     mount_deg and look_deg: the sensor turned about the body's centre."""
     mount_error_right_deg: float = setting(0.0, lo=-20, hi=20, unit="deg")
     """The same for the right sensor."""
+    track_scale: float = setting(0.0, lo=-0.3, hi=0.3)
+    """The true track (the wheels' contact points' distance) over the profile's drive.wheelbase_mm,
+    minus 1: the simulated body turns (v_r - v_l) / true track."""
     floor_friction_scale: float = setting(1.0, lo=0.05, hi=1.5)
     """Scales surface.ground_friction for this robot's tyres (0.5: a floor half as grippy): the
     drive's traction limit, so the chassis slips behind the wheels sooner."""

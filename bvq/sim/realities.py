@@ -3,8 +3,10 @@ robots for a study of what the profile's errors cost.
 
 The profile is what the board believes; ``SimConfig.reality`` (:class:`~bvq.sim.config.RealityConfig`)
 is how the simulated robot truly is. :func:`true_sensors` gives the sensors' true geometry for
-the simulated body; :func:`perturbed` draws named ``[reality]`` overrides, reproducibly, for
-:func:`~bvq.sim.config.apply_overrides`.
+the simulated body; :func:`spread` draws named ``[reality]`` overrides from the unit spread
+(:mod:`bvq.sim.units`: the datasheets' Sharps, motors, wheels, track and mounts), and
+:func:`perturbed` the online study's hand-named and drawn robots (it predates the unit spread
+and stays as that study ran), both reproducibly, for :func:`~bvq.sim.config.apply_overrides`.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ import numpy as np
 
 from bvq.errors import BvqError
 from bvq.sim.config import SimConfig, apply_overrides
+from bvq.sim.units import draw
 
 #: the largest ``harsh`` whose draws all stay inside RealityConfig's ranges
 MAX_HARSH = 3.0
@@ -78,6 +81,16 @@ def perturbed(n: int, seed: int, harsh: float = 1.0) -> list[tuple[str, dict]]:
     rng = np.random.default_rng(seed)
     out += [_drawn(rng, k + 1, harsh) for k in range(n - len(out))]
     robots = [(name, {"reality": over}) for name, over in out]
+    for _, over in robots:
+        apply_overrides(SimConfig(), over)
+    return robots
+
+
+def spread(n: int, seed: int, kind: str = "E", factors: tuple[str, ...] | None = None) -> list[tuple[str, dict]]:
+    """``n`` units of the spread's ``kind`` (R: the training range, E: the testing range) as named
+    TOML-shaped overrides ``{"reality": {...}}``, each validated; ``factors``: those drawn (all)."""
+    units = draw(n, seed, kind) if factors is None else draw(n, seed, kind, factors)
+    robots = [(f"unit {kind}{seed}.{k + 1}: {u.describe()}", {"reality": u.reality()}) for k, u in enumerate(units)]
     for _, over in robots:
         apply_overrides(SimConfig(), over)
     return robots

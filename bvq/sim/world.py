@@ -117,7 +117,7 @@ class World:
         real = cfg.reality  # the simulated robot's own motors and sensors (the board assumes the profile)
         self._vmax_l = drive.max_speed_mps * real.motor_gain_left
         self._vmax_r = drive.max_speed_mps * real.motor_gain_right
-        self._wheelbase_m = robot.wheelbase_m
+        self._wheelbase_m = robot.wheelbase_m * (1.0 + real.track_scale)  # the true track (x 1.0 is exact)
         self._debounce = int(round(cfg.contact_debounce_s / cfg.dt_s))
         self._sigma = s.noise_pct / 100.0
         self._period, self._jitter = s.update_period_s, s.update_jitter_s
@@ -127,6 +127,7 @@ class World:
         self._adc_pow, self._adc_vref, self._adc_max = 1 << tgt.adc_bits, tgt.vref_mv, tgt.adc_max
         self._v_none = sharp.V_FLOOR
         self._vshift = (real.sharp_shift_left_v, real.sharp_shift_right_v)
+        self._vgain = (real.sharp_gain_left, real.sharp_gain_right)
         self._rays = sensor_rays(true_sensors(robot, real), self._range)
         self._movers = Movers(cfg.dynamic, cfg.dt_s)
         self._true_bearing = cfg.bearing == "true"
@@ -321,7 +322,7 @@ class World:
                 if d < 0.0:
                     d = 0.0
             volts = sharp.voltage(d * 100.0)
-        volts += self._vshift[side]  # this unit's curve offset (adding the default 0.0 is exact)
+        volts = volts * self._vgain[side] + self._vshift[side]  # this unit's slope and level (1.0, 0.0: exact)
         # Target.adc_code, inlined with the same float operations in the same order
         code = int(volts * 1000.0 * self._adc_pow / self._adc_vref)
         return (0 if code < 0 else self._adc_max if code > self._adc_max else code), true_d

@@ -97,6 +97,33 @@ def test_the_shifted_voltage_stays_clamped_to_the_adc_range():
     assert peak.adc_right == 4095 and peak.adc_left < 4095  # 3.65 V into a 3.3 V ADC
 
 
+@pytest.mark.parametrize("fast", [True, False])
+def test_a_sharp_gain_scales_the_typical_output_before_the_shift(fast):
+    unit = _facing_left_wall(_world(_nose_robot(), fast=fast, sharp_gain_left=1.1, sharp_shift_left_v=-0.05), 30.0)
+    nominal = _facing_left_wall(_world(_nose_robot(), fast=fast), 30.0)
+    t = _world().pipeline.target
+    assert unit.adc_left == t.adc_code(sharp.voltage(30.0) * 1.1 - 0.05) and unit.adc_right == nominal.adc_right
+    far = _world(sharp_gain_right=0.8).place(0.5, 2.0, 0.0)  # nothing in range: the floor scales too
+    assert far.adc_right == t.adc_code(sharp.V_FLOOR * 0.8) < far.adc_left
+
+
+# ---------------------------------------------------------------- track
+
+
+def test_a_wider_track_turns_slower_and_the_board_believes_the_profile():
+    def spin(scale):
+        """(true turn, the board's turn) of a second's spin in place, radians."""
+        w = _world(track_scale=scale)
+        w.place(2.0, 2.0, 0.0)
+        for _ in range(50):
+            w.step(-0.5, 0.5)
+        return math.remainder(w.pose[2], math.tau), w.board.odo.th * math.tau / 2**32
+
+    (true0, est0), (true1, est1) = spin(0.0), spin(0.05)
+    assert true1 == pytest.approx(true0 / 1.05, rel=0.01)  # the same wheel travel over a 5 % wider track
+    assert est1 == pytest.approx(est0, rel=0.01)  # the encoders count the same: the board turns as before
+
+
 # ---------------------------------------------------------------- motor gain
 
 
