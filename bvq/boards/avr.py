@@ -94,6 +94,7 @@ class ArduinoAvrBoard(Board):
     interrupts: Mapping[int, int] = None  # type: ignore[assignment]  #: pin -> external interrupt number
     default_encoders: EncoderPins = None  # type: ignore[assignment]
     serial: str = "Serial"  #: the UART the link uses (USB on pins 0/1)
+    adc_vector: int = 0  #: the ADC conversion-complete interrupt's vector number (ADC_vect_num)
 
     def core_dir(self, name: str) -> str:
         return name + "/"
@@ -196,7 +197,8 @@ class ArduinoAvrBoard(Board):
                 "board_title": self.title, "serial": self.serial, "encoders": options.encoders,
                 "enc_pins": enc, "enc_ints": {r: self.interrupts.get(p) for r, p in enc.used(options.encoders).items()},
                 "enc_ports": {r: self.pins[p][:2] for r, p in enc.used(options.encoders).items()},
-                "pin_ports": {r: self.pins[p][:2] for r, p in pins.all().items()}}
+                "pin_ports": {r: self.pins[p][:2] for r, p in pins.all().items()},
+                "pwm_timers": {r: self.pins[getattr(pins, r)][2] for r in ("pwm_left", "pwm_right")}}
 
 
 def avr_core_flags(mcu: str, f_cpu_hz: int) -> tuple[str, ...]:

@@ -48,6 +48,7 @@ BOARD = ArduinoAvrBoard(
     default_pins=MotorPins(pwm_left=5, pwm_right=6, in1_left=22, in2_left=23, in1_right=24, in2_right=25, stby=26),
     interrupts={2: 4, 3: 5, 18: 3, 19: 2, 20: 1, 21: 0},
     default_encoders=EncoderPins(enc_left_a=2, enc_left_b=28, enc_right_a=3, enc_right_b=29),
+    adc_vector=29,  # ADC_vect_num in avr-libc's io header
     encoder_kinds=("quadrature", "single", "none"),
     nv=NvStore("EEPROM", "arduino/bvq_nv.c.j2", size=4096),  # 100,000 write cycles a byte
 )

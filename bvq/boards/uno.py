@@ -39,6 +39,7 @@ UNO = ArduinoAvrBoard(
     default_pins=MotorPins(pwm_left=5, pwm_right=6, in1_left=7, in2_left=8, in1_right=12, in2_right=13, stby=4),
     interrupts={2: 0, 3: 1},
     default_encoders=EncoderPins(enc_left_a=2, enc_left_b=16, enc_right_a=3, enc_right_b=17),
+    adc_vector=21,  # ADC_vect_num in avr-libc's io header
     encoder_kinds=("quadrature", "single", "none"),
     nv=NvStore("EEPROM", "arduino/bvq_nv.c.j2", size=1024),
 )

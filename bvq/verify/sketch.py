@@ -10,8 +10,10 @@ counters and flags the sketch read, gives the same pose, bearing, arrival, fault
 driven duties (on a board that learns its Sharp floor the twin is fed simavr's conversion of the
 voltages, and the sketch's corrected codes must be the twin's), and (3) the OCRnx compare registers, COM bits and direction pins drive exactly
 those duties (nothing at all on a fault or after arrival). GPIOR0 marks give the cycles of
-``bvq_decide()`` and of the whole tick; the harness also times each encoder interrupt from its
-edge to the end of its ``reti``.
+``bvq_decide()`` and of the whole tick; the harness also times every interrupt from its vector
+to the end of its ``reti`` (the encoders', the ADC's, and the cycles any interrupt spent inside
+the tick and inside the timed decision), and can put a step's voltages on the ADC a set time
+before the tick that should read them (``lead_cycles``: how old the samples a tick reads are).
 """
 
 from __future__ import annotations
@@ -39,6 +41,8 @@ from bvq.verify.runners import runner_for
 #: bvq_tick_t on AVR: packed, 40 bytes
 TICK_FMT = "<IHHHHHhhHBBBBBHHHBhhhh"
 ENC_MODES = {"none": 0, "single": 1, "quadrature": 2}
+#: the harness's figures after the snapshot and registers (harness/simavr_sketch.c)
+RECORD_FMT = "<IIHHIHIIIHIHII"
 
 
 def sharp_mv(cm: float) -> int:
@@ -85,6 +89,13 @@ class TickResult:
     isr_cycles: int  #: the longest encoder interrupt of the tick, vector to reti (0: none)
     isr_count: int
     learn_cycles: int = 0  #: an online-learning sketch's bvq_sense_learn (marks 5 to 6; 0: none)
+    tick_isr_cycles: int = 0  #: cycles in interrupts (any) that ran inside the tick (marks 1 to 4)
+    decide_isr_cycles: int = 0  #: the same inside the timed decision (marks 2 to 3)
+    decide_isr_count: int = 0  #: interrupts entered inside the timed decision
+    adc_isr_max: int = 0  #: the longest ADC interrupt since the last tick, vector to reti
+    adc_isr_count: int = 0  #: ADC interrupts since the last tick
+    adc_isr_total: int = 0  #: their cycles together
+    period_cycles: int = 0  #: cycles since the last tick's end (the period they ran in)
 
     @property
     def ok(self) -> bool:
@@ -99,9 +110,11 @@ def sketch_boards() -> tuple[ArduinoAvrBoard, ...]:
 
 def run_sketch(policy: pf.Policy, work: Path, pins: MotorPins | None = None, scenario: Sequence[Step] = SCENARIO,
                robot: RobotProfile = DEFAULT_ROBOT, board: str = DEFAULT_BOARD,
-               online: OnlineOptions | None = None) -> tuple[list[TickResult], Path]:
+               online: OnlineOptions | None = None, lead_cycles: int = 0) -> tuple[list[TickResult], Path]:
     """Export, build and run an AVR sketch in simavr; check every tick (see the module docstring);
-    ``online``: the online-learning sketch, against the twin with its learner."""
+    ``online``: the online-learning sketch, against the twin with its learner; ``lead_cycles`` > 0:
+    each step's voltages reach the ADC that many cycles before the tick that should read them
+    (0: right after the step before it ends)."""
     b = get_board(board)
     if b not in sketch_boards():
         raise BvqError(f"{board}: not an Arduino AVR board that simavr runs")
@@ -112,11 +125,11 @@ def run_sketch(policy: pf.Policy, work: Path, pins: MotorPins | None = None, sce
     out = work / f"{board}-export"
     export(policy, board, out, opts, force=True)
     elf = firmware.build(b, out, opts.name, work / f"{board}-build")
-    raw, now_size, regs = _simulate(b, opts, elf, work, scenario, pins)
+    raw, now_size, regs = _simulate(b, opts, elf, work, scenario, pins, lead_cycles)
     return _check(policy, b, robot, pins, scenario, raw, now_size, regs, online), elf
 
 
-def _simulate(b: ArduinoAvrBoard, opts: ExportOptions, elf: Path, work: Path, scenario, pins):
+def _simulate(b: ArduinoAvrBoard, opts: ExportOptions, elf: Path, work: Path, scenario, pins, lead: int):
     exe = tools.build_simavr_sketch(work / "simavr_sketch")
     base = b.mcu.ram_base
     now_addr, now_size = firmware.symbol(elf, "bvq_now")
@@ -137,7 +150,8 @@ def _simulate(b: ArduinoAvrBoard, opts: ExportOptions, elf: Path, work: Path, sc
         wheels += [pa[0], str(pa[1]), pb[0], str(pb[1]), str(b.interrupts[getattr(enc, a)] + 1)]
     (work / "steps.bin").write_bytes(b"".join(struct.pack("<HHHhh", *s) for s in scenario))
     tools.run([exe, b.emulator.mcu, elf, work / "steps.bin", work / "ticks.bin", hex(now_addr - base), str(now_size),
-               str(ENC_MODES[kind]), *wheels, *map(hex, addrs)], what="simavr sketch run", timeout=600)
+               str(ENC_MODES[kind]), *wheels, str(b.adc_vector), str(lead), *map(hex, addrs)],
+              what="simavr sketch run", timeout=600)
     return (work / "ticks.bin").read_bytes(), now_size, addrs
 
 
@@ -163,13 +177,13 @@ def _check(policy, b, robot, pins, scenario, raw: bytes, now_size: int, addrs, o
     state = tk.BoardState.start(odo_params(robot, p.target.pwm_max), GOAL_MM, learner)
     edges = [e for s in scenario for e in [(s.edges_l, s.edges_r)] * s.ticks]
     count, dirs = [0, 0], [1, 1]
-    rec = now_size + len(addrs) + 22
+    rec = now_size + len(addrs) + struct.calcsize(RECORD_FMT)
     results = []
     for k, i in enumerate(range(0, len(raw) - rec + 1, rec)):
         now = struct.unpack(TICK_FMT, raw[i : i + now_size])
         regs = raw[i + now_size : i + now_size + len(addrs)]
-        tick_cyc, dec_cyc, mv_l, mv_r, isr_max, isr_n, learn_cyc = struct.unpack(
-            "<IIHHIHI", raw[i + now_size + len(addrs): i + rec])
+        tick_cyc, dec_cyc, mv_l, mv_r, isr_max, isr_n, learn_cyc, *isr = struct.unpack(
+            RECORD_FMT, raw[i + now_size + len(addrs): i + rec])
         _, adc_l, adc_r, enc_l, enc_r, bearing, x, y, head, flags, fault, arrived, mem_l, mem_r, *rest = now
         dec, driven = tuple(rest[:6]), tuple(rest[6:])
         read = _raw_codes(learner, (mv_l, mv_r), (adc_l, adc_r))
@@ -180,7 +194,7 @@ def _check(policy, b, robot, pins, scenario, raw: bytes, now_size: int, addrs, o
         results.append(TickResult((mv_l, mv_r), read, (enc_l, enc_r), bearing, fault, arrived, dec, driven,
                                   (enc_l, enc_r) == tuple(c & 0xFFFF for c in count), twin == mine,
                                   _pins_drive(b, pins, regs, driven), tick_cyc, dec_cyc, regs[-2] | regs[-1] << 8,
-                                  isr_max, isr_n, learn_cyc))
+                                  isr_max, isr_n, learn_cyc, *isr))
         _count_edges(robot, count, dirs, driven if not (fault or arrived) else None,
                      edges[k] if k < len(edges) else (0, 0))
     if not results:

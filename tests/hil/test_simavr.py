@@ -60,13 +60,12 @@ def test_monitor_reads_500_frames_from_simavr(board, tmp_path):
     marks = read_log(log)[0]
     spans = [c3 - c2 for (v2, c2), (v3, c3) in zip(marks, marks[1:]) if (v2, v3) == (2, 3)]
     board_cycles, seq = [int(c) for c in rows["decide_cycles"]], [int(k) for k in rows["seq"]]
-    # the board's own cycle count (timer at clk/1) is simavr's exact count plus the fixed cost
-    # of the two timer reads and the marks; on a few frames the two differ by about +-90
-    # cycles, the length of timer 0's millis interrupt, which one window caught and the other not
+    # telemetry's decide_cycles (the board's timer at clk/1) is simavr's exact count plus the
+    # fixed 6 cycles of the two timer reads and the marks on every frame: the sketch times the
+    # decision with interrupts held off, so neither window can catch timer 0's millis interrupt
+    # or the ADC's (about 96 and 55 cycles) without the other
     extra = Counter(c - spans[k] for k, c in zip(seq, board_cycles))
-    fixed, n = extra.most_common(1)[0]
-    assert 0 < fixed <= 8 and n >= 0.95 * len(seq), extra
-    assert all(v == fixed or 80 <= abs(v - fixed) <= 110 for v in extra), extra
+    assert extra == Counter({6: len(seq)}), extra
     j = tick_jitter(marks)
     print(f"\n50 Hz loop with telemetry on, simavr: {j}")
     assert j["ticks"] >= 500

@@ -2,10 +2,13 @@
  * simavr_sketch.c -- run a built sketch in libsimavr: Sharp voltages on ADC0/ADC1, wheel-encoder
  * edges on the encoder pins, and after every tick a snapshot of the sketch's state.
  *
- * simavr_sketch MCU ELF STEPS OUT NOW_ADDR NOW_SIZE ENC L R ADDR...
+ * simavr_sketch MCU ELF STEPS OUT NOW_ADDR NOW_SIZE ENC L R ADC_VEC LEAD ADDR...
  *   ENC: 0 no encoders, 1 single channel, 2 quadrature. L and R: five arguments each, the
  *   port letter and bit of channel A, the port letter and bit of channel B, and A's interrupt
- *   vector number (anything when ENC is 0).
+ *   vector number (anything when ENC is 0). ADC_VEC: the ADC conversion-complete vector.
+ *   LEAD: 0 puts a step's voltages on the ADC as soon as the step before it ends (right after
+ *   its last tick); n > 0 puts them there n cycles before the next tick is due (the last tick's
+ *   start + 320,000 cycles), so a test can see how old the samples a tick reads are.
  *   STEPS: u16 mv_left, u16 mv_right, u16 ticks, i16 edges_left, i16 edges_right, repeated.
  *   The voltages sit on the ADC for that many ticks; after each tick (GPIOR0 = 4) each wheel
  *   gets |edges| edges of channel A, 1500 cycles apart, in the direction of the sign (channel B
@@ -14,7 +17,11 @@
  *   u32 cycles of the tick (marks 1 -> 4), u32 of decide (2 -> 3), u16 mv_left, u16 mv_right,
  *   u32 the most cycles one encoder interrupt took in the tick (from its vector to the end of
  *   its reti; the hardware's own entry, 4-5 cycles, comes before), u16 how many it served,
- *   u32 cycles between marks 5 and 6 (an online-learning sketch's learner half; 0 if none).
+ *   u32 cycles between marks 5 and 6 (an online-learning sketch's learner half; 0 if none),
+ *   u32 cycles spent in interrupts (any vector, its vector to the end of its reti) between
+ *   marks 1 and 4, u32 the same between marks 2 and 3, u16 interrupts entered between marks 2
+ *   and 3, u32 the most cycles one ADC interrupt took since the last tick, u16 how many ran,
+ *   u32 their cycles together, u32 cycles since the last tick's mark 4 (the period they ran in).
  * Exit 0, or 3 with a message on stderr.
  */
 #include <stdio.h>
@@ -28,6 +35,7 @@
 #define GPIOR0_ADDR 0x3E
 #define EDGE_GAP 1500u
 #define FIRST_EDGE 5000u
+#define TICK_CYCLES 320000u
 
 static avr_t *avr;
 static FILE *out;
@@ -50,6 +58,14 @@ static uint32_t isr_max;
 static uint16_t isr_n;
 static avr_cycle_count_t isr_at;
 static int in_isr;
+static unsigned isr_vec, adc_vec;
+static int in_tick, in_decide;        /* between marks 1 and 4, 2 and 3 */
+static uint32_t isr_tick, isr_decide; /* interrupt cycles inside them */
+static uint16_t n_decide, adc_n;
+static uint32_t adc_max, adc_sum;
+static avr_cycle_count_t last_end;
+static avr_irq_t *adc_irq[2];
+static uint32_t pend[2];               /* voltages a LEAD step puts on the ADC */
 
 static void fail(const char *why)
 {
@@ -81,7 +97,7 @@ static void snapshot(void)
 {
   unsigned i;
   uint32_t t = (uint32_t)(mark[4] - mark[1]), d = (uint32_t)(mark[3] - mark[2]);
-  uint32_t l = (uint32_t)(mark[6] - mark[5]);
+  uint32_t l = (uint32_t)(mark[6] - mark[5]), per = (uint32_t)(mark[4] - last_end);
   put(avr->data + now_addr, now_size);
   for (i = 0; i < n_regs; i++)
     fputc(avr->data[regs[i]], out);
@@ -92,8 +108,18 @@ static void snapshot(void)
   put(&isr_max, 4);
   put(&isr_n, 2);
   put(&l, 4);
+  put(&isr_tick, 4);
+  put(&isr_decide, 4);
+  put(&n_decide, 2);
+  put(&adc_max, 4);
+  put(&adc_n, 2);
+  put(&adc_sum, 4);
+  put(&per, 4);
   isr_max = 0;
   isr_n = 0;
+  isr_tick = isr_decide = adc_max = adc_sum = 0;
+  n_decide = adc_n = 0;
+  last_end = mark[4];
   mark[5] = mark[6] = 0;
 }
 
@@ -105,6 +131,8 @@ static void wr_gpior0(struct avr_t *a, avr_io_addr_t addr, uint8_t v, void *p)
   if (v < 1 || v > 6)
     return;
   mark[v] = a->cycle;
+  in_tick = v == 1 ? 1 : v == 4 ? 0 : in_tick;
+  in_decide = v == 2 ? 1 : v == 3 ? 0 : in_decide;
   if (v != 4)
     return;
   snapshot();
@@ -116,22 +144,52 @@ static void wr_gpior0(struct avr_t *a, avr_io_addr_t addr, uint8_t v, void *p)
   }
 }
 
-/* one instruction; an encoder interrupt is timed from its vector to its reti */
-static int step(void)
+/* an interrupt ended: its cycles, by vector and by the marks' window it ran in */
+static void isr_done(uint32_t c)
 {
-  int was = avr->sreg[S_I];
-  int s = avr_run(avr);
-  if (was && !avr->sreg[S_I] && (avr->pc == wheel[0].vec * 4 || avr->pc == wheel[1].vec * 4)) {
-    in_isr = 1;
-    isr_at = avr->cycle;
-  } else if (in_isr && avr->sreg[S_I]) {
-    uint32_t c = (uint32_t)(avr->cycle - isr_at);
-    in_isr = 0;
+  if (isr_vec == wheel[0].vec || isr_vec == wheel[1].vec) {
     isr_n++;
     if (c > isr_max)
       isr_max = c;
   }
+  if (isr_vec == adc_vec) {
+    adc_n++;
+    adc_sum += c;
+    if (c > adc_max)
+      adc_max = c;
+  }
+  if (in_tick)
+    isr_tick += c;
+  if (in_decide) {
+    isr_decide += c;
+    n_decide++;
+  }
+}
+
+/* one instruction; an interrupt is timed from its vector to its reti (interrupts do not nest
+ * in these sketches: no ISR sets I) */
+static int step(void)
+{
+  int was = avr->sreg[S_I];
+  int s = avr_run(avr);
+  if (!in_isr && was && !avr->sreg[S_I] && avr->interrupts.running_ptr) {
+    in_isr = 1;
+    isr_at = avr->cycle;
+    isr_vec = avr->interrupts.running[avr->interrupts.running_ptr - 1]->vector;
+  } else if (in_isr && avr->sreg[S_I]) {
+    in_isr = 0;
+    isr_done((uint32_t)(avr->cycle - isr_at));
+  }
   return s == cpu_Done || s == cpu_Crashed;
+}
+
+/* a LEAD step's voltages, on the ADC now */
+static avr_cycle_count_t put_mv(struct avr_t *a, avr_cycle_count_t when, void *param)
+{
+  (void)a; (void)when; (void)param;
+  avr_raise_irq(adc_irq[0], pend[0]);
+  avr_raise_irq(adc_irq[1], pend[1]);
+  return 0;
 }
 
 static void wheels(char **arg)
@@ -155,10 +213,10 @@ int main(int argc, char **argv)
 {
   unsigned char st[10];
   int i;
-  avr_irq_t *adc0, *adc1;
+  uint32_t lead;
   FILE *in;
-  if (argc < 18)
-    fail("usage: MCU ELF STEPS OUT NOW_ADDR NOW_SIZE ENC L(5) R(5) ADDR...");
+  if (argc < 20)
+    fail("usage: MCU ELF STEPS OUT NOW_ADDR NOW_SIZE ENC L(5) R(5) ADC_VEC LEAD ADDR...");
   avr = load_avr(argv[2], argv[1]);
   in = fopen(argv[3], "rb");
   out = fopen(argv[4], "wb");
@@ -168,22 +226,30 @@ int main(int argc, char **argv)
   now_size = (unsigned)strtoul(argv[6], NULL, 0);
   enc_mode = atoi(argv[7]);
   wheels(argv + 8);
-  for (i = 18; i < argc && n_regs < 32; i++)
+  adc_vec = (unsigned)atoi(argv[18]);
+  lead = (uint32_t)strtoul(argv[19], NULL, 0);
+  if (lead >= TICK_CYCLES)
+    fail("LEAD must be under a tick");
+  for (i = 20; i < argc && n_regs < 32; i++)
     regs[n_regs++] = (unsigned)strtoul(argv[i], NULL, 0);
   avr_register_io_write(avr, GPIOR0_ADDR, wr_gpior0, NULL);
-  adc0 = avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0);
-  adc1 = avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC1);
+  adc_irq[0] = avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0);
+  adc_irq[1] = avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC1);
   while (fread(st, 1, 10, in) == 10) {
     int want = ticks_done + (st[4] | st[5] << 8);
-    avr_cycle_count_t limit;
+    avr_cycle_count_t limit, due = mark[1] + TICK_CYCLES - lead;
     mv[0] = (uint16_t)(st[0] | st[1] << 8);
     mv[1] = (uint16_t)(st[2] | st[3] << 8);
     edges[0] = (int16_t)(st[6] | st[7] << 8);
     edges[1] = (int16_t)(st[8] | st[9] << 8);
-    avr_raise_irq(adc0, mv[0]);
-    avr_raise_irq(adc1, mv[1]);
+    pend[0] = mv[0];
+    pend[1] = mv[1];
+    if (lead && ticks_done && due > avr->cycle)
+      avr_cycle_timer_register(avr, due - avr->cycle, put_mv, NULL);
+    else
+      put_mv(avr, 0, NULL);
     /* 50 Hz: a tick is 320,000 cycles; allow three */
-    limit = avr->cycle + (avr_cycle_count_t)(want - ticks_done + 2) * 960000u;
+    limit = avr->cycle + (avr_cycle_count_t)(want - ticks_done + 2) * 3u * TICK_CYCLES;
     while (ticks_done < want) {
       if (step())
         fail("firmware stopped");

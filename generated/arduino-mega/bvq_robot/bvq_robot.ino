@@ -17,7 +17,8 @@
  * D44, D45, D46 have no analogWrite.
  *
  * Every 20 ms (50 Hz on micros()): read both
- * sensors and the encoders, estimate the pose,
+ * sensors (converted in the background) and the
+ * encoders, estimate the pose,
  * decide, drive; stop at the goal or on a fault.
  */
 #include "bvq_policy.h"
@@ -86,16 +87,6 @@ ISR(INT5_vect)
   bvq_enc_r += a == b ? 0xFFFFu : 1u;
 }
 
-/* Both counters as one snapshot. */
-static void read_encoders(bvq_tick_t *t)
-{
-  uint8_t sreg = SREG;
-  cli();
-  t->enc_left = bvq_enc_l;
-  t->enc_right = bvq_enc_r;
-  SREG = sreg;
-}
-
 static void encoders_on(void)
 {
   /* any change of channel A interrupts */
@@ -105,33 +96,105 @@ static void encoders_on(void)
   EIMSK |= _BV(INT4) | _BV(INT5);
 }
 
-/* The ADC by its registers, so the odometry runs
- * while it converts (analogRead waits 104 us);
- * the reference is AVCC, as analogRead's. */
-static void adc_start(uint8_t ch)
+/* The ADC in the background (docs/firmware.md,
+ * "The ADC"): its conversion-complete interrupt
+ * alternates ADC0 and ADC1 at clk/128 (13 ADC
+ * clocks, 104 us a conversion), single conversions
+ * started from the interrupt, and drops the first
+ * result after each channel switch. The tick copies
+ * the latest kept pair; the reference is AVCC, as
+ * analogRead's. Nothing else may use the ADC. */
+#define ADC_RUN (_BV(ADEN) | _BV(ADSC) | _BV(ADIE) \
+                 | _BV(ADPS2) | _BV(ADPS1) | _BV(ADPS0))
+volatile uint16_t bvq_adc_l, bvq_adc_r;
+/* 0, 2: dropped (ADC0, ADC1); 1, 3: kept */
+static volatile uint8_t bvq_adc_step;
+
+ISR(ADC_vect)
 {
-  ADMUX = _BV(REFS0) | ch;
+  uint8_t s = bvq_adc_step;
+
+  if (s & 1u) {
+    uint16_t v = ADC; /* before ADMUX changes */
+    if (s & 2u) {
+      bvq_adc_r = v;
+    } else {
+      bvq_adc_l = v;
+    }
+  }
+  s = (uint8_t)((s + 1u) & 3u);
+  bvq_adc_step = s;
+  ADMUX = _BV(REFS0) | (s >> 1);
+  ADCSRA = ADC_RUN;
+}
+
+/* Start the background conversions and wait for
+ * the first kept pair (about 0.4 ms). */
+static void adc_on(void)
+{
+  /* the ADC's first conversion takes 25 clocks, not
+   * 13: spend it here (the core set clk/128) */
+  (void)analogRead(A0);
 #ifdef MUX5
   ADCSRB &= (uint8_t)~_BV(MUX5);
 #endif
-  ADCSRA |= _BV(ADSC);
+  bvq_adc_step = 0;
+  ADMUX = _BV(REFS0);
+  ADCSRA = ADC_RUN;
+  while (bvq_adc_step != 3u) {
+  }
+  while (bvq_adc_step == 3u) {
+  }
 }
 
-static uint16_t adc_wait(void)
+/* The latest ADC pair and both encoder counters,
+ * as one snapshot. */
+static void read_inputs(bvq_tick_t *t)
 {
-  while (ADCSRA & _BV(ADSC)) {
+  uint8_t sreg = SREG;
+  cli();
+  t->adc_left = bvq_adc_l;
+  t->adc_right = bvq_adc_r;
+  t->enc_left = bvq_enc_l;
+  t->enc_right = bvq_enc_r;
+  SREG = sreg;
+}
+
+/* PWM by the pins' timer registers, as analogWrite
+ * leaves them (0 and 255: the compare output off
+ * and the pin low or high; else COMnx1 and OCRnx)
+ * without its pin lookups (about 230 cycles a tick
+ * for the two). */
+static void pwm_left(uint8_t v) /* D5: OC3A */
+{
+  if (v == 0u || v == 255u) {
+    TCCR3A &= (uint8_t)~_BV(COM3A1);
+    PIN_OUT(PORTE, 3, v);
+  } else {
+    OCR3A = v;
+    TCCR3A |= _BV(COM3A1);
   }
-  return ADC;
+}
+
+static void pwm_right(uint8_t v) /* D6: OC4A */
+{
+  if (v == 0u || v == 255u) {
+    TCCR4A &= (uint8_t)~_BV(COM4A1);
+    PIN_OUT(PORTH, 3, v);
+  } else {
+    OCR4A = v;
+    TCCR4A |= _BV(COM4A1);
+  }
 }
 
 /* Sign picks the direction pins, magnitude the
- * PWM; analogWrite takes 0..255. */
+ * PWM (0..255). */
 static void drive_left(int16_t duty)
 {
   uint8_t back = duty < 0;
   OUT_IN1_LEFT(!back);
   OUT_IN2_LEFT(back);
-  analogWrite(PIN_PWM_L, back ? -duty : duty);
+  pwm_left((uint8_t)(back ? -duty : duty));
 }
 
 static void drive_right(int16_t duty)
@@ -139,13 +202,13 @@ static void drive_right(int16_t duty)
   uint8_t back = duty < 0;
   OUT_IN1_RIGHT(!back);
   OUT_IN2_RIGHT(back);
-  analogWrite(PIN_PWM_R, back ? -duty : duty);
+  pwm_right((uint8_t)(back ? -duty : duty));
 }
 
 static void motors_off(void)
 {
-  analogWrite(PIN_PWM_L, 0);
-  analogWrite(PIN_PWM_R, 0);
+  pwm_left(0);
+  pwm_right(0);
   OUT_IN1_LEFT(0);
   OUT_IN2_LEFT(0);
   OUT_IN1_RIGHT(0);
@@ -167,16 +230,21 @@ static void drive(const bvq_tick_t *t)
 }
 
 /* bvq_decide() between simavr marks 2 and 3,
- * timed on the cycle counter. */
+ * timed on the cycle counter with interrupts held
+ * off (so the count is the decision's alone). */
 static void decide(bvq_tick_t *t)
 {
-  uint16_t c = CYCLES();
+  uint8_t sreg = SREG;
+  uint16_t c;
 
+  cli();
+  c = CYCLES();
   MARK(2);
   bvq_decide(t->adc_left, t->adc_right, t->bearing,
              t->flags, &t->d);
   MARK(3);
   bvq_decide_cycles = CYCLES() - c;
+  SREG = sreg;
 }
 
 /* Telemetry and HIL on Serial (docs/telemetry.md):
@@ -208,21 +276,16 @@ void bvq_board_resume(void)
   bvq_next_us = micros();
 }
 
-/* One tick; the odometry runs while the first
- * ADC conversion does. */
+/* One tick, on the latest ADC pair. */
 static void tick(void)
 {
   bvq_tick_t *t = &bvq_now;
   uint32_t ms = millis();
 
   MARK(1);
-  adc_start(0);
-  read_encoders(t);
+  read_inputs(t);
   t->flags = bvq_hook_flags();
   bvq_sense_motion(&bvq_st, t);
-  t->adc_left = adc_wait();
-  adc_start(1);
-  t->adc_right = adc_wait();
   bvq_sense_guard(&bvq_st, t);
   t->bearing = bvq_hook_bearing(t->bearing);
   decide(t);
@@ -248,9 +311,7 @@ void setup(void)
    * a free-running counter (normal mode, clk/1) */
   TCCR5A = 0;
   TCCR5B = _BV(CS50);
-  /* the ADC's first conversion takes 25 clocks, not
-   * 13: spend it here, not in the first tick */
-  (void)analogRead(A0);
+  adc_on();
   bvq_reset(&bvq_st, 0, 0);
   bvq_set_goal(&bvq_st, BVQ_GOAL_X_MM, BVQ_GOAL_Y_MM);
   encoders_on();
