@@ -13,7 +13,8 @@ import click
 
 from bvq import atomic
 from bvq.boards import DEFAULT_BOARD, names, target_of
-from bvq.cli.options import progress, robot_option
+from bvq.cli.arena_options import arena_options, check_single
+from bvq.cli.options import progress
 from bvq.errors import BvqError
 from bvq.experiments.registry import LABELS, NEEDS_POLICY, controller_in_world
 from bvq.pipeline import policy as pf
@@ -32,7 +33,10 @@ EVERY = 8  #: ticks per drawn frame: at 25 fps the 50 Hz episode plays 6.25x as 
               help="episode seed (same seed: same bytes)")
 @click.option("--controller", type=click.Choice(sorted(LABELS)), default=None,
               help="who drives [default: qbv_int8, the policy's int8 table as the robot runs it]")
-@robot_option
+@click.option("--robot", "robot_paths", multiple=True, type=click.Path(dir_okay=False), metavar="FILE",
+              help="robot profile (robot.toml) [default: the shipped robot]; with --robots, one per robot in "
+                   "robot order (the last one drives the rest)")
+@arena_options
 @click.option("--target", type=click.Choice(names(lambda b: b.target)), default=None,
               help="board whose ADC the world uses (for --csv: whose duty counts the log holds)")
 @click.option("--max-steps", type=int, help="cap the episode (default: the scenario's)")
@@ -42,13 +46,27 @@ EVERY = 8  #: ticks per drawn frame: at 25 fps the 50 Hz episode plays 6.25x as 
 @click.option("--every", type=click.IntRange(min=1), default=EVERY, show_default=True,
               help="draw every N-th tick; frames play at 25 fps")
 @click.option("-o", "--output", required=True, metavar="FILE", help="*.gif, or *.mp4 (needs ffmpeg)")
-def command(policy_path, scenario, seed, controller, robot_path, target, max_steps, csv_path, action_set, every,
-            output):
+def command(policy_path, scenario, seed, controller, robot_paths, robots, starts, goals, target, max_steps, csv_path,
+            action_set, every, output):
     """Draw an episode: maze, robot, beams, contacts, goal, state and action on every frame."""
     from bvq.viz import encode  # deferred: pymunk, via bvq.viz; `bvq --help` loads none of it
 
-    atomic.check_outputs({"-o": output}, {"--policy": policy_path, "--csv": csv_path, "--robot": robot_path})
+    robot_path = robot_paths[0] if robot_paths else None
+    atomic.check_outputs({"-o": output}, {"--policy": policy_path, "--csv": csv_path,
+                                          **{f"--robot {p}": p for p in robot_paths}})
     encode.check_format("-o", output)
+    check_single(robots, robot_paths, starts, goals)
+    if robots is not None:
+        if csv_path:
+            raise BvqError("--csv draws one robot's log; leave out --robots")
+        from bvq.cli.render_arena import record  # deferred with the rest: pymunk
+        from bvq.viz.arena_render import render_arena
+
+        rec, what = record(policy_path, scenario, seed, controller or "qbv_int8", robot_paths, robots, starts, goals,
+                           target, max_steps)
+        n, size = save(output, rec, every, render_arena)
+        return click.echo(f"render: {n} frames ({len(rec.frames)} ticks, 1 frame per {every} ticks, {encode.FPS} fps) "
+                          f"to {output}, {size / 1e6:.2f} MB; {what}")
     if csv_path:
         if controller or max_steps is not None:
             raise BvqError("--csv draws a recorded log; --controller and --max-steps are for a simulation")
@@ -92,15 +110,16 @@ def _log(csv_path, scenario, target, action_set):
     return from_log(csv_path, scene)
 
 
-def save(output: str, rec, every: int) -> tuple[int, int]:
-    """Draw and write ``rec`` with a progress bar on stderr; returns (frames, bytes)."""
+def save(output: str, rec, every: int, draw=None) -> tuple[int, int]:
+    """Draw (with ``draw``, default :func:`bvq.viz.render.render`) and write ``rec`` with a
+    progress bar on stderr; returns (frames, bytes)."""
     from bvq.viz import encode  # deferred: pymunk, via bvq.viz
     from bvq.viz.render import pick
 
     total = len(pick(len(rec.frames), every))
     with progress("rendering") as bar:
         task = bar.add_task("render", total=total, info="")
-        return encode.save(output, rec, every, lambda: bar.advance(task))
+        return encode.save(output, rec, every, lambda: bar.advance(task), *([draw] if draw else []))
 
 
 def hil_recorder(gif_path: str | None, policy_path: str):

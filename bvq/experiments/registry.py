@@ -62,7 +62,21 @@ def controller_in_world(name: str, policy, cfg, robot: RobotProfile = DEFAULT_RO
     pipeline (its state encoder), or the default pipeline for the controllers without one."""
     from bvq.sim.world import World  # deferred: pymunk; `bvq --help` reads this module's names
 
-    ctrl = make_controller(name, policy, robot, gains)
+    return make_controller(name, policy, robot, gains), World(cfg, pipeline=pipeline_for(policy, robot), robot=robot)
+
+
+def pipeline_for(policy, robot: RobotProfile):
+    """The policy's pipeline (its state encoder) on the robot's board, or the default pipeline
+    for the controllers without a policy."""
     t = target_of(robot.board.name)
-    pipe = policy.pipeline(t) if policy is not None else build_pipeline(target=t)
-    return ctrl, World(cfg, pipeline=pipe, robot=robot)
+    return policy.pipeline(t) if policy is not None else build_pipeline(target=t)
+
+
+def controllers_in_arena(name: str, policy, cfg, spec, profiles=(), gains: dict | None = None):
+    """``(controllers, arena)``: one ``name`` controller per robot of an arena
+    (:class:`bvq.sim.arena.Arena`), each robot sensing through :func:`pipeline_for` its profile."""
+    from bvq.sim.arena import Arena, profiles_for  # deferred: pymunk, as in controller_in_world
+
+    robots = profiles_for(spec.robots, profiles)
+    return ([make_controller(name, policy, p, gains) for p in robots],
+            Arena(cfg, spec, robots, [pipeline_for(policy, p) for p in robots]))

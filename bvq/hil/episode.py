@@ -26,10 +26,11 @@ class HilRun:
     python_ticks: int | None = None  #: ticks of the identical pure-Python run (None: not compared)
 
 
-def hil_config(policy: Policy, scenario: str, max_steps: int | None = None) -> SimConfig:
-    """The scenario's world, measured by the board's own odometry, with the episode cap if
-    given; the board decides every firmware tick, so the policy must have been trained at it."""
-    cfg = replace(load_config(scenario), bearing="odometry")
+def hil_config(policy: Policy, scenario: str, max_steps: int | None = None, base: SimConfig | None = None) -> SimConfig:
+    """The scenario's world (or ``base``, an arena scenario's), measured by the board's own
+    odometry, with the episode cap if given; the board decides every firmware tick, so the
+    policy must have been trained at it."""
+    cfg = replace(load_config(scenario) if base is None else base, bearing="odometry")
     policy.require_tick(cfg.dt_s, "the board's firmware", f"train with dt_s = {cfg.dt_s:g}")
     if max_steps is not None:
         try:

@@ -90,14 +90,15 @@ def mp4_bytes(frames: Iterable[np.ndarray]) -> bytes:
         return out.read_bytes()
 
 
-def save(path: str, rec: Recording, every: int, on_frame: Callable[[], None] | None = None) -> tuple[int, int]:
-    """Draw every ``every``-th tick of ``rec`` and write ``path`` (its format checked by
-    :func:`check_format`) atomically; ``on_frame`` is called after each drawn frame.
-    Returns (frames, bytes)."""
+def save(path: str, rec: Recording, every: int, on_frame: Callable[[], None] | None = None,
+         draw: Callable = render) -> tuple[int, int]:
+    """Draw every ``every``-th tick of ``rec`` with ``draw`` (an arena's recording: its own
+    renderer) and write ``path`` (its format checked by :func:`check_format`) atomically;
+    ``on_frame`` is called after each drawn frame. Returns (frames, bytes)."""
     n = len(pick(len(rec.frames), every))
 
     def frames() -> Iterator[np.ndarray]:
-        for f in render(rec, every):
+        for f in draw(rec, every):
             yield f
             if on_frame is not None:
                 on_frame()

@@ -33,7 +33,8 @@ def _contact_points(world: World) -> tuple[tuple[float, float], ...]:
     return tuple(pts)
 
 
-def _frame(world: World, sensing, decision: Decision | None, duty: tuple[float, float]) -> Frame:
+def world_frame(world: World, sensing, decision: Decision | None, duty: tuple[float, float]) -> Frame:
+    """What a frame draws of ``world``'s robot this tick (its sensing, decision and duty)."""
     return Frame(
         tick=world.steps, time_s=world.time_s, pose=world.pose, mm=(sensing.mm_left, sensing.mm_right),
         bearing=sensing.bearing, state=None if decision is None else decision.state,
@@ -67,7 +68,7 @@ class Recorder(Controller):
 
     def act(self, world: World, sensing) -> tuple[float, float]:
         out = self.inner.act(world, sensing)
-        self.frames.append(_frame(world, sensing, self.decision(self.inner), out))
+        self.frames.append(world_frame(world, sensing, self.decision(self.inner), out))
         return out
 
     def memory_bytes(self) -> int:
@@ -79,7 +80,7 @@ class Recorder(Controller):
         if w is None:
             raise BvqError("nothing recorded: the episode never started")
         last = self.frames[-1] if self.frames else None
-        end = _frame(w, w.sense(), None, w.wheel_duty)
+        end = world_frame(w, w.sense(), None, w.wheel_duty)
         if last is not None:
             end = end._replace(state=last.state, action=last.action)
         return Recording(world_scene(w, title), [*self.frames, end])
