@@ -13,7 +13,7 @@ from typing import Iterable, Mapping, NamedTuple
 
 from bvq.telemetry import cobs
 from bvq.telemetry.crc import crc16
-from bvq.telemetry.fields import BY_NAME, BY_TYPE, HEADER_SIZE, MAX_RAW_SIZE, PROTOCOL_VERSION, Message
+from bvq.telemetry.fields import BY_NAME, BY_TYPE, FLAG_TX_OVERFLOW, HEADER_SIZE, MAX_RAW_SIZE, PROTOCOL_VERSION, Message
 
 
 class Packet(NamedTuple):
@@ -87,7 +87,10 @@ def decode(frame: bytes) -> Packet:
 
 @dataclass
 class Stats:
-    """What a receiver has seen. ``dropped`` counts frames missing from sequence gaps."""
+    """What a receiver has seen. ``dropped`` counts every telemetry frame not received: the
+    sequence gaps (a frame the robot skipped for a full TX buffer keeps its number, so it leaves
+    a gap as a frame lost on the line does) and, from firmware that did not number a skipped
+    frame, one for each ``tx_overflow`` flag that follows no gap."""
 
     bytes: int = 0
     frames: int = 0  #: accepted packets, every type
@@ -95,7 +98,8 @@ class Stats:
     malformed: int = 0  #: not COBS, wrong length, or too long: garbage or a cut frame
     bad_version: int = 0
     unknown_type: int = 0
-    dropped: int = 0  #: telemetry frames missing by sequence number (modulo 65536)
+    dropped: int = 0  #: telemetry frames not received: sequence gaps (modulo 65536), unnumbered skips
+    robot_skips: int = 0  #: frames flagged ``tx_overflow``: the robot skipped one or more before them
     duplicates: int = 0  #: a sequence number repeated
     by_type: dict[str, int] = field(default_factory=dict)
 
@@ -164,13 +168,16 @@ class StreamDecoder:
         seq = pkt.values["seq"]
         last = self._last_seq.get(m.type_id)
         self._last_seq[m.type_id] = seq
+        skipped = bool(pkt.values.get("flags", 0) & FLAG_TX_OVERFLOW)
+        self.stats.robot_skips += skipped
         if last is None:
             return
         gap = (seq - last - 1) & 0xFFFF
         if gap == 0xFFFF:
             self.stats.duplicates += 1
         elif gap < 0x8000:
-            self.stats.dropped += gap
+            # a skip behind no gap: firmware that did not number it; at least one frame
+            self.stats.dropped += gap or int(skipped)
         # a jump of half the sequence space or more backwards: the robot restarted; not a drop
 
     def reset_sequence(self) -> None:

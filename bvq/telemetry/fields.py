@@ -110,7 +110,8 @@ TELEMETRY = Message(
     "telemetry", 0x01, "robot->host",
     "One control tick: what the robot read, estimated, decided and drove. Sent every N-th tick.",
     (
-        Field("seq", "u16", "frame sequence number, +1 per telemetry frame sent, wraps at 65536"),
+        Field("seq", "u16", "frame sequence number, +1 per telemetry frame due (one skipped for a full TX "
+                            "buffer uses its number too, so the host sees the gap), wraps at 65536"),
         Field("time_ms", "u32", "robot clock (millis()) at the start of the tick"),
         Field("adc_l", "u16", "left Sharp sensor, raw ADC counts (10-bit AVR, 12-bit STM32); on a board that "
                               "learns its Sharp floor, the corrected counts the LUT read"),

@@ -113,7 +113,7 @@ def render(ms: MonitorState, stats: Stats, port: str, baud: int, duration: float
     errs.add_row(
         f"frames [bold]{stats.frames}[/]",
         Text(f"CRC errors {stats.crc_errors}", style=crc_style),
-        f"dropped {stats.dropped}",
+        Text(f"dropped {stats.dropped}{_skips(stats)}", style="bold yellow" if stats.dropped else ""),
         f"malformed {stats.malformed}",
         f"dup {stats.duplicates}",
         Text(f"other protocol {stats.bad_version + stats.unknown_type}",
@@ -149,7 +149,12 @@ def summary_line(ms: MonitorState, stats: Stats, link_reconnects: int) -> str:
     avg = ms.telemetry / elapsed if elapsed > 0 else 0.0
     return (
         f"monitor: {stats.frames} frames ({ms.telemetry} telemetry) in {elapsed:.1f} s ({avg:.1f}/s), "
-        f"{stats.crc_errors} CRC errors, {stats.dropped} dropped, {stats.malformed} malformed, "
+        f"{stats.crc_errors} CRC errors, {stats.dropped} dropped{_skips(stats)}, {stats.malformed} malformed, "
         f"{stats.duplicates} duplicates, {stats.bad_version} of another protocol version, "
         f"{stats.unknown_type} of an unknown type, {link_reconnects} reconnects"
     )
+
+
+def _skips(stats: Stats) -> str:
+    """Why frames were dropped, when the robot says it skipped some (its TX buffer was full)."""
+    return f" ({stats.robot_skips} flagged tx_overflow: skipped on the robot, its TX buffer full)" if stats.robot_skips else ""

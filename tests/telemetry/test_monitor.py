@@ -286,3 +286,47 @@ def test_the_monitor_names_actions_by_the_policy_the_board_announces(tmp_path):
     assert f"the board runs policy {shipped ^ 1:08x}, not the one given" in other
     fixed = _monitor_with_hello(tmp_path, shipped ^ 1, "--actions", "paper")
     assert "slight_left" in fixed and "#1" not in fixed
+
+
+def test_decoder_counts_every_frame_not_received():
+    rng = random.Random(5)
+    frames = [{**frame_values(s, rng), "flags": 0} for s in range(10)]
+    frames += [{**frame_values(13, rng), "flags": 0}]  # 10..12 lost on the line
+    frames += [{**frame_values(15, rng), "flags": 0x10}]  # 14 skipped by the robot, numbered
+    frames += [{**frame_values(16, rng), "flags": 0x10}]  # an older firmware's skip: flagged, no gap
+    d = StreamDecoder()
+    for f in frames:
+        d.feed(codec.encode(TELEMETRY, f))
+    assert (d.stats.dropped, d.stats.robot_skips) == (3 + 1 + 1, 2)
+
+
+def test_monitor_counts_planted_drops(tmp_path):
+    """A board on a pty that loses frames three ways; the monitor's summary counts each."""
+    master, slave = os.openpty()
+    tty.setraw(slave)
+    rng = random.Random(6)
+    seqs = [s for s in range(60) if s not in (10, 11, 12, 20)]  # 4 numbered losses
+    # 21 follows a numbered skip; 40 is flagged behind no gap (older firmware): 1 more
+    frames = [{**frame_values(s, rng), "flags": 0x10 if s in (21, 40) else 0} for s in seqs]
+
+    def board():
+        _wait_for_open(master)
+        time.sleep(0.2)  # past the burst the link drops as a backlog
+        for f in frames:
+            os.write(master, codec.encode(TELEMETRY, f))
+            time.sleep(0.002)
+
+    _packet_mode(master, True)
+    t = threading.Thread(target=board, daemon=True)
+    t.start()
+    try:
+        r = CliRunner().invoke(main, ["monitor", "--port", os.ttyname(slave), "--frames", str(len(frames)),
+                                      "--duration", "10", "--no-live"])
+    finally:
+        t.join()
+        os.close(master)
+        os.close(slave)
+    assert r.exit_code == 0, r.output
+    line = next(ln for ln in r.output.splitlines() if "frames (" in ln)
+    assert f"({len(frames)} telemetry)" in line, line
+    assert " 5 dropped (2 flagged tx_overflow" in line, line

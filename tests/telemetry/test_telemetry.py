@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from bvq.telemetry import cobs, codec, crc, fields
-from bvq.telemetry.fields import MESSAGES, TELEMETRY
+from bvq.telemetry.fields import FLAG_TX_OVERFLOW, MESSAGES, TELEMETRY
 
 
 def random_values(m: fields.Message, rng: random.Random) -> dict[str, int]:
@@ -67,6 +67,7 @@ def _stream(n, rng, seq0=0):
     for i in range(n):
         v = random_values(TELEMETRY, rng)
         v["seq"] = (seq0 + i) & 0xFFFF
+        v["flags"] &= ~FLAG_TX_OVERFLOW  # a flagged frame says one before it was skipped: counted dropped
         frames.append(v)
     return frames
 

@@ -32,8 +32,9 @@
 #define BVQ_TLM_TELEMETRY_RAW_SIZE 46
 #define BVQ_TLM_TELEMETRY_FRAME_SIZE 49
 typedef struct {
-    /* frame sequence number,
-     * +1 per telemetry frame sent, wraps at 65536 */
+    /* frame sequence number, +1 per telemetry frame due
+     * (one skipped for a full TX buffer uses its number too,
+     * so the host sees the gap), wraps at 65536 */
     uint16_t seq;
     /* robot clock (millis()) at the start of the tick */
     uint32_t time_ms;

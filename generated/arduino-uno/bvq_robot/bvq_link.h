@@ -47,9 +47,11 @@ void bvq_board_resume(void); /* HIL left: own ticks from now on */
 #define BVQ_HELLO_EVERY 50u
 
 /* Send one telemetry frame for tick t (every BVQ_TLM_EVERY-th call),
- * and a HELLO at the first and every BVQ_HELLO_EVERY-th frame. Never
- * blocks: if the TX buffer has no room the frame is skipped and the
- * next one carries TX_OVERFLOW. */
+ * and a HELLO after the first and every BVQ_HELLO_EVERY-th frame, as
+ * soon as the TX buffer has room for it (here or in bvq_link_hil()).
+ * Never blocks: if the TX buffer has no room the frame is skipped, its
+ * seq is used up (the host counts the gap) and the next one carries
+ * TX_OVERFLOW. */
 void bvq_link_telemetry(const bvq_tick_t *t, uint32_t time_ms,
                         uint32_t cycles);
 

@@ -31,6 +31,9 @@ static uint16_t tlm_seq;
 static uint8_t tlm_div;
 static uint8_t tlm_overflow;
 static uint8_t hello_div;
+/* a HELLO waits for room in the TX
+ * buffer: sent after the tick's frame, never instead of it */
+static uint8_t hello_due;
 static uint8_t hil_on;
 static uint8_t hil_stopped;
 static uint16_t hil_timeout_ms;
@@ -40,14 +43,23 @@ static void send_hello(void)
 {
   bvq_tlm_hello_t m;
   uint8_t out[BVQ_TLM_HELLO_FRAME_SIZE];
-  if (bvq_port_tx_free() < BVQ_TLM_HELLO_FRAME_SIZE) {
-    return;
-  }
   m.policy = BVQ_POLICY_ID;
   m.robot = BVQ_ROBOT_ID;
   m.n_states = BVQ_N_STATES;
   m.n_actions = BVQ_N_ACTIONS;
   bvq_port_write(out, bvq_tlm_encode_hello(&m, out));
+}
+
+/* What waits, once the TX buffer has room for it: the
+ * frame of the tick went first, and by the next tick
+ * all of it has left (at 115200 baud). */
+static void send_due(void)
+{
+  if (hello_due
+      && bvq_port_tx_free() >= BVQ_TLM_HELLO_FRAME_SIZE) {
+    hello_due = 0;
+    send_hello();
+  }
 }
 
 void bvq_link_telemetry(const bvq_tick_t *t, uint32_t time_ms,
@@ -60,12 +72,15 @@ void bvq_link_telemetry(const bvq_tick_t *t, uint32_t time_ms,
   }
   tlm_div = 0;
   if (hello_div == 0) {
-    send_hello();
+    hello_due = 1;
   }
   if (++hello_div >= BVQ_HELLO_EVERY) {
     hello_div = 0;
   }
   if (bvq_port_tx_free() < BVQ_TLM_TELEMETRY_FRAME_SIZE) {
+    /* the skipped frame keeps its number: the host
+     * counts it from the gap */
+    tlm_seq++;
     tlm_overflow = 1;
     return;
   }
@@ -100,6 +115,7 @@ void bvq_link_telemetry(const bvq_tick_t *t, uint32_t time_ms,
                       | (tlm_overflow ? BVQ_TLM_FLAG_TX_OVERFLOW : 0u));
   tlm_overflow = 0;
   bvq_port_write(out, bvq_tlm_encode_telemetry(&m, out));
+  send_due();
 }
 
 static void send_ack(uint8_t type)
@@ -160,6 +176,7 @@ static uint8_t link_poll(uint32_t now_ms, bvq_link_in_t *in)
     bvq_tlm_rx_init(&rx);
     rx_ready = 1;
   }
+  send_due();
   while ((c = bvq_port_read()) >= 0) {
     type = bvq_tlm_rx_push(&rx, (uint8_t)c);
     if (type && (ev = frame(type, now_ms, in)) != BVQ_LINK_NONE) {
