@@ -117,3 +117,31 @@ def test_hil_timeout_stops_the_motors_in_qemu(board, tmp_path):
     assert ("timer[3]", 0x34, 0) in after and ("timer[3]", 0x38, 0) in after, after  # CCR1, CCR2 = 0
     assert ("GPIOB", 0x10, 1 << (1 + 16)) in after, after  # BSRR: reset PB1 (STBY)
     assert not any(dev == "timer[3]" and off in (0x34, 0x38) and v for dev, off, v in after), after
+
+
+def test_the_adc_scan_and_its_dma_are_set_up_as_documented(board, tmp_path):
+    """QEMU 7.2's stm32vldiscovery models neither ADC1 nor DMA1 (both are "unimplemented
+    devices": reads 0, writes logged and dropped), so nothing converts there and the emulator
+    image reads a fixed sweep. What it can show is the set-up the flashed firmware runs too:
+    DMA1 channel 1 from ADC1_DR into bvq_adc, 2 half-words, circular, memory-incrementing, on
+    before ADC1 scans IN0 then IN1 (SQR1 L = 1, SQR3, SCAN), 239.5-cycle sampling, then the
+    calibration, CONT | DMA and SWSTART in that order (RM0008 11.3, 13.4.3)."""
+    from bvq.verify.firmware import symbol
+    from bvq.verify.runners.qemu import QemuBoard
+
+    log = tmp_path / "unimp.log"
+    with QemuBoard(board["machine"], board["elf"], tmp_path / "qemu.out", unimp_log=log):
+        time.sleep(1.0)
+    writes = [(dev, int(off, 16), int(v, 16)) for dev, off, v in re.findall(
+        r"(ADC1|DMA): unimplemented device write \(size 4, offset (0x[0-9a-f]+), value (0x[0-9a-f]+)\)",
+        log.read_text(errors="replace"))]
+    buf, size = symbol(board["elf"], "bvq_adc")
+    assert size == 4 and buf % 4 == 0
+    dma = [w for w in writes if w[0] == "DMA"]
+    assert dma == [("DMA", 0x10, 0x4001244C), ("DMA", 0x14, buf), ("DMA", 0x0C, 2),
+                   ("DMA", 0x08, (1 << 10) | (1 << 8) | (1 << 7) | (1 << 5) | 1)], dma
+    adc = [(off, v) for dev, off, v in writes if dev == "ADC1"]
+    assert adc[:5] == [(0x10, 0o77), (0x2C, 1 << 20), (0x34, 1 << 5), (0x04, 1 << 8), (0x08, 0x1E0001)], adc
+    # QEMU reads the unmodelled CR2 as 0, so each |= shows only its own bits
+    assert [v for off, v in adc[5:] if off == 0x08] == [1 << 2, (1 << 1) | (1 << 8), 1 << 22], adc
+    assert writes.index(dma[-1]) < writes.index(("ADC1", 0x08, 1 << 22))  # the DMA is on before the scan starts

@@ -12,6 +12,7 @@
 
 #define RCC_CR       REG(0x40021000u)
 #define RCC_CFGR     REG(0x40021004u)
+#define RCC_AHBENR   REG(0x40021014u)
 #define RCC_APB2ENR  REG(0x40021018u)
 #define RCC_APB1ENR  REG(0x4002101Cu)
 #define FLASH_ACR    REG(0x40022000u)
@@ -23,11 +24,19 @@
 #define GPIOB_BSRR   REG(0x40010C10u)
 
 #define ADC1_SR      REG(0x40012400u)
+#define ADC1_CR1     REG(0x40012404u)
 #define ADC1_CR2     REG(0x40012408u)
 #define ADC1_SMPR2   REG(0x40012410u)
 #define ADC1_SQR1    REG(0x4001242Cu)
 #define ADC1_SQR3    REG(0x40012434u)
 #define ADC1_DR      REG(0x4001244Cu)
+
+/* DMA1 channel 1 (ADC1's request): the scan's
+ * results into RAM, circular (RM0008 13.4.3) */
+#define DMA1_CCR1    REG(0x40020008u)
+#define DMA1_CNDTR1  REG(0x4002000Cu)
+#define DMA1_CPAR1   REG(0x40020010u)
+#define DMA1_CMAR1   REG(0x40020014u)
 
 #define TIM3_CR1     REG(0x40000400u)
 #define TIM3_EGR     REG(0x40000414u)
@@ -77,8 +86,9 @@
 #ifdef BVQ_EMULATOR
 /* `make emu`: QEMU's stm32vldiscovery (an STM32F100,
  * 8 KB SRAM) runs the core at a fixed 24 MHz and
- * models no RCC, ADC or timers: main.c skips the PLL
- * start and the ADC waits. Not for a real chip. */
+ * models no RCC, ADC, DMA or timers: main.c skips
+ * the PLL start and reads a fixed ADC sweep. Not
+ * for a real chip. */
 #define F_CPU_HZ 24000000u
 #else
 #define F_CPU_HZ 72000000u

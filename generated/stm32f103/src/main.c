@@ -6,7 +6,8 @@
  * 72 MHz from the 8 MHz crystal. SysTick at 1 kHz
  * keeps the ms clock and wakes the loop every 20 ms
  * (50 Hz); each tick: read both Sharp sensors
- * (ADC1, 12 bit), get the bearing, decide, drive
+ * (ADC1, 12 bit, scanned in the background by
+ * DMA), get the bearing, decide, drive
  * TIM3 PWM + direction pins, send telemetry.
  * Wiring: see board.h and README.md.
  * -DBVQ_EMULATOR (`make emu`) is for QEMU only.
@@ -81,6 +82,61 @@ static void read_encoders(bvq_tick_t *t)
   t->enc_right = (uint16_t)TIM2_CNT;
 }
 
+/* ADC1's latest IN0, IN1 codes, written by DMA */
+static volatile union {
+  uint32_t both;
+  uint16_t ch[2];
+} bvq_adc;
+
+static void adc_on(void)
+{
+  /* ADC1 scans IN0 then IN1 over and over, 239.5-
+   * cycle sampling for the Sharp's high output
+   * impedance (21 us a channel at 12 MHz); DMA1
+   * channel 1 copies each result into bvq_adc,
+   * circular, so it always holds the latest pair */
+  RCC_AHBENR |= 1u; /* DMA1 */
+  DMA1_CPAR1 = (uint32_t)&ADC1_DR;
+  DMA1_CMAR1 = (uint32_t)&bvq_adc;
+  DMA1_CNDTR1 = 2u;
+  /* 16-bit both sides, memory increments, circular */
+  DMA1_CCR1 = (1u << 10) | (1u << 8) | (1u << 7)
+            | (1u << 5) | 1u;
+  ADC1_SMPR2 = 7u | (7u << 3);
+  ADC1_SQR1 = 1u << 20; /* two conversions */
+  ADC1_SQR3 = 0u | (1u << 5); /* IN0, then IN1 */
+  ADC1_CR1 = 1u << 8; /* scan */
+  ADC1_CR2 = 1u | (7u << 17) | (1u << 20);
+  for (volatile int i = 0; i < 1000; i++) {
+  }
+  ADC1_CR2 |= 1u << 2; /* calibrate */
+  while (ADC1_CR2 & (1u << 2)) {
+  }
+  /* continuous, DMA requests, then start */
+  ADC1_CR2 |= (1u << 1) | (1u << 8);
+  ADC1_CR2 |= 1u << 22; /* SWSTART */
+}
+
+/* The latest pair, as one 32-bit read (both
+ * halves are codes of the same or of adjacent
+ * scans, never half a code). */
+static void adc_pair(bvq_tick_t *t)
+{
+#ifdef BVQ_EMULATOR
+  /* QEMU models no ADC or DMA (bvq_adc would stay
+   * 0): a fixed sweep over the 12-bit range
+   * instead, so telemetry walks through the bins */
+  t->adc_left = (uint16_t)((t->tick * 29u + 300u)
+                           & 0xFFFu);
+  t->adc_right = (uint16_t)((t->tick * 53u + 1000u)
+                            & 0xFFFu);
+#else
+  uint32_t both = bvq_adc.both;
+  t->adc_left = (uint16_t)both;
+  t->adc_right = (uint16_t)(both >> 16);
+#endif
+}
+
 static void peripherals(void)
 {
   /* AFIO, GPIOA, GPIOB, ADC1, USART1; TIM3 */
@@ -95,16 +151,7 @@ static void peripherals(void)
   GPIOB_CRH = (GPIOB_CRH & 0x0000FFFFu) | 0x22220000u;
   GPIOB_CRL = (GPIOB_CRL & 0xFFFFFF0Fu) | 0x00000020u;
 
-  /* ADC1: 239.5-cycle sampling for the Sharp's
-   * high output impedance, software trigger */
-  ADC1_SMPR2 = 7u | (7u << 3);
-  ADC1_SQR1 = 0;
-  ADC1_CR2 = 1u | (7u << 17) | (1u << 20);
-  for (volatile int i = 0; i < 1000; i++) {
-  }
-  ADC1_CR2 |= 1u << 2; /* calibrate */
-  while (ADC1_CR2 & (1u << 2)) {
-  }
+  adc_on();
 
   /* TIM3: 72 MHz / 4 / 1000 = 18 kHz, duty in
    * CCRx = 0..1000 = BVQ_PWM_MAX */
@@ -128,24 +175,6 @@ static void peripherals(void)
   SYST_RVR = F_CPU_HZ / 1000u - 1u;
   SYST_CVR = 0;
   SYST_CSR = 7u; /* core clock, IRQ, on */
-}
-
-static uint16_t adc_read(uint32_t ch)
-{
-#ifdef BVQ_EMULATOR
-  /* QEMU models no ADC (EOC would never come): a
-   * fixed sweep over the 12-bit range instead, so
-   * telemetry walks through the distance bins. */
-  return (uint16_t)((bvq_now.tick * (ch ? 53u : 29u)
-                     + 700u * ch + 300u) & 0xFFFu);
-#else
-  ADC1_SQR3 = ch;
-  ADC1_SR = 0;
-  ADC1_CR2 |= 1u << 22; /* SWSTART */
-  while (!(ADC1_SR & (1u << 1))) {
-  }
-  return (uint16_t)ADC1_DR;
-#endif
 }
 
 static void pin(uint32_t n, int on)
@@ -232,8 +261,7 @@ static void tick(void)
   uint32_t t0 = DWT_CYCCNT;
   uint32_t ms = bvq_ms;
 
-  t->adc_left = adc_read(0);
-  t->adc_right = adc_read(1);
+  adc_pair(t);
   read_encoders(t);
   t->flags = bvq_hook_flags();
   run_tick(t);
