@@ -9,11 +9,13 @@ from __future__ import annotations
 
 import click
 
+from bvq.cli.calibrate_odometry import odometry_mode
 from bvq.cli.options import robot_option
 from bvq.errors import BvqError
 
 
 @click.command("calibrate")
+@odometry_mode  # --odometry and its options (bvq/cli/calibrate_odometry.py)
 # -- shared by every mode
 @click.option("--port", "-p", help="serial port of the running board (or of `bvq emulate`)")
 @click.option("--baud", "-b", type=click.IntRange(1, 12_000_000), default=115200, show_default=True)

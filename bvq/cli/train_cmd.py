@@ -59,11 +59,14 @@ from bvq.robot.envelope import outside
               help="without --variant: worker processes [default: all cores]")
 @click.option("--scheduler", metavar="tcp://HOST:PORT", default=None,
               help="without --variant: run the jobs on this Dask cluster instead of local processes")
+@click.option("--randomize", type=click.IntRange(0, 200), default=0, show_default=True, metavar="N",
+              help="train over N units drawn from the spread's training range (Sharps, motors, wheels, track, "
+                   "mounts: docs/simulation.md, \"Unit spread\"), one each episode in turn; 0: the profile's robot")
 @click.option("--list-variants", is_flag=True, is_eager=True, expose_value=False,
               callback=lambda ctx, _p, v: _list_variants(ctx) if v else None, help="list variants and exit")
 def command(scenario, episodes, seed, output, variant, toml, robot_path, log_path, plot_path, no_plot, stop_at_plateau,
             learner, start_path, from_zeros, no_trim, no_floor, frozen_table, seeds, tune_trials, select_trials,
-            test_trials, jobs, scheduler):
+            test_trials, jobs, scheduler, randomize):
     """Train a controller for the robot (--robot) and write a versioned policy file.
 
     Without --variant: tune the classical BV's gains for this robot, train the memory gate over
@@ -71,19 +74,23 @@ def command(scenario, episodes, seed, output, variant, toml, robot_path, log_pat
     and print both with the shipped BV on unseen layouts. With --variant: train that one variant
     from --seed (the paper's Q-learning and the experiments' set-ups)."""
     learns = {"trim": not no_trim, "table": not frozen_table, "floor": not no_floor}
+    if randomize and learner == "fixed":
+        raise BvqError("--randomize trains a table over drawn units: the board's learner (--learner fixed) "
+                       "learns on one robot, leave one of them out")
     if _check_learner(learner, variant, stop_at_plateau, start_path, from_zeros or not all(learns.values()), learns):
         return _train_fixed(scenario, episodes, seed, output, toml, robot_path, log_path, start_path, from_zeros,
                             learns)
     if variant is None:
         return _fit(scenario, episodes, seed, output, toml, robot_path, log_path, plot_path, no_plot, stop_at_plateau,
-                    dict(seeds=seeds, tune_trials=tune_trials, select_trials=select_trials, test_trials=test_trials),
+                    dict(seeds=seeds, tune_trials=tune_trials, select_trials=select_trials, test_trials=test_trials,
+                         randomize=randomize),
                     {"workers": jobs, "scheduler": scheduler, "scheduler_timeout": 10.0})
     _train_variant(scenario, episodes, seed, output, variant, toml, robot_path, log_path, plot_path, no_plot,
-                   stop_at_plateau)
+                   stop_at_plateau, randomize)
 
 
 def _train_variant(scenario, episodes, seed, output, variant, toml, robot_path, log_path, plot_path, no_plot,
-                   stop_at_plateau) -> None:
+                   stop_at_plateau, randomize=0) -> None:
     """One named variant from one seed: the policy, its log and its curves, all or none."""
     from bvq.learn import curves, trainlog  # deferred with the rest: pymunk; `bvq --help` loads none of it
     from bvq.learn.train import prepare, train_policy
@@ -94,7 +101,7 @@ def _train_variant(scenario, episodes, seed, output, variant, toml, robot_path, 
     out = Path(output)
     atomic.check_suffix("--plot", plot_path, ".png")
     robot = load_robot(robot_path)
-    prepared = prepare(scenario, episodes, seed, variant, toml, stop_at_plateau, robot)
+    prepared = prepare(scenario, episodes, seed, variant, toml, stop_at_plateau, robot, randomize)
 
     with progress("training") as bar:
         task = bar.add_task("train", total=episodes, info="")
@@ -109,7 +116,7 @@ def _train_variant(scenario, episodes, seed, output, variant, toml, robot_path, 
                 stats["succ"] = stats["n"] = 0
 
         policy, result, v = train_policy(scenario, episodes, seed, variant, toml, stop_at_plateau, on_episode, prepared,
-                                         robot)
+                                         robot, randomize)
         bar.update(task, completed=episodes if not result.stopped_at_plateau else result.episodes_run)
 
     text = pf.dumps(policy)

@@ -52,6 +52,7 @@ class FitPlan:
     select_trials: int = 100
     test_trials: int = 200
     test_every_seed: bool = False  #: also run every trained table on the test block (the study's replicates)
+    randomize: int = 0  #: train the gate over this many units of the spread's training range (0: the profile's robot)
 
 
 @dataclass
@@ -143,7 +144,8 @@ def fit(robot: RobotProfile, plan: FitPlan, seed: int, cache: Cache, executor,
     bv_id = "file:" + hashlib.sha256(bv_text.encode()).hexdigest()
     trainings = {}
     for k in range(plan.seeds):
-        spec = tr.training_spec(plan.variant, plan.scenario, plan.episodes, seed * 1000 + k, rd, gains=g)
+        spec = tr.training_spec(plan.variant, plan.scenario, plan.episodes, seed * 1000 + k, rd, gains=g,
+                                randomize=plan.randomize)
         trainings[policy_id(tr.key_of(spec))] = spec
     pick_seeds = _layouts(VALIDATION_SEED, plan.tune_trials, plan.select_trials)
     cands = [bv_id, *trainings]

@@ -67,13 +67,16 @@ def trial_spec(controller: str, sim: dict, seed: int, layout_seed: int, policy_s
 
 
 def training_spec(variant: str, scenario: str, episodes: int, seed: int, robot: dict,
-                  gains: dict | None = None) -> dict:
+                  gains: dict | None = None, randomize: int = 0) -> dict:
     """``gains``: a gate variant over a BV with these gains (bvq.learn.variants.with_bv_gains);
-    absent from the spec when not given, so earlier cached trainings stay valid."""
+    ``randomize``: over that many units of the spread's training range; each absent from the spec
+    when not given, so earlier cached trainings stay valid."""
     spec = {"kind": "training", "variant": variant, "scenario": scenario, "episodes": int(episodes),
             "seed": int(seed), "robot": robot}
     if gains is not None:
         spec["gains"] = dict(gains)
+    if randomize:
+        spec["randomize"] = int(randomize)
     return spec
 
 
@@ -160,7 +163,7 @@ def run_training(spec: dict) -> dict:
     if "gains" in spec:
         variant = with_bv_gains(variant, **spec["gains"])
     policy, result, _ = train_policy(spec["scenario"], spec["episodes"], spec["seed"], variant,
-                                     None, False, robot=from_dict(spec["robot"]))
+                                     None, False, robot=from_dict(spec["robot"]), randomize=spec.get("randomize", 0))
     return {"policy": dumps(policy), "log": trainlog.to_csv(result.log)}
 
 

@@ -167,9 +167,12 @@ def train(
     seed: int,
     on_episode: Callable[[int, EpisodeLog], None] | None = None,
     learner: Learner = FLOAT,
+    per_stage: int = 1,
 ) -> TrainResult:
-    """Train a Q-table in ``worlds`` (one per curriculum stage, used in equal shares of the episodes)."""
-    if not worlds:
+    """Train a Q-table in ``worlds``: ``per_stage`` worlds per curriculum stage (stage-major; the
+    stages used in equal shares of the episodes), an episode in world ``ep % per_stage`` of its
+    stage (``bvq train --randomize``: one world per drawn unit)."""
+    if not worlds or len(worlds) % per_stage:
         raise BvqError("no training world")
     n_s, n_a = pipeline.n_states, pipeline.n_actions
     runner = _Episodes(worlds, pipeline, cfg, learner)
@@ -180,15 +183,17 @@ def train(
     result = TrainResult(q=learner.values(runner.q))
     single_layout = layouts.train_layout(seed)
     for ep in range(cfg.episodes):
-        stage = min(len(worlds) - 1, ep * len(worlds) // cfg.episodes)
-        world = worlds[stage]
+        n_stages = len(worlds) // per_stage
+        stage = min(n_stages - 1, ep * n_stages // cfg.episodes)
+        world = worlds[stage * per_stage + ep % per_stage]
         n_dec = -(-world.max_steps // cfg.decision_ticks)
         eps = cfg.epsilon(ep)
         world_seed = int(rng.integers(0, layouts.EVAL_BASE))
         layout = single_layout if cfg.layouts == "single" else int(rng.integers(0, layouts.EVAL_BASE))
         explore = (rng.random(n_dec) < eps).tolist()
         random_a = rng.integers(0, n_a, n_dec).tolist()
-        total, dq_mean, visited = runner.run(stage, world_seed, layout, explore, random_a, cfg.alpha_at(ep))
+        total, dq_mean, visited = runner.run(stage * per_stage + ep % per_stage, world_seed, layout, explore,
+                                             random_a, cfg.alpha_at(ep))
         q = learner.values(runner.q)
         if tail is not None and ep >= cfg.episodes - cfg.average_last:
             tail.add(q)

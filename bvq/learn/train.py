@@ -9,22 +9,27 @@ from bvq.pipeline.policy import Policy
 from bvq.robot import DEFAULT as DEFAULT_ROBOT
 from bvq.robot import RobotProfile
 from bvq.settings import to_dict
-from bvq.sim.config import config_to_dict, load_config
+from bvq.sim.config import apply_overrides, config_to_dict, load_config
+from bvq.sim.units import draw
 from bvq.sim.world import World
 
 
 def prepare(scenario: str, episodes: int, seed: int, variant_name: str | Variant | None, toml: str | None,
-            stop_at_plateau: bool = False, robot: RobotProfile = DEFAULT_ROBOT):
+            stop_at_plateau: bool = False, robot: RobotProfile = DEFAULT_ROBOT, randomize: int = 0):
     """Resolve and check everything training needs, before any episode runs.
 
     Each training world is reset once on the first training layout, so an impossible maze
-    fails here with one line instead of in the middle of a progress bar.
+    fails here with one line instead of in the middle of a progress bar. ``randomize``: that many
+    units drawn from the spread's training range (R, :mod:`bvq.sim.units`, seeded by ``seed``), one
+    world each per stage, the episodes taking them in turn.
     """
     variant = variant_name if isinstance(variant_name, Variant) else get_variant(variant_name)
     cfg = load_config(scenario, toml)
     tcfg = variant.train_config(episodes, stop_at_plateau)
     pipe = variant.pipeline(robot.board.name)
-    worlds = [World(c, pipeline=pipe, robot=robot) for c in training_configs(variant, cfg)]
+    realities = [{"reality": u.reality()} for u in draw(randomize, seed, "R")] or [{}]
+    worlds = [World(apply_overrides(c, r) if r else c, pipeline=pipe, robot=robot)
+              for c in training_configs(variant, cfg) for r in realities]
     for w in worlds:
         w.reset(0, layouts.train_layout(seed))
     return variant, cfg, tcfg, pipe, worlds
@@ -32,11 +37,12 @@ def prepare(scenario: str, episodes: int, seed: int, variant_name: str | Variant
 
 def train_policy(scenario: str, episodes: int, seed: int, variant_name: str | Variant | None,
                  toml: str | None, stop_at_plateau: bool = False, on_episode=None, prepared=None,
-                 robot: RobotProfile = DEFAULT_ROBOT):
-    """Train and return ``(policy, result, variant)`` for ``robot``; raises BvqError on bad input."""
+                 robot: RobotProfile = DEFAULT_ROBOT, randomize: int = 0):
+    """Train and return ``(policy, result, variant)`` for ``robot``; raises BvqError on bad input.
+    ``randomize``: over that many units of the training range (:func:`prepare`)."""
     variant, cfg, tcfg, pipe, worlds = prepared or prepare(scenario, episodes, seed, variant_name, toml,
-                                                           stop_at_plateau, robot)
-    result = qlearn.train(worlds, pipe, tcfg, seed, on_episode=on_episode)
+                                                           stop_at_plateau, robot, randomize)
+    result = qlearn.train(worlds, pipe, tcfg, seed, on_episode=on_episode, per_stage=max(1, randomize))
     training = {
         "seed": seed,
         "episodes": episodes,
@@ -47,6 +53,8 @@ def train_policy(scenario: str, episodes: int, seed: int, variant_name: str | Va
         "variant": variant.describe(),
         "result": result.summary(tcfg.window),
     }
+    if randomize:
+        training["randomize"] = {"units": randomize, "kind": "R", "seed": seed}
     policy = Policy(
         q=[[float(v) for v in row] for row in result.q],
         encoder=variant.encoder,
