@@ -279,8 +279,27 @@ TABLE = Message(
     ),
 )
 
+SENSORS_REQ = Message(
+    "sensors_req", 0x16, "host->robot",
+    "Calibration (`bvq calibrate`): send the raw ADC codes of the next `ticks` control ticks as SENSORS "
+    "frames, in place of TELEMETRY; 0 stops.",
+    (Field("ticks", "u16", "control ticks to report (0: stop)"),),
+)
+
+SENSORS = Message(
+    "sensors", 0x25, "robot->host",
+    "One control tick's Sharp readings as the ADC gave them, in answer to SENSORS_REQ: on a board that "
+    "learns its Sharp floor, before the floor's correction.",
+    (
+        Field("left", "u16", "ticks of the request still to report after this one"),
+        Field("time_ms", "u32", "robot clock at the start of the tick"),
+        Field("adc_l", "u16", "left Sharp, the raw ADC code"),
+        Field("adc_r", "u16", "right Sharp, the raw ADC code"),
+    ),
+)
+
 MESSAGES: tuple[Message, ...] = (TELEMETRY, HELLO, HIL_ENTER, HIL_EXIT, HIL_INPUT, GOAL, LEARN, TABLE_REQ,
-                                 HIL_DECISION, ACK, LEARN_STATUS, TABLE)
+                                 SENSORS_REQ, HIL_DECISION, ACK, LEARN_STATUS, TABLE, SENSORS)
 BY_TYPE: dict[int, Message] = {m.type_id: m for m in MESSAGES}
 BY_NAME: dict[str, Message] = {m.name: m for m in MESSAGES}
 

@@ -171,6 +171,16 @@ typedef struct {
     uint16_t first;
 } bvq_tlm_table_req_t;
 
+/* sensors_req (host->robot): Calibration (`bvq calibrate`):
+ * send the raw ADC codes of the next `ticks` control
+ * ticks as SENSORS frames, in place of TELEMETRY; 0 stops. */
+#define BVQ_TLM_TYPE_SENSORS_REQ 0x16u
+#define BVQ_TLM_SENSORS_REQ_RAW_SIZE 6
+#define BVQ_TLM_SENSORS_REQ_FRAME_SIZE 9
+typedef struct {
+    uint16_t ticks; /* control ticks to report (0: stop) */
+} bvq_tlm_sensors_req_t;
+
 /* hil_decision (robot->host): The robot's tick for one HIL_INPUT:
  * its estimate, its decision, what it drove. */
 #define BVQ_TLM_TYPE_HIL_DECISION 0x21u
@@ -324,6 +334,23 @@ typedef struct {
     /* entry first + 15 (0 past the end) */
     int16_t q15;
 } bvq_tlm_table_t;
+
+/* sensors (robot->host): One control tick's Sharp readings
+ * as the ADC gave them, in answer to SENSORS_REQ: on a board
+ * that learns its Sharp floor, before the floor's correction. */
+#define BVQ_TLM_TYPE_SENSORS 0x25u
+#define BVQ_TLM_SENSORS_RAW_SIZE 14
+#define BVQ_TLM_SENSORS_FRAME_SIZE 17
+typedef struct {
+    /* ticks of the request still to report after this one */
+    uint16_t left;
+    /* robot clock at the start of the tick */
+    uint32_t time_ms;
+    /* left Sharp, the raw ADC code */
+    uint16_t adc_l;
+    /* right Sharp, the raw ADC code */
+    uint16_t adc_r;
+} bvq_tlm_sensors_t;
 
 static inline uint16_t bvq_tlm_crc16(const uint8_t *p, uint8_t n)
 {
@@ -600,6 +627,26 @@ static inline void bvq_tlm_decode_table_req(
     m->first = (uint16_t)bvq_tlm_get16(raw + 2);
 }
 
+/* Encode one sensors_req into out, which must hold
+ * BVQ_TLM_SENSORS_REQ_FRAME_SIZE bytes; returns that size. */
+static inline uint8_t bvq_tlm_encode_sensors_req(
+    const bvq_tlm_sensors_req_t *m, uint8_t *out)
+{
+    uint8_t raw[BVQ_TLM_SENSORS_REQ_RAW_SIZE];
+    raw[0] = BVQ_TLM_VERSION;
+    raw[1] = BVQ_TLM_TYPE_SENSORS_REQ;
+    bvq_tlm_put16(raw + 2, (uint16_t)m->ticks);
+    return bvq_tlm_frame(raw, 4, out);
+}
+
+/* Fields of a sensors_req from a raw frame that
+ * bvq_tlm_rx_push() accepted. */
+static inline void bvq_tlm_decode_sensors_req(
+    const uint8_t *raw, bvq_tlm_sensors_req_t *m)
+{
+    m->ticks = (uint16_t)bvq_tlm_get16(raw + 2);
+}
+
 /* Encode one hil_decision into out, which must hold
  * BVQ_TLM_HIL_DECISION_FRAME_SIZE bytes; returns that size. */
 static inline uint8_t bvq_tlm_encode_hil_decision(
@@ -790,6 +837,32 @@ static inline void bvq_tlm_decode_table(
     m->q15 = (int16_t)bvq_tlm_get16(raw + 40);
 }
 
+/* Encode one sensors into out, which must hold
+ * BVQ_TLM_SENSORS_FRAME_SIZE bytes; returns that size. */
+static inline uint8_t bvq_tlm_encode_sensors(
+    const bvq_tlm_sensors_t *m, uint8_t *out)
+{
+    uint8_t raw[BVQ_TLM_SENSORS_RAW_SIZE];
+    raw[0] = BVQ_TLM_VERSION;
+    raw[1] = BVQ_TLM_TYPE_SENSORS;
+    bvq_tlm_put16(raw + 2, (uint16_t)m->left);
+    bvq_tlm_put32(raw + 4, (uint32_t)m->time_ms);
+    bvq_tlm_put16(raw + 8, (uint16_t)m->adc_l);
+    bvq_tlm_put16(raw + 10, (uint16_t)m->adc_r);
+    return bvq_tlm_frame(raw, 12, out);
+}
+
+/* Fields of a sensors from a raw frame that
+ * bvq_tlm_rx_push() accepted. */
+static inline void bvq_tlm_decode_sensors(
+    const uint8_t *raw, bvq_tlm_sensors_t *m)
+{
+    m->left = (uint16_t)bvq_tlm_get16(raw + 2);
+    m->time_ms = (uint32_t)bvq_tlm_get32(raw + 4);
+    m->adc_l = (uint16_t)bvq_tlm_get16(raw + 8);
+    m->adc_r = (uint16_t)bvq_tlm_get16(raw + 10);
+}
+
 /* Streaming receiver: push every received byte; a byte that completes
  * a valid frame returns its type (raw frame in rx->raw), anything else
  * returns 0. Garbage, cut frames, wrong version, length or CRC are
@@ -828,6 +901,8 @@ static inline uint8_t bvq_tlm_raw_size(uint8_t type)
         return BVQ_TLM_LEARN_RAW_SIZE;
     case BVQ_TLM_TYPE_TABLE_REQ:
         return BVQ_TLM_TABLE_REQ_RAW_SIZE;
+    case BVQ_TLM_TYPE_SENSORS_REQ:
+        return BVQ_TLM_SENSORS_REQ_RAW_SIZE;
     case BVQ_TLM_TYPE_HIL_DECISION:
         return BVQ_TLM_HIL_DECISION_RAW_SIZE;
     case BVQ_TLM_TYPE_ACK:
@@ -836,6 +911,8 @@ static inline uint8_t bvq_tlm_raw_size(uint8_t type)
         return BVQ_TLM_LEARN_STATUS_RAW_SIZE;
     case BVQ_TLM_TYPE_TABLE:
         return BVQ_TLM_TABLE_RAW_SIZE;
+    case BVQ_TLM_TYPE_SENSORS:
+        return BVQ_TLM_SENSORS_RAW_SIZE;
     default: return 0;
     }
 }

@@ -34,6 +34,8 @@ static uint8_t hello_div;
 /* a HELLO waits for room in the TX
  * buffer: sent after the tick's frame, never instead of it */
 static uint8_t hello_due;
+/* SENSORS frames still to send (SENSORS_REQ) */
+static uint16_t sensors_left;
 static uint8_t hil_on;
 static uint8_t hil_stopped;
 static uint16_t hil_timeout_ms;
@@ -62,11 +64,52 @@ static void send_due(void)
   }
 }
 
+/* A code as the ADC read it. A board that learns
+ * its floor has corrected the code in t: undone here,
+ * exactly, unless the correction clamped at a rail */
+static uint16_t raw_code(uint16_t code, uint8_t side)
+{
+#ifdef BVQ_FLOOR
+  int32_t v = (int32_t)code;
+  if (learner) {
+    v += ((int32_t)learner->floor.f[side] - BVQ_FLOOR_NOMINAL)
+         * (1L << BVQ_FLOOR_UNIT_SHIFT);
+  }
+  return v < 0 ? 0u : v > (int32_t)BVQ_ADC_MAX ? BVQ_ADC_MAX
+                                             : (uint16_t)v;
+#else
+  (void)side;
+  return code;
+#endif
+}
+
+/* Calibration: this tick's raw codes, in place of its
+ * telemetry frame (skipped if the TX buffer is full:
+ * the host sees the gap in left) */
+static void send_sensors(const bvq_tick_t *t, uint32_t time_ms)
+{
+  bvq_tlm_sensors_t m;
+  uint8_t out[BVQ_TLM_SENSORS_FRAME_SIZE];
+  sensors_left--;
+  if (bvq_port_tx_free() < BVQ_TLM_SENSORS_FRAME_SIZE) {
+    return;
+  }
+  m.left = sensors_left;
+  m.time_ms = time_ms;
+  m.adc_l = raw_code(t->adc_left, 0);
+  m.adc_r = raw_code(t->adc_right, 1);
+  bvq_port_write(out, bvq_tlm_encode_sensors(&m, out));
+}
+
 void bvq_link_telemetry(const bvq_tick_t *t, uint32_t time_ms,
                         uint32_t cycles)
 {
   bvq_tlm_telemetry_t m;
   uint8_t out[BVQ_TLM_TELEMETRY_FRAME_SIZE];
+  if (sensors_left) {
+    send_sensors(t, time_ms);
+    return;
+  }
   if (++tlm_div < BVQ_TLM_EVERY) {
     return;
   }
@@ -161,6 +204,12 @@ static uint8_t frame(uint8_t type, uint32_t now_ms, bvq_link_in_t *in)
     bvq_tlm_decode_goal(rx.raw, &in->goal);
     send_ack(type);
     return BVQ_LINK_GOAL;
+  case BVQ_TLM_TYPE_SENSORS_REQ: {
+    bvq_tlm_sensors_req_t r;
+    bvq_tlm_decode_sensors_req(rx.raw, &r);
+    sensors_left = r.ticks;
+    return BVQ_LINK_NONE;
+  }
   default:
     return BVQ_LINK_NONE;
   }
