@@ -10,6 +10,9 @@
  *   what they say); 0 runs as fast as simavr can.
  *   LOG gets one text line per GPIOR0 write ("m VALUE CYCLE": the sketch marks 1/4 tick
  *   start/end, 2/3 decide) and per change of a watched data byte ("w ADDR VALUE CYCLE").
+ * If the environment names BVQ_MV_FILE, the harness reads two integers (mV left, mV right) from
+ * that file every 10 ms of simulated time and puts them on ADC0/ADC1 when they change: how
+ * `bvq emulate --unit-curve` plays a Sharp unit for the distance a calibration presents.
  * uart_pty_stop() is never called: it hangs on exit in simavr 1.6; the process just ends.
  */
 #include <signal.h>
@@ -53,6 +56,22 @@ static void wr_gpior0(struct avr_t *a, avr_io_addr_t addr, uint8_t v, void *p)
   fprintf(logf, "m %u %llu\n", v, (unsigned long long)a->cycle);
 }
 
+/* The Sharp voltages in `path`, if it holds two integers that differ from mv[] */
+static void poll_mv(const char *path, int mv[2])
+{
+  int l, r;
+  FILE *f = fopen(path, "r");
+  if (!f)
+    return;
+  if (fscanf(f, "%d %d", &l, &r) == 2 && (l != mv[0] || r != mv[1])) {
+    mv[0] = l;
+    mv[1] = r;
+    avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0), (uint32_t)l);
+    avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC1), (uint32_t)r);
+  }
+  fclose(f);
+}
+
 static double wall(void)
 {
   struct timespec t;
@@ -64,7 +83,9 @@ int main(int argc, char **argv)
 {
   double seconds, t0;
   int realtime, i, s;
-  avr_cycle_count_t end, next_pace = 0;
+  avr_cycle_count_t end, next_pace = 0, next_mv = 0;
+  const char *mv_file = getenv("BVQ_MV_FILE");
+  int mv[2];
 
   if (argc < 8)
     fail("usage: MCU ELF SECONDS LOG MV_LEFT MV_RIGHT REALTIME [ADDR...]");
@@ -77,8 +98,10 @@ int main(int argc, char **argv)
     fail("cannot open LOG");
   avr = load_avr(argv[2], argv[1]);
   avr_register_io_write(avr, GPIOR0_ADDR, wr_gpior0, NULL);
-  avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0), (uint32_t)atoi(argv[5]));
-  avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC1), (uint32_t)atoi(argv[6]));
+  mv[0] = atoi(argv[5]);
+  mv[1] = atoi(argv[6]);
+  avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0), (uint32_t)mv[0]);
+  avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC1), (uint32_t)mv[1]);
 
   uart_pty_init(avr, &pty);
   uart_pty_connect(&pty, '0');
@@ -104,6 +127,10 @@ int main(int argc, char **argv)
     }
     if (end && avr->cycle >= end)
       break;
+    if (mv_file && avr->cycle >= next_mv) {
+      next_mv = avr->cycle + AVR_HZ / 100; /* every 10 ms of sim time */
+      poll_mv(mv_file, mv);
+    }
     if (realtime && avr->cycle >= next_pace) {
       double ahead = (double)avr->cycle / (double)AVR_HZ - (wall() - t0);
       next_pace = avr->cycle + AVR_HZ / 2000; /* every 0.5 ms of sim time */
