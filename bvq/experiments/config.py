@@ -15,6 +15,7 @@ from bvq import tomlfile
 from bvq.errors import BvqError
 from bvq.settings import apply
 from bvq.experiments import adapt, envelope, geometry
+from bvq.experiments import spread
 from bvq.experiments.registry import LABELS
 from bvq.learn.variants import DEFAULT_VARIANT
 
@@ -143,6 +144,8 @@ def load_plan(path: str | Path | None, quick: bool = False):
         return adapt.load(data, quick)
     if study == "envelope":
         return envelope.load(data, quick, Path(path).parent if path is not None else Path.cwd())
+    if study == "spread":
+        return spread.load(data, quick)
     if study != "paper":
         _fail(f"study must be 'paper', 'geometry', 'online' or 'envelope', got {study!r}")
     quick_data = data.pop("quick", {})

@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Callable
 
 from bvq.experiments import adapt, adapt_report, envelope, envelope_report, geometry, geometry_report
+from bvq.experiments import spread, spread_report
 from bvq.experiments.runner import Cache, run_all
 
 Progress = Callable[[int, int], None] | None
@@ -19,12 +20,12 @@ def check(plan) -> None:
 
 def _module(plan):
     """The study module of a plan."""
-    return next(m for m in (geometry, adapt, envelope) if isinstance(plan, m.Study))
+    return next(m for m in (spread, geometry, adapt, envelope) if isinstance(plan, m.Study))
 
 
 def run_study(plan, out, executor, on_progress: Progress, command: str) -> dict:
     """The study ``plan`` is on ``executor``, its outputs into ``out``; returns the run counts."""
-    run = {geometry: run_geometry, adapt: run_online, envelope: run_envelope}[_module(plan)]
+    run = {spread: run_spread, geometry: run_geometry, adapt: run_online, envelope: run_envelope}[_module(plan)]
     return run(plan, Path(out), executor, on_progress, command)
 
 
@@ -35,6 +36,15 @@ def run_envelope(s: envelope.Study, out: Path, executor, on_progress: Progress, 
     envelope_report.write(s, fits, out, command)
     ran, cached = sum(f.ran for _, f in fits), sum(f.cached for _, f in fits)
     return {"ran": ran, "cached": cached, "jobs": ran + cached}
+
+
+def run_spread(s: spread.Study, out: Path, executor, on_progress: Progress, command: str) -> dict:
+    """The BV's tuning, the trainings and trials, the online learning (three stages); then the outputs."""
+    out.mkdir(parents=True, exist_ok=True)
+    j, results = spread.run(s, out, executor, on_progress)
+    spread_report.write(s, j, results, out, command)
+    n = sum(map(len, j.arms.values())) + len(j.trainings) + len(j.online)
+    return {"ran": n, "cached": 0, "jobs": n}
 
 
 def run_online(s: adapt.Study, out: Path, executor, on_progress: Progress, command: str) -> dict:

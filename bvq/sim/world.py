@@ -39,6 +39,7 @@ from bvq.pipeline import reference, sharp
 from bvq.pipeline.spec import Pipeline, build_pipeline
 from bvq.robot import DEFAULT as DEFAULT_ROBOT
 from bvq.robot import RobotProfile
+from bvq.robot.curve import unit_pipeline
 from bvq.sim.board import BoardEstimate
 from bvq.sim.config import SimConfig, check_robot_fits, validate
 from bvq.sim.maze import Layout, generate_layout
@@ -102,9 +103,13 @@ class World:
             pipeline = build_pipeline(target=target)
         elif _adc(pipeline.target) != _adc(target):
             raise BvqError(f"the pipeline's ADC/PWM ({pipeline.target.name}) is not the robot's board's ({robot.board.name})")
-        self.pipeline = pipeline
-        #: reference.adc_to_mm for every ADC code, computed by the reference itself
-        self.mm_table = tuple(reference.adc_to_mm(pipeline, c) for c in range(pipeline.target.adc_max + 1))
+        pipeline = self.pipeline = unit_pipeline(pipeline, robot)  # each Sharp through its profile curve's LUT
+        codes = range(pipeline.target.adc_max + 1)
+        #: reference.adc_to_mm for every ADC code, computed by the reference itself (the left Sharp's;
+        #: mm_table_right is the right one's, the same table unless the profile gives them curves)
+        self.mm_table = tuple(reference.adc_to_mm(pipeline, c) for c in codes)
+        self.mm_table_right = tuple(reference.adc_to_mm(pipeline, c, True) for c in codes) if pipeline.lut_right \
+            else self.mm_table
         self.record = record
         self.trajectory: list[tuple[float, float, float]] = []
         self._layouts: OrderedDict[int, Layout] = OrderedDict()
@@ -232,7 +237,7 @@ class World:
         self._adc_l, self._rng_l = self._sample(0)
         self._adc_r, self._rng_r = self._sample(1)
         if self._memory:
-            self.board.remember(self.mm_table[self._adc_l], self.mm_table[self._adc_r])
+            self.board.remember(self.mm_table[self._adc_l], self.mm_table_right[self._adc_r])
         self._next_l = self._uniform() * self._period
         self._next_r = self._uniform() * self._period
         self.success = False
@@ -362,7 +367,7 @@ class World:
             bearing,
             flags,
             mm[self._adc_l],
-            mm[self._adc_r],
+            self.mm_table_right[self._adc_r],
             self._rng_l,
             self._rng_r,
             contact,
@@ -433,7 +438,7 @@ class World:
             self._adc_r, self._rng_r = self._sample(1)
             self._next_r += self._period + (2.0 * self._uniform() - 1.0) * self._jitter
         if self._memory:  # the board's memory stage, on the codes the next decision reads
-            self.board.remember(self.mm_table[self._adc_l], self.mm_table[self._adc_r])
+            self.board.remember(self.mm_table[self._adc_l], self.mm_table_right[self._adc_r])
         new = self._new
         reached = self.reached or self._arrive()
         if new:

@@ -2,10 +2,16 @@
 
 from __future__ import annotations
 
+import math
+from dataclasses import replace
+
 import pytest
 
 from bvq.errors import BvqError
+from bvq.experiments.spread import sharps_calibrated
 from bvq.pipeline import sharp
+from bvq.robot import DEFAULT, from_dict
+from bvq.robot.profile import Sensor
 from bvq.sim import World, load_config
 from bvq.sim.config import apply_overrides
 from bvq.sim.realities import spread
@@ -67,3 +73,20 @@ def test_spread_names_each_unit_and_is_its_reality():
     units = draw(3, 2, "R")
     assert [over["reality"] for _, over in robots] == [u.reality() for u in units]
     assert robots[0][0].startswith("unit R2.1: sharp ") and len({n for n, _ in robots}) == 3
+
+
+def test_the_board_believes_the_profiles_curves_and_the_sensor_follows_the_unit():
+    """A unit whose Sharps read far from the typical one: the typical LUT misreads a wall, a profile
+    with each unit's fitted curve (as `bvq calibrate` writes it) reads it within 2 %."""
+    unit = draw(3, 0, "E")[2]
+    cfg = apply_overrides(load_config("static"), {"reality": {**unit.reality(), "mount_error_left_deg": 0.0,
+                                                             "mount_error_right_deg": 0.0}})
+    cfg = replace(cfg, maze=replace(cfg.maze, density=0.0))
+    nose = replace(DEFAULT.sensors, left=Sensor(0.0, 0.0, 0.0), right=Sensor(0.0, 0.0, 0.0))
+    for prof, tol in ((DEFAULT, None), (from_dict(sharps_calibrated(DEFAULT, unit)), 0.02)):
+        w = World(cfg, robot=replace(prof, sensors=replace(nose, left=replace(nose.left, curve=prof.sensors.left.curve),
+                                                           right=replace(nose.right, curve=prof.sensors.right.curve))))
+        w.reset(0)
+        s = w.place(w.robot.radius_m + 0.3, 2.0, math.pi)
+        errs = [abs(mm - 300) / 300 for mm in (s.mm_left, s.mm_right)]
+        assert (max(errs) < tol) if tol else (max(errs) > 0.15)

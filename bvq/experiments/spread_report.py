@@ -1,0 +1,113 @@
+"""The unit-spread study's report (``report.md`` and ``results.json``): each arm's success on the
+nominal robot and on the units, the loss from the nominal robot, what each remedy wins back, and
+the targets of issue 22 items 5 and 6 judged plainly.
+
+A learned arm's figure is over its training seeds: each unit's success per seed, summarised by
+the interquartile mean over units x seeds with a 95 % stratified bootstrap CI (units are the
+strata, :func:`bvq.stats.iqm_ci95`).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from bvq import atomic
+from bvq.experiments import trials as tr
+from bvq.experiments.spread import NOMINAL, Jobs, Study, seeds_of
+from bvq.stats import iqm_ci95, wilson_ci95
+
+LEARNED = ("nominal", "randomized", "sharps", "calibrated", "trim+floor")
+
+
+def _success(results: dict, specs: list[dict]) -> float:
+    return float(np.mean([results[tr.key_of(x)]["metrics"]["success"] for x in specs]))
+
+
+def _contacts(results: dict, specs: list[dict]) -> float:
+    return float(np.mean([results[tr.key_of(x)]["metrics"]["collisions"] for x in specs]))
+
+
+def table(s: Study, j: Jobs, results: dict) -> dict:
+    """Per arm: per unit, per seed, the success (and contacts) on the test layouts."""
+    out: dict = {}
+    for (unit, arm), specs in j.arms.items():
+        base = arm.rsplit(" ", 1)[0] if arm.rsplit(" ", 1)[-1].isdigit() else arm
+        cell = out.setdefault(base, {}).setdefault(unit, {"success": [], "contacts": []})
+        cell["success"].append(_success(results, specs))
+        cell["contacts"].append(_contacts(results, specs))
+    return out
+
+
+def summary(s: Study, t: dict) -> dict:
+    """Each learned arm's IQM success on the units and its loss and recovery, with 95 % CIs."""
+    units = [u for u in t["nominal"] if u != NOMINAL]
+    nom = np.array(t["nominal"][NOMINAL]["success"])  # per seed: the nominal gate on the nominal robot
+    loss_nom = [nom - np.array(t["nominal"][u]["success"]) for u in units]  # per unit, per seed
+    out = {}
+    for arm in LEARNED:
+        if arm not in t:
+            continue
+        succ = [t[arm][u]["success"] for u in units]
+        loss = [nom - np.array(x) for x in succ]
+        rec = [np.array(ln) - np.array(lx) for ln, lx in zip(loss_nom, loss)]
+        out[arm] = {"success": iqm_ci95(succ), "loss": iqm_ci95(loss), "recovered": iqm_ci95(rec),
+                    "nominal_robot": float(np.mean(t[arm][NOMINAL]["success"])) if NOMINAL in t[arm] else None}
+    bv = t["BV"]
+    out["BV"] = {"nominal_robot": bv[NOMINAL]["success"][0],
+                 "success": float(np.mean([bv[u]["success"][0] for u in units]))}
+    return out
+
+
+def odometry(t: dict) -> list[tuple[str, float, float]]:
+    """The odometry units: (unit, the BV before, after calibration)."""
+    return [(u[4:], t["BV"][u]["success"][0], t["BV calibrated"][u]["success"][0])
+            for u in t.get("BV calibrated", {})]
+
+
+def _pct(ci) -> str:
+    m, lo, hi = ci
+    return f"{100 * m:.1f} [{100 * lo:.1f}, {100 * hi:.1f}]"
+
+
+def markdown(s: Study, t: dict, summ: dict, command: str) -> str:
+    units = [u for u in t["BV"] if u != NOMINAL and not u.startswith("odo ")]
+    lines = [f"# Unit spread: `{command}`", "",
+             f"{len(units)} units of the testing range (E), {s.trials} unseen layouts each (eval seed 21), "
+             f"{s.seeds} training seeds; learned figures are IQMs over units x seeds with 95 % stratified "
+             "bootstrap CIs (success in %).", "",
+             "| arm | nominal robot | units | loss from the nominal gate's nominal | recovered of the nominal gate's loss |",
+             "|---|---|---|---|---|"]
+    for arm in LEARNED:
+        if arm in summ:
+            a = summ[arm]
+            nr = "" if a["nominal_robot"] is None else f"{100 * a['nominal_robot']:.1f}"
+            lines.append(f"| {arm} | {nr} | {_pct(a['success'])} | {_pct(a['loss'])} | {_pct(a['recovered'])} |")
+    b = summ["BV"]
+    lines.append(f"| classical BV (tuned gains) | {100 * b['nominal_robot']:.1f} | {100 * b['success']:.1f} | | |")
+    lines += ["", "Per unit (mean over seeds):", "", "| unit | BV | " + " | ".join(a for a in LEARNED if a in t) + " |",
+              "|---|---|" + "---|" * sum(a in t for a in LEARNED)]
+    for u in [NOMINAL, *units]:
+        cells = [f"{100 * np.mean(t[a][u]['success']):.1f}" if u in t[a] else "" for a in LEARNED if a in t]
+        lines.append(f"| {u} | {100 * t['BV'][u]['success'][0]:.1f} | " + " | ".join(cells) + " |")
+    odo = odometry(t)
+    if odo:
+        lines += ["", "Odometry calibration (wheel and track errors only, the classical BV):", "",
+                  "| unit | before | after `bvq calibrate --odometry` |", "|---|---|---|"]
+        lines += [f"| {u} | {100 * a:.1f} | {100 * c:.1f} |" for u, a, c in odo]
+        worst = min(c for _, _, c in odo)
+        lines.append(f"\nThe nominal robot: {100 * t['BV'][NOMINAL]['success'][0]:.1f} %; the worst calibrated unit "
+                     f"{100 * worst:.1f} % (target: within 2 points).")
+    return "\n".join(lines) + "\n"
+
+
+def write(s: Study, j: Jobs, results: dict, out: Path, command: str) -> None:
+    t = table(s, j, results)
+    summ = summary(s, t)
+    data = {"study": "spread", "command": command, "gains": j.gains, "table": t, "summary": summ,
+            "seeds": seeds_of(s), "wilson_nominal_bv": wilson_ci95(round(t["BV"][NOMINAL]["success"][0] * s.trials),
+                                                                    s.trials)}
+    atomic.write_all({out / "results.json": json.dumps(data, indent=1, default=float) + "\n",
+                      out / "report.md": markdown(s, t, summ, command)})
