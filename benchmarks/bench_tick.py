@@ -41,7 +41,8 @@ def report(board, ticks) -> list[str]:
     own = [t.tick_cycles - t.tick_isr_cycles if hasattr(t, "tick_isr_cycles") else None for t in ticks]
     dec = [t.decide_cycles for t in ticks]
     adc = [getattr(t, "adc_isr_max", None) or None for t in ticks]
-    lines = [f"{board.name} ({board.emulator.mcu}, {mhz:.0f} MHz), {len(ticks)} ticks, all ok: {all(t.ok for t in ticks)}",
+    lines = [f"{board.name} ({board.emulator.mcu}, {mhz:.0f} MHz), {len(ticks)} ticks, "
+             f"all ok: {all(t.ok for t in ticks)}",
              f"  whole tick, interrupts included : {_span(whole)} cycles ({_us(whole, mhz)})",
              f"  whole tick, its own CPU time    : {_span(own)} cycles ({_us(own, mhz)})",
              f"  bvq_decide()                    : {_span(dec)} cycles"]

@@ -110,11 +110,14 @@ def _sketch_row(policy, robot, work, board) -> Row:
     bad = sum(1 for t in ticks if not t.ok)
     dec = [t.decide_cycles for t in ticks]
     tk = [t.tick_cycles for t in ticks]
+    own = [t.tick_cycles - t.tick_isr_cycles for t in ticks]
     isr = [t.isr_cycles for t in ticks if t.isr_count]
     mhz = board.target.f_cpu_hz / 1e6
     note = (f"{len(ticks)} ticks, {sum(t.fault for t in ticks)} in sensor fault, {sum(t.arrived for t in ticks)} "
             f"arrived; decide {min(dec)}-{max(dec)} cycles ({min(dec) / mhz:.1f}-{max(dec) / mhz:.1f} us), tick "
-            f"{min(tk)}-{max(tk)} cycles ({min(tk) / mhz:.0f}-{max(tk) / mhz:.0f} us) at {mhz:.0f} MHz"
+            f"{min(tk)}-{max(tk)} cycles ({min(tk) / mhz:.0f}-{max(tk) / mhz:.0f} us; its own "
+            f"{min(own)}-{max(own)}, {min(own) / mhz:.0f}-{max(own) / mhz:.0f} us) at {mhz:.0f} MHz; ADC interrupt "
+            f"<= {max(t.adc_isr_max for t in ticks)} cycles"
             + (f"; encoder interrupt {max(isr)} cycles vector to reti" if isr else ""))
     return Row(f"sketch in simavr {board.emulator.mcu} (counts, odometry, OCRnx, pins)", board.name, len(ticks), bad,
                "ok" if bad == 0 else "FAIL", note)
