@@ -1,4 +1,4 @@
-"""Runs a geometry, an online or an envelope study: its jobs through the experiment's cached runner, then its
+"""Runs a geometry, an online, an envelope or a multi-robot study: its jobs through the experiment's cached runner, then its
 report. Kept apart from the study modules so that their reports can import them."""
 
 from __future__ import annotations
@@ -6,7 +6,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Callable
 
-from bvq.experiments import adapt, adapt_report, envelope, envelope_report, geometry, geometry_report
+from bvq.experiments import (adapt, adapt_report, envelope, envelope_report, geometry, geometry_report, multi,
+                             multi_report)
 from bvq.experiments import spread, spread_report
 from bvq.experiments.runner import Cache, run_all
 
@@ -20,12 +21,12 @@ def check(plan) -> None:
 
 def _module(plan):
     """The study module of a plan."""
-    return next(m for m in (spread, geometry, adapt, envelope) if isinstance(plan, m.Study))
+    return next(m for m in (spread, geometry, adapt, envelope, multi) if isinstance(plan, m.Study))
 
 
 def run_study(plan, out, executor, on_progress: Progress, command: str) -> dict:
     """The study ``plan`` is on ``executor``, its outputs into ``out``; returns the run counts."""
-    run = {spread: run_spread, geometry: run_geometry, adapt: run_online, envelope: run_envelope}[_module(plan)]
+    run = {spread: run_spread, geometry: run_geometry, adapt: run_online, envelope: run_envelope, multi: run_multi}[_module(plan)]
     return run(plan, Path(out), executor, on_progress, command)
 
 
@@ -36,6 +37,16 @@ def run_envelope(s: envelope.Study, out: Path, executor, on_progress: Progress, 
     envelope_report.write(s, fits, out, command)
     ran, cached = sum(f.ran for _, f in fits), sum(f.cached for _, f in fits)
     return {"ran": ran, "cached": cached, "jobs": ran + cached}
+
+
+def run_multi(s: multi.Study, out: Path, executor, on_progress: Progress, command: str) -> dict:
+    """Every arm's trainings and every arena trial through the cache; then the outputs."""
+    j = multi.jobs(s)
+    out.mkdir(parents=True, exist_ok=True)
+    results, trained, st = run_all(j.trainings, [x for v in j.trials.values() for x in v], Cache(out / "cache"),
+                                   executor, on_progress)
+    multi_report.write(s, j, results, trained, out, command)
+    return {"ran": st.ran, "cached": st.cached, "jobs": sum(map(len, j.trials.values())) + len(j.trainings)}
 
 
 def run_spread(s: spread.Study, out: Path, executor, on_progress: Progress, command: str) -> dict:

@@ -17,6 +17,7 @@ from typing import Any
 
 from bvq.boards import target_of
 from bvq.controllers.episode import run_episode
+from bvq.experiments import arena_trials
 from bvq.experiments.registry import controller_in_world
 from bvq.learn import trainlog
 from bvq.learn.online import adapt, log_csv
@@ -180,6 +181,10 @@ def run_online(spec: dict) -> dict:
 
 def run(spec: dict, policy_text: str | None = None) -> dict:
     """Executor entry point: dispatch on the spec's kind."""
+    if spec["kind"] == "arena_training":
+        return arena_trials.run_training(spec)
+    if spec["kind"] == "arena_trial":
+        return arena_trials.run_trial(spec, policy_text)
     if spec["kind"] == "training":
         return run_training(spec)
     if spec["kind"] == "online":
