@@ -46,20 +46,23 @@ def check_single(robots, robot_paths, starts, goals) -> None:
         raise BvqError(f"{what}: that is for several robots; add --robots N")
 
 
-def arena_world(policy, policy_path: str, scenario: str, robots: int, robot_paths, target, max_steps, starts, goals):
+def arena_world(policy, policy_path: str, scenario: str, robots: int, robot_paths, targets, max_steps, starts, goals):
     """(config, placement, profiles) of an arena for ``policy``: the scenario's, measured by each
-    board's odometry (as ``bvq hil`` and a one-robot render are), with the given starts and goals."""
+    board's odometry (as ``bvq hil`` and a one-robot render are), with the given starts and goals.
+    ``targets``: none (each profile's board), one for every robot, or one per robot."""
     from bvq.hil.episode import hil_config  # deferred: pymunk; `bvq --help` loads none of it
     from bvq.sim.arena import arena_scenario, profiles_for
     from bvq.sim.arena_layout import ArenaSpec, check_spec
 
     if len(robot_paths) > robots:
         raise BvqError(f"--robot is given {len(robot_paths)} times for {robots} robots: give at most one per robot")
+    if len(targets) not in (0, 1, robots):
+        raise BvqError(f"--target is given {len(targets)} times for {robots} robots: give one, or one per robot")
     cfg, spec = arena_scenario(scenario, robots)
     cfg = hil_config(policy, scenario, max_steps, base=cfg)
     if starts or goals:
         spec = ArenaSpec("given", robots, tuple(starts), tuple(goals))
     check_spec(spec)
-    profiles = profiles_for(robots, [robot_for(policy, p, policy_path, target) for p in robot_paths]
-                            or [robot_for(policy, None, policy_path, target)])
-    return cfg, spec, profiles
+    paths = profiles_for(robots, list(robot_paths) or [None])
+    boards = list(targets) * robots if len(targets) == 1 else list(targets) or [None] * robots
+    return cfg, spec, [robot_for(policy, p, policy_path, t) for p, t in zip(paths, boards)]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from bvq.boards import names, target_of
+from bvq.boards import get_board, names, target_of
 from bvq.cli.render_cmd import EVERY, hil_recorder, save
 from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
@@ -13,16 +13,20 @@ from bvq.robot import robot_for
 
 
 @click.command("hil")
-@click.option("--port", "-p", required=True, help="serial port of the board running bvq firmware (HIL-capable)")
+@click.option("--port", "-p", "ports", required=True, multiple=True,
+              help="serial port of the board running bvq firmware (HIL-capable); repeat it to drive several boards "
+                   "in one arena, one robot each (--scenario swap, crossing or a maze)")
 @click.option("--baud", "-b", type=click.IntRange(1, 12_000_000), default=115200, show_default=True)
 @click.option("--policy", "policy_path", default=None, type=click.Path(exists=True, dir_okay=False),
               help="the policy file the board's firmware was exported from [default: the shipped one]")
 @click.option("--scenario", default="static", show_default=True)
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="episode seed (same seed: same world)")
-@click.option("--robot", "robot_path", type=click.Path(dir_okay=False), default=None,
-              help="robot profile (robot.toml) [default: the shipped robot]; its geometry must be the policy's")
-@click.option("--target", type=click.Choice(names(lambda b: b.target and b.ticks)), default=None,
-              help="the board the firmware runs on [default: the robot profile's]")
+@click.option("--robot", "robot_paths", type=click.Path(dir_okay=False), multiple=True,
+              help="robot profile (robot.toml) [default: the shipped robot]; its geometry must be the policy's; "
+                   "with several ports, one per board in port order (the last one for the rest)")
+@click.option("--target", "targets", type=click.Choice(names(lambda b: b.target and b.ticks)), multiple=True,
+              help="the board the firmware runs on [default: the robot profile's]; with several ports, one for "
+                   "all or one per port (mixed targets)")
 @click.option("--max-steps", type=int, help="cap the episode (default: the scenario's)")
 @click.option("--compare/--no-compare", default=True, show_default=True,
               help="also run the pure-Python controller and demand identical decisions, tick for tick")
@@ -34,9 +38,18 @@ from bvq.robot import robot_for
 @click.option("--no-trim", is_flag=True, help="with --online-learning: the firmware learns no wheel trim (export --no-trim)")
 @click.option("--no-floor", is_flag=True,
               help="with --online-learning: the firmware learns no Sharp floor (export --no-floor)")
-def command(port, baud, policy_path, scenario, seed, robot_path, target, max_steps, compare, gif_path, episodes,
+def command(ports, baud, policy_path, scenario, seed, robot_paths, targets, max_steps, compare, gif_path, episodes,
             zeros, no_trim, no_floor):
     """Firmware in the loop: the board decides, the simulator moves."""
+    if len(ports) > 1:
+        from bvq.cli.hil_arena import run  # deferred: pymunk and pyserial, as below
+
+        return run(ports, baud, policy_path, scenario, seed, robot_paths, targets, max_steps, compare, gif_path,
+                   episodes)
+    if len(robot_paths) > 1 or len(targets) > 1:
+        raise BvqError("--robot and --target are given once per board: one --port, one of each")
+    port = ports[0]
+    robot_path, target = (robot_paths or (None,))[0], (targets or (None,))[0]
     # deferred: the simulator (pymunk) and pyserial, which no other command's start should load
     from bvq.hil.episode import hil_config, run_hil
     from bvq.telemetry.link import Link
@@ -44,6 +57,9 @@ def command(port, baud, policy_path, scenario, seed, robot_path, target, max_ste
     path = str(resolve_policy(policy_path))
     pol = pf.load(path)
     robot = robot_for(pol, robot_path, path, target)
+    if not get_board(robot.board.name).hears_host:
+        raise BvqError(f"{robot.board.name}: its firmware's link only talks (no receive line), so it cannot take "
+                       f"HIL inputs; watch it with `bvq monitor --port {port}`, or run HIL on another board")
     cfg = hil_config(pol, scenario, max_steps)  # a bad input fails before the port opens
     if episodes is not None:
         return _learning(port, baud, pol, cfg, robot, range(seed, seed + episodes), compare, zeros, not no_trim,

@@ -15,7 +15,8 @@ def record(policy_path, scenario, seed, controller, robot_paths, robots, starts,
     """The seeded arena episode, recorded, and what it came to in words."""
     path = resolve_policy(policy_path)
     pol = pf.load(path)
-    cfg, spec, profiles = arena_world(pol, str(path), scenario, robots, robot_paths, target, max_steps, starts, goals)
+    cfg, spec, profiles = arena_world(pol, str(path), scenario, robots, robot_paths, (target,) if target else (),
+                                      max_steps, starts, goals)
     ctrls, arena = controllers_in_arena(controller, pol, cfg, spec, profiles)
     who = LABELS[controller] + (f", policy {pol.variant}" if controller in NEEDS_POLICY else "")
     rec = simulate_arena(ctrls, arena, seed, f"{scenario}, {robots} robots, seed {seed}: {who}")
