@@ -15,11 +15,11 @@ import sys
 from functools import lru_cache
 from importlib.metadata import entry_points
 
-from bvq.boards.base import Board, BoardOptions, Build, CoreCompiler, Emulator, Mcu, NvStore
+from bvq.boards.base import Board, BoardOptions, Build, CoreCompiler, Emulator, Mcu, NvStore, Upload
 from bvq.errors import BvqError
 from bvq.pipeline.targets import Target
 
-__all__ = ["Board", "BoardOptions", "Build", "CoreCompiler", "Emulator", "Mcu", "NvStore", "BARE_CORE", "DEFAULT_BOARD",
+__all__ = ["Board", "BoardOptions", "Build", "CoreCompiler", "Emulator", "Mcu", "NvStore", "Upload", "BARE_CORE", "DEFAULT_BOARD",
            "all_boards", "get_board", "names", "target_of"]
 
 #: The board of the shipped robot: what a command uses when nothing names one.
@@ -27,7 +27,7 @@ DEFAULT_BOARD = "arduino-mega"
 #: The board that is the portable core alone (no MCU, no loop): what verify compiles everywhere.
 BARE_CORE = "c-header"
 #: Modules of this package that hold shared code, not boards.
-_HELPERS = {"base", "avr"}
+_HELPERS = {"base", "avr", "upload"}
 ENTRY_POINT_GROUP = "bvq.boards"
 
 

@@ -30,6 +30,13 @@ FQBN = re.compile(r"[\w.-]+:[\w.-]+:[\w.-]+(:[\w.-]+=[\w.-]+(,[\w.-]+=[\w.-]+)*)
 
 PinTable = Mapping[int, tuple[str, int, "str | None"]]
 
+#: the Arduino AVR core a sketch.yaml profile pins (its latest release, 1.8.8) and the PlatformIO
+#: platform a platformio.ini pins (platformio/platform-atmelavr 5.2.0)
+ARDUINO_AVR_CORE = "arduino:avr (1.8.8)"
+PIO_ATMELAVR = "platformio/atmelavr@5.2.0"
+#: bvq flash on an Arduino: arduino-cli or PlatformIO if there, else bvq's build and avrdude
+ARDUINO_UPLOADERS = ("arduino-cli", "platformio", "avrdude")
+
 
 @dataclass(frozen=True)
 class MotorPins:
@@ -100,7 +107,8 @@ class ArduinoAvrBoard(Board):
         return name + "/"
 
     def board_files(self, name: str, telemetry: bool) -> dict[str, str]:
-        out = {f"{name}/{name}.ino": "arduino/sketch.ino.j2", f"{name}/sketch.yaml": "arduino/sketch.yaml.j2"}
+        out = {f"{name}/{name}.ino": "arduino/sketch.ino.j2", f"{name}/sketch.yaml": "arduino/sketch.yaml.j2",
+               f"{name}/platformio.ini": "arduino/platformio.ini.j2"}
         if telemetry:
             out[f"{name}/bvq_port_serial.cpp"] = "arduino/bvq_port_serial.cpp.j2"
         return out

@@ -71,6 +71,23 @@ class NvStore:
 
 
 @dataclass(frozen=True)
+class Upload:
+    """How ``bvq flash`` puts a built firmware on the board: the uploaders it may use, preferred
+    first (kinds of :mod:`bvq.boards.upload`), and the facts they need."""
+
+    uploaders: tuple[str, ...]
+    avrdude_part: str = ""  #: avrdude -p ("atmega2560")
+    programmer: str = ""  #: avrdude -c: the bootloader's protocol ("wiring", "arduino") or an ISP
+    baud: int = 0  #: the bootloader's baud rate (avrdude -b, stm32flash -b)
+    port: bool = True  #: the programmer is on a serial port (False: USB, as a USBasp or an ST-Link)
+    core: str = ""  #: the Arduino core, pinned, for sketch.yaml ("arduino:avr (1.8.8)")
+    pio_platform: str = ""  #: the PlatformIO platform, pinned ("platformio/atmelavr@5.2.0")
+    pio_board: str = ""  #: the PlatformIO board id ("megaatmega2560")
+    flash_addr: int = 0  #: where the image goes in flash (st-flash)
+    openocd_target: str = ""  #: OpenOCD's target config (target/NAME.cfg)
+
+
+@dataclass(frozen=True)
 class Board:
     """One board bvq can export for. Subclasses add pins and their own files."""
 
@@ -94,6 +111,8 @@ class Board:
     counts_in_timers: bool = False
     #: where an online-learning export keeps its table (None: nowhere, it cannot learn online)
     nv: NvStore | None = None
+    #: how ``bvq flash`` uploads to it (None: it cannot)
+    upload: Upload | None = None
 
     # ------------------------------------------------------------ what an export holds
 

@@ -7,7 +7,7 @@ direction, PB1 STBY, USART1 on PA9/PA10). Without hardware the ``make emu`` imag
 
 from __future__ import annotations
 
-from bvq.boards.base import Board, Build, CoreCompiler, Emulator, Mcu, NvStore
+from bvq.boards.base import Board, Build, CoreCompiler, Emulator, Mcu, NvStore, Upload
 from bvq.pipeline.targets import Target
 
 
@@ -20,7 +20,7 @@ class BluePill(Board):
     def board_files(self, name: str, telemetry: bool) -> dict[str, str]:
         out = {"src/main.c": "stm32/main.c.j2", "src/board.h": "stm32/board.h.j2", "src/startup.c": "stm32/startup.c.j2",
                "stm32f103c8.ld": "stm32/stm32f103c8.ld.j2", "Makefile": "stm32/Makefile.j2",
-               "README.md": "stm32/README.md.j2"}
+               "README.md": "stm32/README.md.j2", "platformio.ini": "stm32/platformio.ini.j2"}
         if telemetry:
             out["src/bvq_port_usart1.h"] = "stm32/bvq_port_usart1.h.j2"
             out["src/bvq_port_usart1.c"] = "stm32/bvq_port_usart1.c.j2"
@@ -42,6 +42,11 @@ BOARD = BluePill(
     counts_in_timers=True,
     # the last two 1 KB pages of the 64 KB flash (10,000 erase cycles a page)
     nv=NvStore("flash", "stm32/bvq_nv.c.j2", size=2048, stride=1024, addr=0x0800F800, rewrites=False),
+    # an ST-Link (st-flash or OpenOCD), else the ROM's serial bootloader (BOOT0 = 1) on USART1;
+    # PlatformIO's platform pinned to platformio/platform-ststm32 19.6.0
+    upload=Upload(("st-flash", "openocd", "stm32flash"), baud=115200,
+                  pio_platform="platformio/ststm32@19.6.0", pio_board="bluepill_f103c8", flash_addr=0x08000000,
+                  openocd_target="stm32f1x"),
 )
 
 BOARDS = (BOARD,)

@@ -6,8 +6,9 @@ channel or None). Wiring and defaults: docs/firmware.md.
 
 from __future__ import annotations
 
-from bvq.boards.avr import ArduinoAvrBoard, EncoderPins, MotorPins, avr_core_flags
-from bvq.boards.base import Build, CoreCompiler, Emulator, Mcu, NvStore
+from bvq.boards.avr import (ARDUINO_AVR_CORE, ARDUINO_UPLOADERS, PIO_ATMELAVR, ArduinoAvrBoard, EncoderPins, MotorPins,
+                            avr_core_flags)
+from bvq.boards.base import Build, CoreCompiler, Emulator, Mcu, NvStore, Upload
 from bvq.pipeline.targets import Target
 
 PINS = {
@@ -51,6 +52,9 @@ BOARD = ArduinoAvrBoard(
     adc_vector=29,  # ADC_vect_num in avr-libc's io header
     encoder_kinds=("quadrature", "single", "none"),
     nv=NvStore("EEPROM", "arduino/bvq_nv.c.j2", size=4096),  # 100,000 write cycles a byte
+    # the stk500v2 bootloader (avrdude's "wiring"), boards.txt's mega.menu.cpu.atmega2560.upload.*
+    upload=Upload(ARDUINO_UPLOADERS, avrdude_part="atmega2560", programmer="wiring", baud=115200,
+                  core=ARDUINO_AVR_CORE, pio_platform=PIO_ATMELAVR, pio_board="megaatmega2560"),
 )
 
 BOARDS = (BOARD,)

@@ -10,8 +10,9 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from bvq.boards.avr import ArduinoAvrBoard, EncoderPins, MotorPins, avr_core_flags
-from bvq.boards.base import Build, CoreCompiler, Emulator, Mcu, NvStore
+from bvq.boards.avr import (ARDUINO_AVR_CORE, ARDUINO_UPLOADERS, PIO_ATMELAVR, ArduinoAvrBoard, EncoderPins, MotorPins,
+                            avr_core_flags)
+from bvq.boards.base import Build, CoreCompiler, Emulator, Mcu, NvStore, Upload
 from bvq.pipeline.targets import Target
 
 PINS = {
@@ -42,6 +43,9 @@ UNO = ArduinoAvrBoard(
     adc_vector=21,  # ADC_vect_num in avr-libc's io header
     encoder_kinds=("quadrature", "single", "none"),
     nv=NvStore("EEPROM", "arduino/bvq_nv.c.j2", size=1024),
+    # optiboot (STK500 v1, avrdude's "arduino"), boards.txt's uno.upload.*
+    upload=Upload(ARDUINO_UPLOADERS, avrdude_part="atmega328p", programmer="arduino", baud=115200,
+                  core=ARDUINO_AVR_CORE, pio_platform=PIO_ATMELAVR, pio_board="uno"),
 )
 
 NANO = replace(
@@ -50,6 +54,8 @@ NANO = replace(
     title="Arduino Nano",
     target=replace(UNO.target, name="arduino-nano"),
     build=replace(UNO.build, fqbn="arduino:avr:nano:cpu=atmega328"),
+    # cpu=atmega328 is the new (optiboot, 115200) bootloader: PlatformIO's nanoatmega328new
+    upload=replace(UNO.upload, pio_board="nanoatmega328new"),
     doc="the Uno's ATmega328P on a breadboard module; same pins",
 )
 

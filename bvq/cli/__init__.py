@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import click
 
-from bvq.cli import (calibrate_cmd, emulate_cmd, energy_cmd, evaluate_cmd, experiment_cmd, export_cmd, footprint_cmd, hil_cmd,
-                     info_cmd, monitor_cmd, pull_cmd, render_cmd, robot_cmd, train_cmd, verify_cmd)
+from bvq.cli import (calibrate_cmd, emulate_cmd, energy_cmd, evaluate_cmd, experiment_cmd, export_cmd, flash_cmd,
+                     footprint_cmd, hil_cmd, info_cmd, monitor_cmd, pull_cmd, render_cmd, robot_cmd, train_cmd,
+                     verify_cmd)
 from bvq.errors import BvqError
 
 
@@ -35,7 +36,7 @@ def main() -> None:
 
 def _register() -> None:
     """Every command module's ``command``; the list is kept sorted."""
-    for mod in (calibrate_cmd, emulate_cmd, energy_cmd, evaluate_cmd, experiment_cmd, export_cmd, footprint_cmd, hil_cmd, info_cmd, monitor_cmd, pull_cmd, render_cmd, robot_cmd, train_cmd, verify_cmd):
+    for mod in (calibrate_cmd, emulate_cmd, energy_cmd, evaluate_cmd, experiment_cmd, export_cmd, flash_cmd, footprint_cmd, hil_cmd, info_cmd, monitor_cmd, pull_cmd, render_cmd, robot_cmd, train_cmd, verify_cmd):
         main.add_command(mod.command)
 
 
