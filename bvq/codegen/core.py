@@ -54,6 +54,7 @@ def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str,
         "rail": rail,
         "fault_ticks": FAULT_TICKS,
         "q_table": cemit.c_table2("int8_t", "bvq_q", qz.q8, labels=labels),
+        "duty_same": p.duties[0] if len(set(p.duties)) == 1 else None,
         "duty_table": cemit.c_table2(
             "int16_t", "bvq_duties", p.duties, labels=[a.name for a in p.actions.actions]
         ),
@@ -71,14 +72,31 @@ def lut_context(p: Pipeline) -> dict[str, Any]:
     step = max(steps)
     if min(steps) < 0:
         raise BvqError("the LUT rises somewhere: the C interpolation needs it non-increasing")
-    step8 = step <= 0xFF and p.lut_shift <= 8
+    # and the knot's byte offset 2 * (adc >> shift) fits a byte (65 knots: at most 128)
+    step8 = step <= 0xFF and 1 <= p.lut_shift <= 8 and p.target.adc_max >> (p.lut_shift - 1) <= 0xFF
     if not step8 and step * ((1 << p.lut_shift) - 1) > 0xFFFF:
         raise BvqError("LUT steps too steep for 16-bit interpolation")
+    spans = [lut_span(p, False)] + ([lut_span(p, True)] if p.lut_right else [])
     return {"lut_shift": p.lut_shift, "lut_step_max": step, "lut_step8": step8,
-            "lut_table": cemit.c_table("uint16_t", "bvq_lut", p.lut, per_line=8),
+            "lut_table": cemit.c_table("uint16_t", "bvq_lut", spans[0]["knots"], per_line=8),
             "lut_right": bool(p.lut_right),
-            "lut_right_table": cemit.c_table("uint16_t", "bvq_lut_r", p.lut_right, per_line=8) if p.lut_right else "",
-            "lut_sides": [("bvq_mm", "bvq_lut")] + ([("bvq_mm_r", "bvq_lut_r")] if p.lut_right else [])}
+            "lut_right_table": cemit.c_table("uint16_t", "bvq_lut_r", spans[1]["knots"], per_line=8) if p.lut_right else "",
+            "lut_sides": [("bvq_mm", "bvq_lut", spans[0])] + ([("bvq_mm_r", "bvq_lut_r", spans[1])] if p.lut_right else [])}
+
+
+def lut_span(p: Pipeline, right: bool) -> dict[str, Any]:
+    """The knots ``bvq_mm`` keeps in flash: from the last of the leading equal ones (``head``) to
+    one past the first of the trailing equal ones (``tail``), with the codes clamped to
+    ``lo``..``hi`` first. A code whose knot lies before ``head`` interpolates between two equal
+    knots, as ``lo`` (knot ``head``, no fraction) does; one at or past knot ``tail`` likewise
+    reads what ``hi`` reads; past full scale the clamp is the guard it always was. The Sharp's
+    far and near plateaus are a third of the Mega's LUT. ``right``: the right sensor's own LUT."""
+    lut = p.luts[1] if right else p.lut
+    head = max(i for i in range(len(lut)) if lut[i] == lut[0])
+    tail = min(i for i in range(len(lut)) if lut[i] == lut[-1])
+    head = min(head, tail - 1)  # a flat LUT keeps its first two knots
+    return {"head": head, "tail": tail, "knots": list(lut[head:min(tail + 1, len(lut) - 1) + 1]),
+            "lo": head << p.lut_shift, "hi": min(tail << p.lut_shift, p.target.adc_max)}
 
 
 def reflex_context(p: Pipeline) -> dict[str, Any]:
@@ -95,7 +113,16 @@ def reflex_context(p: Pipeline) -> dict[str, Any]:
         # uint8_t would promote to (16-bit, signed) int and gain * prox overflow
         "reflex_prox8": mul == "u8" and prox_max <= 0xFF,
         "cut_type": {"u32": "uint32_t", "s32": "int32_t"}.get(mul, "uint16_t"),
+        "reflex_clamp_free": mul == "u8" and clamp_free(p),
     }
+
+
+def clamp_free(p: Pipeline) -> bool:
+    """True when no duty can reach the lower clamp: every action's least duty, turned by its
+    largest goal bias, less the largest cut (at the LUT's nearest mm) stays >= -pwm_max."""
+    cut = reference.cut(p, min(min(lut) for lut in p.luts))
+    turn = [abs(reference.goal_turn(p, a, 0xFFFF, 0xFFFF, 16384)) for a in range(p.n_actions)]
+    return all(min(lr) - turn[a] - cut >= -p.target.pwm_max for a, lr in enumerate(p.duties))
 
 
 def stage_context(p: Pipeline) -> dict[str, Any]:
@@ -137,7 +164,7 @@ def robot_context(robot: RobotProfile, pwm_max: int) -> dict[str, Any]:
         "goal_x": round_half_away(robot.goal.x_mm),
         "goal_y": round_half_away(robot.goal.y_mm),
         "sin_table": cemit.c_table("int16_t", "bvq_sin_t", trig.SIN_Q14, per_line=8),
-        "atan_table": cemit.c_table("uint16_t", "bvq_atan_t", trig.ATAN_BAM, per_line=8),
+        "atan_table": atan_tables(),
     }
 
 
@@ -194,6 +221,22 @@ def reflex_mul(p: Pipeline) -> str:
     if abs(g) * top <= 0x7FFFFFFF:  # the policy file's gain and range limits keep it so
         return "s32"
     raise BvqError(f"reflex gain_q8 {g} over {top} mm overflows the C core's 32-bit product")
+
+
+#: one 16-bit anchor of the arctangent table every this many knots; the knots between are byte steps
+ATAN_EVERY = 4
+
+
+def atan_tables() -> str:
+    """The arctangent table as ``bvq_octant`` reads it: every 4th knot of ``trig.ATAN_BAM`` in 16
+    bits (``bvq_atan_a``) and every step between two knots in a byte (``bvq_atan_d``; the largest
+    is 163): 98 B instead of 130, and the interpolation's product 8 x 8 bits."""
+    a = trig.ATAN_BAM
+    steps = [y - x for x, y in zip(a, a[1:])]
+    if not all(0 <= d <= 0xFF for d in steps) or (len(a) - 1) % ATAN_EVERY:
+        raise BvqError("the arctangent table's steps do not fit bytes")
+    return (cemit.c_table("uint16_t", "bvq_atan_a", a[::ATAN_EVERY], per_line=8) + "\n"
+            + cemit.c_table("uint8_t", "bvq_atan_d", steps, per_line=8))
 
 
 def state_label(p: Pipeline, s: int) -> str:

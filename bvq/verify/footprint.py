@@ -21,18 +21,23 @@ from elftools.elf.elffile import ELFFile
 
 from bvq.boards import Board, get_board
 from bvq.errors import BvqError
+from bvq.codegen.core import ATAN_EVERY, lut_span
 from bvq.codegen.export import ExportOptions, export
 from bvq.codegen.online import trim_for
 from bvq.pipeline import policy as pf
 from bvq.pipeline import trig
-from bvq.robot import trained_for
+from bvq.robot import RobotProfile, trained_for
+from bvq.robot.curve import unit_pipeline
 from bvq.verify import firmware, tools
 
 LIMIT = 1024
 #: RAM a board must keep free beyond its static data: the stack of the tick and its interrupts
 STACK_RESERVE = 512
-TABLES = {"bvq_q": "Q-table", "bvq_lut": "LUT", "bvq_duties": "other tables", "bvq_goal_k": "other tables",
-          "bvq_sin_t": "odometry tables", "bvq_atan_t": "odometry tables"}
+#: the least share of every budget a build must leave spare (issue 23: the next stage needs room)
+HEADROOM = 0.05
+TABLES = {"bvq_q": "Q-table", "bvq_lut": "LUT", "bvq_lut_r": "LUT", "bvq_duties": "other tables", "bvq_goal_k": "other tables",
+          "bvq_sin_t": "odometry tables", "bvq_atan_a": "odometry tables",
+          "bvq_atan_d": "odometry tables"}
 #: the core's functions, reported beside the budget (LTO may inline some into others)
 CODE = ("bvq_decide", "bvq_adc_to_mm", "bvq_mm", "bvq_sense", "bvq_settle", "bvq_odo", "bvq_atan2", "bvq_sin_q14",
         "bvq_reset", "bvq_set_goal")
@@ -61,12 +66,27 @@ class Footprint:
     def controller(self) -> int:
         return sum(i.size for i in self.items if i.kind != "code")
 
+    def budgets(self) -> list["Budget"]:
+        """Each byte budget with what the build uses of it: the controller's 1 kB, and, measured,
+        static RAM (the MCU's less the stack reserve) and flash."""
+        mcu = get_board(self.target).mcu
+        out = [Budget("controller", self.controller, LIMIT, "B")]
+        if self.ram_total is not None and mcu is not None and mcu.ram_bytes > STACK_RESERVE:
+            out.append(Budget(f"static RAM (of {mcu.ram_bytes} B, {STACK_RESERVE} B kept for the stack)",
+                              self.ram_total, mcu.ram_bytes - STACK_RESERVE, "B"))
+        if self.flash_total is not None and mcu is not None:
+            out.append(Budget("flash", self.flash_total, mcu.flash_bytes, "B"))
+        return out
+
     def problems(self) -> list[str]:
-        """Every budget the build breaks, each a line naming the board and the limit."""
+        """Every budget the build breaks or leaves less than :data:`HEADROOM` of, each a line
+        naming the board and the limit."""
         board = get_board(self.target)
         out = []
         if self.controller > LIMIT:
             out.append(f"{board.name}: controller uses {self.controller} B, over the {LIMIT} B budget")
+        out += [f"{board.name}: {b.name} {b.used} of {b.limit} {b.unit} leaves {100 * b.spare:.1f} % spare, "
+                f"under the {100 * HEADROOM:.0f} % headroom" for b in self.budgets() if 0 <= b.spare < HEADROOM]
         if board.tables_in_flash:
             out += [f"{board.name}: {i.symbol} ({i.kind}) is in RAM: tables must stay in flash (PROGMEM)"
                     for i in self.items if i.kind not in ("controller state", "code") and i.where == "RAM"]
@@ -77,6 +97,25 @@ class Footprint:
         if self.flash_total is not None and mcu is not None and self.flash_total > mcu.flash_bytes:
             out.append(f"{board.name}: {self.flash_total} B of program is over its {mcu.flash_bytes} B of flash")
         return out
+
+
+@dataclass(frozen=True)
+class Budget:
+    """One budget: ``used`` of ``limit`` (bytes, or cycles for a time budget)."""
+
+    name: str
+    used: int
+    limit: int
+    unit: str
+
+    @property
+    def spare(self) -> float:
+        """The share of the limit left, negative when over."""
+        return (self.limit - self.used) / self.limit
+
+    def line(self) -> str:
+        flag = "OVER" if self.spare < 0 else "ok" if self.spare >= HEADROOM else f"UNDER {100 * HEADROOM:.0f} % SPARE"
+        return f"  {self.name}: {self.used:,} of {self.limit:,} {self.unit}, {100 * self.spare:.1f} % spare ({flag})"
 
 
 def _base(name: str) -> str:
@@ -120,21 +159,26 @@ def read_elf(elf: Path, target: str) -> Footprint:
 
 
 def computed(policy: pf.Policy, board: Board, online: bool = False, trim: bool = False,
-             floor: bool = False) -> Footprint:
+             floor: bool = False, robot: RobotProfile | None = None) -> Footprint:
     """Sizes from the pipeline alone, when no compiler is at hand: the tables exactly, the
     state as the C structs lay out on the board's MCU (members at their natural alignment up
     to its int, as gcc lays them out); ``online``: with the learner and its store's state;
     ``trim``: and the wheel trim; ``floor``: and the Sharp floor."""
-    p = policy.pipeline(board.target)
-    kind = trained_for(policy).encoders.kind
+    robot = robot or trained_for(policy)  # its Sharps' curves: a second LUT when they differ
+    p = unit_pipeline(policy.pipeline(board.target), robot)
+    kind = robot.encoders.kind
     fp = Footprint(board.name, False)
     fp.items = [
         Item("bvq_q", "Q-table", p.n_states * p.n_actions, "flash"),
-        Item("bvq_lut", "LUT", 2 * len(p.lut), "flash"),
-        Item("bvq_duties", "other tables", 4 * p.n_actions, "flash"),
+        Item("bvq_lut", "LUT", 2 * len(lut_span(p, False)["knots"]), "flash"),
         Item("bvq_sin_t", "odometry tables", 2 * len(trig.SIN_Q14), "flash"),
-        Item("bvq_atan_t", "odometry tables", 2 * len(trig.ATAN_BAM), "flash"),
+        Item("bvq_atan_a", "odometry tables", 2 * len(trig.ATAN_BAM[::ATAN_EVERY]), "flash"),
+        Item("bvq_atan_d", "odometry tables", len(trig.ATAN_BAM) - 1, "flash"),
     ]
+    if len(set(p.duties)) > 1:  # one pair for every action is two constants in the C
+        fp.items.append(Item("bvq_duties", "other tables", 4 * p.n_actions, "flash"))
+    if p.lut_right:
+        fp.items.append(Item("bvq_lut_r", "LUT", 2 * len(lut_span(p, True)["knots"]), "flash"))
     if p.goal_q:
         fp.items.append(Item("bvq_goal_k", "other tables", p.n_actions, "flash"))
     a = board.mcu.int_bytes
@@ -189,7 +233,7 @@ def measure(policy: pf.Policy, target: str, work: Path | None = None, opts: Expo
     if tools.missing(*board.build.tools):
         on = opts.online
         trim = on is not None and trim_for(policy, on, opts.robot, board.target.pwm_max) is not None
-        return computed(policy, board, on is not None, trim, on is not None and on.floor)
+        return computed(policy, board, on is not None, trim, on is not None and on.floor, opts.robot)
     with tempfile.TemporaryDirectory(prefix="bvq-fp-") as tmp:
         w = Path(work or tmp)
         out = w / f"export-{target}"
@@ -209,4 +253,6 @@ def report(fp: Footprint) -> str:
     if fp.measured:
         lines.append(f"  decision code outside the budget: {code} B flash (functions not inlined by the build)")
         lines.append(f"  whole firmware: {fp.flash_total} B flash, {fp.ram_total} B RAM (static)")
+    lines.append(f"budgets (>= {100 * HEADROOM:.0f} % spare required):")
+    lines += [b.line() for b in fp.budgets()]
     return "\n".join(lines)

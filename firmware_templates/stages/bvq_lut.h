@@ -7,9 +7,13 @@
  *   BVQ_LUT_SHIFT  ADC >> SHIFT is the knot
  *   BVQ_LUT_STEP8  1: no step exceeds 255 mm and
  *                  SHIFT <= 8 (checked at export)
- *   bvq_lut[]      65 knots, mm, never rising; the
- *                  last past full scale, so i + 1
- *                  never runs off the end
+ *   bvq_lut[]      the knots, mm, never rising,
+ *                  from the last of the leading
+ *                  equal ones to one past the
+ *                  first of the trailing ones
+ *                  (core.lut_span): a code
+ *                  clamped to them reads what it
+ *                  would between two equal knots
 {% if lut_right %}
  *   bvq_lut_r[]    the right sensor's own unit's
  *                  knots, read by bvq_mm_r (the
@@ -21,33 +25,47 @@
 
 #include "bvq_flash.h"
 
-{% for fn, table in lut_sides %}
+{% for fn, table, span in lut_sides %}
 {% if not loop.first %}
 
 {% endif %}
-static uint16_t {{ fn }}(uint16_t adc)
+BVQ_INLINE uint16_t {{ fn }}(uint16_t adc)
 {
   const uint16_t *k;
   uint16_t hi;
 #if BVQ_LUT_STEP8
-  uint8_t step, frac8;
+  uint8_t step, frac8, lo1;
 #else
   uint16_t lo, frac;
 #endif
-  /* guard only: no real ADC reads above max */
-  if (adc > BVQ_ADC_MAX) {
-    adc = BVQ_ADC_MAX;
+  /* the knots past {{ span.tail }} equal it, and no
+   * real ADC reads above full scale */
+  if (adc > {{ span.hi }}u) {
+    adc = {{ span.hi }}u;
   }
-  k = &{{ table }}[adc >> BVQ_LUT_SHIFT];
-  hi = BVQ_RD16(k);
+{% if span.lo %}
+  /* the knots before {{ span.head }} equal it */
+  if (adc < {{ span.lo }}u) {
+    adc = {{ span.lo }}u;
+  }
+{% endif %}
+  /* hidden from gcc's jump threading, which would
+   * copy the rest of bvq_decide per clamp */
+  BVQ_BYTE(adc);
 #if BVQ_LUT_STEP8
+  /* the knot's byte offset, 2 * (adc >> SHIFT):
+   * under 256 (65 knots), so a byte sum */
+  k = (const uint16_t *)((const uint8_t *){{ table }}
+      + (uint8_t)(((uint8_t)(adc >> (BVQ_LUT_SHIFT - 1))
+      & 0xFEu) - {{ 2 * span.head }}u));
   /* the LUT never rises and no step exceeds a
    * byte: the low bytes' difference is the step.
    * (Reading all four bytes at once is no
    * faster: the AVR then needs four free
    * registers in a row, and gets them by
    * pushing.) */
-  step = (uint8_t)((uint8_t)hi - BVQ_RD_LO8(k + 1));
+  BVQ_RD_KNOT(k, hi, lo1);
+  step = (uint8_t)((uint8_t)hi - lo1);
   /* frac << (8 - shift) makes the reference's
    * (step * frac) >> shift the high byte of an
    * 8 x 8 -> 16 bit product: one AVR mul, and
@@ -56,6 +74,9 @@ static uint16_t {{ fn }}(uint16_t adc)
   return (uint16_t)(hi - (uint8_t)(
       (uint16_t)((uint16_t)step * frac8) >> 8));
 #else
+  k = {{ table }}
+      + ((adc >> BVQ_LUT_SHIFT) - {{ span.head }}u);
+  hi = BVQ_RD16(k);
   lo = BVQ_RD16(k + 1);
   frac = adc & ((1u << BVQ_LUT_SHIFT) - 1u);
   /* the LUT never rises, so hi - lo >= 0, and

@@ -13,11 +13,10 @@
 #include "bvq_policy.h"
 #include "bvq_flash.h"
 
-/* Duty (left, right) per action. */
-static const int16_t bvq_duties[2][2] BVQ_FLASH = {
-  {204, 204}, /* bv */
-  {204, 204} /* bv_no_goal */
-};
+/* Every action drives the same duties (left,
+ * right): constants, no table. */
+#define BVQ_DUTY_L 204
+#define BVQ_DUTY_R 204
 
 /* Crossed inhibitory BV reflex: an obstacle on
  * one side slows the opposite wheel by
@@ -46,15 +45,12 @@ BVQ_INLINE uint16_t bvq_cut(uint16_t mm)
       BVQ_REFLEX_GAIN_Q8 * lo) >> 8));
 }
 
-/* duty - cut, clamped. cut >= 0 and |duty| <=
- * BVQ_PWM_MAX (checked at export), so only the
- * lower bound can bite, and when it does not,
- * duty - cut lies in -PWM_MAX..duty */
-static int16_t bvq_less(int16_t duty, uint16_t cut)
+/* duty - cut: every action's least duty, turned
+ * by its largest goal bias, less the largest cut
+ * (the LUT's nearest mm) is still >= -PWM_MAX
+ * (checked at export), so the clamp never bites */
+BVQ_INLINE int16_t bvq_less(int16_t duty, uint16_t cut)
 {
-  if (cut > (uint16_t)(duty + BVQ_PWM_MAX)) {
-    return -BVQ_PWM_MAX;
-  }
   return (int16_t)(duty - (int16_t)cut);
 }
 
@@ -84,14 +80,24 @@ static int16_t bvq_turn(uint8_t action, uint8_t w,
                         uint16_t bearing)
 {
   uint8_t k = BVQ_RD8(&bvq_goal_k[action]);
-  uint16_t b = bearing < 32768u ? bearing
+  uint16_t b, turn;
+  uint8_t g, wg;
+  if (!k) {
+    return 0; /* no goal gain: no products */
+  }
+  b = bearing < 32768u ? bearing
       : (uint16_t)(0u - bearing);
-  uint8_t g = (uint8_t)((b > 16384u ? 16384u : b)
-      >> 7);
-  uint8_t wg = (uint8_t)(((uint16_t)w * g) >> 8);
-  int16_t turn = (int16_t)(((uint16_t)wg * k)
-      >> BVQ_GOAL_SHIFT);
-  return bearing >= 32768u ? (int16_t)-turn : turn;
+  /* g = min(b, 16384) >> 7: b's bits 7..14 */
+  g = b >= 16384u ? 128u : (uint8_t)(b >> 7);
+  /* bytes, so both products are one AVR mul */
+  BVQ_BYTE(w);
+  BVQ_BYTE(g);
+  wg = (uint8_t)(((uint16_t)w * g) >> 8);
+  BVQ_BYTE(wg);
+  turn = (uint16_t)((uint16_t)wg * k)
+      >> BVQ_GOAL_SHIFT;
+  return bearing >= 32768u ? (int16_t)-turn
+      : (int16_t)turn;
 }
 
 /* Duty (left, right) of an action, less the
@@ -104,8 +110,9 @@ static void bvq_duty(uint8_t action,
                      int16_t *left,
                      int16_t *right)
 {
-  /* both duties in one read */
-  uint32_t lr = BVQ_RD_PAIR(bvq_duties[action]);
+  const uint32_t lr = (uint16_t)BVQ_DUTY_L
+      | (uint32_t)(uint16_t)BVQ_DUTY_R << 16;
+  (void)action;
   *left = bvq_less((int16_t)((int16_t)(uint16_t)lr
       - turn), cut_l);
   *right = bvq_less((int16_t)((int16_t)(uint16_t)

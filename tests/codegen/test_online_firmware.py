@@ -217,7 +217,8 @@ def test_every_online_firmware_builds_within_the_budget(tmp_path):
             robot=replace(bitexact_robot(), board=replace(bitexact_robot().board, name=b, pins={})),
             online=OnlineOptions()))
         assert fp.measured and not fp.problems(), (b, fp.problems())
-        assert 960 <= fp.controller <= 1024, (b, fp.controller)  # the 644 B controller + the 320 B table + state
+        # the 582 B controller (AVR) + the 320 B table + state, with the 5 % headroom problems() holds
+        assert 900 <= fp.controller <= 1024 * (1 - footprint.HEADROOM), (b, fp.controller)
 
 
 def bitexact_robot():

@@ -105,8 +105,20 @@ def test_lut_stage_16_bit_path_is_its_twin(tmp_path, monkeypatch):
 
 
 def test_lut_stage_check_sees_a_planted_bug(tmp_path):
-    assert lut_check(tmp_path, "arduino-mega", ("bvq_lut.h", "adc = BVQ_ADC_MAX;", "adc = 0;")) > 0
+    # the clamps to the knots between the plateaus, the interpolation
+    assert lut_check(tmp_path, "arduino-mega", ("bvq_lut.h", "adc = 656u;", "adc = 655u;")) > 0
+    assert lut_check(tmp_path / "h", "arduino-mega", ("bvq_lut.h", "if (adc < ", "if (adc < 16u + ")) > 0
     assert lut_check(tmp_path / "b", "arduino-mega", ("bvq_lut.h", "* frac8) >> 8", "* frac8) >> 7")) > 0
+
+
+def test_lut_stage_keeps_only_the_knots_between_the_plateaus(tmp_path):
+    """The Sharp's far and near plateaus are constants in bvq_mm, not table rows: the Mega keeps
+    knots 5..42 of 65 (76 B of flash, not 130), the Blue Pill 7..62."""
+    for target, (head, tail) in (("arduino-mega", (5, 41)), ("stm32f103", (7, 61))):
+        _, ctx = stage_dir(tmp_path / target, random_policy(), target)
+        span = ctx["lut_sides"][0][2]
+        assert (span["head"], span["tail"], len(span["knots"])) == (head, tail, tail - head + 2)
+        assert f"bvq_lut[{tail - head + 2}]" in ctx["lut_table"]
 
 
 # -- bvq_encoders.h: pipeline/encoders.py, features.py and reference.encode -------------------
@@ -183,7 +195,22 @@ def test_actions_stage_is_its_twin(tmp_path, actions, reflex, target):
 
 def test_actions_stage_check_sees_a_planted_bug(tmp_path):
     assert duty_check(tmp_path, "gate", Reflex(2.0, 300), "arduino-mega",
-                      ("bvq_actions.h", "? (int16_t)-turn : turn", "? turn : (int16_t)-turn")) > 0
+                      ("bvq_actions.h", "? (int16_t)-turn\n      : (int16_t)turn",
+                       "? (int16_t)turn\n      : (int16_t)-turn")) > 0
+    # an action without a goal gain turns by nothing: skipping the products must keep it so
+    assert duty_check(tmp_path / "k", "gate", Reflex(2.0, 300), "arduino-mega",
+                      ("bvq_actions.h", "return 0; /* no goal gain", "return 1; /* no goal gain")) > 0
+
+
+def test_actions_stage_leaves_the_clamp_out_only_where_it_cannot_bite(tmp_path, monkeypatch):
+    """The export proves the lower clamp unreachable before it leaves it out (the shipped gate
+    on the Mega: 204 - 25 - 405 >= -255); where a cut can reach it (veer, 3.0/600 mm) the clamp
+    stays, and leaving it out there is caught by the twin check."""
+    mega = target_of("arduino-mega")
+    assert core.clamp_free(random_policy("wide", "gate", Reflex(2.0, 300)).pipeline(mega))
+    assert not core.clamp_free(random_policy("wide", "veer", Reflex(3.0, 600)).pipeline(mega))
+    monkeypatch.setattr(core, "clamp_free", lambda p: True)
+    assert duty_check(tmp_path, "veer", Reflex(3.0, 600), "arduino-mega") > 0
 
 
 # -- bvq_trig.h: pipeline/trig.py -------------------------------------------------------------

@@ -12,6 +12,7 @@ from toolchain import require, require_file
 from bvq.boards import all_boards
 from bvq.boards.avr import MotorPins
 from bvq.cli import main
+from bvq.codegen.core import lut_span
 from bvq.codegen.export import export
 from bvq.pipeline.actions import Reflex
 from bvq.pipeline.policy import save
@@ -89,7 +90,8 @@ def test_footprint_measured_and_budget(tmp_path, board):
     assert fp.measured and not fp.problems(), fp.problems()
     by = {i.symbol: i for i in fp.items}
     assert by["bvq_q"].size == 160 and by["bvq_q"].where == "flash"
-    assert by["bvq_lut"].size == 130 and by["bvq_lut"].where == "flash"
+    assert by["bvq_lut"].size == 2 * len(lut_span(pol.pipeline(board.target), False)["knots"]) < 130
+    assert by["bvq_lut"].where == "flash"
     assert by["bvq_now"].where == "RAM"
     assert fp.controller < 1024 and fp.flash_total > fp.controller
     assert fp.ram_total + footprint.STACK_RESERVE <= board.mcu.ram_bytes
@@ -132,6 +134,22 @@ def test_footprint_flags_a_firmware_over_the_unos_ram():
     (p,) = fp.problems()
     assert p == "arduino-uno: 1700 B of static RAM leaves less than the 512 B stack reserve of its 2048 B"
     assert not footprint.Footprint("arduino-mega", True, [], flash_total=9000, ram_total=1700).problems()
+
+
+def test_footprint_flags_a_budget_left_with_under_5_percent_spare():
+    """Every budget needs 5 % to spare (issue 23): 973 B of the 1 kB is met but flagged, 972 B passes."""
+    flash = [footprint.Item("bvq_q", "Q-table", 160, "flash")]
+    tight = footprint.Footprint("arduino-mega", True, flash + [footprint.Item("bvq_st", "controller state", 813, "RAM")])
+    (p,) = tight.problems()
+    assert p == "arduino-mega: controller 973 of 1024 B leaves 5.0 % spare, under the 5 % headroom"
+    assert "UNDER 5 % SPARE" in footprint.report(tight)
+    ok = footprint.Footprint("arduino-mega", True, flash + [footprint.Item("bvq_st", "controller state", 812, "RAM")],
+                             flash_total=9000, ram_total=1700)
+    assert not ok.problems() and "controller: 972 of 1,024 B, 5.1 % spare (ok)" in footprint.report(ok)
+    # static RAM counts against the MCU's RAM less the stack reserve: 7,680 B on the Mega
+    full = footprint.Footprint("arduino-mega", True, [], flash_total=9000, ram_total=7400)
+    assert full.problems() == ["arduino-mega: static RAM (of 8192 B, 512 B kept for the stack) 7400 of 7680 B "
+                               "leaves 3.6 % spare, under the 5 % headroom"]
 
 
 def test_footprint_without_compiler_says_not_measured(monkeypatch):

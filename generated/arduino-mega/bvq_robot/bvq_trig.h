@@ -5,7 +5,10 @@
  * prints the two tables it reads before it:
  *   bvq_sin_t[65]   round(16384 sin(k pi / 128)),
  *                   a quarter wave, Q14
- *   bvq_atan_t[65]  atan(k / 64), binary angle
+ *   bvq_atan_a[17]  A[4m], m = 0..16, where
+ *                   A[k] = atan(k / 64) as a
+ *                   binary angle
+ *   bvq_atan_d[64]  A[k + 1] - A[k], bytes
  */
 #ifndef BVQ_TRIG_H
 #define BVQ_TRIG_H
@@ -33,17 +36,21 @@ int16_t bvq_sin_q14(uint16_t a)
   return (q & 2u) ? (int16_t)-v : v;
 }
 
-/* atan of r / 4096 for r = 0..4096 */
+/* atan of r / 4096 for r = 0..4096: A[i] from
+ * its anchor and the steps after it, then the
+ * step's share of f / 64, an 8 x 8 product */
 static uint16_t bvq_octant(uint16_t r)
 {
-  uint8_t i = (uint8_t)(r >> 6), f = r & 63u;
-  uint16_t lo = BVQ_RD16(&bvq_atan_t[i]);
+  uint8_t i = (uint8_t)(r >> 6), f = r & 63u, j;
+  uint16_t lo = BVQ_RD16(&bvq_atan_a[i >> 2]);
+  for (j = (uint8_t)(i & ~3u); j < i; j++) {
+    lo = (uint16_t)(lo + BVQ_RD8(&bvq_atan_d[j]));
+  }
   if (!f) {
-    return lo;
+    return lo; /* i = 64 (r = 4096) ends here */
   }
   return (uint16_t)(lo + (uint16_t)((uint16_t)(
-      (uint16_t)(BVQ_RD16(&bvq_atan_t[i + 1]) - lo)
-      * f) >> 6));
+      (uint16_t)BVQ_RD8(&bvq_atan_d[i]) * f) >> 6));
 }
 
 /* floor(lo * 4096 / hi) for lo <= hi < 2^15: twelve

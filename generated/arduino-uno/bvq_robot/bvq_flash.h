@@ -34,6 +34,18 @@
 #define BVQ_RD_LO8(p) ((uint8_t)*(p))
 #endif
 
+/* A 16-bit knot (hi) and the low byte of the
+ * next one (lo1): on AVR one walk of Z, three
+ * lpm Z+ with no address sums between them. */
+#if defined(__AVR__) && defined(__GNUC__)
+#define BVQ_RD_KNOT(p, hi, lo1) \
+  __asm__("lpm %A0, Z+\n\tlpm %B0, Z+\n\tlpm %1, Z" \
+          : "=&r"(hi), "=&r"(lo1), "+z"(p))
+#else
+#define BVQ_RD_KNOT(p, hi, lo1) \
+  ((hi) = BVQ_RD16(p), (lo1) = BVQ_RD_LO8((p) + 1))
+#endif
+
 /* Two adjacent 16-bit entries as one 32-bit
  * word, p[0] in the low half; elsewhere the
  * halves are joined by value (any byte
