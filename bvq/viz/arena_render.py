@@ -14,7 +14,7 @@ import numpy as np
 from bvq.sim.world import BAM_PER_RAD
 from bvq.telemetry.fields import FLAG_CONTACT
 from bvq.viz.arena_sources import ArenaRecording
-from bvq.viz.render import BEARING_LINE_M, DPI, HEIGHT_PX, WIDTH_PX, pick
+from bvq.viz.render import BEARING_LINE_M, DPI, HEIGHT_PX, WIDTH_PX, blitted, pick
 from bvq.viz.scene import Frame, Scene
 
 COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan")
@@ -112,21 +112,15 @@ def render_arena(rec: ArenaRecording, every: int) -> Iterator[np.ndarray]:
                           animated=True)
         paths = [([fs[k].pose[0] for fs in rec.frames], [fs[k].pose[1] for fs in rec.frames])
                  for k in range(len(robots))]
-        canvas = fig.canvas
-        canvas.draw()
-        background = canvas.copy_from_bbox(fig.bbox)
-        prev = -1
-        for i in pick(len(rec.frames), every):
-            canvas.restore_region(background)
+
+        def draw(prev: int, i: int) -> list:
             window = rec.frames[prev + 1: i + 1]
             for k, r in enumerate(robots):
                 touch = any(fs[k].flags & FLAG_CONTACT for fs in window)
                 r.update(rec.frames[i][k], touch, (paths[k][0][: i + 1], paths[k][1][: i + 1]))
-                for a in r.all:
-                    fig.draw_artist(a)
             text.set_text(_panel_text(rec.frames[i], rec.scenes))
-            fig.draw_artist(text)
-            prev = i
-            yield np.asarray(canvas.buffer_rgba())[:, :, :3].copy()
+            return [a for r in robots for a in r.all] + [text]
+
+        yield from blitted(fig, pick(len(rec.frames), every), draw)
     finally:
         plt.close(fig)

@@ -166,16 +166,27 @@ def render(rec: Recording, every: int) -> Iterator[np.ndarray]:
         _limits(ax, rec)
         art = _Artists(rec.scene, ax, panel, bars, len(rec.frames[0].movers))
         trail = ([f.pose[0] for f in rec.frames if f.pose], [f.pose[1] for f in rec.frames if f.pose])
-        canvas = fig.canvas
-        canvas.draw()
-        background = canvas.copy_from_bbox(fig.bbox)
-        prev = -1
-        for i in pick(len(rec.frames), every):
-            canvas.restore_region(background)
+
+        def draw(prev: int, i: int) -> list:
             art.update(rec.frames, prev, i, trail)
-            prev = i
-            for a in art.all:
-                fig.draw_artist(a)
-            yield np.asarray(canvas.buffer_rgba())[:, :, :3].copy()
+            return art.all
+
+        yield from blitted(fig, pick(len(rec.frames), every), draw)
     finally:
         plt.close(fig)
+
+
+def blitted(fig, ticks: list[int], draw) -> Iterator[np.ndarray]:
+    """The figure drawn once as the background; then per tick ``i`` (``prev``: the tick drawn
+    before it, -1 at first) the background restored and the artists ``draw(prev, i)`` returns
+    drawn over it: one RGB frame each."""
+    canvas = fig.canvas
+    canvas.draw()
+    background = canvas.copy_from_bbox(fig.bbox)
+    prev = -1
+    for i in ticks:
+        canvas.restore_region(background)
+        for a in draw(prev, i):
+            fig.draw_artist(a)
+        prev = i
+        yield np.asarray(canvas.buffer_rgba())[:, :, :3].copy()

@@ -139,6 +139,10 @@ def test_placements_swap_crossing_and_maze():
     (lambda: Arena(load_config("static"), ArenaSpec("given", 1, ((0.05, 1.0, 0.0),), ((3.0, 1.0),))),
      "arena: robot 0 starts at (0.05, 1.00) is not 0.09 m inside"),
     (lambda: arena_scenario("ring", 2), "unknown scenario 'ring'"),
+    (lambda: Arena(load_config("static"), ArenaSpec("ring", 2)), "arena: placement 'ring' is unknown"),
+    (lambda: Arena(load_config("static"), ArenaSpec("swap", 1, ((1.0, 1.0, 0.0),), ((3.0, 1.0),))),
+     "arena: starts and goals are given with placement 'given' only, not 'swap'"),
+    (lambda: Arena(load_config("static"), ArenaSpec("swap", 2), pipelines=[None]), "arena: 1 pipelines for 2 robots"),
 ])
 def test_bad_arenas_fail_in_one_line(make, message):
     with pytest.raises(BvqError) as e:
