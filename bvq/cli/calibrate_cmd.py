@@ -109,7 +109,8 @@ def session(port: str, baud: int, distances: list[float], frames: int, side: str
                     task = bar.add_task("", total=frames, info="")
                     codes = read_codes(link, frames, lambda n: bar.update(task, completed=n))
             except Silent as e:
-                raise BvqError(f"calibrate: {e}; {_kept(points, points_path)}") from None
+                what = f"{port} went silent at {cm:g} cm ({e})" if points else str(e)
+                raise BvqError(f"calibrate: {what}; {_kept(points, points_path)}") from None
             for k, s in enumerate(SIDES):
                 if s in sides:
                     points.append(Point(s, cm, sum(c[k] for c in codes) / len(codes), len(codes)))

@@ -6,11 +6,13 @@ import click
 
 from bvq.boards import DEFAULT_BOARD, names
 from bvq.cli.export_cmd import online_options
+from bvq.cli.options import robot_option
 from bvq.codegen.export import ExportOptions
 from bvq.codegen.online import SAVE_EVERY
 from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
 from bvq.pipeline.defaults import resolve_policy
+from bvq.robot import robot_for
 from bvq.verify import footprint
 
 
@@ -24,13 +26,16 @@ from bvq.verify import footprint
 @click.option("--no-trim", is_flag=True, help="with --online-learning: without the wheel trim (export --no-trim)")
 @click.option("--frozen-table", is_flag=True, help="with --online-learning: the table frozen (export --frozen-table)")
 @click.option("--no-floor", is_flag=True, help="with --online-learning: without the Sharp floor (export --no-floor)")
-def command(policy_path, target, online_learning, no_trim, frozen_table, no_floor) -> None:
+@robot_option
+def command(policy_path, target, online_learning, no_trim, frozen_table, no_floor, robot_path) -> None:
     """Build the firmware and read symbol sizes with pyelftools; exit 1 if over budget or a table is in RAM."""
     if (no_trim or frozen_table or no_floor) and not online_learning:
         raise BvqError("--no-trim, --frozen-table and --no-floor are for --online-learning")
     online = online_options(online_learning, False, SAVE_EVERY, no_trim, frozen_table, no_floor)  # nothing learns: refused
-    policy = pf.load(resolve_policy(policy_path))
-    fp = footprint.measure(policy, target, opts=ExportOptions(online=online))
+    path = resolve_policy(policy_path)
+    policy = pf.load(path)
+    robot = robot_for(policy, robot_path, str(path), board=target)  # a calibrated one: its second LUT counts
+    fp = footprint.measure(policy, target, opts=ExportOptions(robot=robot, online=online))
     click.echo(footprint.report(fp))
     problems = fp.problems()
     for p in problems:
