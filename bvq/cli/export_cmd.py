@@ -40,6 +40,8 @@ _D = get_board(DEFAULT_BOARD).default_options().pins
 @click.option("--header-target", type=click.Choice(names(lambda b: b.target)), default=DEFAULT_BOARD,
               show_default=True, help="the board whose ADC/PWM a c-header export decides with")
 @click.option("--no-telemetry", is_flag=True, help="firmware without serial telemetry/HIL")
+@click.option("--no-host-commands", is_flag=True,
+              help="a frozen robot that only talks: telemetry out, nothing received is read (no HIL, GOAL, LEARN)")
 @click.option("--online-learning", is_flag=True,
               help="the board learns on its own: an int16 table in RAM, kept over power cuts (docs/online.md)")
 @click.option("--zeros", is_flag=True, help="with --online-learning: start from a zero table, not the int8 one")
@@ -52,12 +54,15 @@ _D = get_board(DEFAULT_BOARD).default_options().pins
 @click.option("--no-floor", is_flag=True,
               help="with --online-learning: no Sharp floor (each sensor's offset, learned by default)")
 def command(target, policy_path, robot_path, out_dir, name, force, goal, pwm_left, pwm_right, in_left, in_right,
-            stby, fqbn, header_target, no_telemetry, online_learning, zeros, save_every, no_trim,
+            stby, fqbn, header_target, no_telemetry, no_host_commands, online_learning, zeros, save_every, no_trim,
             frozen_table, no_floor) -> None:
     """Generate firmware from a policy for a robot: int8 Q-table, LUT, odometry, bvq_decide() and
     the board code. The pins, the wheelbase, the encoders and the goal come from the robot profile
     (the pin and --goal options override it); a policy trained for another geometry is refused."""
     online = online_options(online_learning, zeros, save_every, no_trim, frozen_table, no_floor)  # bad combos before any work
+    if no_host_commands and no_telemetry:
+        raise BvqError("--no-host-commands builds a frozen robot that only talks: not with --no-telemetry "
+                       "(there is no link at all)")
     path = resolve_policy(policy_path)
     atomic.check_folder_output("-o", out_dir, {"--policy": path, "--robot": robot_path})
     policy = pf.load(path)
@@ -73,6 +78,8 @@ def command(target, policy_path, robot_path, out_dir, name, force, goal, pwm_lef
                          online=online)
     if no_telemetry:
         opts = dataclasses.replace(opts, telemetry=None)
+    elif no_host_commands:
+        opts = dataclasses.replace(opts, telemetry=dataclasses.replace(opts.telemetry, host_commands=False))
     board = target or robot.board.name
     out, qz, files = export(policy, board, out_dir, opts, force=force)
     click.echo(f"exported {board} from {path} for robot {robot.name} to {out} ({len(files)} files); goal "

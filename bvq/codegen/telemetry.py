@@ -13,6 +13,7 @@ from dataclasses import asdict, dataclass
 
 from bvq.codegen.cemit import WIDTH, c_comment, c_ident
 from bvq.codegen.render import render
+from bvq.errors import BvqError
 from bvq.telemetry import crc, fields
 
 TEMPLATE = "bvq_telemetry.h.j2"
@@ -57,19 +58,24 @@ DEFAULT_HIL_TIMEOUT_MS = 90  # + up to 2 ms of millis() steps: motors off within
 
 
 def render_link_files(telemetry_every: int = 1, hil_timeout_ms: int = DEFAULT_HIL_TIMEOUT_MS,
-                      baud: int = DEFAULT_BAUD, online: bool = False) -> dict[str, str]:
+                      baud: int = DEFAULT_BAUD, online: bool = False, host_commands: bool = True) -> dict[str, str]:
     """``bvq_telemetry.h``, ``bvq_link.h`` and ``bvq_link.c`` for a firmware export.
 
     ``telemetry_every``: one frame per that many 50 Hz ticks (1 = 50 Hz; a 35-byte frame at
     50 Hz is 1750 B/s, 15 % of 115200 baud). ``hil_timeout_ms``: motors stop when the HIL host
     goes quiet that long. ``online``: the link also commands the learner and reads its table
-    out (LEARN, TABLE_REQ; docs/online.md).
+    out (LEARN, TABLE_REQ; docs/online.md). ``host_commands`` False: the receive path is left out,
+    a robot that only talks (no HIL, GOAL or LEARN; docs/telemetry.md, "What the link trusts").
     """
     if not (1 <= telemetry_every <= 255):
         raise ValueError("telemetry_every must be 1..255 ticks")
     if not (10 <= hil_timeout_ms <= 65535):
         raise ValueError("hil_timeout_ms must be 10..65535")
-    ctx = {"telemetry_every": telemetry_every, "hil_timeout_ms": hil_timeout_ms, "baud": baud, "online": online}
+    if online and not host_commands:
+        raise BvqError("--no-host-commands builds a frozen robot that only talks: not with --online-learning "
+                       "(its LEARN and TABLE_REQ are host commands)")
+    ctx = {"telemetry_every": telemetry_every, "hil_timeout_ms": hil_timeout_ms, "baud": baud, "online": online,
+           "host_commands": host_commands}
     return {
         "bvq_telemetry.h": render_telemetry_header(),
         "bvq_link.h": render("bvq_link.h.j2", ctx),
@@ -84,6 +90,8 @@ class TelemetryOptions:
     telemetry_every: int = 1
     hil_timeout_ms: int = DEFAULT_HIL_TIMEOUT_MS
     baud: int = DEFAULT_BAUD
+    #: the board reads host frames (HIL, GOAL, LEARN); False compiles the receive path out
+    host_commands: bool = True
 
     def files(self, online: bool = False) -> dict[str, str]:
         return render_link_files(**asdict(self), online=online)
