@@ -9,6 +9,7 @@ import json
 
 import pytest
 from helpers import InlineExecutor
+from toolchain import require_module
 
 from bvq.errors import BvqError
 from bvq.experiments import arena_trials, multi_report
@@ -90,3 +91,17 @@ def test_the_shipped_plan_and_its_quick_table_load():
     path = Path(__file__).resolve().parents[2] / "experiments" / "multi.toml"
     full, quick = load_plan(path), load_plan(path, quick=True)
     assert (full.robots, full.seeds, quick.robots, quick.episodes) == (4, 5, 2, 4)
+
+
+def test_a_dask_cluster_run_writes_the_local_bytes(tmp_path):
+    require_module("distributed", "cluster")
+    import distributed
+
+    plan = load_plan(_plan(tmp_path))
+    run_experiment(plan, tmp_path / "local", executor=InlineExecutor(), command="test")
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, protocol="tcp",
+                                  dashboard_address=None) as c:
+        info = run_experiment(plan, tmp_path / "dask", scheduler=c.scheduler_address, command="test")
+    assert info["ran"] == info["jobs"] > 0
+    for name in ("summary.csv", "seeds.csv", "training_log.csv", "report.md"):
+        assert (tmp_path / "dask" / name).read_bytes() == (tmp_path / "local" / name).read_bytes(), name
