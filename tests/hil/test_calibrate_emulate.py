@@ -109,3 +109,36 @@ def test_calibrate_an_emulated_unit_then_decide_with_its_luts_in_simavr(tmp_path
     v = mixed_vectors(sc.p, sc, 5_000, 0, cross=False)
     row = runchecks.check_decisions(sc, v, runner, board, prog, tmp_path, "calibrated")
     assert row.vectors == len(v) and row.mismatches == 0, row.note
+
+
+@pytest.mark.toolchain
+def test_a_floor_learning_board_reports_its_raw_codes_in_sensors_frames(tmp_path):
+    """TELEMETRY carries the floor-corrected codes; SENSORS the ADC's own: at 600 mV (code 122, the
+    floor's start) the floor takes 122 - 61 = 61 off, and the link adds it back."""
+    require("avr-gcc", "arduino-builder", "gcc")
+    require_file("/usr/include/simavr/parts/uart_pty.h", "simavr's uart_pty (libsimavr-dev)")
+    from bvq.codegen.export import ExportOptions, export
+    from bvq.codegen.online import OnlineOptions
+    from bvq.telemetry.codec import StreamDecoder
+    from bvq.telemetry.link import Link
+    from bvq.telemetry.sensors import read_codes
+    from bvq.verify.firmware import build
+    from bvq.verify.runners.simavr import SimavrBoard
+    from bvq.verify.tools import build_simavr_pty
+
+    board = get_board("arduino-mega")
+    export(pf.load(DEFAULT_POLICY), board.name, tmp_path / "fw", ExportOptions(online=OnlineOptions()))
+    elf = build(board, tmp_path / "fw", "bvq_robot", tmp_path / "build")
+    raw = board.target.adc_code(0.6)
+    with SimavrBoard(build_simavr_pty(tmp_path / "pty"), board.emulator.mcu, elf, tmp_path / "marks.txt",
+                     mv=(600, 600), realtime=True) as b:
+        link = Link(b.port, 115200)
+        try:
+            codes = read_codes(link, 25)
+            dec, tlm, end = StreamDecoder(), [], time.monotonic() + 10
+            while len(tlm) < 10 and time.monotonic() < end:  # telemetry again once the request stopped
+                tlm += [p.values for p in dec.feed(link.read()) if p.name == "telemetry"]
+        finally:
+            link.close()
+    assert codes == [(raw, raw)] * 25 and raw == 122
+    assert len(tlm) == 10 and {(v["adc_l"], v["adc_r"]) for v in tlm} == {(61, 61)}
