@@ -24,6 +24,9 @@ class Mcu:
     ram_bytes: int  #: static RAM
     ram_base: int  #: ELF address from which a symbol lives in RAM (AVR data space: 0x800000)
     int_bytes: int  #: alignment of a 32-bit member in a struct (1 on AVR, 4 on Cortex-M)
+    #: RAM the static data must leave free for the stack and its interrupts (the ATtiny85's is
+    #: its measured high-water mark with a margin: docs/firmware.md)
+    stack_reserve: int = 512
 
 
 @dataclass(frozen=True)
@@ -45,6 +48,9 @@ class Emulator:
     mcu: str = ""
     machine: str = ""
     package: str = ""  #: the Debian package to install when it is missing
+    #: data-space addresses of GPIOR0..2, the simavr harnesses' mark, output and input bytes
+    #: (the ATmegas'; an ATtiny has them at 0x31..0x33)
+    gpior: tuple[int, int, int] = (0x3E, 0x4A, 0x4B)
 
 
 @dataclass(frozen=True)
@@ -113,6 +119,8 @@ class Board:
     nv: NvStore | None = None
     #: how ``bvq flash`` uploads to it (None: it cannot)
     upload: Upload | None = None
+    #: its firmware receives host frames (HIL, GOAL); False: a TX-only link that only talks
+    hears_host: bool = True
 
     # ------------------------------------------------------------ what an export holds
 
@@ -133,6 +141,10 @@ class Board:
             raise BvqError(f"{self.name}: {options.encoders} encoders are not supported "
                            f"(choose from {', '.join(self.encoder_kinds)})")
         return {"encoders": options.encoders}
+
+    def check_fit(self, pipeline, online: bool, telemetry) -> None:
+        """Refuse, before anything is rendered, a policy (its ``pipeline``), an online-learning
+        export or telemetry options (``TelemetryOptions`` or None) this board cannot hold."""
 
     def elf_name(self, name: str) -> str:
         """File name of the ELF the build leaves, relative to the build folder."""

@@ -60,8 +60,9 @@ def command(target, policy_path, mv, keep, unit_curve, unit_path, target_file):
         click.echo(f"emulate: building {board.title} firmware from {path} ...", err=True)
         with emulate.running(board, policy, work, mv or emulate.DEFAULT_MV, unit) as port:
             click.echo(f"port {port}")
-            click.echo(f"emulate: {board.name} in {board.emulator.kind}; try `bvq monitor --port {port}` or "
-                       f"`bvq hil --port {port} --target {board.name} --policy {path}`; Ctrl-C stops", err=True)
+            hil = f" or `bvq hil --port {port} --target {board.name} --policy {path}`" if board.hears_host else ""
+            click.echo(f"emulate: {board.name} in {board.emulator.kind}; try `bvq monitor --port {port}`{hil}; "
+                       "Ctrl-C stops", err=True)
             while not stop.wait(0.2):
                 pass
     click.echo("emulate: stopped", err=True)

@@ -12,7 +12,7 @@ import json
 import os
 import shutil
 import tempfile
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Mapping
 
@@ -26,7 +26,7 @@ from bvq.pipeline import policy as pf
 from bvq.pipeline.quantize import Quantized, quantize
 from bvq.pipeline.targets import TICK_HZ, TICK_US, Target
 from bvq.robot import DEFAULT as DEFAULT_ROBOT
-from bvq.robot import RobotProfile
+from bvq.robot import RobotProfile, on_board
 from bvq.robot.curve import unit_pipeline, units
 
 MARKER = ".bvq-export"
@@ -80,7 +80,9 @@ def render_files(p: pf.Policy, target: str, opts: ExportOptions | None = None) -
     sha = policy_sha(p)  # checks every field first (the variant goes into C comments)
     if board.ticks:  # the board firmware runs a TICK_US tick (and holds a decision for decision_ticks)
         p.require_tick(TICK_US / 1e6, f"the {target} firmware", f"train with dt_s = {TICK_US / 1e6:g}")
+        opts = replace(opts, robot=on_board(opts.robot, target))  # no encoder inputs: open loop
     pipe = unit_pipeline(p.pipeline(pipeline_target(board, opts)), opts.robot)  # each Sharp through its unit's LUT
+    board.check_fit(pipe, opts.online is not None, opts.telemetry if board.ticks else None)
     qz = quantize(p.q)
     trim = trim_for(p, opts.online, opts.robot, pipe.target.pwm_max) if opts.online is not None else None
     ctx = dict(core_context(pipe, qz, sha, p.variant, opts.robot), online=opts.online is not None, trim=trim)

@@ -5,7 +5,7 @@ record of one, :func:`toml_text` writes the commented file ``bvq robot init`` ma
 """
 
 from bvq.robot.io import DEFAULT, from_dict, load, toml_text
-from bvq.robot.match import robot_for, trained_for
+from bvq.robot.match import on_board, robot_for, trained_for
 from bvq.robot.profile import RobotProfile, validate
 
-__all__ = ["DEFAULT", "RobotProfile", "from_dict", "load", "robot_for", "toml_text", "trained_for", "validate"]
+__all__ = ["DEFAULT", "RobotProfile", "from_dict", "load", "on_board", "robot_for", "toml_text", "trained_for", "validate"]

@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import replace
 from pathlib import Path
 
+from bvq.boards import get_board
 from bvq.errors import BvqError
 from bvq.pipeline.policy import Policy
 from bvq.robot.io import from_dict, load
@@ -29,8 +30,6 @@ def robot_for(policy: Policy, path: str | Path | None, where: str = "policy", bo
     """``--robot`` (or the shipped profile), on ``board`` if one is named (with that board's own
     pins), if its geometry is the one the policy was trained for."""
     robot = load(path)
-    if board is not None and board != robot.board.name:
-        robot = validate(replace(robot, board=replace(robot.board, name=board, pins={})))
     mine = trained_for(policy, where)
     if robot.geometry_sha != mine.geometry_sha:
         key = first_difference(mine.geometry(), robot.geometry())
@@ -38,6 +37,18 @@ def robot_for(policy: Policy, path: str | Path | None, where: str = "policy", bo
         raise BvqError(f"{where} was trained for another robot geometry than {src} ({key}: "
                        f"{_get(mine.geometry(), key)!r} there, {_get(robot.geometry(), key)!r} here); "
                        "give --robot the profile it was trained with")
+    if board is not None and board != robot.board.name:
+        robot = validate(on_board(replace(robot, board=replace(robot.board, name=board, pins={}))))
+    return robot
+
+
+def on_board(robot: RobotProfile, board: str | None = None) -> RobotProfile:
+    """The robot as ``board`` (default: its own) runs it: a board with no encoder inputs at all
+    (the ATtiny85's ``encoder_kinds`` are only "none") dead-reckons from its duties whatever
+    encoders the wheels carry, so its firmware, the simulated board and HIL's twin all run the
+    open-loop odometry."""
+    if robot.has_encoders and get_board(board or robot.board.name).encoder_kinds == ("none",):
+        return replace(robot, encoders=replace(robot.encoders, kind="none"))
     return robot
 
 

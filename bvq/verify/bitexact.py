@@ -40,7 +40,7 @@ from bvq.pipeline import policy as pf
 from bvq.pipeline.actions import round_half_away
 from bvq.pipeline.quantize import quantize
 from bvq.pipeline.targets import Target
-from bvq.robot import RobotProfile, trained_for
+from bvq.robot import RobotProfile, on_board, trained_for
 from bvq.robot.curve import unit_pipeline
 from bvq.robot.profile import odo_params
 from bvq.verify import runchecks, sequences, trigcheck
@@ -220,7 +220,7 @@ def verify_online_ticks(policy: pf.Policy, sizes: Sizes = Sizes(), work: Path | 
             else:
                 exe = host_runner().program(None, core, work)
                 rows.append(runchecks.check_sequences(ctx, host_runner(), None, exe, work, sizes.ticks_host, sizes.seed + k))
-            for b, r, m in emulated_runs(boards):
+            for b, r, m in emulated_runs([b for b in boards if b.nv is not None]):  # the boards that learn
                 if m:
                     rows.append(skipped(f"{b.core_cc.cc}, {b.emulator.kind}, online ticks", b.name, m))
                 else:
@@ -278,9 +278,12 @@ def verify_pipeline(policy: pf.Policy, q8, robot: RobotProfile, target: Target, 
             continue
         v = mixed_vectors(sc.p, sc, sizes.random_emulated, sizes.seed, cross=False)
         note = f"{len(v) - sizes.random_emulated} boundary + {sizes.random_emulated} random"
-        prog = r.program(b, core, work)
+        bot = on_board(robot, b.name)  # a board without encoder inputs runs its core open loop
+        b_core, b_ctx = (core, ctx) if bot == robot else (render_core(policy, b.name, work, bot),
+                                                          seq_context(policy, q8, bot, target))
+        prog = r.program(b, b_core, work)
         rows.append(runchecks.check_decisions(sc, v, r, b, prog, work, note))
-        rows.append(runchecks.check_sequences(ctx, r, b, prog, work, sizes.ticks_emulated, seed))
+        rows.append(runchecks.check_sequences(b_ctx, r, b, prog, work, sizes.ticks_emulated, seed))
     return rows
 
 

@@ -90,6 +90,14 @@ def build_simavr_pty(out: Path) -> Path:
     return out
 
 
+def build_simavr_softuart(out: Path) -> Path:
+    """A firmware without a UART in simavr, its bit-banged TX decoded onto a pty
+    (:class:`bvq.verify.runners.simavr_softuart.SoftUartBoard`)."""
+    run(["gcc", "-O2", "-Wall", "-Wextra", "-Werror", "-o", out, HARNESS_DIR / "simavr_softuart.c", "-lsimavr",
+         "-lutil"], what="simavr software-UART harness build")
+    return out
+
+
 def build_simavr_nv(out: Path) -> Path:
     """The power-loss harness (:mod:`bvq.verify.powerloss`): an online-learning sketch's EEPROM cut."""
     run(["gcc", "-O2", "-Wall", "-Wextra", "-Werror", "-o", out, HARNESS_DIR / "simavr_nv.c", "-lsimavr"],

@@ -33,6 +33,7 @@ def test_every_template_is_rendered_or_included_by_an_export(monkeypatch):
     policy = pf.load(resolve_policy(None))
     for board in names():
         robot = robot_for(policy, None, "policy", board=board if get_board(board).ticks else None)
-        render_files(policy, board, ExportOptions(robot=robot, online=OnlineOptions()))
+        online = OnlineOptions() if get_board(board).nv is not None or not get_board(board).ticks else None
+        render_files(policy, board, ExportOptions(robot=robot, online=online))  # the ATtiny85 cannot learn
     every = {p.relative_to(render.template_dir()).as_posix() for p in TEMPLATES}
     assert every - loaded == set()

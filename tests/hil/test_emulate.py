@@ -28,7 +28,7 @@ for _b in all_boards():
 
 def _need(board):
     require(*board.build.tools)
-    if board.emulator.kind == "simavr":
+    if board.core_cc.harness == "avr":  # simavr (the ATtiny85's decodes its software UART itself)
         require("gcc")
         require_file("/usr/include/simavr/parts/uart_pty.h", "simavr's uart_pty (libsimavr-dev)")
     else:
@@ -59,10 +59,11 @@ def test_monitor_and_hil_against_an_emulated_board(board):
         assert r.exit_code == 0, r.output
         line = next(ln for ln in r.output.splitlines() if "frames (" in ln)
         assert "(50 telemetry)" in line and " 0 CRC errors" in line and " 0 dropped" in line, line
-        r = CliRunner().invoke(main, ["hil", "--port", port, "--target", board.name, "--policy", str(DEFAULT_POLICY),
-                                      "--seed", "2", "--max-steps", "120"])
-        assert r.exit_code == 0, r.output
-        assert "identical to the pure-Python run: 120/120 ticks" in r.output
+        if board.hears_host:  # a TX-only link (the ATtiny85) refuses HIL: test_attiny85 checks how
+            r = CliRunner().invoke(main, ["hil", "--port", port, "--target", board.name, "--policy",
+                                          str(DEFAULT_POLICY), "--seed", "2", "--max-steps", "120"])
+            assert r.exit_code == 0, r.output
+            assert "identical to the pure-Python run: 120/120 ticks" in r.output
     finally:
         proc.send_signal(signal.SIGINT)
         out, err = proc.communicate(timeout=30)

@@ -94,7 +94,7 @@ def test_footprint_measured_and_budget(tmp_path, board):
     assert by["bvq_lut"].where == "flash"
     assert by["bvq_now"].where == "RAM"
     assert fp.controller < 1024 and fp.flash_total > fp.controller
-    assert fp.ram_total + footprint.STACK_RESERVE <= board.mcu.ram_bytes
+    assert fp.ram_total + board.mcu.stack_reserve <= board.mcu.ram_bytes
     print(f"\n{footprint.report(fp)}")
     # the computed (no compiler) table and tick-record sizes agree with the measured ones
     computed = footprint.computed(pol, board)

@@ -21,9 +21,9 @@ EMULATED = [b.name for _, boards in bitexact.pipeline_groups() for b in bitexact
 MEGA = target_of(DEFAULT_BOARD)
 
 
-def test_the_registry_gives_both_adcs_and_three_emulated_mcus():
+def test_the_registry_gives_both_adcs_and_four_emulated_mcus():
     assert {target_of(b).adc_bits for b in PIPELINES} == {10, 12}
-    assert len(EMULATED) == 3  # atmega2560 and atmega328p in simavr, the Cortex-M3 in QEMU
+    assert len(EMULATED) == 4  # atmega2560, atmega328p and attiny85 in simavr, the Cortex-M3 in QEMU
 
 
 @pytest.mark.parametrize("target", PIPELINES)
@@ -136,7 +136,8 @@ def _host_and_avr(pol, tmp_path):
         core = bitexact.render_core(pol, boards[0].name, w)
         rows.append(bitexact.check_host_sampled(sc, host_runner().program(None, core, w), w, 5_000, 1, cross=False))
         for b in bitexact.emulated_boards(boards):
-            if (r := runner_for(b)).runs_sketch:  # the AVRs
+            if b.core_cc.harness == "avr":  # the AVRs (the ATtiny85 has no hardware multiply)
+                r = runner_for(b)
                 v = vectors.mixed_vectors(sc.p, sc, 2_000, 1, cross=False)
                 rows.append(runchecks.check_decisions(sc, v, r, b, r.program(b, core, w), w, "boundary + 2000 random"))
     return rows

@@ -2,10 +2,11 @@
  * simavr_runner.c -- host program that runs the core harness (avr_main.c) in libsimavr.
  * MCU is the simavr core name (atmega2560, atmega328p).
  *
- * core MCU ELF IN OUT CYC
+ * core MCU ELF IN OUT CYC [GPIOR0 GPIOR1 GPIOR2]
  *   Feeds IN byte by byte to the firmware's reads of GPIOR2 (0 after the
  *   end), appends its GPIOR1 writes to OUT, and writes the cycle count of
- *   every GPIOR0 2 -> 3 region (one bvq_decide) to CYC as u32.
+ *   every GPIOR0 2 -> 3 region (one bvq_decide) to CYC as u32. The GPIOR
+ *   data addresses default to the ATmegas' (an ATtiny's: 0x31 0x32 0x33).
  * (Sketches run in simavr_sketch.c.)
  * Exit 0, or 3 with a message on stderr.
  */
@@ -16,9 +17,7 @@
 #include <simavr/sim_avr.h>
 #include <simavr/avr_adc.h>
 
-#define GPIOR0_ADDR 0x3E
-#define GPIOR1_ADDR 0x4A
-#define GPIOR2_ADDR 0x4B
+static unsigned gpior[3] = {0x3E, 0x4A, 0x4B};
 
 static avr_t *avr;
 static FILE *in, *out, *cyc;
@@ -54,7 +53,7 @@ static void wr_gpior1(struct avr_t *a, avr_io_addr_t addr, uint8_t v, void *p)
 static void wr_gpior0(struct avr_t *a, avr_io_addr_t addr, uint8_t v, void *p)
 {
   (void)addr; (void)p;
-  a->data[GPIOR0_ADDR] = v;
+  a->data[gpior[0]] = v;
   if (v < 1 || v > 4)
     return;
   mark[v] = a->cycle;
@@ -71,21 +70,24 @@ static int step(void)
 int main(int argc, char **argv)
 {
   if (argc >= 7 && !strcmp(argv[1], "core")) {
+    int i;
+    for (i = 0; i < 3 && 7 + i < argc; i++)
+      gpior[i] = (unsigned)strtoul(argv[7 + i], NULL, 0);
     avr = load_avr(argv[3], argv[2]);
     in = fopen(argv[4], "rb");
     out = fopen(argv[5], "wb");
     cyc = fopen(argv[6], "wb");
     if (!in || !out || !cyc)
       fail("cannot open files");
-    avr_register_io_read(avr, GPIOR2_ADDR, rd_gpior2, NULL);
-    avr_register_io_write(avr, GPIOR1_ADDR, wr_gpior1, NULL);
-    avr_register_io_write(avr, GPIOR0_ADDR, wr_gpior0, NULL);
+    avr_register_io_read(avr, (avr_io_addr_t)gpior[2], rd_gpior2, NULL);
+    avr_register_io_write(avr, (avr_io_addr_t)gpior[1], wr_gpior1, NULL);
+    avr_register_io_write(avr, (avr_io_addr_t)gpior[0], wr_gpior0, NULL);
     while (!step()) {
     }
     if (avr->state == cpu_Crashed)
       fail("firmware crashed");
   } else {
-    fail("usage: core MCU ELF IN OUT CYC");
+    fail("usage: core MCU ELF IN OUT CYC [GPIOR0 GPIOR1 GPIOR2]");
   }
   fclose(out);
   return 0;

@@ -61,7 +61,8 @@ class SimavrRunner(Runner):
             tools.build_simavr_runner(runner)
         fin, fout, fcyc = (stem.with_suffix(s) for s in (".in", ".out", ".cyc"))
         fin.write_bytes(stream)
-        tools.run([runner, "core", board.emulator.mcu, elf, fin, fout, fcyc], what="simavr run", timeout=900)
+        tools.run([runner, "core", board.emulator.mcu, elf, fin, fout, fcyc, *map(hex, board.emulator.gpior)],
+                  what="simavr run", timeout=900)
         return Run(fout.read_bytes(), np.fromfile(fcyc, dtype="<u4"))
 
     @contextlib.contextmanager
