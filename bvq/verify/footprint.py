@@ -32,6 +32,7 @@ from bvq.verify import firmware, tools
 
 LIMIT = 1024
 #: RAM a board must keep free beyond its static data: the stack of the tick and its interrupts
+#: (each MCU's ``stack_reserve``; this is the default, the ATtiny85 keeps its measured 200 B)
 STACK_RESERVE = 512
 #: the least share of every budget a build must leave spare (issue 23: the next stage needs room)
 HEADROOM = 0.05
@@ -91,8 +92,8 @@ class Footprint:
             out += [f"{board.name}: {i.symbol} ({i.kind}) is in RAM: tables must stay in flash (PROGMEM)"
                     for i in self.items if i.kind not in ("controller state", "code") and i.where == "RAM"]
         mcu = board.mcu
-        if self.ram_total is not None and mcu is not None and self.ram_total + STACK_RESERVE > mcu.ram_bytes:
-            out.append(f"{board.name}: {self.ram_total} B of static RAM leaves less than the {STACK_RESERVE} B "
+        if self.ram_total is not None and mcu is not None and self.ram_total + mcu.stack_reserve > mcu.ram_bytes:
+            out.append(f"{board.name}: {self.ram_total} B of static RAM leaves less than the {mcu.stack_reserve} B "
                        f"stack reserve of its {mcu.ram_bytes} B")
         if self.flash_total is not None and mcu is not None and self.flash_total > mcu.flash_bytes:
             out.append(f"{board.name}: {self.flash_total} B of program is over its {mcu.flash_bytes} B of flash")
