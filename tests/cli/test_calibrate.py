@@ -173,3 +173,15 @@ def test_a_points_file_left_over_needs_resume(runner, tmp_path):
     (tmp_path / "robot.toml").write_text("")
     r = runner.invoke(main, ["calibrate", "--port", "/dev/null", "--robot", str(tmp_path / "robot.toml")])
     assert "exists (--resume continues from it" in one_line_error(r)
+
+
+def test_a_calibrated_profile_learns_no_sharp_floor_on_top(runner, tmp_path):
+    """The floor would correct an already calibrated unit again: --online-learning needs --no-floor."""
+    robot = tmp_path / "robot.toml"
+    robot.write_text("")
+    assert runner.invoke(main, ["calibrate", "--from-csv", write(tmp_path, rows()), "--robot", str(robot)]).exit_code == 0
+    args = ["export", "--target", "arduino-mega", "--robot", str(robot), "--online-learning", "-o", str(tmp_path / "fw")]
+    assert "export with --no-floor" in one_line_error(runner.invoke(main, args))
+    assert not (tmp_path / "fw").exists()
+    r = runner.invoke(main, [*args, "--no-floor"])
+    assert r.exit_code == 0, r.stderr
