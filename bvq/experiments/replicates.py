@@ -14,7 +14,7 @@ from bvq.experiments.registry import LABELS
 from bvq.stats import iqm_ci95, prob_improvement
 
 HEADER = ["scenario", "controller", "seeds", "success_iqm", "success_ci_lo", "success_ci_hi", "success_worst",
-          "success_best", "contacts_iqm", "contacts_ci_lo", "contacts_ci_hi", "bv_success", "p_improvement_over_bv",
+          "success_best", "contacts_iqm", "contacts_ci_lo", "contacts_ci_hi", "bv_success", "bv_contacts", "p_improvement_over_bv",
           "per_seed_success"]
 
 
@@ -36,9 +36,10 @@ def rows(jobs, results: dict, key_of) -> list[list]:
         s, s_lo, s_hi = iqm_ci95([rates])
         c, c_lo, c_hi = iqm_ci95([contacts])
         b = [sum(m["success"] for m in bv[scen]) / len(bv[scen])] if bv[scen] else []
+        bc = sum(m["collisions"] for m in bv[scen]) / len(bv[scen]) if bv[scen] else ""
         p = prob_improvement([rates], [b]) if b else ""
         out.append([scen, ctrl, len(rates), s, s_lo, s_hi, min(rates), max(rates), c, c_lo, c_hi,
-                    b[0] if b else "", p, ";".join(f"{r:.4f}" for r in rates)])
+                    b[0] if b else "", bc, p, ";".join(f"{r:.4f}" for r in rates)])
     return out
 
 
@@ -51,7 +52,7 @@ def markdown(table: list[list], seed0: int) -> list[str]:
             "interquartile mean over seeds with its 95 % stratified-bootstrap CI; P(> BV): the chance a "
             "seed's table reaches more goals than the classical BV on these trials (ties count half).\n",
             "| scenario | controller | seeds | success IQM [95% CI] | worst / best seed | contacts/ep IQM [95% CI] "
-            "| BV success | P(> BV) |", "|---|---|---|---|---|---|---|---|",
+            "| BV success, contacts/ep | P(> BV) |", "|---|---|---|---|---|---|---|---|",
             *(f"| {r[0]} | {LABELS[r[1]]} | {r[2]} | {100 * r[3]:.1f}% [{100 * r[4]:.1f}, {100 * r[5]:.1f}] | "
               f"{100 * r[6]:.0f} / {100 * r[7]:.0f}% | {r[8]:.2f} [{r[9]:.2f}, {r[10]:.2f}] | "
-              + (f"{100 * r[11]:.0f}% | {r[12]:.2f} |" if r[11] != "" else "– | – |") for r in table), ""]
+              + (f"{100 * r[11]:.0f}%, {r[12]:.2f} | {r[13]:.2f} |" if r[11] != "" else "– | – |") for r in table), ""]

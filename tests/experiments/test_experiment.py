@@ -74,7 +74,7 @@ def test_plan_errors_are_one_line(tmp_path):
 
 def test_paper_toml_is_the_paper_plan():
     plan = load_plan(Path(__file__).resolve().parents[2] / "experiments" / "paper.toml")
-    assert plan.trials == 100 and plan.training.episodes == 5000
+    assert plan.trials == 100 and plan.training.episodes == 5000 and plan.training.replicates >= 5
     from bvq.learn.variants import DEFAULT_VARIANT
 
     assert plan.training.variant == Training().variant == DEFAULT_VARIANT  # the shipped policy's variant
