@@ -15,6 +15,7 @@ from __future__ import annotations
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Sequence
 
 from elftools.elf.constants import SH_FLAGS
 from elftools.elf.elffile import ELFFile
@@ -28,7 +29,7 @@ from bvq.pipeline import policy as pf
 from bvq.pipeline import trig
 from bvq.robot import RobotProfile, trained_for
 from bvq.robot.curve import unit_pipeline
-from bvq.verify import firmware, tools
+from bvq.verify import firmware, sketch, tools
 
 LIMIT = 1024
 #: RAM a board must keep free beyond its static data: the stack of the tick and its interrupts
@@ -36,6 +37,10 @@ LIMIT = 1024
 STACK_RESERVE = 512
 #: the least share of every budget a build must leave spare (issue 23: the next stage needs room)
 HEADROOM = 0.05
+#: time budgets, us: the whole tick (the 20 ms loop's), the tick's own CPU time without the
+#: interrupts that landed in it (issue 23's target with the ADC in the background), the timed
+#: decision (bvq_decide; on an online board bvq_decide + bvq_settle: state, update, choice, duty, trim)
+TICK_US, TICK_CPU_US, DECIDE_US, DECIDE_ONLINE_US = 300, 100, 20, 60
 TABLES = {"bvq_q": "Q-table", "bvq_lut": "LUT", "bvq_lut_r": "LUT", "bvq_duties": "other tables", "bvq_goal_k": "other tables",
           "bvq_sin_t": "odometry tables", "bvq_atan_a": "odometry tables",
           "bvq_atan_d": "odometry tables"}
@@ -62,6 +67,7 @@ class Footprint:
     flash_total: int | None = None
     ram_total: int | None = None
     elf: str = ""
+    timing: list["Budget"] = field(default_factory=list)  #: the time budgets, when a sketch run measured them
 
     @property
     def controller(self) -> int:
@@ -72,12 +78,12 @@ class Footprint:
         static RAM (the MCU's less the stack reserve) and flash."""
         mcu = get_board(self.target).mcu
         out = [Budget("controller", self.controller, LIMIT, "B")]
-        if self.ram_total is not None and mcu is not None and mcu.ram_bytes > STACK_RESERVE:
-            out.append(Budget(f"static RAM (of {mcu.ram_bytes} B, {STACK_RESERVE} B kept for the stack)",
-                              self.ram_total, mcu.ram_bytes - STACK_RESERVE, "B"))
+        if self.ram_total is not None and mcu is not None and mcu.ram_bytes > mcu.stack_reserve:
+            out.append(Budget(f"static RAM (of {mcu.ram_bytes} B, {mcu.stack_reserve} B kept for the stack)",
+                              self.ram_total, mcu.ram_bytes - mcu.stack_reserve, "B"))
         if self.flash_total is not None and mcu is not None:
             out.append(Budget("flash", self.flash_total, mcu.flash_bytes, "B"))
-        return out
+        return out + self.timing
 
     def problems(self) -> list[str]:
         """Every budget the build breaks or leaves less than :data:`HEADROOM` of, each a line
@@ -86,8 +92,10 @@ class Footprint:
         out = []
         if self.controller > LIMIT:
             out.append(f"{board.name}: controller uses {self.controller} B, over the {LIMIT} B budget")
-        out += [f"{board.name}: {b.name} {b.used} of {b.limit} {b.unit} leaves {100 * b.spare:.1f} % spare, "
-                f"under the {100 * HEADROOM:.0f} % headroom" for b in self.budgets() if 0 <= b.spare < HEADROOM]
+        out += [f"{board.name}: {b.name} {b.used} of {b.limit} {b.unit} "
+                + (f"leaves {100 * b.spare:.1f} % spare, under the {100 * HEADROOM:.0f} % headroom" if b.spare >= 0
+                   else "is over the budget")
+                for b in self.budgets() if b.spare < HEADROOM and (b.spare >= 0 or b in self.timing)]
         if board.tables_in_flash:
             out += [f"{board.name}: {i.symbol} ({i.kind}) is in RAM: tables must stay in flash (PROGMEM)"
                     for i in self.items if i.kind not in ("controller state", "code") and i.where == "RAM"]
@@ -240,6 +248,27 @@ def measure(policy: pf.Policy, target: str, work: Path | None = None, opts: Expo
         out = w / f"export-{target}"
         export(policy, target, out, opts, force=True)
         return read_elf(firmware.build(board, out, opts.name, w / "build"), target)
+
+
+def timing_budgets(ticks: Sequence, mhz: float, online: bool) -> list[Budget]:
+    """The time budgets of a sketch run in simavr (``bvq.verify.sketch.run_sketch``'s ticks), in
+    cycles at ``mhz``: the longest whole tick, the longest tick of its own, the longest timed decision."""
+    what, top = ("decide + update + choice + duty + trim", DECIDE_ONLINE_US) if online else ("bvq_decide", DECIDE_US)
+    return [Budget(f"whole tick (<= {TICK_US} us)", max(t.tick_cycles for t in ticks), round(TICK_US * mhz), "cycles"),
+            Budget(f"the tick's own CPU time (<= {TICK_CPU_US} us)", max(t.tick_cycles - t.tick_isr_cycles for t in ticks),
+                   round(TICK_CPU_US * mhz), "cycles"),
+            Budget(f"{what} (<= {top} us)", max(t.decide_cycles for t in ticks), round(top * mhz), "cycles")]
+
+
+def measure_timing(policy: pf.Policy, target: str, work: Path, opts: ExportOptions | None = None) -> list[Budget]:
+    """Run the board's sketch in simavr (its scenario's ticks, :mod:`bvq.verify.sketch`) for the time budgets."""
+    board = get_board(target)
+    if board not in sketch.sketch_boards():
+        raise BvqError(f"{board.name}: no sketch that simavr runs, so no time budgets (choose an AVR board)")
+    opts = opts or ExportOptions()
+    ticks, _ = sketch.run_sketch(policy, work, robot=opts.robot or trained_for(policy), board=board.name,
+                                 online=opts.online)
+    return timing_budgets(ticks, board.target.f_cpu_hz / 1e6, opts.online is not None)
 
 
 def report(fp: Footprint) -> str:

@@ -108,7 +108,7 @@ def test_lut_stage_check_sees_a_planted_bug(tmp_path):
     # the clamps to the knots between the plateaus, the interpolation
     assert lut_check(tmp_path, "arduino-mega", ("bvq_lut.h", "adc = 656u;", "adc = 655u;")) > 0
     assert lut_check(tmp_path / "h", "arduino-mega", ("bvq_lut.h", "if (adc < ", "if (adc < 16u + ")) > 0
-    assert lut_check(tmp_path / "b", "arduino-mega", ("bvq_lut.h", "* frac8) >> 8", "* frac8) >> 7")) > 0
+    assert lut_check(tmp_path / "b", "arduino-mega", ("bvq_flash.h", "(a) * (b)) >> 8", "(a) * (b)) >> 7")) > 0
 
 
 def test_lut_stage_keeps_only_the_knots_between_the_plateaus(tmp_path):
@@ -197,6 +197,9 @@ def test_actions_stage_check_sees_a_planted_bug(tmp_path):
     assert duty_check(tmp_path, "gate", Reflex(2.0, 300), "arduino-mega",
                       ("bvq_actions.h", "? (int16_t)-turn\n      : (int16_t)turn",
                        "? (int16_t)turn\n      : (int16_t)-turn")) > 0
+    # the reflex's two-product cut (3.0/m over 600 mm: a proximity over a byte)
+    assert duty_check(tmp_path / "c", "veer", Reflex(3.0, 600), "arduino-mega",
+                      ("bvq_flash.h", "* (uint8_t)(p)) >> 8", "* (uint8_t)(p)) >> 7")) > 0
     # an action without a goal gain turns by nothing: skipping the products must keep it so
     assert duty_check(tmp_path / "k", "gate", Reflex(2.0, 300), "arduino-mega",
                       ("bvq_actions.h", "return 0; /* no goal gain", "return 1; /* no goal gain")) > 0

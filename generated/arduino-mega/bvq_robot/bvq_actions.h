@@ -31,18 +31,14 @@
  * products (two AVR muls), at most 65279 */
 BVQ_INLINE uint16_t bvq_cut(uint16_t mm)
 {
-  uint16_t prox;
-  uint8_t hi, lo;
+  uint16_t prox, cut;
+  uint8_t gain = BVQ_REFLEX_GAIN_Q8;
   if (mm >= BVQ_REFLEX_RANGE_MM) {
     return 0u; /* out of range: no product */
   }
   prox = (uint16_t)(BVQ_REFLEX_RANGE_MM - mm);
-  hi = (uint8_t)(prox >> 8);
-  lo = (uint8_t)prox;
-  BVQ_BYTE(hi);
-  return (uint16_t)((uint16_t)BVQ_REFLEX_GAIN_Q8 * hi
-      + (uint8_t)((uint16_t)((uint16_t)
-      BVQ_REFLEX_GAIN_Q8 * lo) >> 8));
+  BVQ_MUL_HI8(cut, gain, prox);
+  return cut;
 }
 
 /* duty - cut: every action's least duty, turned

@@ -46,6 +46,38 @@
   ((hi) = BVQ_RD16(p), (lo1) = BVQ_RD_LO8((p) + 1))
 #endif
 
+/* x -= (a * b) >> 8 for bytes a, b (x 16 bits,
+ * no borrow out of it: checked by the caller's
+ * rule): on an AVR with mul one mul and its
+ * high byte taken off x, 5 cycles where gcc
+ * spends 9 moving the product about (the
+ * ATtiny85 has no mul: the C). */
+#if defined(__AVR__) && defined(__GNUC__) \
+    && defined(__AVR_HAVE_MUL__)
+#define BVQ_SUB_HI8(x, a, b) \
+  __asm__("mul %1, %2\n\tsub %A0, r1\n\tsbci %B0, 0\n\tclr r1" \
+          : "+d"(x) : "r"(a), "r"(b))
+#else
+#define BVQ_SUB_HI8(x, a, b) ((x) = (uint16_t)((x) \
+    - (uint8_t)((uint16_t)((uint16_t)(a) * (b)) >> 8)))
+#endif
+
+/* y = (g * p) >> 8 for a byte g and a 16-bit p,
+ * exactly g * hi + ((g * lo) >> 8) (at most
+ * 65279): on AVR two muls and three adds. */
+#if defined(__AVR__) && defined(__GNUC__) \
+    && defined(__AVR_HAVE_MUL__)
+#define BVQ_MUL_HI8(y, g, p) \
+  __asm__("mul %A1, %2\n\tmov %A0, r1\n\tclr %B0\n\t" \
+          "mul %B1, %2\n\tadd %A0, r0\n\tadc %B0, r1\n\tclr r1" \
+          : "=&r"(y) : "r"(p), "r"(g))
+#else
+#define BVQ_MUL_HI8(y, g, p) ((y) = (uint16_t)( \
+    (uint16_t)(g) * (uint8_t)((p) >> 8) \
+    + (uint8_t)((uint16_t)((uint16_t)(g) \
+    * (uint8_t)(p)) >> 8)))
+#endif
+
 /* Two adjacent 16-bit entries as one 32-bit
  * word, p[0] in the low half; elsewhere the
  * halves are joined by value (any byte

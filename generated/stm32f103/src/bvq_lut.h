@@ -60,8 +60,8 @@ BVQ_INLINE uint16_t bvq_mm(uint16_t adc)
    * 8 x 8 -> 16 bit product: one AVR mul, and
    * the same floor, bit for bit */
   frac8 = (uint8_t)(adc << (8 - BVQ_LUT_SHIFT));
-  return (uint16_t)(hi - (uint8_t)(
-      (uint16_t)((uint16_t)step * frac8) >> 8));
+  BVQ_SUB_HI8(hi, step, frac8);
+  return hi;
 #else
   k = bvq_lut
       + ((adc >> BVQ_LUT_SHIFT) - 7u);
