@@ -28,9 +28,8 @@ class Calibrated(Controller):
     def act(self, world, sensing) -> tuple[float, float]:
         if self.floor is not None:
             fp, fl = self.floor
-            mm = world.mm_table
-            sensing = sensing._replace(mm_left=mm[fl.fix(fp, 0, sensing.adc_left)],
-                                       mm_right=mm[fl.fix(fp, 1, sensing.adc_right)])
+            sensing = sensing._replace(mm_left=world.mm_table[fl.fix(fp, 0, sensing.adc_left)],
+                                       mm_right=world.mm_table_right[fl.fix(fp, 1, sensing.adc_right)])
         left, right = self.inner.act(world, sensing)
         t = self.t  # the trim's scale, in floats as the classical BV's duties are
         return left * (ONE - max(t, 0)) / ONE, right * (ONE + min(t, 0)) / ONE

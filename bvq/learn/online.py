@@ -60,7 +60,7 @@ def episode(world, p: Pipeline, on: tick.Online, seed: int, layout: int) -> Epis
         learning.see(sens.flags)
         deciding = not held.left
         if on.fp is not None:
-            sens = _floored(p, on, memory, world.mm_table, sens, deciding)
+            sens = _floored(p, on, memory, (world.mm_table, world.mm_table_right), sens, deciding)
         # the state is read on decision ticks only (the hold has run out): the rest never use it
         s = encode(p, sens.mm_left, sens.mm_right, sens.bearing, sens.flags) if deciding else 0
         a = stage(p, on, held, s, odo.last_d2, False, False)
@@ -71,18 +71,19 @@ def episode(world, p: Pipeline, on: tick.Online, seed: int, layout: int) -> Epis
     if world.reached:
         learning.see(sens.flags)
         if on.fp is not None:
-            sens = _floored(p, on, memory, world.mm_table, sens, False)  # arrived: no decision
+            sens = _floored(p, on, memory, (world.mm_table, world.mm_table_right), sens, False)  # arrived
         stage(p, on, held, encode(p, sens.mm_left, sens.mm_right, sens.bearing, sens.flags), odo.last_d2, True, True)
     return EpisodeStats(bool(world.success), int(world.collisions), int(world.steps),
                         (learning.updates - before) & 0xFFFFFFFF)
 
 
-def _floored(p: Pipeline, on: tick.Online, memory: tick.Memory, mm_table, sens, deciding: bool):
+def _floored(p: Pipeline, on: tick.Online, memory: tick.Memory, mm_tables, sens, deciding: bool):
     """This tick's sensing as a board that learns its Sharp floor reads it: the corrected codes'
-    distances, and the memory stage's flag from them (the world's is from the raw codes)."""
+    distances (each Sharp through its own table), and the memory stage's flag from them (the
+    world's is from the raw codes)."""
     c_l, c_r = on.read(sens.adc_left, sens.adc_right, deciding)
     blocked = tick.memory_update(p, memory, c_l, c_r, sens.bearing)
-    return sens._replace(mm_left=mm_table[c_l], mm_right=mm_table[c_r],
+    return sens._replace(mm_left=mm_tables[0][c_l], mm_right=mm_tables[1][c_r],
                          flags=(sens.flags & ~reference.FLAG_BLOCKED) | blocked)
 
 
