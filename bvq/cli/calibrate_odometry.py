@@ -20,8 +20,7 @@ import click
 from bvq import atomic
 from bvq.boards import target_of
 from bvq.errors import BvqError
-from bvq.robot import load
-from bvq.robot import umbmark
+from bvq.robot import load, umbmark
 from bvq.robot.umbmark import Measured, increments
 
 #: the odometry mode's options, added to ``bvq calibrate`` by :func:`odometry_mode`

@@ -74,10 +74,10 @@ def _pct(ci) -> str:
 
 def markdown(s: Study, t: dict, summ: dict, command: str) -> str:
     units = [u for u in t["BV"] if u != NOMINAL and not u.startswith("odo ")]
-    lines = [f"# Unit spread: `{command}`", "",
-             f"{len(units)} units of the testing range (E), {s.trials} unseen layouts each (eval seed 21), "
+    intro = (f"{len(units)} units of the testing range (E), {s.trials} unseen layouts each (eval seed 21), "
              f"{s.seeds} training seeds; learned figures are IQMs over units x seeds with 95 % stratified "
-             "bootstrap CIs (success in %).", "",
+             "bootstrap CIs (success in %).")
+    lines = [f"# Unit spread: `{command}`", "", intro, "",
              "| arm | nominal robot | units | loss from the nominal gate's nominal | recovered of the nominal gate's loss |",
              "|---|---|---|---|---|"]
     for arm in LEARNED:

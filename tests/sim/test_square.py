@@ -24,7 +24,7 @@ def test_the_nominal_robot_closes_its_squares():
 def test_a_unit_with_wheel_and_track_errors_is_calibrated_and_then_closes_its_square():
     cfg = apply_overrides(load_config("static"), {"reality": ERRS})
     before = drive(cfg, DEFAULT, "ccw", 1500.0)
-    got, cal = calibrate(cfg, DEFAULT, Plan(side_mm=1500.0, each=2, straight=1, error_mm=5.0), seed=1)
+    _, cal = calibrate(cfg, DEFAULT, Plan(side_mm=1500.0, each=2, straight=1, error_mm=5.0), seed=1)
     o = cal.odometry
     assert o.wheel_radius_left_mm == pytest.approx(60 * 1.025, rel=3e-3)
     assert o.wheel_radius_right_mm == pytest.approx(60 * 0.988, rel=3e-3)
