@@ -152,6 +152,22 @@ def test_footprint_flags_a_budget_left_with_under_5_percent_spare():
                                "leaves 3.6 % spare, under the 5 % headroom"]
 
 
+def test_footprint_time_budgets_from_a_sketch_run():
+    """--timing's budgets: the longest whole tick, tick of its own and timed decision of the run, at
+    the board's clock; a decision over its budget or under 5 % spare fails, naming the budget."""
+    from types import SimpleNamespace as T
+    ticks = [T(tick_cycles=2300, tick_isr_cycles=100, decide_cycles=290),
+             T(tick_cycles=2100, tick_isr_cycles=0, decide_cycles=310)]
+    frozen = footprint.timing_budgets(ticks, 16.0, online=False)
+    assert [(b.used, b.limit) for b in frozen] == [(2300, 4800), (2200, 1600), (310, 320)]
+    fp = footprint.Footprint("arduino-mega", True, [], timing=frozen)
+    assert fp.problems() == [
+        "arduino-mega: the tick's own CPU time (<= 100 us) 2200 of 1600 cycles is over the budget",
+        "arduino-mega: bvq_decide (<= 20 us) 310 of 320 cycles leaves 3.1 % spare, under the 5 % headroom"]
+    online = footprint.timing_budgets(ticks, 16.0, online=True)
+    assert online[2].limit == 960 and "update" in online[2].name and online[2].spare > footprint.HEADROOM
+
+
 def test_footprint_without_compiler_says_not_measured(monkeypatch):
     monkeypatch.setattr(footprint.tools, "missing", lambda *t: list(t))
     for b in BUILT:
