@@ -300,7 +300,8 @@ def test_odometry_stage_is_its_twin(tmp_path, robot):
 
 
 def test_per_wheel_odometry_check_sees_a_planted_bug(tmp_path):
-    assert odo_check(tmp_path, CALIBRATED, ("bvq_odometry.h", "(int32_t)dr * BVQ_ODO_KDR", "(int32_t)dr * BVQ_ODO_KD")) > 0
+    """The right wheel moved by the left wheel's constant (replaces every use of KDR in the stage)."""
+    assert odo_check(tmp_path, CALIBRATED, ("bvq_odometry.h", "BVQ_ODO_KDR", "BVQ_ODO_KD")) > 0
 
 
 def test_odometry_stage_check_sees_a_planted_bug(tmp_path):
