@@ -200,6 +200,9 @@ def test_actions_stage_check_sees_a_planted_bug(tmp_path):
     # the reflex's two-product cut (3.0/m over 600 mm: a proximity over a byte)
     assert duty_check(tmp_path / "c", "veer", Reflex(3.0, 600), "arduino-mega",
                       ("bvq_flash.h", "* (uint8_t)(p)) >> 8", "* (uint8_t)(p)) >> 7")) > 0
+    # the goal bias's two products as high bytes (the Mega's shift 9 >= 8)
+    assert duty_check(tmp_path / "g", "gate", Reflex(2.0, 300), "arduino-mega",
+                      ("bvq_flash.h", "* (uint16_t)(c)) >> 8", "* (uint16_t)(c)) >> 7")) > 0
     # an action without a goal gain turns by nothing: skipping the products must keep it so
     assert duty_check(tmp_path / "k", "gate", Reflex(2.0, 300), "arduino-mega",
                       ("bvq_actions.h", "return 0; /* no goal gain", "return 1; /* no goal gain")) > 0

@@ -78,6 +78,21 @@
     * (uint8_t)(p)) >> 8)))
 #endif
 
+/* y = (((a * b) >> 8) * c) >> 8 for bytes a, b, c:
+ * two muls, each product's high byte (the goal
+ * bias's w, g and k). */
+#if defined(__AVR__) && defined(__GNUC__) \
+    && defined(__AVR_HAVE_MUL__)
+#define BVQ_HI8_HI8(y, a, b, c) \
+  __asm__("mul %1, %2\n\tmov %0, r1\n\tmul %0, %3\n\t" \
+          "mov %0, r1\n\tclr r1" \
+          : "=&r"(y) : "r"(a), "r"(b), "r"(c))
+#else
+#define BVQ_HI8_HI8(y, a, b, c) ((y) = (uint8_t)( \
+    (uint16_t)((uint8_t)((uint16_t)((uint16_t)(a) \
+    * (b)) >> 8) * (uint16_t)(c)) >> 8))
+#endif
+
 /* Two adjacent 16-bit entries as one 32-bit
  * word, p[0] in the low half; elsewhere the
  * halves are joined by value (any byte

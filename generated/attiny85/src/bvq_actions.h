@@ -85,13 +85,10 @@ static int16_t bvq_turn(uint8_t action, uint8_t w,
       : (uint16_t)(0u - bearing);
   /* g = min(b, 16384) >> 7: b's bits 7..14 */
   g = b >= 16384u ? 128u : (uint8_t)(b >> 7);
-  /* bytes, so both products are one AVR mul */
-  BVQ_BYTE(w);
-  BVQ_BYTE(g);
-  wg = (uint8_t)(((uint16_t)w * g) >> 8);
-  BVQ_BYTE(wg);
-  turn = (uint16_t)((uint16_t)wg * k)
-      >> BVQ_GOAL_SHIFT;
+  /* bytes, so both products are one AVR mul, and
+   * >> SHIFT is the second's high byte >> SHIFT-8 */
+  BVQ_HI8_HI8(wg, w, g, k);
+  turn = (uint8_t)(wg >> (BVQ_GOAL_SHIFT - 8));
   return bearing >= 32768u ? (int16_t)-turn
       : (int16_t)turn;
 }
