@@ -50,34 +50,45 @@ void bvq_sense(bvq_state_t *s, bvq_tick_t *t)
   bvq_sense_guard(s, t);
 }
 
-void bvq_sense_motion(bvq_state_t *s, bvq_tick_t *t)
+/* the pose and the goal's offset in whole mm, its
+ * distance squared, the arrival and the bearing
+ * (inlined: bvq_sense_motion calls it once) */
+BVQ_INLINE void bvq_odo_look(bvq_state_t *s,
+                             bvq_tick_t *t)
 {
   bvq_odo_t *o = &s->odo;
+  int32_t x = o->x, y = o->y;
   int16_t ex, ey;
   uint32_t d2;
-#if BVQ_ODO_OPEN_LOOP
-  bvq_odo_advance(o, s->last_l, s->last_r);
-#else
-  bvq_odo_advance(o,
-      (int16_t)(uint16_t)(t->enc_left - o->prev_l),
-      (int16_t)(uint16_t)(t->enc_right - o->prev_r));
-  o->prev_l = t->enc_left;
-  o->prev_r = t->enc_right;
-#endif
-  ex = bvq_mm16((int32_t)o->gx * 256L - o->x);
-  ey = bvq_mm16((int32_t)o->gy * 256L - o->y);
-  d2 = (uint32_t)((int32_t)ex * ex)
-      + (uint32_t)((int32_t)ey * ey);
+  t->x_mm = bvq_mm16(x);
+  t->y_mm = bvq_mm16(y);
+  ex = bvq_mm16((int32_t)o->gx * 256L - x);
+  ey = bvq_mm16((int32_t)o->gy * 256L - y);
+  d2 = (uint32_t)bvq_muls16(ex, ex)
+      + (uint32_t)bvq_muls16(ey, ey);
   if (d2 <= BVQ_STOP2
       || (d2 <= BVQ_ZONE2 && d2 >= o->last_d2)) {
     s->arrived = 1;
   }
   o->last_d2 = d2;
-  t->heading = (uint16_t)(o->th >> 16);
-  t->bearing = (uint16_t)(bvq_atan2(ey, ex) - t->heading);
-  t->x_mm = bvq_mm16(o->x);
-  t->y_mm = bvq_mm16(o->y);
   t->arrived = s->arrived;
+  t->heading = (uint16_t)(o->th >> 16);
+  t->bearing = (uint16_t)(bvq_atan2_in(ey, ex) - t->heading);
+}
+
+void bvq_sense_motion(bvq_state_t *s, bvq_tick_t *t)
+{
+  bvq_odo_t *o = &s->odo;
+#if BVQ_ODO_OPEN_LOOP
+  bvq_odo_advance(o, s->last_l, s->last_r);
+#else
+  uint16_t el = t->enc_left, er = t->enc_right;
+  bvq_odo_advance(o, (int16_t)(uint16_t)(el - o->prev_l),
+                  (int16_t)(uint16_t)(er - o->prev_r));
+  o->prev_l = el;
+  o->prev_r = er;
+#endif
+  bvq_odo_look(s, t);
 }
 
 void bvq_sense_guard(bvq_state_t *s, bvq_tick_t *t)
@@ -113,14 +124,19 @@ void bvq_settle(bvq_state_t *s, bvq_tick_t *t)
 {
   bvq_decision_t *d = &t->d;
   if (s->hold) {
-    /* the held action, on this tick's distances */
+    /* the held action, on this tick's distances:
+     * bvq_decide's duties already when the table
+     * chose it again (the same duty, the same
+     * distances and bearing) */
     s->hold--;
-    d->action = s->held;
-    bvq_duty(s->held, bvq_cut(d->mm_right),
-             bvq_cut(d->mm_left),
-             bvq_turn(s->held, bvq_goal_w(d->mm_left,
-                 d->mm_right), t->bearing),
-             &d->duty_left, &d->duty_right);
+    if (d->action != s->held) {
+      d->action = s->held;
+      bvq_duty(s->held, bvq_cut(d->mm_right),
+               bvq_cut(d->mm_left),
+               bvq_turn(s->held, bvq_goal_w(d->mm_left,
+                   d->mm_right), t->bearing),
+               &d->duty_left, &d->duty_right);
+    }
   } else {
     s->held = d->action;
     s->hold = BVQ_DECIDE_TICKS - 1;
