@@ -22,6 +22,9 @@
  *   marks 1 and 4, u32 the same between marks 2 and 3, u16 interrupts entered between marks 2
  *   and 3, u32 the most cycles one ADC interrupt took since the last tick, u16 how many ran,
  *   u32 their cycles together, u32 cycles since the last tick's mark 4 (the period they ran in).
+ * With BVQ_PCS=FILE in the environment it also charges each cycle the sketch spends between
+ * marks 1 and 4 outside interrupts to its instruction's address and writes FILE at the end, one
+ * line "byte-address cycles executions" each (benchmarks/bench_tick_stages.py names them).
  * Exit 0, or 3 with a message on stderr.
  */
 #include <stdio.h>
@@ -36,6 +39,7 @@
 #define EDGE_GAP 1500u
 #define FIRST_EDGE 5000u
 #define TICK_CYCLES 320000u
+#define MAX_PC (256u * 1024u)
 
 static avr_t *avr;
 static FILE *out;
@@ -66,6 +70,7 @@ static uint32_t adc_max, adc_sum;
 static avr_cycle_count_t last_end;
 static avr_irq_t *adc_irq[2];
 static uint32_t pend[2];               /* voltages a LEAD step puts on the ADC */
+static uint64_t *pc_cost, *pc_runs;    /* BVQ_PCS: the tick's cycles by address (words) */
 
 static void fail(const char *why)
 {
@@ -171,7 +176,14 @@ static void isr_done(uint32_t c)
 static int step(void)
 {
   int was = avr->sreg[S_I];
+  uint32_t pc = avr->pc;
+  avr_cycle_count_t before = avr->cycle;
+  int charge = pc_cost && in_tick && !in_isr && pc / 2 < MAX_PC / 2;
   int s = avr_run(avr);
+  if (charge && !(was && !avr->sreg[S_I] && avr->interrupts.running_ptr)) {
+    pc_cost[pc / 2] += avr->cycle - before; /* an instruction that entered an interrupt: not */
+    pc_runs[pc / 2]++;
+  }
   if (!in_isr && was && !avr->sreg[S_I] && avr->interrupts.running_ptr) {
     in_isr = 1;
     isr_at = avr->cycle;
@@ -209,6 +221,20 @@ static void wheels(char **arg)
   }
 }
 
+/* BVQ_PCS: every address the tick ran, its cycles and executions */
+static void dump_pcs(const char *path)
+{
+  FILE *f = fopen(path, "w");
+  uint32_t i;
+  if (!f)
+    fail("cannot write BVQ_PCS");
+  for (i = 0; i < MAX_PC / 2; i++)
+    if (pc_runs[i])
+      fprintf(f, "%u %llu %llu\n", (unsigned)(2 * i), (unsigned long long)pc_cost[i],
+              (unsigned long long)pc_runs[i]);
+  fclose(f);
+}
+
 int main(int argc, char **argv)
 {
   unsigned char st[10];
@@ -232,6 +258,12 @@ int main(int argc, char **argv)
     fail("LEAD must be under a tick");
   for (i = 20; i < argc && n_regs < 32; i++)
     regs[n_regs++] = (unsigned)strtoul(argv[i], NULL, 0);
+  if (getenv("BVQ_PCS")) {
+    pc_cost = calloc(MAX_PC / 2, sizeof *pc_cost);
+    pc_runs = calloc(MAX_PC / 2, sizeof *pc_runs);
+    if (!pc_cost || !pc_runs)
+      fail("out of memory");
+  }
   avr_register_io_write(avr, GPIOR0_ADDR, wr_gpior0, NULL);
   adc_irq[0] = avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0);
   adc_irq[1] = avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC1);
@@ -258,5 +290,7 @@ int main(int argc, char **argv)
     }
   }
   fclose(out);
+  if (pc_cost)
+    dump_pcs(getenv("BVQ_PCS"));
   return 0;
 }
