@@ -13,6 +13,9 @@
  * If the environment names BVQ_MV_FILE, the harness reads two integers (mV left, mV right) from
  * that file every 10 ms of simulated time and puts them on ADC0/ADC1 when they change: how
  * `bvq emulate --unit-curve` plays a Sharp unit for the distance a calibration presents.
+ * If it names BVQ_EEPROM_IN, that file's bytes (at most the EEPROM's size) are the EEPROM at
+ * power-up (a board that saved before: tests/verify/test_persist_boot.py); BVQ_EEPROM_OUT gets
+ * the whole EEPROM as it stands when the run ends.
  * uart_pty_stop() is never called: it hangs on exit in simavr 1.6; the process just ends.
  */
 #include <signal.h>
@@ -24,6 +27,7 @@
 
 #include <simavr/sim_avr.h>
 #include <simavr/avr_adc.h>
+#include <simavr/avr_eeprom.h>
 #include <simavr/parts/uart_pty.h>
 
 #define GPIOR0_ADDR 0x3E
@@ -72,6 +76,43 @@ static void poll_mv(const char *path, int mv[2])
   fclose(f);
 }
 
+/* The EEPROM from the file `path` names (at most `size` bytes), else left erased */
+static void load_eeprom(const char *path, unsigned size)
+{
+  static uint8_t image[4096];
+  avr_eeprom_desc_t d;
+  size_t n;
+  FILE *f = fopen(path, "rb");
+  if (!f)
+    fail("cannot open BVQ_EEPROM_IN");
+  n = fread(image, 1, sizeof image, f);
+  fclose(f);
+  if (n > size)
+    fail("BVQ_EEPROM_IN is larger than the EEPROM");
+  d.ee = image;
+  d.offset = 0;
+  d.size = (uint16_t)n;
+  avr_ioctl(avr, AVR_IOCTL_EEPROM_SET, &d); /* simavr 1.6 answers -1 even when it copied */
+  d.ee = NULL;
+  avr_ioctl(avr, AVR_IOCTL_EEPROM_GET, &d);
+  if (!d.ee || memcmp(d.ee, image, n))
+    fail("cannot load the EEPROM image");
+}
+
+/* The whole EEPROM into the file `path` names */
+static void dump_eeprom(const char *path, unsigned size)
+{
+  avr_eeprom_desc_t d;
+  FILE *f = fopen(path, "wb");
+  d.ee = NULL;
+  d.offset = 0;
+  d.size = (uint16_t)size;
+  avr_ioctl(avr, AVR_IOCTL_EEPROM_GET, &d);
+  if (!f || !d.ee || fwrite(d.ee, 1, size, f) != size)
+    fail("cannot write BVQ_EEPROM_OUT");
+  fclose(f);
+}
+
 static double wall(void)
 {
   struct timespec t;
@@ -85,6 +126,7 @@ int main(int argc, char **argv)
   int realtime, i, s;
   avr_cycle_count_t end, next_pace = 0, next_mv = 0;
   const char *mv_file = getenv("BVQ_MV_FILE");
+  const char *ee_in = getenv("BVQ_EEPROM_IN"), *ee_out = getenv("BVQ_EEPROM_OUT");
   int mv[2];
 
   if (argc < 8)
@@ -97,6 +139,8 @@ int main(int argc, char **argv)
   if (!logf)
     fail("cannot open LOG");
   avr = load_avr(argv[2], argv[1]);
+  if (ee_in)
+    load_eeprom(ee_in, (unsigned)avr->e2end + 1u);
   avr_register_io_write(avr, GPIOR0_ADDR, wr_gpior0, NULL);
   mv[0] = atoi(argv[5]);
   mv[1] = atoi(argv[6]);
@@ -140,6 +184,8 @@ int main(int argc, char **argv)
       }
     }
   }
+  if (ee_out)
+    dump_eeprom(ee_out, (unsigned)avr->e2end + 1u);
   fprintf(logf, "e %d %llu\n", avr->state, (unsigned long long)avr->cycle);
   fclose(logf);
   fflush(stdout);

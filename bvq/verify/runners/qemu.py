@@ -109,12 +109,16 @@ def semihost_cmd(machine: str, elf: Path, extra: Sequence[str] = ()) -> list[str
             "-semihosting-config", "enable=on,target=native", *extra, "-kernel", str(elf)]
 
 
-def pty_cmd(machine: str, elf: Path, log: Path | None = None) -> list[str]:
-    """A firmware run: USART1 on a pty; ``log`` receives the unmodelled-register writes (GPIO, TIM3)."""
+def pty_cmd(machine: str, elf: Path, log: Path | None = None, preload: tuple[Path, int] | None = None) -> list[str]:
+    """A firmware run: USART1 on a pty; ``log`` receives the unmodelled-register writes (GPIO, TIM3);
+    ``preload`` (file, address): the file's bytes put at that address before the CPU starts (QEMU's
+    generic loader; into flash, as if the firmware had written them there before)."""
     cmd = ["qemu-system-arm", "-M", machine, "-nographic", "-monitor", "none", "-serial", "pty",
            "-kernel", str(elf)]
     if log is not None:
         cmd += ["-d", "unimp", "-D", str(log)]
+    if preload is not None:
+        cmd += ["-device", f"loader,file={preload[0]},addr={preload[1]:#x},force-raw=on"]
     return cmd
 
 
@@ -122,11 +126,12 @@ class QemuBoard:
     """``with QemuBoard(machine, elf, out) as b: b.port`` is the pty of the emulated USART1.
 
     ``out`` receives QEMU's own stdout/stderr; ``unimp_log`` (optional) the register writes QEMU
-    does not model, which is where the motor pins' writes can be seen. The process is stopped by
-    its PID on exit."""
+    does not model, which is where the motor pins' writes can be seen; ``preload`` as
+    :func:`pty_cmd`'s. The process is stopped by its PID on exit."""
 
-    def __init__(self, machine: str, elf: Path, out: Path, unimp_log: Path | None = None):
-        self.cmd = pty_cmd(machine, Path(elf), unimp_log)
+    def __init__(self, machine: str, elf: Path, out: Path, unimp_log: Path | None = None,
+                 preload: tuple[Path, int] | None = None):
+        self.cmd = pty_cmd(machine, Path(elf), unimp_log, preload)
         self.out = Path(out)
         self.proc: subprocess.Popen | None = None
         self.port = ""

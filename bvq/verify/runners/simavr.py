@@ -74,18 +74,25 @@ class SimavrRunner(Runner):
 
 class SimavrBoard:
     """``with SimavrBoard(harness, mcu, elf, log) as b: b.port`` is the pty to open; ``mcu`` is
-    the simavr core (the board's ``emulator.mcu``)."""
+    the simavr core (the board's ``emulator.mcu``). The EEPROM's bytes at power-up come from the
+    file ``eeprom_in`` (else it is erased), and it is written to ``eeprom_out`` when the board stops."""
+
+    env: dict[str, str] | None = None  #: the harness's environment (None: this process's)
 
     def __init__(self, harness: Path, mcu: str, elf: Path, log: Path, seconds: float = 0, mv=(1000, 1000),
-                 realtime: bool = False, watch: tuple[int, ...] = ()):
+                 realtime: bool = False, watch: tuple[int, ...] = (), eeprom_in: Path | None = None,
+                 eeprom_out: Path | None = None):
         self.cmd = [str(harness), mcu, str(elf), str(seconds), str(log), str(mv[0]), str(mv[1]),
                     "1" if realtime else "0", *(hex(a) for a in watch)]
+        files = {k: str(v) for k, v in {"BVQ_EEPROM_IN": eeprom_in, "BVQ_EEPROM_OUT": eeprom_out}.items() if v}
+        self.env = {**os.environ, **files} if files else None
         self.log = Path(log)
         self.proc: subprocess.Popen | None = None
         self.port = ""
 
     def __enter__(self) -> "SimavrBoard":
-        self.proc = subprocess.Popen(self.cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+        self.proc = subprocess.Popen(self.cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True,
+                                     env=self.env)
         deadline = time.monotonic() + 10
         assert self.proc.stdout is not None
         while time.monotonic() < deadline:
