@@ -56,11 +56,14 @@ def report(board, ticks) -> list[str]:
     return lines
 
 
-def main() -> None:
+def sketch_runs(argv=None, before=None):
+    """Parse ``--tree``/``--online``, import that checkout's bvq and yield (board, ticks, elf) for the
+    shipped policy's sketch on each simavr core; ``before(board, work)`` runs before each sketch
+    (benchmarks/bench_tick_stages.py sets its profile file there)."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--tree", help="import bvq from this checkout (an older commit's worktree)")
     ap.add_argument("--online", action="store_true", help="the online-learning sketch")
-    a = ap.parse_args()
+    a = ap.parse_args(argv)
     sys.path.insert(0, a.tree or os.path.join(os.path.dirname(__file__), ".."))
     # imported here: --tree decides which checkout's bvq they come from
     from bvq.codegen.online import OnlineOptions
@@ -78,10 +81,16 @@ def main() -> None:
             if b.emulator.mcu in seen:
                 continue
             seen.add(b.emulator.mcu)
-            ticks, _ = sketch.run_sketch(pol, Path(d) / b.name, robot=trained_for(pol), board=b.name,
-                                         online=OnlineOptions() if a.online else None)
-            print("\n".join(report(b, ticks)))
+            if before:
+                before(b, Path(d))
+            ticks, elf = sketch.run_sketch(pol, Path(d) / b.name, robot=trained_for(pol), board=b.name,
+                                           online=OnlineOptions() if a.online else None)
+            yield b, ticks, elf
 
+
+def main() -> None:
+    for b, ticks, _ in sketch_runs():
+        print("\n".join(report(b, ticks)))
 
 if __name__ == "__main__":
     main()

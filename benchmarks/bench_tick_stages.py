@@ -14,14 +14,13 @@ needs the ``BVQ_PCS`` lines: copy this tree's ``simavr_sketch.c`` in).
 
 from __future__ import annotations
 
-import argparse
 import bisect
 import os
 import subprocess
-import sys
-import tempfile
 from collections import defaultdict
 from pathlib import Path
+
+from bench_tick import sketch_runs  # the same runs, --tree and --online as bench_tick.py
 
 #: the stage of each symbol, by prefix (LTO's clones keep the name before the dot)
 STAGES = (("bvq_sense_motion", "odometry, bearing, arrival"), ("bvq_odo_", "odometry, bearing, arrival"),
@@ -59,39 +58,17 @@ def by_stage(elf: Path, pcs: Path, n_ticks: int) -> dict[str, float]:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--tree", help="import bvq from this checkout (an older commit's worktree)")
-    ap.add_argument("--online", action="store_true", help="the online-learning sketch")
-    a = ap.parse_args()
-    sys.path.insert(0, a.tree or os.path.join(os.path.dirname(__file__), ".."))
-    # imported here: --tree decides which checkout's bvq they come from
-    from bvq.codegen.online import OnlineOptions
-    from bvq.pipeline import policy as pf
-    from bvq.pipeline.defaults import resolve_policy
-    from bvq.robot import trained_for
-    from bvq.verify import sketch
+    def profile_to(board, work: Path) -> None:
+        os.environ["BVQ_PCS"] = str(work / f"{board.emulator.mcu}.pcs")
 
-    import bvq
-    print(f"bvq from {Path(bvq.__file__).parent}")
-    pol = pf.load(resolve_policy(None))
-    seen = set()
-    with tempfile.TemporaryDirectory() as d:
-        for b in sketch.sketch_boards():
-            if b.emulator.mcu in seen:
-                continue
-            seen.add(b.emulator.mcu)
-            pcs = Path(d) / f"{b.emulator.mcu}.pcs"
-            os.environ["BVQ_PCS"] = str(pcs)
-            ticks, elf = sketch.run_sketch(pol, Path(d) / b.name, robot=trained_for(pol), board=b.name,
-                                           online=OnlineOptions() if a.online else None)
-            own = [t.tick_cycles - t.tick_isr_cycles for t in ticks]
-            print(f"{b.name} ({b.emulator.mcu}), {len(ticks)} ticks, all ok: {all(t.ok for t in ticks)}; "
-                  f"the tick's own cycles {min(own)}-{max(own)}, mean {sum(own) / len(own):.1f}")
-            stages = by_stage(elf, pcs, len(ticks))
-            for name, c in sorted(stages.items(), key=lambda x: -x[1]):
-                print(f"  {name:<36} {c:8.1f}")
-            print(f"  {'sum (interrupt entries left out)':<36} {sum(stages.values()):8.1f}")
-
+    for b, ticks, elf in sketch_runs(before=profile_to):
+        own = [t.tick_cycles - t.tick_isr_cycles for t in ticks]
+        print(f"{b.name} ({b.emulator.mcu}), {len(ticks)} ticks, all ok: {all(t.ok for t in ticks)}; "
+              f"the tick's own cycles {min(own)}-{max(own)}, mean {sum(own) / len(own):.1f}")
+        stages = by_stage(elf, Path(os.environ["BVQ_PCS"]), len(ticks))
+        for name, c in sorted(stages.items(), key=lambda x: -x[1]):
+            print(f"  {name:<36} {c:8.1f}")
+        print(f"  {'sum (interrupt entries left out)':<36} {sum(stages.values()):8.1f}")
 
 if __name__ == "__main__":
     main()
