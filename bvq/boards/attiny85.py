@@ -10,14 +10,17 @@ ISP), and every one has its job, so the pins are fixed::
     PB2 (pin 7)        telemetry TX (software UART, 8N1)
 
 No pin is left for motor direction, wheel encoders or a receive line: the motors are driven
-forward only (a negative duty drives 0), the odometry integrates the duties (open loop, whatever
-encoders the robot profile names), and the link only talks, so HIL is refused (``hears_host``).
+forward only (``Target.forward_only``: the tick drives a negative duty as 0, in the firmware, the
+reference and the simulator alike), the odometry integrates the duties driven (open loop,
+whatever encoders the robot profile names), and the link only talks, so HIL is refused
+(``hears_host``).
 docs/firmware.md ("ATtiny85") has the H-bridge pin plan, what forward-only costs a controller
 that reverses, and the footprint.
 
-For ``bvq flash`` (fw-flash): ``avrdude_part`` ("t85"), ``programmer`` (avrdude's ``-c``, a
-USBasp by default) and ``fuses`` (name -> value, ``-U lfuse:w:0xe1:m`` ...: the 16 MHz PLL clock,
-BOD at 4.3 V) are this board's upload facts; the generated Makefile's ``flash`` and ``fuses``
+For ``bvq flash``: its ``Upload`` facts are avrdude's part "t85" and an ISP programmer (a USBasp,
+no serial port, no bootloader: avrdude must erase before it writes). ``fuses`` (name -> value,
+``-U lfuse:w:0xe1:m`` ...: the 16 MHz PLL clock, brown-out at 4.3 V) must be written once per
+chip before the firmware runs at its clock; the generated Makefile's ``fuses`` and ``flash``
 targets use the same values.
 """
 
@@ -26,21 +29,24 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
-from bvq.boards.avr import avr_core_flags
-from bvq.boards.base import Board, BoardOptions, Build, CoreCompiler, Emulator, Mcu
+from bvq.boards.avr import PIO_ATMELAVR, avr_core_flags
+from bvq.boards.base import Board, BoardOptions, Build, CoreCompiler, Emulator, Mcu, Upload
 from bvq.errors import BvqError
+from bvq.pipeline.actions import ACTION_SETS
 from bvq.pipeline.targets import Target
 
 F_CPU = 16_000_000
-#: the int8 table's flash (rows x actions bytes): the 8 KB less the firmware's code and its other
-#: tables with telemetry (6,370 B for the shipped policy, docs/firmware.md) and a margin
+#: the int8 table's flash (rows x actions bytes): what the 8 KB leave beside the firmware's code
+#: and its other tables with telemetry, less the 5 % headroom; the largest table of a forward
+#: pipeline (160 x 6, 960 B) fits (tests/boards/test_attiny85.py builds it; docs/firmware.md)
 TABLE_LIMIT = 1024
 #: the bit-banged TX's cycles per bit: its delay loop counts 3 cycles a turn in one byte
 #: (9 cycles of shifting and writing besides); the line's rate within 1 % of the baud asked
 BIT_CYCLES = (9 + 3, 9 + 3 * 255 + 2)
 #: RAM the static data must leave for the stack: the painted stack's high-water mark measured in
-#: simavr, 156 B (tests/boards/test_attiny85.py), and a quarter more
-STACK_RESERVE = 200
+#: simavr, 193 B (tests/boards/test_attiny85.py; bvq_link_telemetry's frame buffers take 134 B of
+#: it, gcc -fstack-usage), and a third more
+STACK_RESERVE = 256
 
 
 @dataclass(frozen=True)
@@ -50,8 +56,7 @@ class Attiny85Board(Board):
     #: role -> (port B bit, DIP-8 pin): fixed, every usable pin has its job
     pin_plan: Mapping[str, tuple[int, int]] = field(default_factory=dict)
     adc_channels: tuple[int, int] = (3, 2)  #: left, right Sharp: ADC3 (PB3), ADC2 (PB4)
-    avrdude_part: str = "t85"
-    programmer: str = "usbasp"
+    #: avrdude -U NAME:w:VALUE:m, once per chip (not part of an upload)
     fuses: Mapping[str, int] = field(default_factory=dict)
 
     def core_dir(self, name: str) -> str:
@@ -59,7 +64,7 @@ class Attiny85Board(Board):
 
     def board_files(self, name: str, telemetry: bool) -> dict[str, str]:
         out = {"src/main.c": "attiny85/main.c.j2", "Makefile": "attiny85/Makefile.j2",
-               "README.md": "attiny85/README.md.j2"}
+               "README.md": "attiny85/README.md.j2", "platformio.ini": "attiny85/platformio.ini.j2"}
         if telemetry:
             out["src/bvq_soft_tx.h"] = "attiny85/bvq_soft_tx.h.j2"
         return out
@@ -67,8 +72,8 @@ class Attiny85Board(Board):
     def context(self, options: BoardOptions) -> dict[str, Any]:
         ctx = super().context(options)
         return {**ctx, "board_title": self.title, "plan": self.pin_plan, "adc_channels": self.adc_channels,
-                "f_cpu": self.target.f_cpu_hz, "mcu": self.mcu.name, "avrdude_part": self.avrdude_part,
-                "programmer": self.programmer, "fuses": self.fuses}
+                "f_cpu": self.target.f_cpu_hz, "mcu": self.mcu.name, "avrdude_part": self.upload.avrdude_part,
+                "programmer": self.upload.programmer, "fuses": self.fuses}
 
     def check_fit(self, pipeline, online: bool, telemetry) -> None:
         n = pipeline.n_states * pipeline.n_actions
@@ -77,6 +82,12 @@ class Attiny85Board(Board):
                       f"({pipeline.n_states} x {pipeline.n_actions} entries), and the ATtiny85's "
                       f"{self.mcu.ram_bytes} B hold only the frozen controller, the telemetry and a "
                       f"{self.mcu.stack_reserve} B stack: export without --online-learning")
+        back = [a for a in pipeline.actions.actions if min(a.left, a.right) < 0]
+        if back:
+            forward = [k for k, v in ACTION_SETS.items() if all(min(a.left, a.right) >= 0 for a in v.actions)]
+            self.fail(f"drives forward only (no pin is left for motor direction): action set "
+                      f"{pipeline.actions.name} reverses ({back[0].name} {back[0].left:g}, {back[0].right:g}); "
+                      f"train with a forward one ({', '.join(forward)})")
         if n > TABLE_LIMIT:
             self.fail(f"a {pipeline.n_states} x {pipeline.n_actions} int8 table is {n} B of flash, over the "
                       f"{TABLE_LIMIT} B the ATtiny85's {self.mcu.flash_bytes} B leave it beside the firmware")
@@ -98,7 +109,7 @@ BOARD = Attiny85Board(
     name="attiny85",
     title="ATtiny85",
     # the 10-bit ADC on VCC = 5 V (the Sharps need 5 V), Timer0's 8-bit PWM, 16 MHz (PLL)
-    target=Target("attiny85", adc_bits=10, vref_mv=5000, pwm_max=255, f_cpu_hz=F_CPU),
+    target=Target("attiny85", adc_bits=10, vref_mv=5000, pwm_max=255, f_cpu_hz=F_CPU, forward_only=True),
     mcu=Mcu("attiny85", flash_bytes=8192, ram_bytes=512, ram_base=0x800000, int_bytes=1,
             stack_reserve=STACK_RESERVE),
     build=Build("make", tools=("avr-gcc", "avr-objcopy", "make")),
@@ -112,6 +123,8 @@ BOARD = Attiny85Board(
     # low 0xE1: the 16 MHz PLL clock (CKSEL 0001), CKDIV8 off; high 0xDC: SPI programming on,
     # RESET kept, brown-out at 4.3 V (the Sharps need 4.5 V); extended 0xFF: no self-programming
     fuses={"lfuse": 0xE1, "hfuse": 0xDC, "efuse": 0xFF},
+    upload=Upload(("avrdude",), avrdude_part="t85", programmer="usbasp", port=False, pio_platform=PIO_ATMELAVR,
+                  pio_board="attiny85"),
 )
 
 BOARDS = (BOARD,)

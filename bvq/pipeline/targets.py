@@ -14,6 +14,9 @@ class Target:
     vref_mv: int
     pwm_max: int
     f_cpu_hz: int
+    #: the motors run forward only (no direction pins: the ATtiny85): the tick drives a negative
+    #: duty as 0, and the open-loop odometry integrates what it drove (:func:`bvq.pipeline.tick.settle`)
+    forward_only: bool = False
 
     @property
     def adc_max(self) -> int:

@@ -6,8 +6,9 @@
              (:func:`memory_update`, if the encoder has a memory) sets its flag bit
     decide:  :func:`bvq.pipeline.reference.decide` on the ADC codes, the bearing and the flags
     settle:  the decision period (:func:`hold`), then the duties driven: the decision's, or 0
-             and 0 on a fault or after arrival (the motors stop); they are what the open-loop
-             odometry integrates next tick
+             and 0 on a fault or after arrival (the motors stop), a negative one as 0 on a
+             forward-only board (``Target.forward_only``: the ATtiny85); they are what the
+             open-loop odometry integrates next tick
 
 **Decision period.** With ``decision_ticks = N`` the table's choice of the tick after a reset,
 and of every N-th tick after it, is held for N ticks: on the N - 1 ticks between, the action is
@@ -277,6 +278,8 @@ def settle(p: Pipeline, s: BoardState, d: reference.Decision, sensed: Sensed) ->
         left, right = reference.duty(p, a, d.mm_left, d.mm_right, sensed.bearing)
         d = d._replace(action=a, duty_left=left, duty_right=right)
         driven = s.online.drive(deciding, sensed.enc, (left, right), stopped)
+    if p.target.forward_only:  # no direction pins: a negative duty drives its motor off
+        driven = (max(0, driven[0]), max(0, driven[1]))
     s.last_l, s.last_r = driven
     return d, driven
 

@@ -47,7 +47,8 @@ def on_board(robot: RobotProfile, board: str | None = None) -> RobotProfile:
     (the ATtiny85's ``encoder_kinds`` are only "none") dead-reckons from its duties whatever
     encoders the wheels carry, so its firmware, the simulated board and HIL's twin all run the
     open-loop odometry."""
-    if robot.has_encoders and get_board(board or robot.board.name).encoder_kinds == ("none",):
+    b = get_board(board or robot.board.name)
+    if robot.has_encoders and b.ticks and b.encoder_kinds == ("none",):
         return replace(robot, encoders=replace(robot.encoders, kind="none"))
     return robot
 

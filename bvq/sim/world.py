@@ -139,6 +139,7 @@ class World:
         self._stop_r2 = (robot.goal.stop_mm / 1000.0) ** 2
         self._goal_r2 = (robot.goal.radius_mm / 1000.0) ** 2
         self.board = BoardEstimate(robot, cfg.reality, pipeline)
+        self._reverse = 0.0 if target.forward_only else -1.0  # a forward-only drive (the ATtiny85) stops a wheel
         self._memory = pipeline.memory is not None
         self.layout: Layout | None = None
 
@@ -378,15 +379,17 @@ class World:
     # ------------------------------------------------------------------ the tick
 
     def step(self, left: float, right: float) -> Tick:
-        """Advance one tick with wheel PWM fractions ``left``, ``right`` (clamped to [-1, 1])."""
+        """Advance one tick with wheel PWM fractions ``left``, ``right`` (clamped to [-1, 1], or
+        [0, 1] on a forward-only board)."""
         self.drive(left, right)
         self.step_space()
         return self.settle()
 
     def drive(self, left: float, right: float) -> None:
         """A tick's first part: the motors follow the duties and the wheels pull on the chassis."""
-        left = -1.0 if left < -1.0 else 1.0 if left > 1.0 else left
-        right = -1.0 if right < -1.0 else 1.0 if right > 1.0 else right
+        lo = self._reverse
+        left = lo if left < lo else 1.0 if left > 1.0 else left
+        right = lo if right < lo else 1.0 if right > 1.0 else right
         self._duty_l, self._duty_r = left, right
         a = self._alpha
         vl = self._vl = self._vl + (left * self._vmax_l - self._vl) * a

@@ -279,8 +279,8 @@ def verify_pipeline(policy: pf.Policy, q8, robot: RobotProfile, target: Target, 
         v = mixed_vectors(sc.p, sc, sizes.random_emulated, sizes.seed, cross=False)
         note = f"{len(v) - sizes.random_emulated} boundary + {sizes.random_emulated} random"
         bot = on_board(robot, b.name)  # a board without encoder inputs runs its core open loop
-        b_core, b_ctx = (core, ctx) if bot == robot else (render_core(policy, b.name, work, bot),
-                                                          seq_context(policy, q8, bot, target))
+        b_core, b_ctx = (core, ctx) if (bot, b.target) == (robot, target) else (
+            render_core(policy, b.name, work, bot), seq_context(policy, q8, bot, b.target))  # forward-only: its own
         prog = r.program(b, b_core, work)
         rows.append(runchecks.check_decisions(sc, v, r, b, prog, work, note))
         rows.append(runchecks.check_sequences(b_ctx, r, b, prog, work, sizes.ticks_emulated, seed))

@@ -27,13 +27,13 @@ from bvq.codegen.export import ExportOptions, export
 from bvq.codegen.online import trim_for
 from bvq.pipeline import policy as pf
 from bvq.pipeline import trig
-from bvq.robot import RobotProfile, trained_for
+from bvq.robot import RobotProfile, on_board, trained_for
 from bvq.robot.curve import unit_pipeline
 from bvq.verify import firmware, sketch, tools
 
 LIMIT = 1024
 #: RAM a board must keep free beyond its static data: the stack of the tick and its interrupts
-#: (each MCU's ``stack_reserve``; this is the default, the ATtiny85 keeps its measured 200 B)
+#: (each MCU's ``stack_reserve``; this is the default, the ATtiny85 keeps 256 B, its measured 193 B and a margin)
 STACK_RESERVE = 512
 #: the least share of every budget a build must leave spare (issue 23: the next stage needs room)
 HEADROOM = 0.05
@@ -175,7 +175,7 @@ def computed(policy: pf.Policy, board: Board, online: bool = False, trim: bool =
     ``trim``: and the wheel trim; ``floor``: and the Sharp floor."""
     robot = robot or trained_for(policy)  # its Sharps' curves: a second LUT when they differ
     p = unit_pipeline(policy.pipeline(board.target), robot)
-    kind = robot.encoders.kind
+    kind = on_board(robot, board.name).encoders.kind  # the ATtiny85 counts none
     fp = Footprint(board.name, False)
     fp.items = [
         Item("bvq_q", "Q-table", p.n_states * p.n_actions, "flash"),

@@ -44,7 +44,8 @@ def test_the_pins_are_its_five_usable_ones_and_nothing_hears_the_host():
     bits = sorted(b for b, _ in TINY.pin_plan.values())
     assert bits == [0, 1, 2, 3, 4]  # PB5 stays RESET: ISP programming
     assert TINY.encoder_kinds == ("none",) and not TINY.hears_host and TINY.nv is None
-    assert (TINY.avrdude_part, TINY.programmer) == ("t85", "usbasp") and TINY.fuses["lfuse"] == 0xE1
+    assert (TINY.upload.avrdude_part, TINY.upload.programmer, TINY.upload.port) == ("t85", "usbasp", False)
+    assert TINY.fuses == {"lfuse": 0xE1, "hfuse": 0xDC, "efuse": 0xFF}
     assert TINY.mcu.ram_bytes == 512 and TINY.mcu.flash_bytes == 8192 and TINY.emulator.gpior == (0x31, 0x32, 0x33)
     with pytest.raises(BvqError, match="attiny85: its pins are fixed"):
         render_files(random_policy(), "attiny85", ExportOptions(pins={"pwm_left": 1}, robot=OPEN))
@@ -72,14 +73,20 @@ def test_what_does_not_fit_is_refused_before_anything_is_written(runner, tmp_pat
     line = one_line_error(r)
     assert "online learning does not fit" in line and "320 B of RAM" in line and "512 B" in line, line
     assert not out.exists() and list(tmp_path.iterdir()) == []
-    # the largest table any pipeline has (160 states x 6 actions) fits the limit; a lower one refuses it
+    # an action set that reverses cannot be driven: refused, naming the forward ones
+    back = tmp_path / "back.json"
+    pf.save(random_policy("paper", "spin-reverse", seed=2), back)
+    line = one_line_error(runner.invoke(main, ["export", "--target", "attiny85", "--policy", str(back), "-o", str(out)]))
+    assert "drives forward only" in line and "spin-reverse reverses (spin_left -0.5, 0.5)" in line, line
+    assert "paper" in line and "gate" in line and not out.exists()
+    # the largest table a forward pipeline has (160 states x 6 actions) fits the limit; a lower one refuses it
     big = tmp_path / "big.json"
-    pf.save(random_policy("side-contact", "spin-reverse", Reflex(3.0, 350), seed=2), big)
+    pf.save(random_policy("side-contact", "veer-slow", Reflex(3.0, 350), seed=2), big)
     assert 160 * 6 <= attiny85.TABLE_LIMIT
     monkeypatch.setattr(attiny85, "TABLE_LIMIT", 900)
     line = one_line_error(runner.invoke(main, ["export", "--target", "attiny85", "--policy", str(big), "-o", str(out)]))
     assert "960 B of flash, over the 900 B" in line, line
-    assert not out.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["big.json"]
+    assert not out.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["back.json", "big.json"]
     with pytest.raises(BvqError, match=r"attiny85: telemetry at 9600 baud: .* sends 20619\.\.1333333 baud"):
         render_files(random_policy(), "attiny85", ExportOptions(telemetry=TelemetryOptions(baud=9600)))
     assert TINY.bit_cycles(115200) == 139 and TINY.bit_cycles(57600) == 278
@@ -92,13 +99,19 @@ def test_hil_is_refused_in_one_line(runner):
 
 @pytest.mark.toolchain
 def test_it_builds_within_its_flash_and_ram(tmp_path):
+    """The shipped policy, and the largest forward pipeline (its 960 B table and a reflex)."""
     require(*TINY.build.tools)
-    fp = footprint.measure(pf.load(DEFAULT_POLICY), "attiny85", tmp_path)
+    fp = footprint.measure(pf.load(DEFAULT_POLICY), "attiny85", tmp_path / "shipped")
     by = {i.symbol: i for i in fp.items}
-    assert fp.measured and by["bvq_q"].where == "flash" and by["bvq_q"].size == 160
-    assert fp.flash_total <= 0.95 * TINY.mcu.flash_bytes, fp.flash_total
-    assert fp.ram_total + TINY.mcu.stack_reserve <= 0.95 * TINY.mcu.ram_bytes, fp.ram_total
+    assert fp.measured and by["bvq_q"].where == "flash" and by["bvq_q"].size == 160 and not fp.problems()
+    assert fp.ram_total + TINY.mcu.stack_reserve <= TINY.mcu.ram_bytes, fp.ram_total
     print(f"\n{footprint.report(fp)}")
+    big = footprint.measure(random_policy("side-contact", "veer-slow", Reflex(3.0, 350), seed=2), "attiny85",
+                            tmp_path / "big")
+    assert {i.symbol: i.size for i in big.items}["bvq_q"] == 960 and big.flash_total <= 0.95 * TINY.mcu.flash_bytes
+    # its tables are over the paper's 1 kB controller budget, as on every board; flash and RAM fit
+    assert [x for x in big.problems() if "controller uses" not in x] == [], big.problems()
+    print(f"largest table: {big.flash_total} B flash, {big.ram_total} B static RAM")
 
 
 @pytest.mark.toolchain
@@ -115,6 +128,14 @@ def test_the_open_loop_core_is_bit_exact_in_simavrs_attiny85(tmp_path):
     seq = runchecks.check_sequences(ctx, r, TINY, prog, tmp_path, 3_000, 1)
     assert seq.status == "ok" and seq.mismatches == 0 and "open-loop odometry" in seq.note, seq
     print(f"\n{row.note}\n{seq.note}")
+    # the forward-only drive is checked: without its clamp the tick sequences differ
+    h = (core / "bvq_tick.h").read_text()
+    assert h.count("if (t->pwm_left < 0) {") == 1
+    (core / "bvq_tick.h").write_text(h.replace("if (t->pwm_left < 0) {", "if (t->pwm_left < -255) {"))
+    (tmp_path / "noclamp").mkdir()
+    bad = runchecks.check_sequences(ctx, r, TINY, r.program(TINY, core, tmp_path / "noclamp"), tmp_path, 3_000, 1)
+    assert bad.status == "FAIL" and bad.mismatches > 0, bad
+    (core / "bvq_tick.h").write_text(h)
     # a planted bug (ties to the highest action) is seen on the chip too
     c = (core / "bvq_policy.c").read_text()
     (core / "bvq_policy.c").write_text(c.replace("if (v > top) {", "if (v >= top) {"))
@@ -124,15 +145,18 @@ def test_the_open_loop_core_is_bit_exact_in_simavrs_attiny85(tmp_path):
     assert bad.status == "FAIL" and bad.mismatches > 0
 
 
-def twin_mismatch(pol: pf.Policy, frames: list[dict]) -> str:
+def twin_mismatch(pol: pf.Policy, frames: list[dict], clamped: list | None = None) -> str:
     """The first field of the first telemetry frame that is not the tick twin's on the frame's
-    own ADC codes (open loop: the twin integrates the duties it drove), or ""."""
+    own ADC codes (open loop: the twin integrates the duties it drove), or ""; ``clamped``
+    collects the frames whose decision asked a wheel to reverse (the forward-only drive's 0)."""
     q8 = quantize(pol.q).q8
     ctx = bitexact.seq_context(pol, q8, OPEN, TINY.target)
     s = tk.BoardState.start(ctx.odo, ctx.goal)
     for k, f in enumerate(frames):
         o = tk.tick(ctx.p, q8, s, f["adc_l"], f["adc_r"], 0, 0, 0)
         d = o.decision
+        if clamped is not None and min(d.duty_left, d.duty_right) < 0 and not (o.fault or o.arrived):
+            clamped.append(k)
         want = {"mm_l": d.mm_left, "mm_r": d.mm_right, "state": d.state, "action": d.action,
                 "pwm_l": o.driven[0], "pwm_r": o.driven[1], "bearing": o.bearing, "x_mm": o.pose[0],
                 "y_mm": o.pose[1], "heading": o.pose[2], "mem_l": o.memory[0], "mem_r": o.memory[1],
@@ -163,7 +187,9 @@ def test_the_firmware_in_simavr_talks_through_its_software_uart(tmp_path):
     assert st.crc_errors == st.malformed == st.dropped == 0 and len(frames) >= 199, st
     hello = [p.values for p in packets if p.name == "hello"]
     assert hello and hello[0]["n_states"] == 80 and hello[0]["policy"] == int(policy_sha(pol)[:8], 16)
-    assert twin_mismatch(pol, frames) == "", twin_mismatch(pol, frames)
+    clamped = []
+    assert twin_mismatch(pol, frames, clamped) == "", twin_mismatch(pol, frames)
+    assert len(clamped) >= 5 and all(frames[k]["pwm_l"] >= 0 <= frames[k]["pwm_r"] for k in clamped), clamped
     assert sum(f["flags"] & 2 for f in frames) and len({f["state"] for f in frames}) >= 8  # faults, many states
     planted = [dict(f) for f in frames]
     planted[57]["action"] ^= 1

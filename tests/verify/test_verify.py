@@ -158,7 +158,7 @@ def test_every_reflex_product_is_bit_exact(tmp_path, variant, mega_mul, stm32_mu
     if variant[1] == "veer" and variant[2] == Reflex(3.0, 600):
         # the reflex pipeline likely to ship: issue 3 requires decide <= 20 us at 16 MHz
         for r in rows:
-            if "simavr" in r.check:
+            if "simavr atmega" in r.check:  # the ATtiny85 has no hardware multiply (docs/firmware.md)
                 assert r.extra["bvq_decide_cycles_max"] <= 20 * 16, r.note
 
 

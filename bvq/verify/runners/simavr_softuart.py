@@ -53,14 +53,9 @@ class SoftUartBoard(SimavrBoard):
     def __init__(self, harness: Path, board: Board, elf: Path, log: Path, seconds: float = 0,
                  mv: tuple[int, int] | None = (1000, 1000), realtime: bool = False, baud: int = DEFAULT_BAUD,
                  out: Path | None = None):
-        left, right = mv if mv is not None else (-1, 0)
-        self.cmd = [str(harness), board.emulator.mcu, str(elf), str(seconds), str(log), str(left), str(right),
-                    "1" if realtime else "0", str(board.bit_cycles(baud)), str(board.pin_plan["tx"][0]),
-                    *map(str, board.adc_channels), hex(board.emulator.gpior[0]), hex(heap_start(elf)),
-                    str(out) if out is not None else "-"]
-        self.log = Path(log)
-        self.proc = None
-        self.port = ""
+        super().__init__(harness, board.emulator.mcu, elf, log, seconds, mv or (-1, 0), realtime)
+        self.cmd += [str(board.bit_cycles(baud)), str(board.pin_plan["tx"][0]), *map(str, board.adc_channels),
+                     hex(board.emulator.gpior[0]), hex(heap_start(elf)), str(out) if out is not None else "-"]
 
 
 def summary(log: Path) -> dict[str, int]:

@@ -147,6 +147,14 @@ void bvq_settle(bvq_state_t *s, bvq_tick_t *t)
     t->pwm_left = t->d.duty_left;
     t->pwm_right = t->d.duty_right;
   }
+  /* forward-only motors (no direction pins): a
+   * negative duty drives its motor off */
+  if (t->pwm_left < 0) {
+    t->pwm_left = 0;
+  }
+  if (t->pwm_right < 0) {
+    t->pwm_right = 0;
+  }
   s->last_l = t->pwm_left;
   s->last_r = t->pwm_right;
 }
