@@ -14,7 +14,7 @@ the shipped one) on the same unseen layouts four ways:
 
 Per arm: goals reached, contacts per episode, stops outside the goal zone, and the share of
 ticks on which the controller asked a wheel to reverse. Run from the repository root (500
-layouts an arm, four arms: about 3.5 minutes on 2 workers)::
+layouts an arm, four arms: about 3 minutes on 2 workers)::
 
     python experiments/forward_only.py --trials 500
 """
