@@ -18,10 +18,10 @@ docs/firmware.md ("ATtiny85") has the H-bridge pin plan, what forward-only costs
 that reverses, and the footprint.
 
 For ``bvq flash``: its ``Upload`` facts are avrdude's part "t85" and an ISP programmer (a USBasp,
-no serial port, no bootloader: avrdude must erase before it writes). ``fuses`` (name -> value,
-``-U lfuse:w:0xe1:m`` ...: the 16 MHz PLL clock, brown-out at 4.3 V) must be written once per
-chip before the firmware runs at its clock; the generated Makefile's ``fuses`` and ``flash``
-targets use the same values.
+no serial port, no bootloader: ``isp``, so avrdude erases before it writes) and the fuses
+(``-U lfuse:w:0xE1:m`` ...: the 16 MHz PLL clock, brown-out at 4.3 V) the firmware needs to run
+at its clock, which an ISP flash writes with the image; the generated Makefile's ``fuses`` and
+``flash`` targets use the same values.
 """
 
 from __future__ import annotations
@@ -56,8 +56,6 @@ class Attiny85Board(Board):
     #: role -> (port B bit, DIP-8 pin): fixed, every usable pin has its job
     pin_plan: Mapping[str, tuple[int, int]] = field(default_factory=dict)
     adc_channels: tuple[int, int] = (3, 2)  #: left, right Sharp: ADC3 (PB3), ADC2 (PB4)
-    #: avrdude -U NAME:w:VALUE:m, once per chip (not part of an upload)
-    fuses: Mapping[str, int] = field(default_factory=dict)
 
     def core_dir(self, name: str) -> str:
         return "src/"
@@ -73,7 +71,7 @@ class Attiny85Board(Board):
         ctx = super().context(options)
         return {**ctx, "board_title": self.title, "plan": self.pin_plan, "adc_channels": self.adc_channels,
                 "f_cpu": self.target.f_cpu_hz, "mcu": self.mcu.name, "avrdude_part": self.upload.avrdude_part,
-                "programmer": self.upload.programmer, "fuses": self.fuses}
+                "programmer": self.upload.programmer, "fuses": dict(self.upload.fuses)}
 
     def check_fit(self, pipeline, online: bool, telemetry) -> None:
         n = pipeline.n_states * pipeline.n_actions
@@ -120,10 +118,10 @@ BOARD = Attiny85Board(
     encoder_kinds=("none",),
     hears_host=False,
     pin_plan={"pwm_left": (0, 5), "pwm_right": (1, 6), "tx": (2, 7), "sharp_left": (3, 2), "sharp_right": (4, 3)},
-    # low 0xE1: the 16 MHz PLL clock (CKSEL 0001), CKDIV8 off; high 0xDC: SPI programming on,
-    # RESET kept, brown-out at 4.3 V (the Sharps need 4.5 V); extended 0xFF: no self-programming
-    fuses={"lfuse": 0xE1, "hfuse": 0xDC, "efuse": 0xFF},
-    upload=Upload(("avrdude",), avrdude_part="t85", programmer="usbasp", port=False, pio_platform=PIO_ATMELAVR,
+    # fuses: low 0xE1, the 16 MHz PLL clock (CKSEL 0001), CKDIV8 off; high 0xDC, SPI programming on,
+    # RESET kept, brown-out at 4.3 V (the Sharps need 4.5 V); extended 0xFF, no self-programming
+    upload=Upload(("avrdude",), avrdude_part="t85", programmer="usbasp", port=False, isp=True,
+                  fuses=(("lfuse", 0xE1), ("hfuse", 0xDC), ("efuse", 0xFF)), pio_platform=PIO_ATMELAVR,
                   pio_board="attiny85"),
 )
 

@@ -91,6 +91,12 @@ class Upload:
     pio_board: str = ""  #: the PlatformIO board id ("megaatmega2560")
     flash_addr: int = 0  #: where the image goes in flash (st-flash)
     openocd_target: str = ""  #: OpenOCD's target config (target/NAME.cfg)
+    #: avrdude's programmer writes the bare chip over ISP, no bootloader: it erases before it writes
+    #: (no ``-D``), and it can write the fuses
+    isp: bool = False
+    #: (name, value) pairs an ISP flash writes before the image (avrdude ``-U NAME:w:0xVV:m``): the
+    #: clock and brown-out the firmware needs
+    fuses: tuple[tuple[str, int], ...] = ()
 
 
 @dataclass(frozen=True)

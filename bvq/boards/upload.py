@@ -43,6 +43,12 @@ class Uploader:
         """Whether ``--port`` is the board's: avrdude's programmer may be a USB one (a USBasp)."""
         return self.uses_port and (self.kind != "avrdude" or board.upload is None or board.upload.port)
 
+    def fuses(self, board: Board) -> tuple[tuple[str, int], ...]:
+        """The fuses this uploader writes with the image: an ISP programmer's (avrdude) only; a
+        bootloader cannot write them."""
+        up = board.upload
+        return up.fuses if self.kind == "avrdude" and up is not None and up.isp else ()
+
     def commands(self, board: Board, job: Job) -> list[list[str]]:
         """The command lines that put ``job`` on ``board``, in order."""
         up = board.upload
@@ -57,7 +63,12 @@ class Uploader:
                      "--upload-port", job.port]]
         if k == "avrdude":
             port = ["-P", job.port, "-b", str(up.baud)] if up.port else []
-            return [["avrdude", "-p", up.avrdude_part, "-c", up.programmer, *port, "-D", "-U", f"flash:w:{job.image}:i"]]
+            # a bootloader must survive the write: no chip erase (-D); an ISP programmer writes a
+            # bare chip: erase it (-e), write the fuses, then the image
+            fuses = [a for name, v in self.fuses(board) for a in ("-U", f"{name}:w:0x{v:02X}:m")]
+            erase = ["-e", *fuses] if up.isp else ["-D"]
+            return [["avrdude", "-p", up.avrdude_part, "-c", up.programmer, *port, *erase,
+                     "-U", f"flash:w:{job.image}:i"]]
         if k == "st-flash":
             return [["st-flash", "--reset", "write", str(job.image), hex(up.flash_addr)]]
         if k == "openocd":

@@ -40,8 +40,9 @@ def command(port, target, policy_path, robot_path, use, timeout, keep):
     """Export, build and upload the firmware, saying which tool did it.
 
     AVR boards: arduino-cli (the sketch's pinned profile), PlatformIO (its pinned environment), or
-    bvq's arduino-builder build and avrdude; the Blue Pill: bvq's make build and st-flash, OpenOCD
-    or stm32flash."""
+    bvq's arduino-builder build and avrdude; the ATtiny85: bvq's make build and avrdude with an ISP
+    programmer, which erases the chip and writes its fuses with the image; the Blue Pill: bvq's make
+    build and st-flash, OpenOCD or stm32flash."""
     board = get_board(target)
     up = choose(board, use)
     if up.needs_port(board):
@@ -60,7 +61,9 @@ def command(port, target, policy_path, robot_path, use, timeout, keep):
             run_upload(up, cmd, job.port, timeout)
     built = "its own build" if up.builds else f"bvq's {board.build.kind} build"
     where = f" on {port}" if up.needs_port(board) else ""
-    click.echo(f"flash: {board.title}{where} flashed with {up.kind} ({built}) from {path}")
+    fuses = ", ".join(f"{name} 0x{v:02X}" for name, v in up.fuses(board))
+    click.echo(f"flash: {board.title}{where} flashed with {up.kind} ({built}) from {path}"
+               + (f"; fuses {fuses} written" if fuses else ""))
 
 
 def check_port(port: str | None, up: Uploader) -> None:

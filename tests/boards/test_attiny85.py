@@ -45,7 +45,7 @@ def test_the_pins_are_its_five_usable_ones_and_nothing_hears_the_host():
     assert bits == [0, 1, 2, 3, 4]  # PB5 stays RESET: ISP programming
     assert TINY.encoder_kinds == ("none",) and not TINY.hears_host and TINY.nv is None
     assert (TINY.upload.avrdude_part, TINY.upload.programmer, TINY.upload.port) == ("t85", "usbasp", False)
-    assert TINY.fuses == {"lfuse": 0xE1, "hfuse": 0xDC, "efuse": 0xFF}
+    assert dict(TINY.upload.fuses) == {"lfuse": 0xE1, "hfuse": 0xDC, "efuse": 0xFF} and TINY.upload.isp
     assert TINY.mcu.ram_bytes == 512 and TINY.mcu.flash_bytes == 8192 and TINY.emulator.gpior == (0x31, 0x32, 0x33)
     with pytest.raises(BvqError, match="attiny85: its pins are fixed"):
         render_files(random_policy(), "attiny85", ExportOptions(pins={"pwm_left": 1}, robot=OPEN))
@@ -95,6 +95,7 @@ def test_what_does_not_fit_is_refused_before_anything_is_written(runner, tmp_pat
 def test_hil_is_refused_in_one_line(runner):
     line = one_line_error(runner.invoke(main, ["hil", "--port", "/dev/null", "--target", "attiny85"]))
     assert "attiny85: its firmware's link only talks (no receive line)" in line and "bvq monitor" in line
+
 
 
 @pytest.mark.toolchain

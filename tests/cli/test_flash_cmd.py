@@ -11,6 +11,7 @@ board given the other's programmer does not flash."""
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import select
 import subprocess
@@ -239,3 +240,73 @@ def test_each_board_uploads_by_its_own_facts(tmp_path):
         "st-flash", "--reset", "write", str(job.image), "0x8000000"]
     with pytest.raises(BvqError, match="--with st-flash: the Arduino Uno uploads with arduino-cli, platformio, avrdude"):
         choose(get_board("arduino-uno"), "st-flash")
+
+
+def test_a_bootloader_keeps_itself_an_isp_programmer_erases_and_writes_the_fuses(tmp_path):
+    """avrdude's -D (no chip erase) is for a bootloader, which must survive; an ISP programmer
+    writing a bare chip erases it and writes the fuses before the image. Decided by the Upload
+    record's ``isp``, not the board's name: the Uno given an ISP's facts erases too."""
+    job = Job(tmp_path, tmp_path, tmp_path / "x.hex", "/dev/ttyACM0")
+    avrdude = UPLOADERS["avrdude"]
+    for name in ("arduino-mega", "arduino-uno", "arduino-nano"):
+        cmd = avrdude.commands(get_board(name), job)[0]
+        assert "-D" in cmd and "-e" not in cmd and not any("fuse:" in a for a in cmd), cmd
+    tiny = get_board("attiny85")
+    assert avrdude.commands(tiny, job)[0] == [
+        "avrdude", "-p", "t85", "-c", "usbasp", "-e", "-U", "lfuse:w:0xE1:m", "-U", "hfuse:w:0xDC:m",
+        "-U", "efuse:w:0xFF:m", "-U", f"flash:w:{job.image}:i"]
+    uno = get_board("arduino-uno")
+    isp = dataclasses.replace(uno, upload=dataclasses.replace(uno.upload, isp=True, programmer="stk500v1",
+                                                              fuses=(("lfuse", 0xFF),)))
+    assert avrdude.commands(isp, job)[0] == [
+        "avrdude", "-p", "atmega328p", "-c", "stk500v1", "-P", "/dev/ttyACM0", "-b", "115200", "-e",
+        "-U", "lfuse:w:0xFF:m", "-U", f"flash:w:{job.image}:i"]
+    assert avrdude.fuses(tiny) == tiny.upload.fuses and avrdude.fuses(uno) == ()
+
+
+def test_the_attiny85_fuses_keep_it_programmable_over_isp():
+    """Why an ISP flash may write the fuses every time (docs/firmware.md): high fuse bit 5 (SPIEN)
+    stays programmed (0) and bit 7 (RSTDISBL) and bit 6 (DWEN) unprogrammed (1), so the chip
+    stays writable by the same programmer; the clock is the PLL's 16 MHz the firmware counts on."""
+    fuses = dict(get_board("attiny85").upload.fuses)
+    assert fuses["hfuse"] & 0x20 == 0 and fuses["hfuse"] & 0xC0 == 0xC0
+    assert fuses["lfuse"] & 0x0F == 0x01 and fuses["lfuse"] & 0x80  # CKSEL 0001 (PLL), CKDIV8 off
+
+
+@pytest.mark.toolchain
+def test_avrdude_takes_the_isp_command_line_up_to_the_missing_usbasp(tmp_path):
+    """No USBasp or chip here, and no stand-in for one (avrdude 7.1 has no dryrun programmer), so the
+    ISP path is checked by its command line: Debian's avrdude 7.1 accepts the part, the programmer
+    and every -U of it and stops only where it looks for the USBasp; a malformed -U is refused before
+    that (so this check can fail). Through bvq flash, the failure is one line, exit 2."""
+    require("avrdude", "avr-gcc", "avr-objcopy", "make")
+    job = Job(tmp_path, tmp_path, tmp_path / "x.hex", "")
+    cmd = UPLOADERS["avrdude"].commands(get_board("attiny85"), job)[0]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
+    assert r.returncode == 1 and "cannot find USB device" in r.stderr and "unable to parse" not in r.stderr, r.stderr
+    bad = [a.replace(":m", ":q") if a.startswith("hfuse") else a for a in cmd]
+    r = subprocess.run(bad, capture_output=True, text=True, timeout=60)
+    assert "unable to parse update operation 'hfuse:w:0xDC:q'" in r.stderr and "USB device" not in r.stderr
+    r = CliRunner().invoke(main, ["flash", "--target", "attiny85", "--with", "avrdude", "--timeout", "60"])
+    assert one_line_error(r) == ("bvq: error: avrdude could not write the board (exit 1): avrdude error: unable to "
+                                 "open programmer usbasp on port usb")
+
+
+@pytest.mark.toolchain
+def test_flash_reports_the_fuses_it_wrote(tmp_path, monkeypatch):
+    """The report names the fuses; the avrdude here is a recorder on PATH (no USBasp to write), handed
+    the hex that bvq's make build left."""
+    require("avr-gcc", "avr-objcopy", "make")
+    bin_dir, log = tmp_path / "bin", tmp_path / "argv"
+    bin_dir.mkdir()
+    (bin_dir / "avrdude").write_text(f'#!/bin/sh\nprintf "%s\\n" "$@" > {log}\n')
+    (bin_dir / "avrdude").chmod(0o755)
+    monkeypatch.setenv("PATH", f"{bin_dir}{os.pathsep}{os.environ['PATH']}")
+    r = CliRunner().invoke(main, ["flash", "--target", "attiny85", "--keep", str(tmp_path / "work")])
+    assert r.exit_code == 0, r.output
+    hex_path = tmp_path / "work" / "firmware" / "bvq_robot.hex"
+    assert log.read_text().split() == ["-p", "t85", "-c", "usbasp", "-e", "-U", "lfuse:w:0xE1:m", "-U",
+                                       "hfuse:w:0xDC:m", "-U", "efuse:w:0xFF:m", "-U", f"flash:w:{hex_path}:i"]
+    assert hex_path.stat().st_size > 10_000
+    assert r.output.splitlines()[-1].endswith("; fuses lfuse 0xE1, hfuse 0xDC, efuse 0xFF written")
+    assert "flash: ATtiny85 flashed with avrdude (bvq's make build)" in r.output
