@@ -12,6 +12,7 @@ from bvq.boards import target_of
 from bvq.cli.arena_options import arena_world
 from bvq.errors import BvqError
 from bvq.hil.arena import boards, check_ports, run_arena_hil
+from bvq.hil.controller import check_hears_host
 from bvq.pipeline import policy as pf
 from bvq.pipeline.defaults import resolve_policy
 from bvq.telemetry.link import Link
@@ -27,6 +28,8 @@ def run(ports, baud, policy_path, scenario, seed, robot_paths, targets, max_step
     path = str(resolve_policy(policy_path))
     pol = pf.load(path)
     cfg, spec, profiles = arena_world(pol, path, scenario, len(ports), robot_paths, targets, max_steps, (), ())
+    for p, prof in zip(ports, profiles):
+        check_hears_host(prof.board.name, p)
     if gif_path:
         atomic.check_outputs({"--gif": gif_path}, {"--policy": policy_path})
         atomic.check_suffix("--gif", gif_path, ".gif")

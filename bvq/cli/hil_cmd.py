@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from bvq.boards import get_board, names, target_of
+from bvq.boards import names, target_of
 from bvq.cli.render_cmd import EVERY, hil_recorder, save
 from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
@@ -51,15 +51,14 @@ def command(ports, baud, policy_path, scenario, seed, robot_paths, targets, max_
     port = ports[0]
     robot_path, target = (robot_paths or (None,))[0], (targets or (None,))[0]
     # deferred: the simulator (pymunk) and pyserial, which no other command's start should load
+    from bvq.hil.controller import check_hears_host
     from bvq.hil.episode import hil_config, run_hil
     from bvq.telemetry.link import Link
 
     path = str(resolve_policy(policy_path))
     pol = pf.load(path)
     robot = robot_for(pol, robot_path, path, target)
-    if not get_board(robot.board.name).hears_host:
-        raise BvqError(f"{robot.board.name}: its firmware's link only talks (no receive line), so it cannot take "
-                       f"HIL inputs; watch it with `bvq monitor --port {port}`, or run HIL on another board")
+    check_hears_host(robot.board.name, port)
     cfg = hil_config(pol, scenario, max_steps)  # a bad input fails before the port opens
     if episodes is not None:
         return _learning(port, baud, pol, cfg, robot, range(seed, seed + episodes), compare, zeros, not no_trim,

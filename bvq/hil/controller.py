@@ -14,6 +14,7 @@ from __future__ import annotations
 import time
 from typing import NamedTuple
 
+from bvq.boards import get_board
 from bvq.controllers.base import Controller
 from bvq.controllers.qbv import QBV
 from bvq.errors import BvqError
@@ -30,6 +31,14 @@ class HilStep(NamedTuple):
     pose: tuple[int, int, int]  #: x mm, y mm, heading binary angle
     arrived: bool
     memory: tuple[int, int]  #: the memory stage's counters (0, 0 without a memory)
+
+
+def check_hears_host(board_name: str, port: str) -> None:
+    """HIL sends the board its inputs every tick: a board whose link only talks (no receive line,
+    ``Board.hears_host`` False) is refused before its port opens."""
+    if not get_board(board_name).hears_host:
+        raise BvqError(f"{board_name}: its firmware's link only talks (no receive line), so it cannot take "
+                       f"HIL inputs; watch it with `bvq monitor --port {port}`, or run HIL on another board")
 
 
 class HilController(Controller):

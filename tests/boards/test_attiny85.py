@@ -97,6 +97,17 @@ def test_hil_is_refused_in_one_line(runner):
     assert "attiny85: its firmware's link only talks (no receive line)" in line and "bvq monitor" in line
 
 
+def test_hil_with_several_boards_refuses_the_attiny85_before_any_port_opens(runner, tmp_path):
+    """The multi-port path (one robot a board) refuses it as the one-port path does, naming its port;
+    the ports do not exist, so a check after the ports open would say that instead."""
+    p1, p2 = str(tmp_path / "p1"), str(tmp_path / "p2")
+    r = runner.invoke(main, ["hil", "--port", p1, "--port", p2, "--target", "arduino-uno", "--target", "attiny85",
+                             "--scenario", "swap"])
+    assert r.exit_code == 2
+    assert one_line_error(r) == (f"bvq: error: attiny85: its firmware's link only talks (no receive line), so it "
+                                 f"cannot take HIL inputs; watch it with `bvq monitor --port {p2}`, or run HIL on "
+                                 "another board")
+
 
 @pytest.mark.toolchain
 def test_it_builds_within_its_flash_and_ram(tmp_path):
