@@ -15,7 +15,8 @@ from bvq.hil.arena import boards, check_ports, run_arena_hil
 from bvq.hil.controller import check_hears_host
 from bvq.pipeline import policy as pf
 from bvq.pipeline.defaults import resolve_policy
-from bvq.telemetry.link import Link
+from bvq.sim.arena import Arena
+from bvq.telemetry import link
 from bvq.viz.arena_sources import ArenaRecorder
 
 
@@ -28,6 +29,8 @@ def run(ports, baud, policy_path, scenario, seed, robot_paths, targets, max_step
     path = str(resolve_policy(policy_path))
     pol = pf.load(path)
     cfg, spec, profiles = arena_world(pol, path, scenario, len(ports), robot_paths, targets, max_steps, (), ())
+    pipes = [pol.pipeline(target_of(p.board.name)) for p in profiles]
+    Arena(cfg, spec, profiles, pipes).placed(seed)  # the arena's own errors, before the first port opens
     for p, prof in zip(ports, profiles):
         check_hears_host(prof.board.name, p)
     if gif_path:
@@ -36,14 +39,14 @@ def run(ports, baud, policy_path, scenario, seed, robot_paths, targets, max_step
     with contextlib.ExitStack() as stack:
         links = {}
         for p in ports:
-            links[p] = Link(p, baud)
+            links[p] = link.Link(p, baud)  # looked up at the call: a test's stand-in boards replace it
             stack.callback(links[p].close)
-        out = _drive(links, pol, cfg, spec, profiles, seed, compare, gif_path, scenario)
+        out = _drive(links, pipes, pol, cfg, spec, profiles, seed, compare, gif_path, scenario)
     _report(out, compare, gif_path)
 
 
-def _drive(links, pol, cfg, spec, profiles, seed, compare, gif_path, scenario):
-    hils = boards(links, [pol.pipeline(target_of(p.board.name)) for p in profiles])
+def _drive(links, pipes, pol, cfg, spec, profiles, seed, compare, gif_path, scenario):
+    hils = boards(links, pipes)
     rec = ArenaRecorder(hils, lambda board: board.steps[-1].decision) if gif_path else None
     run = run_arena_hil(links, pol, cfg, spec, profiles, seed, compare, rec.observe if rec else None, hils)
     title = f"HIL on {len(links)} boards: {scenario}, seed {seed}"
