@@ -4,7 +4,8 @@ profile: body, drive, two Sharp IR sensors, encoders, board) and optional moving
 
 The per-tick path (:meth:`World.step`) is kept to plain Python floats and a handful of pymunk
 calls: no numpy on scalar paths, raycasts only when a sensor's sample-and-hold is due, random
-numbers drawn in blocks from the world's one seeded generator.
+numbers drawn in blocks from the world's one seeded generator. The Sharps' readings are
+:mod:`bvq.sim.sampling`'s, the world's read-only views :mod:`bvq.sim.world_views`'.
 """
 
 from __future__ import annotations
@@ -15,38 +16,21 @@ from typing import NamedTuple
 
 import numpy as np
 
-try:  # pymunk's cffi bindings: the per-tick calls skip the Python wrappers (same C functions)
-    from pymunk._chipmunk import ffi as _ffi
-    from pymunk._chipmunk import lib as _lib
-
-    _HAVE_CFFI = all(
-        hasattr(_lib, f)
-        for f in (
-            "cpSpaceStep",
-            "cpSpaceSegmentQueryFirst",
-            "cpBodySetVelocity",
-            "cpBodySetAngularVelocity",
-            "cpBodyGetPosition",
-            "cpBodyGetAngle",
-        )
-    )
-except ImportError:  # pragma: no cover - other pymunk builds fall back to the public API
-    _HAVE_CFFI = False
-
 from bvq.boards import target_of
 from bvq.errors import BvqError
-from bvq.pipeline import reference, sharp
+from bvq.pipeline import reference
 from bvq.pipeline.spec import Pipeline, build_pipeline
 from bvq.robot import DEFAULT as DEFAULT_ROBOT
 from bvq.robot import RobotProfile
 from bvq.robot.curve import unit_pipeline
 from bvq.sim.board import BoardEstimate
+from bvq.sim.chipmunk import HAVE_CFFI, lib
 from bvq.sim.config import SimConfig, check_robot_fits, validate
 from bvq.sim.maze import Layout, generate_layout
 from bvq.sim.movers import CT_MOVER, CT_STATIC, Movers
-from bvq.sim.realities import true_sensors
-from bvq.sim.sensors import sensor_rays
+from bvq.sim.sampling import SharpSampler
 from bvq.sim.space import CT_ROBOT, arena, ray_filter, robot_body
+from bvq.sim.world_views import WorldViews
 
 TAU = 2.0 * math.pi
 BAM_PER_RAD = 65536.0 / TAU  #: binary angle units (uint16, 65536 = 360 deg) per radian
@@ -87,8 +71,9 @@ def _adc(t) -> tuple[int, int, int]:
     return t.adc_bits, t.vref_mv, t.pwm_max
 
 
-class World:
-    """A seeded, deterministic simulation of one robot in one layout."""
+class World(WorldViews):
+    """A seeded, deterministic simulation of one robot in one layout (its read-only views:
+    :class:`~bvq.sim.world_views.WorldViews`)."""
 
     def __init__(self, cfg: SimConfig, pipeline: Pipeline | None = None, record: bool = False, fast: bool = True,
                  robot: RobotProfile = DEFAULT_ROBOT):
@@ -97,7 +82,7 @@ class World:
         self.cfg = validate(cfg)
         self.robot = robot
         check_robot_fits(cfg, robot)
-        self.fast = bool(fast and _HAVE_CFFI)
+        self.fast = bool(fast and HAVE_CFFI)
         target = target_of(robot.board.name)
         if pipeline is None:
             pipeline = build_pipeline(target=target)
@@ -124,16 +109,8 @@ class World:
         self._vmax_r = drive.max_speed_mps * real.motor_gain_right
         self._wheelbase_m = robot.wheelbase_m * (1.0 + real.track_scale)  # the true track (x 1.0 is exact)
         self._debounce = int(round(cfg.contact_debounce_s / cfg.dt_s))
-        self._sigma = s.noise_pct / 100.0
         self._period, self._jitter = s.update_period_s, s.update_jitter_s
-        self._range = s.max_range_m
-        self._adc = pipeline.target.adc_code
-        tgt = pipeline.target
-        self._adc_pow, self._adc_vref, self._adc_max = 1 << tgt.adc_bits, tgt.vref_mv, tgt.adc_max
-        self._v_none = sharp.V_FLOOR
-        self._vshift = (real.sharp_shift_left_v, real.sharp_shift_right_v)
-        self._vgain = (real.sharp_gain_left, real.sharp_gain_right)
-        self._rays = sensor_rays(true_sensors(robot, real), self._range)
+        self._sharps = SharpSampler(cfg, robot, pipeline.target, self.fast)
         self._movers = Movers(cfg.dynamic, cfg.dt_s)
         self._true_bearing = cfg.bearing == "true"
         self._stop_r2 = (robot.goal.stop_mm / 1000.0) ** 2
@@ -203,10 +180,9 @@ class World:
         sth += (2.0 * self._uniform() - 1.0) * hn
         body, shape, ctrl = robot_body(space, cfg, self.robot, (sx, sy, sth), group)
         self.body, self.shape, self._ctrl = body, shape, ctrl
-        self._ray_filter = ray_filter(group)
+        self._sharps.bind(space, ray_filter(group))
         if self.fast:
             self._cp_space, self._cp_body, self._cp_ctrl = space._space, body._body, ctrl._body
-            self._qinfo = _ffi.new("cpSegmentQueryInfo *")
 
         # episode state
         self.steps = 0
@@ -298,40 +274,7 @@ class World:
 
     def _sample(self, side: int) -> tuple[int, float]:
         """One fresh reading of a sensor: (ADC code, true distance in m of its nearest ray)."""
-        x, y, th = self._x, self._y, self._th
-        c, s = math.cos(th), math.sin(th)
-        true_d = -1.0
-        for ox, oy, dx, dy, back, L in self._rays[side]:
-            ax = x + c * ox - s * oy
-            ay = y + s * ox + c * oy
-            bx = ax + (c * dx - s * dy) * L
-            by = ay + (s * dx + c * dy) * L
-            if self.fast:
-                info = self._qinfo
-                hit = _lib.cpSpaceSegmentQueryFirst(self._cp_space, (ax, ay), (bx, by), 0.0, self._ray_filter, info)
-                alpha = -1.0 if hit == _ffi.NULL else info.alpha
-            else:
-                hit = self.space.segment_query_first((ax, ay), (bx, by), 0.0, self._ray_filter)
-                alpha = -1.0 if hit is None else hit.alpha
-            if alpha >= 0.0:
-                d = alpha * L - back
-                d = 0.0 if d < 0.0 else d
-                if true_d < 0.0 or d < true_d:
-                    true_d = d
-        if true_d < 0.0:
-            volts = self._v_none
-            true_d = self._range
-        else:
-            d = true_d
-            if self._sigma:
-                d *= 1.0 + self._sigma * self._normal()
-                if d < 0.0:
-                    d = 0.0
-            volts = sharp.voltage(d * 100.0)
-        volts = volts * self._vgain[side] + self._vshift[side]  # this unit's slope and level (1.0, 0.0: exact)
-        # Target.adc_code, inlined with the same float operations in the same order
-        code = int(volts * 1000.0 * self._adc_pow / self._adc_vref)
-        return (0 if code < 0 else self._adc_max if code > self._adc_max else code), true_d
+        return self._sharps.sample(side, self._x, self._y, self._th, self._normal)
 
     def true_bearing(self) -> int:
         """The true goal direction relative to the heading as a uint16 binary angle."""
@@ -399,8 +342,8 @@ class World:
         self._new = 0
         if self.fast:
             cp = self._cp_ctrl
-            _lib.cpBodySetVelocity(cp, (v * math.cos(th), v * math.sin(th)))
-            _lib.cpBodySetAngularVelocity(cp, (vr - vl) / self._wheelbase_m)
+            lib.cpBodySetVelocity(cp, (v * math.cos(th), v * math.sin(th)))
+            lib.cpBodySetAngularVelocity(cp, (vr - vl) / self._wheelbase_m)
         else:
             ctrl = self._ctrl
             ctrl.velocity = (v * math.cos(th), v * math.sin(th))
@@ -411,7 +354,7 @@ class World:
         if self.fast:
             # No objects are added or removed during a step, so pymunk's post-step bookkeeping
             # around cpSpaceStep has nothing to do and is skipped.
-            _lib.cpSpaceStep(self._cp_space, self._dt)
+            lib.cpSpaceStep(self._cp_space, self._dt)
         else:
             self.space.step(self._dt)
 
@@ -419,9 +362,9 @@ class World:
         """A tick's last part, after the physics: pose, path, movers, encoders and odometry, the
         sensors whose sample is due, the memory stage and the arrival."""
         if self.fast:
-            pos = _lib.cpBodyGetPosition(self._cp_body)
+            pos = lib.cpBodyGetPosition(self._cp_body)
             x, y = pos.x, pos.y
-            th = self._th = _lib.cpBodyGetAngle(self._cp_body)
+            th = self._th = lib.cpBodyGetAngle(self._cp_body)
         else:
             x, y = self.body.position
             th = self._th = self.body.angle
@@ -448,74 +391,3 @@ class World:
             self.collisions += new
             return Tick(new, reached, self._active > 0)
         return _QUIET_TICKS[reached][self._active > 0]  # shared immutable tuples: no allocation
-
-    # ------------------------------------------------------------------ views for controllers
-
-    @property
-    def pose(self) -> tuple[float, float, float]:
-        """(x, y, theta) with theta wrapped to [-pi, pi]."""
-        return self._x, self._y, math.remainder(self._th, TAU)
-
-    @property
-    def velocity(self) -> tuple[float, float]:
-        """(forward speed m/s, yaw rate rad/s) of the body after the last tick's contacts."""
-        vx, vy = self.body.velocity
-        return vx * math.cos(self._th) + vy * math.sin(self._th), self.body.angular_velocity
-
-    @property
-    def wheel_speeds(self) -> tuple[float, float]:
-        """Commanded-and-filtered wheel rim speeds (m/s): the motor model's state (what the
-        wheels would do on a free floor; against a wall the chassis lags behind)."""
-        return self._vl, self._vr
-
-    @property
-    def wheel_duty(self) -> tuple[float, float]:
-        """PWM fractions (left, right) the last tick was driven with, after clamping to [-1, 1]."""
-        return self._duty_l, self._duty_r
-
-    @property
-    def wheel_omega(self) -> tuple[float, float]:
-        """Each wheel's angular speed (rad/s) from the chassis' actual motion after the last tick
-        (rolling without slip): near 0 while the robot pushes against a wall."""
-        v, w = self.velocity
-        half = 0.5 * self._wheelbase_m * w
-        inv = 1000.0 / self.robot.drive.wheel_radius_mm
-        return (v - half) * inv, (v + half) * inv
-
-    @property
-    def movers(self) -> list[tuple[float, float, float, float, float]]:
-        """Moving discs as (x, y, vx, vy, radius)."""
-        return self._movers.view()
-
-    @property
-    def estimated_pose(self) -> tuple[float, float, float]:
-        """The board's odometric pose in the world frame (x, y in m, theta in [-pi, pi])."""
-        sx, sy, th = self._start
-        ox, oy, oth = self.board.odo.x / 256000.0, self.board.odo.y / 256000.0, self.board.odo.th * TAU / 2**32
-        c, s = math.cos(th), math.sin(th)
-        return sx + c * ox - s * oy, sy + s * ox + c * oy, math.remainder(th + oth, TAU)
-
-    @property
-    def odometry_error_m(self) -> float:
-        """How far the board's estimate of its position is from the truth."""
-        ex, ey, _ = self.estimated_pose
-        return math.hypot(ex - self._x, ey - self._y)
-
-    @property
-    def mover_bounces(self) -> int:
-        """Elastic bounces of movers off walls, obstacles and each other this episode."""
-        return self._movers.bounces
-
-    @property
-    def contact(self) -> bool:
-        return self._active > 0
-
-    def in_goal_zone(self) -> bool:
-        """Is the robot truly within the goal radius now (the learning target, bvq.sim.decision)?"""
-        return (self._x - self._gx) ** 2 + (self._y - self._gy) ** 2 <= self._goal_r2
-
-    def sensor_rays(self) -> tuple[tuple[tuple[float, float], tuple[float, float]], ...]:
-        """Body-frame ((x, y) of the sensor face, unit look direction (dx, dy)) of every ray, the
-        left sensor's rays first, then the right's: for drawing beams (ranges start at the face).
-        These are the simulated body's rays: a ``reality`` mount error turns them."""
-        return tuple(((r.ox + r.dx * r.back, r.oy + r.dy * r.back), (r.dx, r.dy)) for side in self._rays for r in side)

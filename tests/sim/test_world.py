@@ -198,8 +198,8 @@ def test_inlined_adc_equals_target_adc_code():
         for _ in range(20000):
             cm = rnd.uniform(0.0, 200.0)
             v = sharp.voltage(cm)
-            code = int(v * 1000.0 * w._adc_pow / w._adc_vref)
-            code = 0 if code < 0 else min(code, w._adc_max)
+            code = int(v * 1000.0 * w._sharps.adc_pow / w._sharps.adc_vref)
+            code = 0 if code < 0 else min(code, w._sharps.adc_max)
             assert code == t.adc_code(v)
 
 
