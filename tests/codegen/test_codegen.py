@@ -99,7 +99,7 @@ def test_export_layouts(board):
     ours = [v for k, v in files.items() if "bvq_link" not in k and "telemetry" not in k and "port_serial" not in k]
     assert max(len(line) for text in ours for line in text.splitlines()) <= 72  # readable on a phone
     if isinstance(b, ArduinoAvrBoard):
-        assert f"default_fqbn: {b.build.fqbn}" in files["bvq_robot/sketch.yaml"]
+        assert f"    fqbn: {b.build.fqbn}\n" in files["bvq_robot/sketch.yaml"]  # the default profile's board
         assert b.title in files["bvq_robot/bvq_robot.ino"]
     assert set(ex.render_files(random_policy(), BARE_CORE)[0]) == CORE
 

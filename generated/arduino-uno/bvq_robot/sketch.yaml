@@ -3,7 +3,8 @@
 # `arduino-cli compile` builds with the pinned profile
 # below (it installs arduino:avr (1.8.8) into its own
 # cache the first time); `arduino-cli compile --fqbn
-# arduino:avr:uno` uses the core you have installed instead.
+# arduino:avr:uno`
+# uses the core you have installed instead.
 profiles:
   arduino-uno:
     notes: Arduino Uno, exported by bvq
