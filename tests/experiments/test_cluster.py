@@ -147,7 +147,7 @@ def test_an_interrupted_cluster_run_resumes_and_writes_the_local_bytes(cluster, 
     monkeypatch.setattr(sys, "argv", ["bvq", "experiment", *ARGS, "--scheduler", cluster.address])
     r = CliRunner().invoke(main, sys.argv[1:])
     assert r.exit_code == 0, r.output
-    assert "81 trials planned: 68 jobs run, 10 from the cache" in r.stdout, r.stdout
+    assert "129 trials planned: 102 jobs run, 10 from the cache" in r.stdout, r.stdout
     _assert_same_as_local(run / "results", local)
 
 
@@ -168,10 +168,10 @@ def test_a_worker_killed_mid_run_costs_no_result(cluster, local, tmp_path):
                               command=CMD)
         assert killed and killed[0] < info["ran"]
         assert list(watch.scheduler_info()["workers"]) == [cluster.workers(1)["stays"]]
-    assert info["ran"] == 78 and info["cached"] == 0
+    assert info["ran"] == 112 and info["cached"] == 0
     _assert_same_as_local(run / "results", local)
     rerun = InlineExecutor()  # nothing is missing from the cache either
-    assert run_experiment(plan, run / "results", executor=rerun, command=CMD)["cached"] == 78
+    assert run_experiment(plan, run / "results", executor=rerun, command=CMD)["cached"] == 112
     assert rerun.submitted == 0
 
 
