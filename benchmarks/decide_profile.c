@@ -33,19 +33,7 @@ static void fail(const char *why)
 }
 
 #include "../bvq/verify/harness/simavr_load.h"
-
-static uint8_t rd_gpior2(struct avr_t *a, avr_io_addr_t addr, void *p)
-{
-  int c = fgetc(in);
-  (void)a; (void)addr; (void)p;
-  return c == EOF ? 0 : (uint8_t)c;
-}
-
-static void wr_gpior1(struct avr_t *a, avr_io_addr_t addr, uint8_t v, void *p)
-{
-  (void)a; (void)addr; (void)p;
-  fputc(v, out);
-}
+#include "../bvq/verify/harness/simavr_pipe.h"
 
 static void wr_gpior0(struct avr_t *a, avr_io_addr_t addr, uint8_t v, void *p)
 {
@@ -78,8 +66,7 @@ int main(int argc, char **argv)
   pcs = fopen(argv[6], "w");
   if (!in || !out || !cyc || !pcs)
     fail("cannot open files");
-  avr_register_io_read(avr, GPIOR2_ADDR, rd_gpior2, NULL);
-  avr_register_io_write(avr, GPIOR1_ADDR, wr_gpior1, NULL);
+  pipe_connect(avr, GPIOR2_ADDR, GPIOR1_ADDR, in, out);
   avr_register_io_write(avr, GPIOR0_ADDR, wr_gpior0, NULL);
   for (;;) {
     pc = avr->pc;

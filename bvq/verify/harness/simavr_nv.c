@@ -24,8 +24,6 @@
 #include <string.h>
 
 #include <simavr/sim_avr.h>
-#include <simavr/avr_adc.h>
-#include <simavr/avr_eeprom.h>
 
 #define GPIOR0_ADDR 0x3E
 #define EECR_ADDR 0x3F
@@ -54,6 +52,7 @@ static void fail(const char *why)
 }
 
 #include "simavr_load.h"
+#include "simavr_board.h"
 
 static void wr_gpior0(struct avr_t *a, avr_io_addr_t addr, uint8_t v, void *p)
 {
@@ -82,7 +81,6 @@ static void wr_eecr(struct avr_t *a, avr_io_addr_t addr, uint8_t v, void *p)
 static avr_t *boot(const char *elf, const char *mcu, unsigned mv_l, unsigned mv_r, const uint8_t *image,
                    unsigned size)
 {
-  avr_eeprom_desc_t d;
   avr_io_addr_t io;
   avr = load_avr(elf, mcu);
   io = AVR_DATA_TO_IO(EECR_ADDR);
@@ -93,17 +91,9 @@ static avr_t *boot(const char *elf, const char *mcu, unsigned mv_l, unsigned mv_
   avr->io[io].w.c = wr_eecr;
   avr->io[io].w.param = ee_param;
   avr_register_io_write(avr, GPIOR0_ADDR, wr_gpior0, NULL);
-  avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0), mv_l);
-  avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC1), mv_r);
-  /* simavr 1.6's SET answers -1 even when it copied: read it back instead */
-  d.ee = (uint8_t *)image;
-  d.offset = 0;
-  d.size = size;
-  avr_ioctl(avr, AVR_IOCTL_EEPROM_SET, &d);
-  d.ee = NULL;
-  avr_ioctl(avr, AVR_IOCTL_EEPROM_GET, &d);
-  if (!d.ee || memcmp(d.ee, image, size))
-    fail("cannot load the EEPROM image");
+  set_adc_mv(avr, 0, mv_l);
+  set_adc_mv(avr, 1, mv_r);
+  set_eeprom(avr, image, size);
   return avr;
 }
 

@@ -18,16 +18,12 @@
  * the whole EEPROM as it stands when the run ends.
  * uart_pty_stop() is never called: it hangs on exit in simavr 1.6; the process just ends.
  */
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 #include <unistd.h>
 
 #include <simavr/sim_avr.h>
-#include <simavr/avr_adc.h>
-#include <simavr/avr_eeprom.h>
 #include <simavr/parts/uart_pty.h>
 
 #define GPIOR0_ADDR 0x3E
@@ -35,15 +31,8 @@
 static avr_t *avr;
 static FILE *logf;
 static uart_pty_t pty;
-static volatile sig_atomic_t stop;
 static unsigned watch[16], n_watch;
 static uint8_t last[16];
-
-static void on_signal(int s)
-{
-  (void)s;
-  stop = 1;
-}
 
 static void fail(const char *why)
 {
@@ -52,35 +41,30 @@ static void fail(const char *why)
 }
 
 #include "simavr_load.h"
+#include "simavr_board.h"
 
-static void wr_gpior0(struct avr_t *a, avr_io_addr_t addr, uint8_t v, void *p)
+/* The Sharp voltages on ADC0/ADC1 */
+static void set_mv(const int mv[2])
 {
-  (void)addr; (void)p;
-  a->data[GPIOR0_ADDR] = v;
-  fprintf(logf, "m %u %llu\n", v, (unsigned long long)a->cycle);
+  set_adc_mv(avr, 0, (uint32_t)mv[0]);
+  set_adc_mv(avr, 1, (uint32_t)mv[1]);
 }
 
 /* The Sharp voltages in `path`, if it holds two integers that differ from mv[] */
 static void poll_mv(const char *path, int mv[2])
 {
-  int l, r;
-  FILE *f = fopen(path, "r");
-  if (!f)
-    return;
-  if (fscanf(f, "%d %d", &l, &r) == 2 && (l != mv[0] || r != mv[1])) {
-    mv[0] = l;
-    mv[1] = r;
-    avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0), (uint32_t)l);
-    avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC1), (uint32_t)r);
+  int got[2];
+  if (read_mv_file(path, got) && (got[0] != mv[0] || got[1] != mv[1])) {
+    mv[0] = got[0];
+    mv[1] = got[1];
+    set_mv(mv);
   }
-  fclose(f);
 }
 
 /* The EEPROM from the file `path` names (at most `size` bytes), else left erased */
 static void load_eeprom(const char *path, unsigned size)
 {
   static uint8_t image[4096];
-  avr_eeprom_desc_t d;
   size_t n;
   FILE *f = fopen(path, "rb");
   if (!f)
@@ -89,14 +73,7 @@ static void load_eeprom(const char *path, unsigned size)
   fclose(f);
   if (n > size)
     fail("BVQ_EEPROM_IN is larger than the EEPROM");
-  d.ee = image;
-  d.offset = 0;
-  d.size = (uint16_t)n;
-  avr_ioctl(avr, AVR_IOCTL_EEPROM_SET, &d); /* simavr 1.6 answers -1 even when it copied */
-  d.ee = NULL;
-  avr_ioctl(avr, AVR_IOCTL_EEPROM_GET, &d);
-  if (!d.ee || memcmp(d.ee, image, n))
-    fail("cannot load the EEPROM image");
+  set_eeprom(avr, image, (unsigned)n);
 }
 
 /* The whole EEPROM into the file `path` names */
@@ -111,13 +88,6 @@ static void dump_eeprom(const char *path, unsigned size)
   if (!f || !d.ee || fwrite(d.ee, 1, size, f) != size)
     fail("cannot write BVQ_EEPROM_OUT");
   fclose(f);
-}
-
-static double wall(void)
-{
-  struct timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
 }
 
 int main(int argc, char **argv)
@@ -141,19 +111,17 @@ int main(int argc, char **argv)
   avr = load_avr(argv[2], argv[1]);
   if (ee_in)
     load_eeprom(ee_in, (unsigned)avr->e2end + 1u);
-  avr_register_io_write(avr, GPIOR0_ADDR, wr_gpior0, NULL);
+  avr_register_io_write(avr, GPIOR0_ADDR, log_mark, logf);
   mv[0] = atoi(argv[5]);
   mv[1] = atoi(argv[6]);
-  avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0), (uint32_t)mv[0]);
-  avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC1), (uint32_t)mv[1]);
+  set_mv(mv);
 
   uart_pty_init(avr, &pty);
   uart_pty_connect(&pty, '0');
   printf("pty %s\n", pty.port[0].slavename);
   fflush(stdout);
 
-  signal(SIGTERM, on_signal);
-  signal(SIGINT, on_signal);
+  watch_signals();
   end = seconds > 0 ? (avr_cycle_count_t)(seconds * (double)AVR_HZ) : 0;
   t0 = wall();
   for (i = 0; i < (int)n_watch; i++)
@@ -172,16 +140,12 @@ int main(int argc, char **argv)
     if (end && avr->cycle >= end)
       break;
     if (mv_file && avr->cycle >= next_mv) {
-      next_mv = avr->cycle + AVR_HZ / 100; /* every 10 ms of sim time */
+      next_mv = avr->cycle + MV_POLL_CYCLES;
       poll_mv(mv_file, mv);
     }
     if (realtime && avr->cycle >= next_pace) {
-      double ahead = (double)avr->cycle / (double)AVR_HZ - (wall() - t0);
-      next_pace = avr->cycle + AVR_HZ / 2000; /* every 0.5 ms of sim time */
-      if (ahead > 0.0005) {
-        struct timespec d = {0, (long)(ahead * 1e9)};
-        nanosleep(&d, NULL);
-      }
+      next_pace = avr->cycle + PACE_CYCLES;
+      pace(avr, t0);
     }
   }
   if (ee_out)

@@ -30,24 +30,12 @@ static void fail(const char *why)
 }
 
 #include "simavr_load.h"
+#include "simavr_pipe.h"
 
 static void put32(FILE *f, uint32_t v)
 {
   unsigned char b[4] = {v & 0xFF, (v >> 8) & 0xFF, (v >> 16) & 0xFF, v >> 24};
   fwrite(b, 1, 4, f);
-}
-
-static uint8_t rd_gpior2(struct avr_t *a, avr_io_addr_t addr, void *p)
-{
-  int c = fgetc(in);
-  (void)a; (void)addr; (void)p;
-  return c == EOF ? 0 : (uint8_t)c;
-}
-
-static void wr_gpior1(struct avr_t *a, avr_io_addr_t addr, uint8_t v, void *p)
-{
-  (void)a; (void)addr; (void)p;
-  fputc(v, out);
 }
 
 static void wr_gpior0(struct avr_t *a, avr_io_addr_t addr, uint8_t v, void *p)
@@ -79,8 +67,7 @@ int main(int argc, char **argv)
     cyc = fopen(argv[6], "wb");
     if (!in || !out || !cyc)
       fail("cannot open files");
-    avr_register_io_read(avr, (avr_io_addr_t)gpior[2], rd_gpior2, NULL);
-    avr_register_io_write(avr, (avr_io_addr_t)gpior[1], wr_gpior1, NULL);
+    pipe_connect(avr, gpior[2], gpior[1], in, out);
     avr_register_io_write(avr, (avr_io_addr_t)gpior[0], wr_gpior0, NULL);
     while (!step()) {
     }

@@ -21,15 +21,12 @@
  */
 #include <fcntl.h>
 #include <pty.h>
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <termios.h>
-#include <time.h>
 #include <unistd.h>
 
-#include <simavr/avr_adc.h>
 #include <simavr/avr_ioport.h>
 #include <simavr/sim_avr.h>
 #include <simavr/sim_cycle_timers.h>
@@ -37,19 +34,12 @@
 static avr_t *avr;
 static FILE *logf, *outf;
 static int master = -1;
-static volatile sig_atomic_t stop;
 static unsigned gpior0, adc_ch[2];
 static avr_cycle_count_t bit_cycles;
 static uint8_t level = 0, busy = 0, shift = 0;
 static int bitno;
 static unsigned long decoded;
 static uint32_t sweep = 12345u;
-
-static void on_signal(int s)
-{
-  (void)s;
-  stop = 1;
-}
 
 static void fail(const char *why)
 {
@@ -58,13 +48,7 @@ static void fail(const char *why)
 }
 
 #include "simavr_load.h"
-
-static void wr_gpior0(struct avr_t *a, avr_io_addr_t addr, uint8_t v, void *p)
-{
-  (void)addr; (void)p;
-  a->data[gpior0] = v;
-  fprintf(logf, "m %u %llu\n", v, (unsigned long long)a->cycle);
-}
+#include "simavr_board.h"
 
 static void put_byte(uint8_t b)
 {
@@ -112,20 +96,16 @@ static void tx_changed(struct avr_irq_t *irq, uint32_t value, void *p)
 
 static void set_mv(unsigned left, unsigned right)
 {
-  avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0 + adc_ch[0]), left);
-  avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0 + adc_ch[1]), right);
+  set_adc_mv(avr, adc_ch[0], left);
+  set_adc_mv(avr, adc_ch[1], right);
 }
 
 /* The Sharp voltages in `path`, if it holds two integers */
 static void poll_mv(const char *path)
 {
-  int l, r;
-  FILE *f = fopen(path, "r");
-  if (!f)
-    return;
-  if (fscanf(f, "%d %d", &l, &r) == 2 && l >= 0 && r >= 0)
-    set_mv((unsigned)l, (unsigned)r);
-  fclose(f);
+  int mv[2];
+  if (read_mv_file(path, mv) && mv[0] >= 0 && mv[1] >= 0)
+    set_mv((unsigned)mv[0], (unsigned)mv[1]);
 }
 
 /* The sweep: a new seeded pair every 50 ms, one in 16 at a rail (0 V or 5 V). */
@@ -141,13 +121,6 @@ static avr_cycle_count_t next_pair(struct avr_t *a, avr_cycle_count_t when, void
   }
   set_mv(mv[0], mv[1]);
   return when + AVR_HZ / 20;
-}
-
-static double wall(void)
-{
-  struct timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
 }
 
 static void open_pty(void)
@@ -196,7 +169,7 @@ int main(int argc, char **argv)
   if (!logf || (strcmp(argv[14], "-") && !outf))
     fail("cannot open LOG or OUT");
   avr = load_avr(argv[2], argv[1]);
-  avr_register_io_write(avr, (avr_io_addr_t)gpior0, wr_gpior0, NULL);
+  avr_register_io_write(avr, (avr_io_addr_t)gpior0, log_mark, logf);
   avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), atoi(argv[9])), tx_changed, NULL);
   if (atoi(argv[5]) < 0)
     avr_cycle_timer_register(avr, 1, next_pair, NULL);
@@ -204,8 +177,7 @@ int main(int argc, char **argv)
     set_mv((unsigned)atoi(argv[5]), (unsigned)atoi(argv[6]));
   open_pty();
 
-  signal(SIGTERM, on_signal);
-  signal(SIGINT, on_signal);
+  watch_signals();
   end = seconds > 0 ? (avr_cycle_count_t)(seconds * (double)AVR_HZ) : 0;
   t0 = wall();
   while (!stop) {
@@ -215,20 +187,15 @@ int main(int argc, char **argv)
     if (end && avr->cycle >= end)
       break;
     if (mv_file && avr->cycle >= next_mv) {
-      next_mv = avr->cycle + AVR_HZ / 100; /* every 10 ms of simulated time */
+      next_mv = avr->cycle + MV_POLL_CYCLES;
       poll_mv(mv_file);
     }
     if (avr->cycle >= next_pace) {
-      next_pace = avr->cycle + AVR_HZ / 2000; /* every 0.5 ms of simulated time */
+      next_pace = avr->cycle + PACE_CYCLES;
       while (read(master, junk, sizeof junk) > 0) {
       }
-      if (realtime) {
-        double ahead = (double)avr->cycle / (double)AVR_HZ - (wall() - t0);
-        if (ahead > 0.0005) {
-          struct timespec d = {0, (long)(ahead * 1e9)};
-          nanosleep(&d, NULL);
-        }
-      }
+      if (realtime)
+        pace(avr, t0);
     }
   }
   fprintf(logf, "b %lu\ns %u %u\ne %d %llu\n", decoded, lowest_touched((unsigned)strtoul(argv[13], NULL, 0)),
