@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import random
+import subprocess
+import sys
+import time
 from concurrent.futures import Future
 
 from bvq.pipeline import policy as pf
@@ -19,6 +22,23 @@ def one_line_error(result) -> str:
     assert lines[0].startswith("bvq: error: ")
     assert "Traceback" not in result.output + result.stderr
     return lines[0]
+
+
+def start_emulator(args, wait_s: float = 120):
+    """``bvq emulate ARGS`` as a user runs it, in its own process: (the process, the port it printed).
+    An emulator that ends, or prints no port within ``wait_s`` (its build included), fails the test
+    with its stderr."""
+    proc = subprocess.Popen([sys.executable, "-m", "bvq", "emulate", *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + wait_s
+    while time.monotonic() < deadline:
+        line = proc.stdout.readline()
+        if line.startswith("port "):
+            return proc, line.split()[1]
+        if not line and proc.poll() is not None:
+            break
+    proc.kill()
+    raise AssertionError(f"bvq emulate printed no port: {proc.stderr.read()[-2000:]}")
 
 
 def policy_at_tick(tmp_path, dt_s: float):

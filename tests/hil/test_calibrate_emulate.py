@@ -15,6 +15,7 @@ import time
 
 import numpy as np
 import pytest
+from helpers import start_emulator
 from toolchain import require, require_file
 
 from bvq.boards import get_board
@@ -39,20 +40,6 @@ def unit_toml(path):
     path.write_text("".join(f"[sensors.{s}.curve]\na = {u.a}\nb = {u.b}\nc = {u.c}\n\n"
                             for s, u in zip(("left", "right"), UNITS)))
     return path
-
-
-def start_emulator(args):
-    proc = subprocess.Popen([sys.executable, "-m", "bvq", "emulate", *args], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 180
-    while time.monotonic() < deadline:
-        line = proc.stdout.readline()
-        if line.startswith("port "):
-            return proc, line.split()[1]
-        if not line and proc.poll() is not None:
-            break
-    proc.kill()
-    raise AssertionError(f"bvq emulate printed no port: {proc.stderr.read()[-2000:]}")
 
 
 def calibrate(port, target_file, out):
@@ -88,7 +75,7 @@ def test_calibrate_an_emulated_unit_then_decide_with_its_luts_in_simavr(tmp_path
     require_file("/usr/include/simavr/parts/uart_pty.h", "simavr's uart_pty (libsimavr-dev)")
     target_file = tmp_path / "target_cm.txt"
     proc, port = start_emulator(["--target", board.name, "--unit", str(unit_toml(tmp_path / "unit.toml")),
-                                 "--target-file", str(target_file)])
+                                 "--target-file", str(target_file)], wait_s=180)
     try:
         out = calibrate(port, target_file, tmp_path / "cal.toml")
     finally:

@@ -8,10 +8,10 @@ import os
 import signal
 import subprocess
 import sys
-import time
 
 import pytest
 from click.testing import CliRunner
+from helpers import start_emulator
 from toolchain import require, require_file
 
 from bvq.boards import all_boards
@@ -35,25 +35,11 @@ def _need(board):
         require("qemu-system-arm", "make")
 
 
-def _start(args, env=None):
-    proc = subprocess.Popen([sys.executable, "-m", "bvq", "emulate", *args], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, env=env)
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline:
-        line = proc.stdout.readline()
-        if line.startswith("port "):
-            return proc, line.split()[1]
-        if not line and proc.poll() is not None:
-            break
-    proc.kill()
-    raise AssertionError(f"bvq emulate printed no port: {proc.stderr.read()[-2000:]}")
-
-
 @pytest.mark.toolchain
 @pytest.mark.parametrize("board", BOARDS, ids=lambda b: b.name)
 def test_monitor_and_hil_against_an_emulated_board(board):
     _need(board)
-    proc, port = _start(["--target", board.name])
+    proc, port = start_emulator(["--target", board.name])
     try:
         r = CliRunner().invoke(main, ["monitor", "--port", port, "--frames", "50", "--duration", "30", "--no-live"])
         assert r.exit_code == 0, r.output

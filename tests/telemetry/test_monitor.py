@@ -112,35 +112,49 @@ def _wait_for_open(master: int, timeout: float = 10.0) -> None:
     raise AssertionError("the monitor never opened the port")
 
 
+def _monitor_against(board, *args: str):
+    """``bvq monitor --port PTY --no-live ARGS`` against ``board(master)``, run in a thread once the
+    monitor has opened the pty, writing the robot's side of it; the run's result (exit 0)."""
+    master, slave = os.openpty()
+    tty.setraw(slave)
+
+    def robot():
+        _wait_for_open(master)
+        board(master)
+
+    _packet_mode(master, True)
+    t = threading.Thread(target=robot, daemon=True)
+    t.start()
+    try:
+        r = CliRunner().invoke(main, ["monitor", "--port", os.ttyname(slave), "--no-live", *args])
+    finally:
+        t.join()
+        os.close(master)
+        os.close(slave)
+    assert r.exit_code == 0, r.output
+    return r
+
+
+def _summary(r) -> str:
+    """The monitor's closing line that counts the frames."""
+    return next(ln for ln in r.output.splitlines() if "frames (" in ln)
+
+
 def test_a_backlog_delivered_after_the_open_is_not_counted_as_dropped(tmp_path):
     """A board that ran 25 s before the monitor attached: right after the open its USB bridge
     (or emulator) hands over an old stretch of frames it held, then the live stream follows,
     625 sequence numbers later. Only gaps after the first live frame count: before the fix
     this reported 625 dropped on a clean link."""
-    master, slave = os.openpty()
-    tty.setraw(slave)
     rng = random.Random(3)
 
-    def board():
-        _wait_for_open(master)
+    def board(master):
         os.write(master, b"".join(codec.encode(TELEMETRY, frame_values(s, rng)) for s in range(40)))
         time.sleep(0.2)
         for seq in range(665, 665 + 200):
             os.write(master, codec.encode(TELEMETRY, frame_values(seq, rng)))
             time.sleep(0.002)
 
-    _packet_mode(master, True)
-    t = threading.Thread(target=board, daemon=True)
-    t.start()
-    try:
-        r = CliRunner().invoke(main, ["monitor", "--port", os.ttyname(slave), "--frames", "150", "--duration", "10",
-                                      "--no-live", "--csv", str(tmp_path / "l.csv")])
-    finally:
-        t.join()
-        os.close(master)
-        os.close(slave)
-    assert r.exit_code == 0, r.output
-    line = next(ln for ln in r.output.splitlines() if "frames (" in ln)
+    line = _summary(_monitor_against(board, "--frames", "150", "--duration", "10", "--csv", str(tmp_path / "l.csv")))
     assert "(150 telemetry)" in line and " 0 dropped" in line, line
     assert int(next(csv.DictReader(open(tmp_path / "l.csv")))["seq"]) >= 665  # nothing from the backlog
 
@@ -244,30 +258,17 @@ def _monitor_with_hello(tmp_path, policy_id: int, *args: str) -> str:
     sends frames whose action is 1."""
     from bvq.telemetry.fields import HELLO
 
-    master, slave = os.openpty()
-    tty.setraw(slave)
     rng = random.Random(4)
 
-    def board():
-        _wait_for_open(master)
+    def board(master):
         time.sleep(0.2)  # past the burst the link drops as a backlog
         os.write(master, codec.encode(HELLO, {"policy": policy_id, "robot": 0, "n_states": 80, "n_actions": 2}))
         for seq in range(60):
             os.write(master, codec.encode(TELEMETRY, {**frame_values(seq, rng), "action": 1}))
             time.sleep(0.002)
 
-    _packet_mode(master, True)
-    t = threading.Thread(target=board, daemon=True)
-    t.start()
     shot = tmp_path / f"screen{policy_id}.txt"
-    try:
-        r = CliRunner().invoke(main, ["monitor", "--port", os.ttyname(slave), "--frames", "50", "--duration", "10",
-                                      "--no-live", "--screenshot", str(shot), *args])
-    finally:
-        t.join()
-        os.close(master)
-        os.close(slave)
-    assert r.exit_code == 0, r.output
+    r = _monitor_against(board, "--frames", "50", "--duration", "10", "--screenshot", str(shot), *args)
     return shot.read_text() + r.output
 
 
@@ -302,31 +303,17 @@ def test_decoder_counts_every_frame_not_received():
 
 def test_monitor_counts_planted_drops(tmp_path):
     """A board on a pty that loses frames three ways; the monitor's summary counts each."""
-    master, slave = os.openpty()
-    tty.setraw(slave)
     rng = random.Random(6)
     seqs = [s for s in range(60) if s not in (10, 11, 12, 20)]  # 4 numbered losses
     # 21 follows a numbered skip; 40 is flagged behind no gap (older firmware): 1 more
     frames = [{**frame_values(s, rng), "flags": 0x10 if s in (21, 40) else 0} for s in seqs]
 
-    def board():
-        _wait_for_open(master)
+    def board(master):
         time.sleep(0.2)  # past the burst the link drops as a backlog
         for f in frames:
             os.write(master, codec.encode(TELEMETRY, f))
             time.sleep(0.002)
 
-    _packet_mode(master, True)
-    t = threading.Thread(target=board, daemon=True)
-    t.start()
-    try:
-        r = CliRunner().invoke(main, ["monitor", "--port", os.ttyname(slave), "--frames", str(len(frames)),
-                                      "--duration", "10", "--no-live"])
-    finally:
-        t.join()
-        os.close(master)
-        os.close(slave)
-    assert r.exit_code == 0, r.output
-    line = next(ln for ln in r.output.splitlines() if "frames (" in ln)
+    line = _summary(_monitor_against(board, "--frames", str(len(frames)), "--duration", "10"))
     assert f"({len(frames)} telemetry)" in line, line
     assert " 5 dropped (2 flagged tx_overflow" in line, line
