@@ -138,6 +138,12 @@ def stage_context(p: Pipeline) -> dict[str, Any]:
     }
 
 
+def keeps_goal_w(p: Pipeline, online: bool) -> bool:
+    """True when bvq_decide stores the goal bias's w in the decision (``goal_w``): a frozen board
+    that holds an action recomputes the held one's duty in bvq_settle, which then reuses it."""
+    return bool(p.goal_q) and p.decision_ticks > 1 and not online
+
+
 def near_code(p: Pipeline, near_mm: int, right: bool = False) -> int:
     """The least ADC code that reads nearer than ``near_mm`` (in the right sensor's LUT with
     ``right``): the C's one compare is the reference's ``adc_to_mm(code) < near_mm`` for every

@@ -18,7 +18,7 @@ from typing import Mapping
 
 from bvq.boards import DEFAULT_BOARD, Board, BoardOptions, get_board, target_of
 from bvq.codegen import cemit, render
-from bvq.codegen.core import core_context
+from bvq.codegen.core import core_context, keeps_goal_w
 from bvq.codegen.online import OnlineOptions, floor_for, learn_files, persist_files, trim_for
 from bvq.codegen.telemetry import TelemetryOptions
 from bvq.errors import BvqError
@@ -85,7 +85,8 @@ def render_files(p: pf.Policy, target: str, opts: ExportOptions | None = None) -
     board.check_fit(pipe, opts.online is not None, opts.telemetry if board.ticks else None)
     qz = quantize(p.q)
     trim = trim_for(p, opts.online, opts.robot, pipe.target.pwm_max) if opts.online is not None else None
-    ctx = dict(core_context(pipe, qz, sha, p.variant, opts.robot), online=opts.online is not None, trim=trim)
+    ctx = dict(core_context(pipe, qz, sha, p.variant, opts.robot), online=opts.online is not None, trim=trim,
+               goal_w=keeps_goal_w(pipe, opts.online is not None))
     ctx["floor"] = floor_for(opts.online, pipe.target, ctx["rail"]) if opts.online is not None else None
     if ctx["floor"] is not None and any(units(opts.robot.sensors)):
         raise BvqError(f"{opts.robot.name}: its calibrated Sharp curves already read each unit right, and a learned "

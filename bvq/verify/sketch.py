@@ -25,6 +25,7 @@ from typing import NamedTuple, Sequence
 
 from bvq.boards import DEFAULT_BOARD, all_boards, get_board
 from bvq.boards.avr import ArduinoAvrBoard, MotorPins
+from bvq.codegen.core import keeps_goal_w
 from bvq.codegen.export import ExportOptions, export
 from bvq.codegen.online import OnlineOptions, online_twin
 from bvq.errors import BvqError
@@ -32,14 +33,16 @@ from bvq.pipeline import policy as pf
 from bvq.pipeline import sharp
 from bvq.pipeline import tick as tk
 from bvq.pipeline.quantize import quantize
+from bvq.pipeline.spec import Pipeline
 from bvq.robot import DEFAULT as DEFAULT_ROBOT
 from bvq.robot import RobotProfile
 from bvq.robot.profile import odo_params
 from bvq.verify import firmware, tools
 from bvq.verify.runners import runner_for
 
-#: bvq_tick_t on AVR: packed, 40 bytes
-TICK_FMT = "<IHHHHHhhHBBBBBHHHBhhhh"
+#: bvq_tick_t on AVR: packed, 40 bytes; 41 where the decision keeps the goal's w after its
+#: action (``tick_fmt``)
+TICK_FMT = "<IHHHHHhhHBBBBBHHHB{}hhhh"
 ENC_MODES = {"none": 0, "single": 1, "quadrature": 2}
 #: the harness's figures after the snapshot and registers (harness/simavr_sketch.c)
 RECORD_FMT = "<IIHHIHIIIHIHII"
@@ -125,16 +128,23 @@ def run_sketch(policy: pf.Policy, work: Path, pins: MotorPins | None = None, sce
     out = work / f"{board}-export"
     export(policy, board, out, opts, force=True)
     elf = firmware.build(b, out, opts.name, work / f"{board}-build")
-    raw, now_size, regs = _simulate(b, opts, elf, work, scenario, pins, lead_cycles)
-    return _check(policy, b, robot, pins, scenario, raw, now_size, regs, online), elf
+    fmt = tick_fmt(policy.pipeline(b.target), online)
+    raw, regs = _simulate(b, opts, elf, work, scenario, pins, lead_cycles, fmt)
+    return _check(policy, b, robot, pins, scenario, raw, fmt, regs, online), elf
 
 
-def _simulate(b: ArduinoAvrBoard, opts: ExportOptions, elf: Path, work: Path, scenario, pins, lead: int):
+def tick_fmt(p: Pipeline, online: OnlineOptions | None) -> str:
+    """``bvq_now``'s layout for this export: the goal's w in the decision where bvq_decide keeps it
+    for bvq_settle (``keeps_goal_w``)."""
+    return TICK_FMT.format("B" if keeps_goal_w(p, online is not None) else "")
+
+
+def _simulate(b: ArduinoAvrBoard, opts: ExportOptions, elf: Path, work: Path, scenario, pins, lead: int, fmt: str):
     exe = tools.build_simavr_sketch(work / "simavr_sketch")
     base = b.mcu.ram_base
     now_addr, now_size = firmware.symbol(elf, "bvq_now")
-    if now_size != struct.calcsize(TICK_FMT):
-        raise BvqError(f"bvq_now is {now_size} bytes, expected {struct.calcsize(TICK_FMT)}")
+    if now_size != struct.calcsize(fmt):
+        raise BvqError(f"bvq_now is {now_size} bytes, expected {struct.calcsize(fmt)}")
     regs_l, regs_r = b.pwm_registers(pins.pwm_left), b.pwm_registers(pins.pwm_right)
     addrs = [regs_l["tccra"], regs_l["ocr"], regs_l["port"], regs_r["tccra"], regs_r["ocr"], regs_r["port"]]
     addrs += [b.port_bit(x)[0] for x in pins.direction]
@@ -152,7 +162,7 @@ def _simulate(b: ArduinoAvrBoard, opts: ExportOptions, elf: Path, work: Path, sc
     tools.run([exe, b.emulator.mcu, elf, work / "steps.bin", work / "ticks.bin", hex(now_addr - base), str(now_size),
                str(ENC_MODES[kind]), *wheels, str(b.adc_vector), str(lead), *map(hex, addrs)],
               what="simavr sketch run", timeout=600)
-    return (work / "ticks.bin").read_bytes(), now_size, addrs
+    return (work / "ticks.bin").read_bytes(), addrs
 
 
 def _pins_drive(b: ArduinoAvrBoard, pins: MotorPins, regs: bytes, driven: tuple[int, int]) -> bool:
@@ -170,22 +180,23 @@ def _pins_drive(b: ArduinoAvrBoard, pins: MotorPins, regs: bytes, driven: tuple[
         and bits[2] == (driven[1] >= 0) and bits[3] == (driven[1] < 0) and (len(bits) < 5 or bits[4])
 
 
-def _check(policy, b, robot, pins, scenario, raw: bytes, now_size: int, addrs, online=None) -> list[TickResult]:
+def _check(policy, b, robot, pins, scenario, raw: bytes, fmt: str, addrs, online=None) -> list[TickResult]:
     p = policy.pipeline(b.target)
     q8 = quantize(policy.q).q8
     learner = online_twin(policy, online, q8, robot, p.target) if online is not None else None
     state = tk.BoardState.start(odo_params(robot, p.target.pwm_max), GOAL_MM, learner)
     edges = [e for s in scenario for e in [(s.edges_l, s.edges_r)] * s.ticks]
     count, dirs = [0, 0], [1, 1]
+    now_size = struct.calcsize(fmt)
     rec = now_size + len(addrs) + struct.calcsize(RECORD_FMT)
     results = []
     for k, i in enumerate(range(0, len(raw) - rec + 1, rec)):
-        now = struct.unpack(TICK_FMT, raw[i : i + now_size])
+        now = struct.unpack(fmt, raw[i : i + now_size])
         regs = raw[i + now_size : i + now_size + len(addrs)]
         tick_cyc, dec_cyc, mv_l, mv_r, isr_max, isr_n, learn_cyc, *isr = struct.unpack(
             RECORD_FMT, raw[i + now_size + len(addrs): i + rec])
         _, adc_l, adc_r, enc_l, enc_r, bearing, x, y, head, flags, fault, arrived, mem_l, mem_r, *rest = now
-        dec, driven = tuple(rest[:6]), tuple(rest[6:])
+        dec, driven = (*rest[:4], *rest[-4:-2]), tuple(rest[-2:])  # the goal's w (if kept) left out
         read = _raw_codes(learner, (mv_l, mv_r), (adc_l, adc_r))
         o = tk.tick(p, q8, state, *read, enc_l, enc_r, flags)
         twin = (o.bearing, *o.pose, int(o.fault), int(o.arrived), o.memory, tuple(o.decision), o.driven,

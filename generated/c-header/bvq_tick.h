@@ -123,6 +123,8 @@ void bvq_sense_guard(bvq_state_t *s, bvq_tick_t *t)
 void bvq_settle(bvq_state_t *s, bvq_tick_t *t)
 {
   bvq_decision_t *d = &t->d;
+  int16_t l, r; /* the duties: the held path's stay
+                 * in registers for the pins */
   if (s->hold) {
     /* the held action, on this tick's distances:
      * bvq_decide's duties already when the table
@@ -133,19 +135,24 @@ void bvq_settle(bvq_state_t *s, bvq_tick_t *t)
       d->action = s->held;
       bvq_duty(s->held, bvq_cut(d->mm_right),
                bvq_cut(d->mm_left),
-               bvq_turn(s->held, bvq_goal_w(d->mm_left,
-                   d->mm_right), t->bearing),
-               &d->duty_left, &d->duty_right);
+               bvq_turn(s->held, d->goal_w, t->bearing),
+               &l, &r);
+      d->duty_left = l;
+      d->duty_right = r;
+      goto drive;
     }
   } else {
     s->held = d->action;
     s->hold = BVQ_DECIDE_TICKS - 1;
   }
+  l = d->duty_left;
+  r = d->duty_right;
+drive:
   if (t->fault || t->arrived) {
     t->pwm_left = t->pwm_right = 0;
   } else {
-    t->pwm_left = t->d.duty_left;
-    t->pwm_right = t->d.duty_right;
+    t->pwm_left = l;
+    t->pwm_right = r;
   }
   s->last_l = t->pwm_left;
   s->last_r = t->pwm_right;

@@ -172,6 +172,7 @@ BVQ_HOT void bvq_decide(uint16_t adc_l,
   cut_r = bvq_cut(mm_l);
   a = bvq_argmax(s);
   out->action = a;
+  out->goal_w = w; /* bvq_settle's, if it holds */
   bvq_duty(a, cut_l, cut_r, bvq_turn(a, w, bearing),
            &out->duty_left, &out->duty_right);
 }

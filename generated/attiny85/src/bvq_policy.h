@@ -84,6 +84,8 @@ typedef struct {
   uint16_t mm_right;
   uint16_t state;     /* 0 .. BVQ_N_STATES-1 */
   uint8_t action;     /* 0 .. BVQ_N_ACTIONS-1 */
+  uint8_t goal_w;     /* the goal bias's w, for
+                       * bvq_settle's held action */
   int16_t duty_left;  /* signed: < 0 drives back */
   int16_t duty_right;
 } bvq_decision_t;
