@@ -117,7 +117,8 @@ def test_the_classical_bv_drives_through_a_learned_calibration():
 
     online = {"trim": {"t": -256}, "floor": {"f": [92, 61], "params": vars(P)}}
     cal = Calibrated(Probe(), online)
-    world = SimpleNamespace(mm_table=list(range(2000, 2000 - 1024, -1)))  # a code's "distance"
+    table = list(range(2000, 2000 - 1024, -1))  # a code's "distance", the same for both units
+    world = SimpleNamespace(mm_table=table, mm_table_right=table)
     sensing = __import__("collections").namedtuple("S", "adc_left adc_right mm_left mm_right")(300, 300, 0, 0)
     assert cal.act(world, sensing) == (0.5, -0.5 * 768 / 1024)  # t < 0 slows the right wheel
     assert seen == [(2000 - (300 - 31), 2000 - 300)]  # the left unit reads 31 codes high

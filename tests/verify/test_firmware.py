@@ -74,7 +74,7 @@ def test_makefile_projects_build(tmp_path, board):
     out = tmp_path / "stm"
     export(random_policy("paper-contact", "both-sharp", Reflex(1.0, 250)), board.name, out)
     elf = firmware.build(board, out, "bvq_robot", tmp_path / "obj")
-    assert elf.is_file() and (out / "bvq_robot.bin").stat().st_size > 500
+    assert elf.is_file() and (out / "bvq_robot.hex").stat().st_size > 500  # every Makefile's image
     fp = footprint.read_elf(elf, board.name)
     assert not fp.problems()
     kinds = {i.symbol: i for i in fp.items}
