@@ -56,19 +56,16 @@ def test_damaged_cache_entry_is_rerun(tmp_path, monkeypatch):
     assert ex.submitted == 1
 
 
-def test_plan_errors_are_one_line(tmp_path):
+@pytest.mark.parametrize("text, message", [
+    ('controllers = ["astar", "magic"]\n', "unknown controller 'magic'"),
+    ("trails = 3\n", "trails is not a known setting"),
+    ("[training]\nreplicates = 0\n", "training.replicates must be 1..64, got 0"),
+    ('[training]\nreplicates = 2\npolicy = "p.json"\n', "replicates needs training here"),
+])
+def test_plan_errors_are_one_line(tmp_path, text, message):
     bad = tmp_path / "p.toml"
-    bad.write_text('controllers = ["astar", "magic"]\n')
-    with pytest.raises(BvqError, match="unknown controller 'magic'"):
-        load_plan(bad)
-    bad.write_text("trails = 3\n")
-    with pytest.raises(BvqError, match="trails is not a known setting"):
-        load_plan(bad)
-    bad.write_text("[training]\nreplicates = 0\n")
-    with pytest.raises(BvqError, match="training.replicates must be 1..64, got 0"):
-        load_plan(bad)
-    bad.write_text('[training]\nreplicates = 2\npolicy = "p.json"\n')
-    with pytest.raises(BvqError, match="replicates needs training here"):
+    bad.write_text(text)
+    with pytest.raises(BvqError, match=message):
         load_plan(bad)
 
 
