@@ -14,8 +14,7 @@ from pathlib import Path
 from bvq import tomlfile
 from bvq.errors import BvqError
 from bvq.settings import apply
-from bvq.experiments import adapt, envelope, geometry, multi
-from bvq.experiments import spread
+from bvq.experiments import adapt, envelope, geometry, multi, spread
 from bvq.experiments.registry import LABELS
 from bvq.learn.variants import DEFAULT_VARIANT
 
@@ -132,9 +131,9 @@ def validate(plan: Plan) -> Plan:
 def load_plan(path: str | Path | None, quick: bool = False):
     """The plan from a TOML file (or the built-in defaults), with ``[quick]`` applied if asked.
     A ``[quick]`` table is checked (keys and types) even when not used, so a typo shows at once.
-    A file with ``study = "geometry"``, ``"online"``, ``"envelope"`` or ``"multi"`` is that study's plan
-    instead (:mod:`bvq.experiments.geometry`, :mod:`bvq.experiments.adapt`, :mod:`bvq.experiments.envelope`,
-    :mod:`bvq.experiments.multi`)."""
+    A file with ``study = "geometry"``, ``"online"``, ``"envelope"``, ``"multi"`` or ``"spread"`` is that
+    study's plan instead (:mod:`bvq.experiments.geometry`, :mod:`bvq.experiments.adapt`,
+    :mod:`bvq.experiments.envelope`, :mod:`bvq.experiments.multi`, :mod:`bvq.experiments.spread`)."""
     data: dict = {}
     if path is not None:
         data = tomlfile.read(path, WHERE)
@@ -150,7 +149,7 @@ def load_plan(path: str | Path | None, quick: bool = False):
     if study == "spread":
         return spread.load(data, quick)
     if study != "paper":
-        _fail(f"study must be 'paper', 'geometry', 'online', 'envelope' or 'multi', got {study!r}")
+        _fail(f"study must be 'paper', 'geometry', 'online', 'envelope', 'multi' or 'spread', got {study!r}")
     quick_data = data.pop("quick", {})
     if not isinstance(quick_data, dict):
         _fail("quick must be a [table]")

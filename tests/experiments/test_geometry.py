@@ -106,7 +106,7 @@ def test_the_shipped_study_is_the_issues_plan():
 
 
 @pytest.mark.parametrize("text, message", [
-    ('study = "nope"', "study must be 'paper', 'geometry', 'online', 'envelope' or 'multi'"),
+    ('study = "nope"', "study must be 'paper', 'geometry', 'online', 'envelope', 'multi' or 'spread'"),
     ('study = "geometry"\nvalidation_seed = 3\neval_seed = 3', "validation_seed and eval_seed are both 3"),
     ('study = "geometry"\nangles_deg = [-15.0]', "angles_deg[0] must be within [0, 90]"),
     ('study = "geometry"\nbeams = ["laser"]', "beams[0] must be one of"),
