@@ -28,12 +28,19 @@ CASES = [(b.name, False) for b in sketch_boards()] + [("arduino-mega", True)]
 
 
 def _frames(port: str, n: int, timeout_s: float = 60.0):
-    """The first ``n`` telemetry frames read from ``port``, and every packet read with them."""
+    """The first ``n`` telemetry frames read from ``port`` after the first delimiter, and every
+    packet read with them: a port opened late (a loaded host) may join the stream mid-frame, and
+    what came before the reader is not the board's loss."""
     ser, dec, got = open_port(port, 115200), StreamDecoder(), []
     end = time.monotonic() + timeout_s
+    synced = False
     try:
         while sum(p.name == "telemetry" for p in got) < n and time.monotonic() < end:
-            got += dec.feed(ser.read(ser.in_waiting or 1))
+            data = ser.read(ser.in_waiting or 1)
+            if not synced:
+                z = data.find(b"\x00")
+                synced, data = z >= 0, data[z + 1:] if z >= 0 else b""
+            got += dec.feed(data)
     finally:
         ser.close()
     return got, dec.stats
