@@ -40,7 +40,7 @@ from bvq.sim.config import apply_overrides, load_config
 from bvq.sim.realities import spread
 from bvq.sim.square import Plan as OdoPlan
 from bvq.sim.square import calibrate
-from bvq.sim.units import Side, draw
+from bvq.sim.units import RANGES, Side, draw
 
 WHERE = "spread study"
 NOMINAL = "nominal"
@@ -56,6 +56,9 @@ class Study:
     units: int = setting(20, lo=1, hi=200)
     """Units drawn from the spread's testing range (E)."""
     unit_seed: int = setting(0, lo=0)
+    factors: tuple[str, ...] = setting(tuple(RANGES), choices=tuple(RANGES))
+    """The parts the units vary, drawn and trained on alike (the others nominal): e.g. only the
+    Sharps' ``v80`` and ``span``, to see what a Sharp calibration wins without the wheels' errors."""
     train_units: int = setting(25, lo=1, hi=200)
     """``--randomize``: units of the training range (R) the randomized gate trains over."""
     seeds: int = setting(5, lo=1, hi=64)
@@ -92,8 +95,18 @@ def check(s: Study) -> None:
 
 def units(s: Study) -> list[tuple[str, dict, object]]:
     """(name, simulator overrides, unit): the nominal robot first, then the E units."""
-    drawn = draw(s.units, s.unit_seed, "E")
-    return [(NOMINAL, {}, None), *((n, o, u) for (n, o), u in zip(spread(s.units, s.unit_seed, "E"), drawn))]
+    drawn = draw(s.units, s.unit_seed, "E", s.factors)
+    named = spread(s.units, s.unit_seed, "E", s.factors)
+    return [(NOMINAL, {}, None), *((n, o, u) for (n, o), u in zip(named, drawn))]
+
+
+def _all_factors(s: Study) -> bool:
+    return tuple(s.factors) == tuple(RANGES)
+
+
+def odometry_varies(s: Study) -> bool:
+    """Whether the units have wheel or track errors (else an odometry calibration has nothing to fix)."""
+    return bool({"wheel", "track"} & set(s.factors))
 
 
 def odometry_units(s: Study) -> list[tuple[str, dict]]:
@@ -148,7 +161,8 @@ def trainings(s: Study, rd: dict, g: dict) -> tuple[dict[str, dict[int, str]], d
     specs = {}
     for seed in seeds_of(s):
         for gate, k in (("nominal", 0), ("randomized", s.train_units)):
-            spec = tr.training_spec(VARIANT, s.scenario, s.episodes, seed, rd, gains=g, randomize=k)
+            spec = tr.training_spec(VARIANT, s.scenario, s.episodes, seed, rd, gains=g, randomize=k,
+                                    factors=None if _all_factors(s) or not k else s.factors)
             ids[gate][seed] = policy_id(tr.key_of(spec))
             specs[ids[gate][seed]] = spec
     return ids, specs
@@ -176,13 +190,18 @@ def jobs(s: Study, g: dict) -> Jobs:
         sim = tr.sim_dict(s.scenario, over or None)
         out.arms[name, "BV"] = trials("classical_bv", sim, rd, gains=g)
         sharps = sharps_calibrated(DEFAULT, unit) if unit is not None else rd
-        both = to_dict(odometry_calibrated(s, from_dict(sharps), over, k)) if unit is not None else rd
+        both = None
+        if unit is not None and odometry_varies(s):
+            both = to_dict(odometry_calibrated(s, from_dict(sharps), over, k))
+        if unit is not None:
+            out.arms[name, "BV sharps"] = trials("classical_bv", sim, sharps, gains=g)
         for seed in seeds_of(s):
             nom, ran = ids["nominal"][seed], ids["randomized"][seed]
             out.arms[name, f"nominal {seed}"] = trials("qbv_int8", sim, rd, nom)
             out.arms[name, f"randomized {seed}"] = trials("qbv_int8", sim, rd, ran)
             if unit is not None:
                 out.arms[name, f"sharps {seed}"] = trials("qbv_int8", sim, sharps, nom)
+            if both is not None:
                 out.arms[name, f"calibrated {seed}"] = trials("qbv_int8", sim, both, nom)
     for k, (name, over) in enumerate(odometry_units(s)):
         sim = tr.sim_dict(s.scenario, over)

@@ -58,6 +58,25 @@ def summary(s: Study, t: dict) -> dict:
     bv = t["BV"]
     out["BV"] = {"nominal_robot": bv[NOMINAL]["success"][0],
                  "success": float(np.mean([bv[u]["success"][0] for u in units]))}
+    if "BV sharps" in t:
+        out["BV sharps"] = {"success": float(np.mean([t["BV sharps"][u]["success"][0] for u in units]))}
+    out["targets"] = targets(out)
+    return out
+
+
+def targets(summ: dict) -> dict:
+    """Issue 22 item 5's targets, each measured figure beside its bound: the randomized gate loses
+    at most half what the nominal one loses and costs the nominal robot at most a point; the Sharp
+    calibration wins back at least 90 % of the loss."""
+    out = {}
+    nom, ran = summ["nominal"], summ.get("randomized")
+    if ran is not None:
+        out["randomized loss / nominal loss"] = (ran["loss"][0] / nom["loss"][0] if nom["loss"][0] > 0 else None, 0.5)
+        out["randomized cost on the nominal robot (points)"] = (100 * (nom["nominal_robot"] - ran["nominal_robot"]),
+                                                                1.0)
+    if "sharps" in summ:
+        out["sharps recovered / nominal loss"] = (summ["sharps"]["recovered"][0] / nom["loss"][0]
+                                                  if nom["loss"][0] > 0 else None, 0.9)
     return out
 
 
@@ -70,6 +89,17 @@ def odometry(t: dict) -> list[tuple[str, float, float]]:
 def _pct(ci) -> str:
     m, lo, hi = ci
     return f"{100 * m:.1f} [{100 * lo:.1f}, {100 * hi:.1f}]"
+
+
+def _target(name: str, fig: tuple) -> str:
+    val, bound = fig
+    if val is None:
+        return f"* {name}: no loss to measure against"
+    up = "cost" in name or name.startswith("randomized loss")  # an upper bound; the others are lower bounds
+    met = val <= bound if up else val >= bound
+    shown = f"{val:.1f}" if "points" in name else f"{100 * val:.0f} %"
+    limit = f"{bound:.1f}" if "points" in name else f"{100 * bound:.0f} %"
+    return f"* {name}: {shown} ({'at most' if up else 'at least'} {limit}): {'met' if met else 'missed'}"
 
 
 def markdown(s: Study, t: dict, summ: dict, command: str) -> str:
@@ -87,11 +117,14 @@ def markdown(s: Study, t: dict, summ: dict, command: str) -> str:
             lines.append(f"| {arm} | {nr} | {_pct(a['success'])} | {_pct(a['loss'])} | {_pct(a['recovered'])} |")
     b = summ["BV"]
     lines.append(f"| classical BV (tuned gains) | {100 * b['nominal_robot']:.1f} | {100 * b['success']:.1f} | | |")
-    lines += ["", "Per unit (mean over seeds):", "", "| unit | BV | " + " | ".join(a for a in LEARNED if a in t) + " |",
-              "|---|---|" + "---|" * sum(a in t for a in LEARNED)]
+    if "BV sharps" in summ:
+        lines.append(f"| classical BV, Sharps calibrated | | {100 * summ['BV sharps']['success']:.1f} | | |")
+    lines += ["", "Targets (issue 22 item 5):", ""] + [_target(k, v) for k, v in summ["targets"].items()]
+    cols = [a for a in ("BV", "BV sharps", *LEARNED) if a in t]
+    lines += ["", "Per unit (mean over seeds):", "", "| unit | " + " | ".join(cols) + " |", "|---|" + "---|" * len(cols)]
     for u in [NOMINAL, *units]:
-        cells = [f"{100 * np.mean(t[a][u]['success']):.1f}" if u in t[a] else "" for a in LEARNED if a in t]
-        lines.append(f"| {u} | {100 * t['BV'][u]['success'][0]:.1f} | " + " | ".join(cells) + " |")
+        cells = [f"{100 * np.mean(t[a][u]['success']):.1f}" if u in t[a] else "" for a in cols]
+        lines.append(f"| {u} | " + " | ".join(cells) + " |")
     odo = odometry(t)
     if odo:
         lines += ["", "Odometry calibration (wheel and track errors only, the classical BV):", "",

@@ -21,7 +21,7 @@ from bvq.experiments import arena_trials
 from bvq.experiments.registry import controller_in_world
 from bvq.learn import trainlog
 from bvq.learn.online import adapt, log_csv
-from bvq.learn.train import train_policy
+from bvq.learn.train import FACTORS, train_policy
 from bvq.learn.variants import get_variant, with_bv_gains
 from bvq.pipeline.policy import dumps, loads
 from bvq.robot import from_dict
@@ -68,16 +68,18 @@ def trial_spec(controller: str, sim: dict, seed: int, layout_seed: int, policy_s
 
 
 def training_spec(variant: str, scenario: str, episodes: int, seed: int, robot: dict,
-                  gains: dict | None = None, randomize: int = 0) -> dict:
+                  gains: dict | None = None, randomize: int = 0, factors: tuple[str, ...] | None = None) -> dict:
     """``gains``: a gate variant over a BV with these gains (bvq.learn.variants.with_bv_gains);
-    ``randomize``: over that many units of the spread's training range; each absent from the spec
-    when not given, so earlier cached trainings stay valid."""
+    ``randomize``: over that many units of the spread's training range, varying ``factors`` (all
+    when None); each absent from the spec when not given, so earlier cached trainings stay valid."""
     spec = {"kind": "training", "variant": variant, "scenario": scenario, "episodes": int(episodes),
             "seed": int(seed), "robot": robot}
     if gains is not None:
         spec["gains"] = dict(gains)
     if randomize:
         spec["randomize"] = int(randomize)
+        if factors is not None:
+            spec["randomize_factors"] = list(factors)
     return spec
 
 
@@ -164,7 +166,8 @@ def run_training(spec: dict) -> dict:
     if "gains" in spec:
         variant = with_bv_gains(variant, **spec["gains"])
     policy, result, _ = train_policy(spec["scenario"], spec["episodes"], spec["seed"], variant,
-                                     None, False, robot=from_dict(spec["robot"]), randomize=spec.get("randomize", 0))
+                                     None, False, robot=from_dict(spec["robot"]), randomize=spec.get("randomize", 0),
+                                     factors=tuple(spec.get("randomize_factors", FACTORS)))
     return {"policy": dumps(policy), "log": trainlog.to_csv(result.log)}
 
 

@@ -10,24 +10,29 @@ from bvq.robot import DEFAULT as DEFAULT_ROBOT
 from bvq.robot import RobotProfile
 from bvq.settings import to_dict
 from bvq.sim.config import apply_overrides, config_to_dict, load_config
-from bvq.sim.units import draw
+from bvq.sim.units import RANGES, draw
 from bvq.sim.world import World
+
+#: every part a unit can vary (bvq.sim.units.RANGES)
+FACTORS = tuple(RANGES)
 
 
 def prepare(scenario: str, episodes: int, seed: int, variant_name: str | Variant | None, toml: str | None,
-            stop_at_plateau: bool = False, robot: RobotProfile = DEFAULT_ROBOT, randomize: int = 0):
+            stop_at_plateau: bool = False, robot: RobotProfile = DEFAULT_ROBOT, randomize: int = 0,
+            factors: tuple[str, ...] = FACTORS):
     """Resolve and check everything training needs, before any episode runs.
 
     Each training world is reset once on the first training layout, so an impossible maze
     fails here with one line instead of in the middle of a progress bar. ``randomize``: that many
     units drawn from the spread's training range (R, :mod:`bvq.sim.units`, seeded by ``seed``), one
-    world each per stage, the episodes taking them in turn.
+    world each per stage, the episodes taking them in turn; ``factors``: the parts those units vary
+    (the others nominal), so a Sharp-only spread can be trained apart from the wheels'.
     """
     variant = variant_name if isinstance(variant_name, Variant) else get_variant(variant_name)
     cfg = load_config(scenario, toml)
     tcfg = variant.train_config(episodes, stop_at_plateau)
     pipe = variant.pipeline(robot.board.name)
-    realities = [{"reality": u.reality()} for u in draw(randomize, seed, "R")] or [{}]
+    realities = [{"reality": u.reality()} for u in draw(randomize, seed, "R", factors)] or [{}]
     worlds = [World(apply_overrides(c, r) if r else c, pipeline=pipe, robot=robot)
               for c in training_configs(variant, cfg) for r in realities]
     for w in worlds:
@@ -37,11 +42,11 @@ def prepare(scenario: str, episodes: int, seed: int, variant_name: str | Variant
 
 def train_policy(scenario: str, episodes: int, seed: int, variant_name: str | Variant | None,
                  toml: str | None, stop_at_plateau: bool = False, on_episode=None, prepared=None,
-                 robot: RobotProfile = DEFAULT_ROBOT, randomize: int = 0):
+                 robot: RobotProfile = DEFAULT_ROBOT, randomize: int = 0, factors: tuple[str, ...] = FACTORS):
     """Train and return ``(policy, result, variant)`` for ``robot``; raises BvqError on bad input.
-    ``randomize``: over that many units of the training range (:func:`prepare`)."""
+    ``randomize``: over that many units of the training range varying ``factors`` (:func:`prepare`)."""
     variant, cfg, tcfg, pipe, worlds = prepared or prepare(scenario, episodes, seed, variant_name, toml,
-                                                           stop_at_plateau, robot, randomize)
+                                                           stop_at_plateau, robot, randomize, factors)
     result = qlearn.train(worlds, pipe, tcfg, seed, on_episode=on_episode, per_stage=max(1, randomize))
     training = {
         "seed": seed,
@@ -55,6 +60,8 @@ def train_policy(scenario: str, episodes: int, seed: int, variant_name: str | Va
     }
     if randomize:
         training["randomize"] = {"units": randomize, "kind": "R", "seed": seed}
+        if tuple(factors) != FACTORS:  # absent when all vary: earlier policy records stay the same
+            training["randomize"]["factors"] = list(factors)
     policy = Policy(
         q=[[float(v) for v in row] for row in result.q],
         encoder=variant.encoder,

@@ -34,8 +34,36 @@ def test_the_study_runs_every_arm_and_reports_iqms(tmp_path):
     assert json.loads((tmp_path / "out" / "results.json").read_text())["table"] == t  # the cache gives the same
 
 
+def test_a_sharps_only_spread_varies_and_trains_on_the_sharps_alone(tmp_path):
+    """``factors``: the E units and the randomized gate's R units vary only the Sharps, so there
+    is no odometry to calibrate and the report judges the Sharp calibration on its own."""
+    from bvq.experiments.spread import jobs, load, units
+
+    s = load({"factors": ["v80", "span"], "units": 2, "seeds": 1, "trials": 2, "train_units": 2,
+              "odometry_units": 0}, quick=False)
+    realities = [over["reality"] for _, over, u in units(s) if u is not None]
+    assert all(r["wheel_scale_left"] == r["wheel_scale_right"] == r["track_scale"] == 0 for r in realities)
+    assert all(r["motor_gain_left"] == 1 and r["mount_error_right_deg"] == 0 for r in realities)
+    assert any(r["sharp_gain_left"] != 1 for r in realities)
+    j = jobs(s, {"base": 0.8, "k_inh": 1.8, "k_goal": 0.2, "range_mm": 600.0})
+    arms = {a for _, a in j.arms}
+    assert "calibrated 0" not in arms and {"sharps 0", "BV sharps", "randomized 0"} <= arms
+    randomized = [x for x in j.trainings.values() if x.get("randomize")]
+    assert [x["randomize_factors"] for x in randomized] == [["v80", "span"]]
+    assert all("randomize_factors" not in x for x in j.trainings.values() if not x.get("randomize"))
+
+
+def test_the_randomized_training_draws_only_its_factors():
+    from bvq.learn.train import prepare
+
+    *_, worlds = prepare("static", 2, 0, "memory-gate", None, randomize=2, factors=("v80", "span"))
+    realities = [w.cfg.reality for w in worlds]
+    assert all(r.wheel_scale_left == 0 and r.motor_gain_right == 1 for r in realities)
+    assert len({r.sharp_gain_left for r in realities}) == 2
+
+
 @pytest.mark.parametrize("extra, key", [("units = 0\n", "units"), ('scenario = "moon"\n', "moon"),
-                                        ("bogus = 1\n", "bogus")])
+                                        ("bogus = 1\n", "bogus"), ('factors = ["tyre"]\n', "tyre")])
 def test_a_bad_plan_is_one_line(tmp_path, extra, key):
     f = tmp_path / "plan.toml"
     f.write_text('study = "spread"\n' + extra)
