@@ -23,6 +23,9 @@ from bvq.robot import load as load_robot
 from bvq.robot import robot_for
 from bvq.robot.envelope import outside
 
+#: bvq.sim.units.RANGES's names (a test holds them equal; importing it here would load pymunk for --help)
+PARTS = ("v80", "span", "motor", "wheel", "track", "mount")
+
 
 @click.command("train")
 @click.option("--scenario", default="static", show_default=True, help="static, dynamic or noisy")
@@ -62,11 +65,13 @@ from bvq.robot.envelope import outside
 @click.option("--randomize", type=click.IntRange(0, 200), default=0, show_default=True, metavar="N",
               help="train over N units drawn from the spread's training range (Sharps, motors, wheels, track, "
                    "mounts: docs/simulation.md, \"Unit spread\"), one each episode in turn; 0: the profile's robot")
+@click.option("--randomize-parts", "parts", metavar="PART,...", default=None, callback=lambda _c, _p, v: _parts(v),
+              help="with --randomize: the parts the units vary, of " + ", ".join(PARTS) + " [default: all]")
 @click.option("--list-variants", is_flag=True, is_eager=True, expose_value=False,
               callback=lambda ctx, _p, v: _list_variants(ctx) if v else None, help="list variants and exit")
 def command(scenario, episodes, seed, output, variant, toml, robot_path, log_path, plot_path, no_plot, stop_at_plateau,
             learner, start_path, from_zeros, no_trim, no_floor, frozen_table, seeds, tune_trials, select_trials,
-            test_trials, jobs, scheduler, randomize):
+            test_trials, jobs, scheduler, randomize, parts):
     """Train a controller for the robot (--robot) and write a versioned policy file.
 
     Without --variant: tune the classical BV's gains for this robot, train the memory gate over
@@ -77,20 +82,32 @@ def command(scenario, episodes, seed, output, variant, toml, robot_path, log_pat
     if randomize and learner == "fixed":
         raise BvqError("--randomize trains a table over drawn units: the board's learner (--learner fixed) "
                        "learns on one robot, leave one of them out")
+    if parts is not None and not randomize:
+        raise BvqError("--randomize-parts names the parts --randomize N varies: give --randomize too")
     if _check_learner(learner, variant, stop_at_plateau, start_path, from_zeros or not all(learns.values()), learns):
         return _train_fixed(scenario, episodes, seed, output, toml, robot_path, log_path, start_path, from_zeros,
                             learns)
     if variant is None:
         return _fit(scenario, episodes, seed, output, toml, robot_path, log_path, plot_path, no_plot, stop_at_plateau,
                     dict(seeds=seeds, tune_trials=tune_trials, select_trials=select_trials, test_trials=test_trials,
-                         randomize=randomize),
+                         randomize=randomize, parts=parts),
                     {"workers": jobs, "scheduler": scheduler, "scheduler_timeout": 10.0})
     _train_variant(scenario, episodes, seed, output, variant, toml, robot_path, log_path, plot_path, no_plot,
-                   stop_at_plateau, randomize)
+                   stop_at_plateau, randomize, parts)
+
+
+def _parts(text: str | None) -> tuple[str, ...] | None:
+    """``--randomize-parts v80,span`` as a tuple, each name checked (a click error names a bad one)."""
+    if text is None:
+        return None
+    names = tuple(x.strip() for x in text.split(",") if x.strip())
+    if not names or (bad := [x for x in names if x not in PARTS]):
+        raise click.BadParameter(f"{(bad or [text])[0]!r} is not a part (parts: {', '.join(PARTS)})")
+    return names
 
 
 def _train_variant(scenario, episodes, seed, output, variant, toml, robot_path, log_path, plot_path, no_plot,
-                   stop_at_plateau, randomize=0) -> None:
+                   stop_at_plateau, randomize=0, parts=None) -> None:
     """One named variant from one seed: the policy, its log and its curves, all or none."""
     from bvq.learn import curves, trainlog  # deferred with the rest: pymunk; `bvq --help` loads none of it
     from bvq.learn.train import prepare, train_policy
@@ -101,7 +118,7 @@ def _train_variant(scenario, episodes, seed, output, variant, toml, robot_path, 
     out = Path(output)
     atomic.check_suffix("--plot", plot_path, ".png")
     robot = load_robot(robot_path)
-    prepared = prepare(scenario, episodes, seed, variant, toml, stop_at_plateau, robot, randomize)
+    prepared = prepare(scenario, episodes, seed, variant, toml, stop_at_plateau, robot, randomize, parts or PARTS)
 
     with progress("training") as bar:
         task = bar.add_task("train", total=episodes, info="")
@@ -116,7 +133,7 @@ def _train_variant(scenario, episodes, seed, output, variant, toml, robot_path, 
                 stats["succ"] = stats["n"] = 0
 
         policy, result, v = train_policy(scenario, episodes, seed, variant, toml, stop_at_plateau, on_episode, prepared,
-                                         robot, randomize)
+                                         robot, randomize, parts or PARTS)
         bar.update(task, completed=episodes if not result.stopped_at_plateau else result.episodes_run)
 
     text = pf.dumps(policy)

@@ -53,6 +53,7 @@ class FitPlan:
     test_trials: int = 200
     test_every_seed: bool = False  #: also run every trained table on the test block (the study's replicates)
     randomize: int = 0  #: train the gate over this many units of the spread's training range (0: the profile's robot)
+    parts: tuple[str, ...] | None = None  #: the parts those units vary (None: all, bvq.sim.units.RANGES)
 
 
 @dataclass
@@ -145,7 +146,7 @@ def fit(robot: RobotProfile, plan: FitPlan, seed: int, cache: Cache, executor,
     trainings = {}
     for k in range(plan.seeds):
         spec = tr.training_spec(plan.variant, plan.scenario, plan.episodes, seed * 1000 + k, rd, gains=g,
-                                randomize=plan.randomize)
+                                randomize=plan.randomize, factors=plan.parts if plan.randomize else None)
         trainings[policy_id(tr.key_of(spec))] = spec
     pick_seeds = _layouts(VALIDATION_SEED, plan.tune_trials, plan.select_trials)
     cands = [bv_id, *trainings]

@@ -99,3 +99,22 @@ def test_a_failure_before_the_cap_is_a_stop_outside_the_zone():
                zip(specs, metrics)}
     row = row_of("x", specs, results, cap=2000)
     assert (row.successes, row.stopped_out) == (1, 2) and row.summary()["stopped_out"] == 0.5
+
+
+def test_a_randomized_fit_trains_over_the_parts_it_is_given(tmp_path, monkeypatch):
+    """``bvq train --randomize N --randomize-parts ...`` without --variant: every seed's training
+    spec carries the units and their parts, so the cache tells a Sharp-only spread from the full one."""
+    from bvq.experiments import fit as fit_mod
+
+    seen = []
+    real = fit_mod.run_all
+
+    def spy(trainings, *a, **k):
+        seen.extend(trainings.values())
+        return real(trainings, *a, **k)
+
+    monkeypatch.setattr(fit_mod, "run_all", spy)
+    plan = FitPlan(episodes=2, seeds=2, tune_trials=2, select_trials=2, test_trials=2, randomize=2,
+                   parts=("v80", "span"))
+    fit(DEFAULT, plan, 0, Cache(tmp_path), InlineExecutor())
+    assert len(seen) == 2 and all(s["randomize"] == 2 and s["randomize_factors"] == ["v80", "span"] for s in seen)
