@@ -12,7 +12,8 @@ beside them. On ``trials`` unseen layouts each runs:
   unit's readings at the calibration's distances, through the board's ADC), and
   ``calibrated s``: also its odometry calibrated (UMBmark in the simulator, ±``error_mm``);
 * ``trim+floor s``: ``nominal s`` after ``online_episodes`` episodes of the board's wheel trim and
-  Sharp floors (the table frozen), as docs/online.md's study.
+  Sharp floors (the table frozen), as docs/online.md's study; ``calibrated+trim s``: the same on
+  the ``calibrated s`` profile (every remedy bvq gives a user, one after the other).
 
 And the odometry target (item 6): ``odometry_units`` units with only wheel and track errors (E),
 the BV before and after ``bvq calibrate --odometry``'s fit. Runs in three stages through one
@@ -22,7 +23,7 @@ tables), so a stopped run resumes.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 from scipy.optimize import curve_fit
@@ -149,6 +150,7 @@ class Jobs:
     trainings: dict[str, dict]  #: policy id -> training spec
     arms: dict[tuple[str, str], list[dict]]  #: (unit, arm) -> trials
     online: dict[str, dict]  #: the trim+floor learnings (stage 3), filled once the tables exist
+    calibrated: dict[str, dict] = field(default_factory=dict)  #: unit -> its Sharps- and odometry-calibrated profile
 
 
 def seeds_of(s: Study) -> list[int]:
@@ -192,7 +194,7 @@ def jobs(s: Study, g: dict) -> Jobs:
         sharps = sharps_calibrated(DEFAULT, unit) if unit is not None else rd
         both = None
         if unit is not None and odometry_varies(s):
-            both = to_dict(odometry_calibrated(s, from_dict(sharps), over, k))
+            both = out.calibrated[name] = to_dict(odometry_calibrated(s, from_dict(sharps), over, k))
         if unit is not None:
             out.arms[name, "BV sharps"] = trials("classical_bv", sim, sharps, gains=g)
         for seed in seeds_of(s):
@@ -212,17 +214,20 @@ def jobs(s: Study, g: dict) -> Jobs:
 
 
 def online(s: Study, j: Jobs, texts: dict[str, str]) -> None:
-    """Stage 3: the trim+floor learning from each nominal table on each unit, and its trials."""
+    """Stage 3: the trim+floor learning from each nominal table on each unit, and its trials; and
+    the same on the unit's calibrated profile (``calibrated+trim``: everything bvq gives a user)."""
     rd = to_dict(DEFAULT)
     seeds = [layouts.eval_layout(TEST_SEED, i) for i in range(s.trials)]
     nominal = trainings(s, rd, j.gains)[0]["nominal"]
     for name, over, _ in units(s):
         sim = tr.sim_dict(s.scenario, over or None)
+        robots = [("trim+floor", rd)] + ([("calibrated+trim", j.calibrated[name])] if name in j.calibrated else [])
         for seed in seeds_of(s):
-            spec = tr.online_spec(texts[nominal[seed]], sim, rd, s.online_episodes, seed, TRIM_FLOOR)
-            pid = policy_id(tr.key_of(spec))
-            j.online[pid] = spec
-            j.arms[name, f"trim+floor {seed}"] = [tr.trial_spec("qbv_float", sim, x, x, pid, rd) for x in seeds]
+            for arm, robot in robots:
+                spec = tr.online_spec(texts[nominal[seed]], sim, robot, s.online_episodes, seed, TRIM_FLOOR)
+                pid = policy_id(tr.key_of(spec))
+                j.online[pid] = spec
+                j.arms[name, f"{arm} {seed}"] = [tr.trial_spec("qbv_float", sim, x, x, pid, robot) for x in seeds]
 
 
 def run(s: Study, out, executor, on_progress) -> tuple[Jobs, dict]:
@@ -233,6 +238,7 @@ def run(s: Study, out, executor, on_progress) -> tuple[Jobs, dict]:
     results, trained, _ = run_all(j.trainings, [x for v in j.arms.values() for x in v], cache, executor, on_progress)
     texts = {pid: res["policy"] for pid, res in trained.items()}
     online(s, j, texts)
-    more, _, _ = run_all(j.online, [x for k, v in j.arms.items() if k[1].startswith("trim+floor") for x in v],
+    staged = ("trim+floor", "calibrated+trim")
+    more, _, _ = run_all(j.online, [x for k, v in j.arms.items() if k[1].startswith(staged) for x in v],
                          cache, executor, on_progress, texts)
     return j, {**results, **more}
