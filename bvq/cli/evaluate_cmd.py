@@ -72,7 +72,8 @@ def command(policy_path, scenario, trials, quantized, seed, toml, robot_path, be
             f"peak motor {s.peak_current_a:.3f} A  battery {s.battery_life_h:.1f} h (paper ~6 h)"
         )
         click.echo(f"{'':16s} odometry error at the end: mean {s.odometry_error_mm[0]:.0f} mm, "
-                   f"95th percentile {s.odometry_error_mm[1]:.0f} mm")
+                   f"95th percentile {s.odometry_error_mm[1]:.0f} mm; stops outside the zone "
+                   f"{s.stopped_out} ({100 * s.stopped_out / max(1, s.trials):.1f} %)")
     for key, label in (("collisions", "collisions/episode"), ("path_m", "path length"), ("energy_j", "energy/episode"),
                        ("time_s", "completion time")):
         w = tests[key]

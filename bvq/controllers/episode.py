@@ -30,6 +30,7 @@ class EpisodeResult:
     motor_energy_j: float = 0.0  #: the part of energy_j the wheels cost beyond the electronics
     high_load_s: float = 0.0  #: time a motor drew over half its stall current
     odometry_error_m: float = 0.0  #: at the end: the board's estimated position against the true one
+    arrived: bool = False  #: the robot stopped, sure it had arrived (a stop outside the zone when not a success)
 
     @property
     def low_speed_share(self) -> float:
@@ -98,4 +99,5 @@ def run_episode(world, controller: Controller, seed: int, layout_seed: int | Non
         motor_energy_j=meter.motor_energy_j,
         high_load_s=meter.high_load_s,
         odometry_error_m=float(world.odometry_error_m),
+        arrived=bool(world.reached),
     )

@@ -45,6 +45,7 @@ class Summary:
     high_load_s: float = 0.0  #: per episode, mean time a motor drew over half its stall current
     j_per_m: float = math.nan  #: total energy / total path length (nan if the robot never moved)
     odometry_error_mm: tuple[float, float] = (0.0, 0.0)  #: at episode end: mean, 95th percentile
+    stopped_out: int = 0  #: episodes the board ended sure it had arrived, outside the goal zone (docs/robot.md)
 
     @property
     def battery_life_h(self) -> float:
@@ -87,6 +88,7 @@ def summarize(name: str, results: list[EpisodeResult], memory_bytes: int) -> Sum
         high_load_s=sum(r.high_load_s for r in results) / n,
         j_per_m=sum(r.energy_j for r in results) / dist if dist > 0 else math.nan,
         odometry_error_mm=odometry_error(results),
+        stopped_out=sum(r.arrived and not r.success for r in results),
     )
 
 

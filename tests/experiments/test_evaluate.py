@@ -76,3 +76,23 @@ def test_evaluate_prints_both_controllers_and_welch(tmp_path):
     assert "Welch collisions/episode" in res.output and "t(" in res.output or "n/a" in res.output
     data = json.loads(js.read_text())
     assert data["trials"] == 3 and len(data["controllers"]) == 2 and data["quantized"]
+
+
+def test_a_stop_outside_is_an_arrival_that_is_not_a_success():
+    """``bvq evaluate``'s stops outside the zone (docs/robot.md, issue 21 item 7): the board
+    stopped sure it had arrived, and the truth says it is outside; a timeout is not one."""
+    from bvq.controllers.episode import EpisodeResult, run_episode
+    from bvq.experiments.evaluate import summarize
+    from bvq.learn import layouts
+    from bvq.sim.config import load_config
+    from bvq.sim.world import World
+
+    def res(success, arrived):
+        return EpisodeResult(success, 0, 1.0, 1.0, 10, 0.0, [], 0.0, arrived=arrived)
+
+    s = summarize("x", [res(True, True), res(False, True), res(False, False), res(False, True)], 0)
+    assert s.stopped_out == 2 and s.successes == 1
+    world = World(load_config("static"))
+    seed = layouts.eval_layout(21, 0)
+    r = run_episode(world, ClassicalBV(), seed, seed)
+    assert r.arrived == world.reached == (r.steps < world.max_steps)
