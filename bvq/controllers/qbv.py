@@ -24,6 +24,7 @@ from bvq.pipeline.spec import Pipeline
 from bvq.pipeline import sensor_floor as sf
 from bvq.pipeline.tick import Hold, Memory, hold, memory_update
 from bvq.pipeline.trim import Trim, learned_t
+from bvq.robot.curve import unit_pipeline
 
 
 class QBV(Controller):
@@ -47,8 +48,12 @@ class QBV(Controller):
         self.last: reference.Decision | None = None
 
     @classmethod
-    def from_policy(cls, policy: Policy, quantized: bool = False, target: str = DEFAULT_BOARD) -> QBV:
-        return cls(policy.pipeline(target_of(target)), policy.q, quantized, online=policy.training.get("online"))
+    def from_policy(cls, policy: Policy, quantized: bool = False, target: str = DEFAULT_BOARD, robot=None) -> QBV:
+        """``robot``: read each Sharp through its profile curve's LUT, as the firmware exported for
+        that profile does (:func:`bvq.robot.curve.unit_pipeline`; no curves: the typical LUT)."""
+        p = policy.pipeline(target_of(target))
+        return cls(unit_pipeline(p, robot) if robot is not None else p, policy.q, quantized,
+                   online=policy.training.get("online"))
 
     def reset(self, world) -> None:
         self._held = Hold()

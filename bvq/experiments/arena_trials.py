@@ -15,6 +15,7 @@ from bvq.learn.multi import train_arena
 from bvq.learn.qlearn import TrainConfig
 from bvq.learn.variants import DEFAULT_VARIANT, get_variant
 from bvq.robot import from_dict
+from bvq.robot.curve import unit_pipeline
 from bvq.sim.arena import Arena, arena_scenario
 
 #: learning arms: (table sharing, team reward)
@@ -58,7 +59,7 @@ def run_trial(spec: dict, policy_text: str | None = None) -> dict:
     cfg, arena_spec = arena_scenario(spec["scenario"], n)
     if spec["controller"] == LEARNED:
         learned = json.loads(policy_text)
-        pipe = get_variant(learned["variant"]).pipeline(robot.board.name)
+        pipe = unit_pipeline(get_variant(learned["variant"]).pipeline(robot.board.name), robot)
         tables = learned["tables"]
         ctrls = [QBV(pipe, tables[k % len(tables)], quantized=True) for k in range(n)]
         arena = Arena(cfg, arena_spec, [robot], [pipe] * n)

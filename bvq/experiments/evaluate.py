@@ -128,7 +128,7 @@ def evaluate_policy(policy: pf.Policy, cfg: SimConfig, trials, quantized, seed, 
     """Run both controllers (``bvq evaluate`` and the sweep) on ``robot`` (default: the one the
     policy was trained for); returns ``(summaries, tests)``."""
     robot = robot or trained_for(policy)
-    qbv = QBV.from_policy(policy, quantized=quantized, target=robot.board.name)
+    qbv = QBV.from_policy(policy, quantized=quantized, target=robot.board.name, robot=robot)
     bv = ClassicalBV()
     world = World(cfg, pipeline=qbv.pipeline, robot=robot)
     runs = run_trials(world, [qbv, bv], seed, trials, on_trial)

@@ -45,7 +45,7 @@ def make_controller(name: str, policy=None, robot: RobotProfile = DEFAULT_ROBOT,
     if name == CALIBRATED_BV:  # the calibration a board learned (its policy's training.online)
         return Calibrated(ClassicalBV(), policy.training.get("online", {}))
     if name in NEEDS_POLICY:
-        return QBV.from_policy(policy, quantized=(name == "qbv_int8"), target=robot.board.name)
+        return QBV.from_policy(policy, quantized=(name == "qbv_int8"), target=robot.board.name, robot=robot)
     if name == "wall_follow":
         return WallFollowController()
     if name == "astar":

@@ -19,6 +19,7 @@ from bvq.controllers.arena_episode import Observer, RobotResult, run_arena_episo
 from bvq.errors import BvqError
 from bvq.hil.controller import HilController, RecordingQBV, compare_runs
 from bvq.pipeline.policy import Policy
+from bvq.robot.curve import unit_pipeline
 from bvq.sim.arena import Arena
 from bvq.sim.config import SimConfig
 
@@ -53,7 +54,7 @@ def run_arena_hil(links: dict[str, object], policy: Policy, cfg: SimConfig, spec
     ``links`` (port -> link); see the module docstring for ``compare``. ``hils``, if given, are
     the boards' controllers (a recorder reads their decisions)."""
     ports = list(links)
-    pipes = [policy.pipeline(target_of(p.board.name)) for p in profiles]
+    pipes = [unit_pipeline(policy.pipeline(target_of(p.board.name)), p) for p in profiles]  # each board's own Sharps
     hils = hils or boards(links, pipes)
     arena = Arena(cfg, spec, profiles, pipes, record=True)
     try:

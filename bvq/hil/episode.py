@@ -12,6 +12,7 @@ from bvq.errors import BvqError
 from bvq.hil.controller import HilController, RecordingQBV, compare_runs
 from bvq.pipeline.policy import Policy
 from bvq.robot import RobotProfile
+from bvq.robot.curve import unit_pipeline
 from bvq.sim.config import SimConfig, load_config, validate
 from bvq.sim.world import World
 
@@ -46,7 +47,7 @@ def run_hil(link, policy: Policy, cfg: SimConfig, robot: RobotProfile, seed: int
     pure-Python int8 controller and the world's odometry twin make the same decisions, poses,
     bearings and arrival, and the same trajectory. ``wrap`` (e.g. a frame recorder) drives the
     episode around the board's controller."""
-    pipe = policy.pipeline(target_of(robot.board.name))
+    pipe = unit_pipeline(policy.pipeline(target_of(robot.board.name)), robot)  # each Sharp as the board reads it
     hil = HilController(link, pipe.target.pwm_max)
     res_h = run_episode(World(cfg, pipe, record=True, robot=robot), hil if wrap is None else wrap(hil), seed,
                         record=True)

@@ -81,3 +81,40 @@ def test_the_typical_fit_is_the_datasheets_table():
         assert abs(sharp.TYPICAL.far_branch_distance(v) - cm) < 0.013 * cm
     assert sharp.TYPICAL.voltage(0) == sharp.V_AT_ZERO and sharp.TYPICAL.voltage(3.5) < sharp.TYPICAL.far(7)
     assert sharp.TYPICAL.far_branch_distance(0.05) == float("inf")
+
+
+def test_the_simulated_q_bv_reads_each_sharp_as_the_calibrated_firmware_does(tmp_path, monkeypatch):
+    """The int8 Q-BV of the simulator, `bvq evaluate` and the HIL twin decide through the
+    profile's unit LUTs, as `bvq export --robot` builds them; reading the typical LUT instead
+    made the spread study's calibrated arms measure nothing (they equalled the uncalibrated)."""
+    from bvq.controllers.qbv import QBV
+    from bvq.experiments.evaluate import evaluate_policy
+    from bvq.experiments.registry import controller_in_world, make_controller
+    from bvq.pipeline import policy as pf
+    from bvq.pipeline.defaults import DEFAULT_POLICY
+    from bvq.sim.config import load_config
+
+    pol, cal = pf.load(DEFAULT_POLICY), load(profile(tmp_path))
+    want = unit_pipeline(pol.pipeline(target_of(cal.board.name)), cal).luts
+    assert want != pol.pipeline(target_of(cal.board.name)).luts
+    for name in ("qbv_int8", "qbv_float"):
+        assert make_controller(name, pol, cal).pipeline.luts == want
+    ctrl, world = controller_in_world("qbv_int8", pol, load_config("static"), cal)
+    assert world.pipeline.luts == ctrl.pipeline.luts == want
+    code = 300
+    sensing = world.reset(1, 1)._replace(adc_left=code, adc_right=code)
+    ctrl.reset(world)
+    ctrl.act(world, sensing)
+    assert (ctrl.last.mm_left, ctrl.last.mm_right) == (ref.adc_to_mm(ctrl.pipeline, code, False),
+                                                      ref.adc_to_mm(ctrl.pipeline, code, True))
+    assert ctrl.last.mm_left != ctrl.last.mm_right  # the two units read one code apart
+    seen = []
+    real = QBV.from_policy
+
+    def spy(*a, **k):
+        seen.append(q := real(*a, **k))
+        return q
+
+    monkeypatch.setattr(QBV, "from_policy", spy)
+    evaluate_policy(pol, load_config("static"), 2, True, 0, robot=cal)
+    assert [q.pipeline.luts for q in seen] == [want]
