@@ -170,12 +170,12 @@ def trainings(s: Study, rd: dict, g: dict) -> tuple[dict[str, dict[int, str]], d
     return ids, specs
 
 
-def stage1(s: Study, cache: Cache, executor, on_progress) -> dict:
-    """The BV's gains for the profile, as ``bvq train`` tunes them."""
+def stage1(s: Study, cache: Cache, executor, on_progress):
+    """The BV's gains for the profile, as ``bvq train`` tunes them, and the stage's run stats."""
     plan = FitPlan(scenario=s.scenario, tune_trials=s.tune_trials)
     sim = tr.sim_dict(s.scenario)
-    gains, _, _ = tune_gains(to_dict(DEFAULT), sim, plan, cache, executor, on_progress)
-    return asdict(gains)
+    gains, _, stats = tune_gains(to_dict(DEFAULT), sim, plan, cache, executor, on_progress)
+    return asdict(gains), stats
 
 
 def jobs(s: Study, g: dict) -> Jobs:
@@ -230,15 +230,17 @@ def online(s: Study, j: Jobs, texts: dict[str, str]) -> None:
                 j.arms[name, f"{arm} {seed}"] = [tr.trial_spec("qbv_float", sim, x, x, pid, robot) for x in seeds]
 
 
-def run(s: Study, out, executor, on_progress) -> tuple[Jobs, dict]:
-    """All three stages through ``out/cache``; returns the jobs and every trial's result."""
+def run(s: Study, out, executor, on_progress) -> tuple[Jobs, dict, dict]:
+    """All three stages through ``out/cache``; returns the jobs, every trial's result and the
+    jobs run and taken from the cache over the three stages."""
     cache = Cache(out / "cache")
-    g = stage1(s, cache, executor, on_progress)
+    g, st1 = stage1(s, cache, executor, on_progress)
     j = jobs(s, g)
-    results, trained, _ = run_all(j.trainings, [x for v in j.arms.values() for x in v], cache, executor, on_progress)
+    results, trained, st2 = run_all(j.trainings, [x for v in j.arms.values() for x in v], cache, executor, on_progress)
     texts = {pid: res["policy"] for pid, res in trained.items()}
     online(s, j, texts)
     staged = ("trim+floor", "calibrated+trim")
-    more, _, _ = run_all(j.online, [x for k, v in j.arms.items() if k[1].startswith(staged) for x in v],
-                         cache, executor, on_progress, texts)
-    return j, {**results, **more}
+    more, _, st3 = run_all(j.online, [x for k, v in j.arms.items() if k[1].startswith(staged) for x in v],
+                           cache, executor, on_progress, texts)
+    ran, cached = st1.ran + st2.ran + st3.ran, st1.cached + st2.cached + st3.cached
+    return j, {**results, **more}, {"ran": ran, "cached": cached, "jobs": ran + cached}

@@ -17,7 +17,7 @@ import numpy as np
 from bvq import atomic
 from bvq.experiments import trials as tr
 from bvq.experiments.spread import NOMINAL, Jobs, Study, seeds_of
-from bvq.stats import iqm_ci95, wilson_ci95
+from bvq.stats import iqm, iqm_ci95, wilson_ci95
 
 LEARNED = ("nominal", "randomized", "sharps", "calibrated", "trim+floor", "calibrated+trim")
 
@@ -53,8 +53,11 @@ def summary(s: Study, t: dict) -> dict:
         succ = [t[arm][u]["success"] for u in units]
         loss = [nom - np.array(x) for x in succ]
         rec = [np.array(ln) - np.array(lx) for ln, lx in zip(loss_nom, loss)]
+        own = np.array(t[arm][NOMINAL]["success"]) if NOMINAL in t[arm] else nom  # the arm on the nominal robot
         out[arm] = {"success": iqm_ci95(succ), "loss": iqm_ci95(loss), "recovered": iqm_ci95(rec),
-                    "nominal_robot": float(np.mean(t[arm][NOMINAL]["success"])) if NOMINAL in t[arm] else None}
+                    "share": share_ci95(rec, loss_nom),
+                    "own_loss_share": share_ci95([own - np.array(x) for x in succ], loss_nom),
+                    "nominal_robot": float(np.mean(own)) if NOMINAL in t[arm] else None}
     bv = t["BV"]
     out["BV"] = {"nominal_robot": bv[NOMINAL]["success"][0],
                  "success": float(np.mean([bv[u]["success"][0] for u in units]))}
@@ -64,19 +67,37 @@ def summary(s: Study, t: dict) -> dict:
     return out
 
 
+def share_ci95(part, whole, reps: int = 2000, seed: int = 0) -> tuple[float, float, float] | None:
+    """IQM(part) / IQM(whole) over units x seeds, with a 95 % CI from a paired stratified bootstrap
+    (each draw resamples the seeds within every unit, the same ones for both); None without a loss."""
+    part = [np.asarray(x, dtype=float) for x in part]
+    whole = [np.asarray(x, dtype=float) for x in whole]
+    den = iqm(np.concatenate(whole))
+    if den <= 0:
+        return None
+    rng = np.random.default_rng(seed)
+    draws = []
+    for _ in range(reps):
+        idx = [rng.integers(0, len(w), len(w)) for w in whole]
+        d = iqm(np.concatenate([w[i] for w, i in zip(whole, idx)]))
+        if d > 0:
+            draws.append(iqm(np.concatenate([p[i] for p, i in zip(part, idx)])) / d)
+    lo, hi = np.percentile(draws, [2.5, 97.5])
+    return iqm(np.concatenate(part)) / den, float(lo), float(hi)
+
+
 def targets(summ: dict) -> dict:
     """Issue 22 item 5's targets, each measured figure beside its bound: the randomized gate loses
     at most half what the nominal one loses and costs the nominal robot at most a point; the Sharp
     calibration wins back at least 90 % of the loss."""
     out = {}
     nom, ran = summ["nominal"], summ.get("randomized")
-    if ran is not None:
-        out["randomized loss / nominal loss"] = (ran["loss"][0] / nom["loss"][0] if nom["loss"][0] > 0 else None, 0.5)
+    if ran is not None:  # each gate's loss from its own success on the nominal robot
+        out["randomized loss / nominal loss"] = (ran["own_loss_share"], 0.5)
         out["randomized cost on the nominal robot (points)"] = (100 * (nom["nominal_robot"] - ran["nominal_robot"]),
                                                                 1.0)
     if "sharps" in summ:
-        out["sharps recovered / nominal loss"] = (summ["sharps"]["recovered"][0] / nom["loss"][0]
-                                                  if nom["loss"][0] > 0 else None, 0.9)
+        out["sharps recovered / nominal loss"] = (summ["sharps"]["share"], 0.9)
     return out
 
 
@@ -95,11 +116,15 @@ def _target(name: str, fig: tuple) -> str:
     val, bound = fig
     if val is None:
         return f"* {name}: no loss to measure against"
+    ci = ""
+    if isinstance(val, tuple):  # a share with its CI
+        val, lo, hi = val
+        ci = f" [{100 * lo:.0f}, {100 * hi:.0f}]"
     up = "cost" in name or name.startswith("randomized loss")  # an upper bound; the others are lower bounds
     met = val <= bound if up else val >= bound
     shown = f"{val:.1f}" if "points" in name else f"{100 * val:.0f} %"
     limit = f"{bound:.1f}" if "points" in name else f"{100 * bound:.0f} %"
-    return f"* {name}: {shown} ({'at most' if up else 'at least'} {limit}): {'met' if met else 'missed'}"
+    return f"* {name}: {shown}{ci} ({'at most' if up else 'at least'} {limit}): {'met' if met else 'missed'}"
 
 
 def markdown(s: Study, t: dict, summ: dict, command: str) -> str:

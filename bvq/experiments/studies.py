@@ -52,10 +52,9 @@ def run_multi(s: multi.Study, out: Path, executor, on_progress: Progress, comman
 def run_spread(s: spread.Study, out: Path, executor, on_progress: Progress, command: str) -> dict:
     """The BV's tuning, the trainings and trials, the online learning (three stages); then the outputs."""
     out.mkdir(parents=True, exist_ok=True)
-    j, results = spread.run(s, out, executor, on_progress)
+    j, results, counts = spread.run(s, out, executor, on_progress)
     spread_report.write(s, j, results, out, command)
-    n = sum(map(len, j.arms.values())) + len(j.trainings) + len(j.online)
-    return {"ran": n, "cached": 0, "jobs": n}
+    return counts
 
 
 def run_online(s: adapt.Study, out: Path, executor, on_progress: Progress, command: str) -> dict:

@@ -29,8 +29,9 @@ def test_the_study_runs_every_arm_and_reports_iqms(tmp_path):
         m, lo, hi = summ[arm]["success"]
         assert lo <= m <= hi
     assert "odometry calibration" in (tmp_path / "out" / "report.md").read_text().lower()
+    assert info["ran"] > 0 and info["cached"] == 0
     again = run_experiment(load_plan(f), tmp_path / "out", executor=InlineExecutor(), command="test")
-    assert again["jobs"] == info["jobs"]
+    assert again["jobs"] == info["jobs"] and (again["ran"], again["cached"]) == (0, info["jobs"])  # all resumed
     assert json.loads((tmp_path / "out" / "results.json").read_text())["table"] == t  # the cache gives the same
 
 
@@ -69,3 +70,21 @@ def test_a_bad_plan_is_one_line(tmp_path, extra, key):
     f.write_text('study = "spread"\n' + extra)
     with pytest.raises(BvqError, match=key):
         load_plan(f)
+
+
+def test_the_targets_are_judged_on_each_gates_own_loss():
+    """Item 5's targets: the randomized gate's loss from its own nominal success, at most half the
+    nominal gate's; its cost on the nominal robot at most a point; the Sharp calibration wins back
+    at least 90 % (a paired bootstrap gives each share its CI)."""
+    from bvq.experiments.spread_report import _target, share_ci95, targets
+
+    loss = [[0.10, 0.12], [0.08, 0.10]]
+    m, lo, hi = share_ci95([[0.05, 0.06], [0.04, 0.05]], loss)
+    assert m == pytest.approx(0.5) and lo <= m <= hi
+    assert share_ci95(loss, [[0.0, 0.0], [0.0, 0.0]]) is None
+    summ = {"nominal": {"nominal_robot": 0.80}, "randomized": {"nominal_robot": 0.795, "own_loss_share": (0.4, 0.3, 0.5)},
+            "sharps": {"share": (0.85, 0.7, 0.95)}}
+    lines = [_target(k, v) for k, v in targets(summ).items()]
+    assert lines == ["* randomized loss / nominal loss: 40 % [30, 50] (at most 50 %): met",
+                     "* randomized cost on the nominal robot (points): 0.5 (at most 1.0): met",
+                     "* sharps recovered / nominal loss: 85 % [70, 95] (at least 90 %): missed"]
