@@ -12,8 +12,9 @@ beside them. On ``trials`` unseen layouts each runs:
   unit's readings at the calibration's distances, through the board's ADC), and
   ``calibrated s``: also its odometry calibrated (UMBmark in the simulator, ±``error_mm``);
 * ``trim+floor s``: ``nominal s`` after ``online_episodes`` episodes of the board's wheel trim and
-  Sharp floors (the table frozen), as docs/online.md's study; ``calibrated+trim s``: the same on
-  the ``calibrated s`` profile (every remedy bvq gives a user, one after the other).
+  Sharp floors (the table frozen), as docs/online.md's study; ``calibrated+trim+floor s``: the
+  same on the ``calibrated s`` profile (every remedy bvq gives a user, one after the other), and
+  ``calibrated+trim s``: the trim alone there (the floors left off, as ``bvq train --no-floor``).
 
 And the odometry target (item 6): ``odometry_units`` units with only wheel and track errors (E),
 the BV before and after ``bvq calibrate --odometry``'s fit. Runs in three stages through one
@@ -50,6 +51,10 @@ VARIANT = "memory-gate"
 CAL_CM = (10.0, 15.0, 20.0, 30.0, 40.0, 50.0, 65.0, 80.0)
 TRIM_FLOOR = {"alpha": 1 / 16, "gamma": 0.99, "epsilon": 0.05, "zeros": False, "table": False, "trim": True,
               "floor": True}
+TRIM_ONLY = {**TRIM_FLOOR, "floor": False}
+#: the online arms: name, on the calibrated profile?, what the board learns
+ONLINE_ARMS = (("trim+floor", False, TRIM_FLOOR), ("calibrated+trim+floor", True, TRIM_FLOOR),
+               ("calibrated+trim", True, TRIM_ONLY))
 
 
 @dataclass(frozen=True)
@@ -215,16 +220,17 @@ def jobs(s: Study, g: dict) -> Jobs:
 
 def online(s: Study, j: Jobs, texts: dict[str, str]) -> None:
     """Stage 3: the trim+floor learning from each nominal table on each unit, and its trials; and
-    the same on the unit's calibrated profile (``calibrated+trim``: everything bvq gives a user)."""
+    the same on the unit's calibrated profile, with and without the floors (:data:`ONLINE_ARMS`)."""
     rd = to_dict(DEFAULT)
     seeds = [layouts.eval_layout(TEST_SEED, i) for i in range(s.trials)]
     nominal = trainings(s, rd, j.gains)[0]["nominal"]
     for name, over, _ in units(s):
         sim = tr.sim_dict(s.scenario, over or None)
-        robots = [("trim+floor", rd)] + ([("calibrated+trim", j.calibrated[name])] if name in j.calibrated else [])
+        arms = [(a, j.calibrated[name] if cal else rd, learn) for a, cal, learn in ONLINE_ARMS
+                if not cal or name in j.calibrated]
         for seed in seeds_of(s):
-            for arm, robot in robots:
-                spec = tr.online_spec(texts[nominal[seed]], sim, robot, s.online_episodes, seed, TRIM_FLOOR)
+            for arm, robot, learn in arms:
+                spec = tr.online_spec(texts[nominal[seed]], sim, robot, s.online_episodes, seed, learn)
                 pid = policy_id(tr.key_of(spec))
                 j.online[pid] = spec
                 j.arms[name, f"{arm} {seed}"] = [tr.trial_spec("qbv_float", sim, x, x, pid, robot) for x in seeds]
@@ -239,7 +245,7 @@ def run(s: Study, out, executor, on_progress) -> tuple[Jobs, dict, dict]:
     results, trained, st2 = run_all(j.trainings, [x for v in j.arms.values() for x in v], cache, executor, on_progress)
     texts = {pid: res["policy"] for pid, res in trained.items()}
     online(s, j, texts)
-    staged = ("trim+floor", "calibrated+trim")
+    staged = tuple(a for a, _, _ in ONLINE_ARMS)
     more, _, st3 = run_all(j.online, [x for k, v in j.arms.items() if k[1].startswith(staged) for x in v],
                            cache, executor, on_progress, texts)
     ran, cached = st1.ran + st2.ran + st3.ran, st1.cached + st2.cached + st3.cached

@@ -19,7 +19,7 @@ from bvq.experiments import trials as tr
 from bvq.experiments.spread import NOMINAL, Jobs, Study, seeds_of
 from bvq.stats import iqm, iqm_ci95, wilson_ci95
 
-LEARNED = ("nominal", "randomized", "sharps", "calibrated", "trim+floor", "calibrated+trim")
+LEARNED = ("nominal", "randomized", "sharps", "calibrated", "trim+floor", "calibrated+trim+floor", "calibrated+trim")
 
 
 def _success(results: dict, specs: list[dict]) -> float:
