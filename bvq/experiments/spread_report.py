@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -20,6 +21,15 @@ from bvq.experiments.spread import NOMINAL, Jobs, Study, seeds_of
 from bvq.stats import iqm, iqm_ci95, wilson_ci95
 
 LEARNED = ("nominal", "randomized", "sharps", "calibrated", "trim+floor", "calibrated+trim+floor", "calibrated+trim")
+
+
+class Target(NamedTuple):
+    """One target: the measured value (a share with its CI, or points), its bound and which side."""
+
+    value: float | tuple[float, float, float] | None
+    bound: float
+    upper: bool  #: the value must be at most the bound (else at least)
+    points: bool = False  #: success points, not a share
 
 
 def _success(results: dict, specs: list[dict]) -> float:
@@ -93,11 +103,11 @@ def targets(summ: dict) -> dict:
     out = {}
     nom, ran = summ["nominal"], summ.get("randomized")
     if ran is not None:  # each gate's loss from its own success on the nominal robot
-        out["randomized loss / nominal loss"] = (ran["own_loss_share"], 0.5)
-        out["randomized cost on the nominal robot (points)"] = (100 * (nom["nominal_robot"] - ran["nominal_robot"]),
-                                                                1.0)
+        out["randomized loss / nominal loss"] = Target(ran["own_loss_share"], 0.5, upper=True)
+        out["randomized cost on the nominal robot (points)"] = Target(
+            100 * (nom["nominal_robot"] - ran["nominal_robot"]), 1.0, upper=True, points=True)
     if "sharps" in summ:
-        out["sharps recovered / nominal loss"] = (summ["sharps"]["share"], 0.9)
+        out["sharps recovered / nominal loss"] = Target(summ["sharps"]["share"], 0.9, upper=False)
     return out
 
 
@@ -112,19 +122,16 @@ def _pct(ci) -> str:
     return f"{100 * m:.1f} [{100 * lo:.1f}, {100 * hi:.1f}]"
 
 
-def _target(name: str, fig: tuple) -> str:
-    val, bound = fig
-    if val is None:
+def _target(name: str, t: Target) -> str:
+    if t.value is None:
         return f"* {name}: no loss to measure against"
-    ci = ""
+    val, ci = t.value, ""
     if isinstance(val, tuple):  # a share with its CI
         val, lo, hi = val
         ci = f" [{100 * lo:.0f}, {100 * hi:.0f}]"
-    up = "cost" in name or name.startswith("randomized loss")  # an upper bound; the others are lower bounds
-    met = val <= bound if up else val >= bound
-    shown = f"{val:.1f}" if "points" in name else f"{100 * val:.0f} %"
-    limit = f"{bound:.1f}" if "points" in name else f"{100 * bound:.0f} %"
-    return f"* {name}: {shown}{ci} ({'at most' if up else 'at least'} {limit}): {'met' if met else 'missed'}"
+    met = val <= t.bound if t.upper else val >= t.bound
+    shown, limit = (f"{val:.1f}", f"{t.bound:.1f}") if t.points else (f"{100 * val:.0f} %", f"{100 * t.bound:.0f} %")
+    return f"* {name}: {shown}{ci} ({'at most' if t.upper else 'at least'} {limit}): {'met' if met else 'missed'}"
 
 
 def markdown(s: Study, t: dict, summ: dict, command: str) -> str:

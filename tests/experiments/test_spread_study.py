@@ -84,7 +84,7 @@ def test_the_targets_are_judged_on_each_gates_own_loss():
     assert share_ci95(loss, [[0.0, 0.0], [0.0, 0.0]]) is None
     summ = {"nominal": {"nominal_robot": 0.80}, "randomized": {"nominal_robot": 0.795, "own_loss_share": (0.4, 0.3, 0.5)},
             "sharps": {"share": (0.85, 0.7, 0.95)}}
-    lines = [_target(k, v) for k, v in targets(summ).items()]
+    lines = [_target(k, v) for k, v in targets(summ).items()]  # a planted flip of a bound's side fails here
     assert lines == ["* randomized loss / nominal loss: 40 % [30, 50] (at most 50 %): met",
                      "* randomized cost on the nominal robot (points): 0.5 (at most 1.0): met",
                      "* sharps recovered / nominal loss: 85 % [70, 95] (at least 90 %): missed"]
