@@ -9,6 +9,7 @@ from bvq.boards import target_of
 from bvq.pipeline import tick as tk
 from bvq.pipeline.quantize import quantize
 from bvq.robot import DEFAULT
+from bvq.robot.curve import unit_pipeline
 from bvq.robot.profile import odo_params
 from bvq.telemetry import codec
 from bvq.telemetry.fields import ACK, GOAL, HIL_DECISION, HIL_ENTER, HIL_INPUT
@@ -16,10 +17,11 @@ from bvq.telemetry.fields import ACK, GOAL, HIL_DECISION, HIL_ENTER, HIL_INPUT
 
 class TwinBoard:
     """``Link``-shaped: ``write`` takes host frames, ``read`` gives the board's answers.
-    ``duty_scale`` multiplies the duties it reports (to play a board of another target)."""
+    ``duty_scale`` multiplies the duties it reports (to play a board of another target). It reads
+    each Sharp through ``robot``'s unit LUTs, as the firmware `bvq export --robot` builds does."""
 
     def __init__(self, policy, robot=DEFAULT, duty_scale: int = 1):
-        self.pipe = policy.pipeline(target_of(robot.board.name))
+        self.pipe = unit_pipeline(policy.pipeline(target_of(robot.board.name)), robot)
         self.q8 = quantize(policy.q).q8
         self.state = tk.BoardState.start(odo_params(robot, self.pipe.target.pwm_max), (0, 0))
         self.duty_scale = duty_scale
