@@ -81,3 +81,23 @@ def test_more_robot_profiles_than_boards_is_one_line(twins, tmp_path):
     p.write_text(toml_text())
     res = CliRunner().invoke(main, ["hil", "--port", "mega", "--port", "pill", *["--robot", str(p)] * 3])
     assert "--robot is given 3 times for 2 robots" in one_line_error(res) and twins == []
+
+
+def test_a_calibrated_board_in_the_arena_matches_a_twin_that_reads_its_units(monkeypatch, tmp_path):
+    """Each board's Python twin reads its own profile's unit LUTs (as the board exported for it):
+    one calibrated Mega beside an uncalibrated one, both identical tick for tick (planted: the
+    arena's twins on the typical LUT make the calibrated board differ)."""
+    from bvq.robot import load
+
+    cal = tmp_path / "cal.toml"
+    cal.write_text("[sensors.left.curve]\na = 31.0\nb = 1.2\nc = 0.02\n\n"
+                   "[sensors.right.curve]\na = 22.0\nb = 3.0\nc = 0.15\n")
+    pol = pf.load(DEFAULT_POLICY)
+    made = {"cal": TwinBoard(pol, load(cal)), "mega": TwinBoard(pol)}
+    monkeypatch.setattr(link, "Link", lambda port, baud: made[port])
+    plain = tmp_path / "plain.toml"
+    plain.write_text("")  # the shipped profile
+    res = CliRunner().invoke(main, ["hil", "--port", "cal", "--port", "mega", "--robot", str(cal), "--robot",
+                                    str(plain), "--scenario", "swap", "--seed", "2", "--max-steps", "300"])
+    assert res.exit_code == 0, (res.output, res.stderr)
+    assert "every board identical to the pure-Python run: 300/300, 300/300 ticks" in res.output
