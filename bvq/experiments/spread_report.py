@@ -64,9 +64,10 @@ def summary(s: Study, t: dict) -> dict:
         loss = [nom - np.array(x) for x in succ]
         rec = [np.array(ln) - np.array(lx) for ln, lx in zip(loss_nom, loss)]
         own = np.array(t[arm][NOMINAL]["success"]) if NOMINAL in t[arm] else nom  # the arm on the nominal robot
+        own_loss = [own - np.array(x) for x in succ]
         out[arm] = {"success": iqm_ci95(succ), "loss": iqm_ci95(loss), "recovered": iqm_ci95(rec),
-                    "share": share_ci95(rec, loss_nom),
-                    "own_loss_share": share_ci95([own - np.array(x) for x in succ], loss_nom),
+                    "own_loss": iqm_ci95(own_loss), "share": share_ci95(rec, loss_nom),
+                    "own_loss_share": share_ci95(own_loss, loss_nom),
                     "nominal_robot": float(np.mean(own)) if NOMINAL in t[arm] else None}
     bv = t["BV"]
     out["BV"] = {"nominal_robot": bv[NOMINAL]["success"][0],
@@ -140,17 +141,19 @@ def markdown(s: Study, t: dict, summ: dict, command: str) -> str:
              f"{s.seeds} training seeds; learned figures are IQMs over units x seeds with 95 % stratified "
              "bootstrap CIs (success in %).")
     lines = [f"# Unit spread: `{command}`", "", intro, "",
-             "| arm | nominal robot | units | loss from the nominal gate's nominal | recovered of the nominal gate's loss |",
-             "|---|---|---|---|---|"]
+             "| arm | nominal robot | units | loss from the nominal gate's nominal | its own loss (from its nominal) "
+             "| recovered of the nominal gate's loss |",
+             "|---|---|---|---|---|---|"]
     for arm in LEARNED:
         if arm in summ:
             a = summ[arm]
             nr = "" if a["nominal_robot"] is None else f"{100 * a['nominal_robot']:.1f}"
-            lines.append(f"| {arm} | {nr} | {_pct(a['success'])} | {_pct(a['loss'])} | {_pct(a['recovered'])} |")
+            own = _pct(a["own_loss"]) if a["nominal_robot"] is not None else ""
+            lines.append(f"| {arm} | {nr} | {_pct(a['success'])} | {_pct(a['loss'])} | {own} | {_pct(a['recovered'])} |")
     b = summ["BV"]
-    lines.append(f"| classical BV (tuned gains) | {100 * b['nominal_robot']:.1f} | {100 * b['success']:.1f} | | |")
+    lines.append(f"| classical BV (tuned gains) | {100 * b['nominal_robot']:.1f} | {100 * b['success']:.1f} | | | |")
     if "BV sharps" in summ:
-        lines.append(f"| classical BV, Sharps calibrated | | {100 * summ['BV sharps']['success']:.1f} | | |")
+        lines.append(f"| classical BV, Sharps calibrated | | {100 * summ['BV sharps']['success']:.1f} | | | |")
     lines += ["", "Targets (issue 22 item 5):", ""] + [_target(k, v) for k, v in summ["targets"].items()]
     cols = [a for a in ("BV", "BV sharps", *LEARNED) if a in t]
     lines += ["", "Per unit (mean over seeds):", "", "| unit | " + " | ".join(cols) + " |", "|---|" + "---|" * len(cols)]
