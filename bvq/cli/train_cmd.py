@@ -23,7 +23,7 @@ from bvq.robot import load as load_robot
 from bvq.robot import robot_for
 from bvq.robot.envelope import outside
 
-#: bvq.sim.units.RANGES's names (a test holds them equal; importing it here would load pymunk for --help)
+#: bvq.sim.units.FACTORS (a test holds them equal; importing it here would load pymunk for --help)
 PARTS = ("v80", "span", "motor", "wheel", "track", "mount")
 
 

@@ -42,7 +42,7 @@ from bvq.sim.config import apply_overrides, load_config
 from bvq.sim.realities import spread
 from bvq.sim.square import Plan as OdoPlan
 from bvq.sim.square import calibrate
-from bvq.sim.units import RANGES, Side, draw
+from bvq.sim.units import FACTORS, Side, draw
 
 WHERE = "spread study"
 NOMINAL = "nominal"
@@ -62,7 +62,7 @@ class Study:
     units: int = setting(20, lo=1, hi=200)
     """Units drawn from the spread's testing range (E)."""
     unit_seed: int = setting(0, lo=0)
-    factors: tuple[str, ...] = setting(tuple(RANGES), choices=tuple(RANGES))
+    factors: tuple[str, ...] = setting(FACTORS, choices=FACTORS)
     """The parts the units vary, drawn and trained on alike (the others nominal): e.g. only the
     Sharps' ``v80`` and ``span``, to see what a Sharp calibration wins without the wheels' errors."""
     train_units: int = setting(25, lo=1, hi=200)
@@ -107,7 +107,7 @@ def units(s: Study) -> list[tuple[str, dict, object]]:
 
 
 def _all_factors(s: Study) -> bool:
-    return tuple(s.factors) == tuple(RANGES)
+    return tuple(s.factors) == FACTORS
 
 
 def odometry_varies(s: Study) -> bool:

@@ -21,11 +21,12 @@ from bvq.experiments import arena_trials
 from bvq.experiments.registry import controller_in_world
 from bvq.learn import trainlog
 from bvq.learn.online import adapt, log_csv
-from bvq.learn.train import FACTORS, train_policy
+from bvq.learn.train import train_policy
 from bvq.learn.variants import get_variant, with_bv_gains
 from bvq.pipeline.policy import dumps, loads
 from bvq.robot import from_dict
 from bvq.sim.config import apply_overrides, config_from_dict, config_to_dict, load_config
+from bvq.sim.units import FACTORS
 from bvq.sim.world import World
 
 CODE_VERSION = 1  #: bump when a change alters trial outcomes, to invalidate old caches

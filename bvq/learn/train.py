@@ -10,11 +10,8 @@ from bvq.robot import DEFAULT as DEFAULT_ROBOT
 from bvq.robot import RobotProfile
 from bvq.settings import to_dict
 from bvq.sim.config import apply_overrides, config_to_dict, load_config
-from bvq.sim.units import RANGES, draw
+from bvq.sim.units import FACTORS, draw
 from bvq.sim.world import World
-
-#: every part a unit can vary (bvq.sim.units.RANGES)
-FACTORS = tuple(RANGES)
 
 
 def prepare(scenario: str, episodes: int, seed: int, variant_name: str | Variant | None, toml: str | None,

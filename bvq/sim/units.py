@@ -38,6 +38,8 @@ RANGES = {
     "track": (-0.05, 0.05),  # the true track over the profile's, minus 1
     "mount": (-5.0, 5.0),  # degrees a sensor sits turned from its profile's angles
 }
+#: every factor, in RANGES's order: what a unit varies unless told fewer
+FACTORS = tuple(RANGES)
 #: the factors each side has (the track is the robot's)
 SIDED = ("v80", "span", "motor", "wheel", "mount")
 #: every factor's nominal value (the profile's unit: the typical Sharp, no errors)
@@ -113,7 +115,7 @@ def _value(rng: np.random.Generator, factor: str, kind: str) -> float:
     return float(rng.uniform(a, b))
 
 
-def draw(n: int, seed: int, kind: str = "E", factors: tuple[str, ...] = tuple(RANGES)) -> list[Unit]:
+def draw(n: int, seed: int, kind: str = "E", factors: tuple[str, ...] = FACTORS) -> list[Unit]:
     """``n`` units of ``kind`` (D: nominal; R: training range; E: testing range) from ``seed``; the
     factors not in ``factors`` stay nominal. The first ``k`` of a longer list are the same units."""
     if kind not in KINDS:

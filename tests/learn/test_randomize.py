@@ -34,9 +34,9 @@ def test_randomize_parts_trains_on_those_parts_alone(tmp_path):
 
     from bvq.cli import main
     from bvq.cli.train_cmd import PARTS
-    from bvq.sim.units import RANGES
+    from bvq.sim.units import FACTORS
 
-    assert PARTS == tuple(RANGES)  # the CLI's copy of the names, kept so --help loads no pymunk
+    assert PARTS == FACTORS  # the CLI's copy of the names, kept so --help loads no pymunk
     out = tmp_path / "p.json"
     res = CliRunner().invoke(main, ["train", "--variant", "memory-gate", "--episodes", "3", "--randomize", "2",
                                     "--randomize-parts", "v80,span", "--no-plot", "-o", str(out)])
