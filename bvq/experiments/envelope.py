@@ -22,6 +22,7 @@ from bvq.learn import layouts
 from bvq.robot import RobotProfile, load as load_robot
 from bvq.settings import setting
 from bvq.sim.config import check_robot_fits, load_config
+from bvq.sim.units import FACTORS
 
 WHERE = "envelope study"
 #: the smoke run's overrides (``bvq experiment --quick``) when the file has no [quick] table
@@ -43,11 +44,17 @@ class Study:
     trials: int = setting(500, lo=2, hi=layouts.EVAL_STRIDE)
     target_success: float = setting(0.95, lo=0, hi=1)
     target_contacts: float = setting(0.6, lo=0, hi=100)
+    randomize: int = setting(0, lo=0, hi=200)
+    """``bvq train --randomize``: train the gate over this many drawn units of each profile
+    (0: the profile's robot alone)."""
+    randomize_parts: tuple[str, ...] = setting(FACTORS, choices=FACTORS)
+    """``--randomize-parts``: the parts those units vary."""
 
     def fit_plan(self) -> FitPlan:
+        parts = None if tuple(self.randomize_parts) == FACTORS else tuple(self.randomize_parts)
         return FitPlan(scenario=self.scenario, seeds=self.seeds, episodes=self.episodes,
                        tune_trials=self.tune_trials, select_trials=self.select_trials, test_trials=self.trials,
-                       test_every_seed=True)
+                       test_every_seed=True, randomize=self.randomize, parts=parts)
 
 
 def load(data: dict, quick: bool, base: Path) -> Study:

@@ -74,12 +74,21 @@ def _cell(d: dict) -> str:
     return f"{100 * d['success']:.1f} % [{100 * lo:.1f}, {100 * hi:.1f}], {d['contacts']:.2f}, {100 * d['stopped_out']:.1f} %"
 
 
+def _randomized(s: Study) -> list[str]:
+    """The line that says the gates trained over drawn units, when they did."""
+    if not s.randomize:
+        return []
+    return [f"Each gate trained over {s.randomize} drawn units of its robot varying "
+            f"{', '.join(s.randomize_parts)} (`bvq train --randomize {s.randomize}`).\n"]
+
+
 def markdown(s: Study, fits, summary_rows, rep_rows, command: str) -> str:
     met = sum(1 for r in summary_rows if r[6] == "exported" and r[-1])
     out = [f"# The envelope study\n\n`{command}`: {len(fits)} robots; test: {s.trials} unseen layouts each "
            f"(eval seed 21), the board's odometry. Target: the exported controller reaches "
            f">= {100 * s.target_success:g} % with <= {s.target_contacts:g} contacts per episode: met on "
            f"{met} of {len(fits)}.\n",
+           *_randomized(s),
            "Each cell: goals [95 % CI], contacts per episode, stops outside the goal zone.\n",
            "| robot | tuned gains (base, inh, goal, range) | exported | exported | tuned BV | shipped BV |",
            "|---|---|---|---|---|---|"]

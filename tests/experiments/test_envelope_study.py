@@ -4,7 +4,10 @@ the report's tables and figure, and its bad inputs."""
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
+import json
+from pathlib import Path
 
 import pytest
 
@@ -59,3 +62,29 @@ def test_bad_robot_folders_fail_before_any_output(tmp_path, setup, needle):
     with pytest.raises(BvqError, match=needle.replace("*", r"\*")):
         run_experiment(plan, tmp_path / "out", executor=InlineExecutor(), command="test")
     assert not (tmp_path / "out").exists()
+
+
+def test_a_randomized_plan_trains_each_gate_over_drawn_units_of_the_parts_it_names(tmp_path):
+    (tmp_path / "robots").mkdir()
+    p = envelope.design()[0]
+    (tmp_path / "robots" / f"{p.name}.toml").write_text(toml_text(p))
+    plan = load_plan(_plan(tmp_path, extra=SMALL + 'randomize = 3\nrandomize_parts = ["v80", "span"]\n'))
+    assert (plan.fit_plan().randomize, plan.fit_plan().parts) == (3, ("v80", "span"))
+    run_experiment(plan, tmp_path / "out", executor=InlineExecutor(), command="test")
+    cache = tmp_path / "out" / "cache"
+    records = [json.loads(f.read_text()) for f in cache.rglob("*.json")]
+    trained = [r["spec"] for r in records if r["spec"]["kind"] == "training"]
+    assert trained and all((t.get("randomize"), t.get("randomize_factors")) == (3, ["v80", "span"]) for t in trained)
+    assert "3 drawn units of its robot varying v80, span" in (tmp_path / "out" / "report.md").read_text()
+
+
+def test_a_randomized_plan_refuses_an_unknown_part(tmp_path):
+    with pytest.raises(BvqError, match="randomize_parts"):
+        load_plan(_plan(tmp_path, extra=SMALL + 'randomize = 3\nrandomize_parts = ["v80", "tyres"]\n'))
+
+
+def test_the_committed_sharps_plan_differs_from_the_envelope_plan_only_in_its_training():
+    root = Path(__file__).resolve().parents[2] / "experiments"
+    plain, sharps = load_plan(root / "envelope.toml"), load_plan(root / "envelope_sharps.toml")
+    assert dataclasses.replace(sharps, randomize=0, randomize_parts=plain.randomize_parts) == plain
+    assert sharps.fit_plan().randomize == 25 and sharps.fit_plan().parts == ("v80", "span")
