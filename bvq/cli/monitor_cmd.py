@@ -12,7 +12,7 @@ from bvq import atomic
 from bvq.codegen.export import policy_sha
 from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
-from bvq.pipeline.actions import ACTION_SETS
+from bvq.pipeline.actions import ACTION_SETS, get_action_set
 from bvq.pipeline.defaults import resolve_policy
 
 
@@ -69,5 +69,5 @@ def _names(policy_path: str | None, action_set: str | None) -> tuple[list[str], 
         return [a.name for a in ACTION_SETS[action_set].actions], None
 
     p = pf.load(resolve_policy(policy_path))
-    names = [a.name for a in ACTION_SETS[p.actions].actions]
+    names = [a.name for a in get_action_set(p.actions).actions]
     return names, {int(policy_sha(p)[:8], 16): names}

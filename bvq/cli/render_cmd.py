@@ -18,7 +18,7 @@ from bvq.cli.options import progress
 from bvq.errors import BvqError
 from bvq.experiments.registry import LABELS, NEEDS_POLICY, controller_in_world
 from bvq.pipeline import policy as pf
-from bvq.pipeline.actions import ACTION_SETS
+from bvq.pipeline.actions import ACTION_SETS, get_action_set
 from bvq.pipeline.defaults import resolve_policy
 from bvq.robot import robot_for
 
@@ -104,7 +104,7 @@ def _log(csv_path, scenario, target, action_set):
     from bvq.sim.world import World
     from bvq.viz.sources import from_log, log_scene
 
-    action_names = tuple(a.name for a in ACTION_SETS[action_set].actions)
+    action_names = tuple(a.name for a in get_action_set(action_set).actions)
     scene = log_scene(World(load_config(scenario)), action_names, target_of(target or DEFAULT_BOARD).pwm_max,
                       f"telemetry log {Path(csv_path).name}")
     return from_log(csv_path, scene)

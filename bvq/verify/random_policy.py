@@ -15,14 +15,14 @@ import sys
 
 from bvq import atomic
 from bvq.errors import BvqError
-from bvq.pipeline.actions import ACTION_SETS, Reflex
+from bvq.pipeline.actions import ACTION_SETS, Reflex, get_action_set
 from bvq.pipeline.encoders import ENCODERS
 from bvq.pipeline.policy import Policy, save
 
 
 def make(encoder: str = "paper", actions: str = "paper", reflex: Reflex | None = None, seed: int = 0) -> Policy:
     rng = random.Random(seed)
-    n_a = len(ACTION_SETS[actions].actions)
+    n_a = len(get_action_set(actions).actions)
     q = [[rng.uniform(-5.0, 5.0) for _ in range(n_a)] for _ in range(ENCODERS[encoder].n_states)]
     return Policy(q=q, encoder=encoder, actions=actions, reflex=reflex, variant="random-untrained",
                   training={"note": "seeded random Q-table, not trained", "seed": seed})

@@ -289,6 +289,19 @@ def test_the_monitor_names_actions_by_the_policy_the_board_announces(tmp_path):
     assert "slight_left" in fixed and "#1" not in fixed
 
 
+def test_the_monitor_names_the_actions_of_a_policy_fitted_to_a_robot(tmp_path):
+    """``bvq train --robot`` writes a gate over that robot's BV (actions ``gate-b<base>-g<goal>``,
+    not a fixed set's key): ``--policy`` with it names its actions."""
+    from bvq.codegen.export import policy_sha
+    from bvq.pipeline.policy import save
+    from bvq.verify.random_policy import make
+
+    fitted = make("wide-memory", "gate-b0.8-g0.2", seed=3)
+    save(fitted, tmp_path / "fitted.json")
+    shown = _monitor_with_hello(tmp_path, int(policy_sha(fitted)[:8], 16), "--policy", str(tmp_path / "fitted.json"))
+    assert "bv_no_goal" in shown and "#1" not in shown
+
+
 def test_decoder_counts_every_frame_not_received():
     rng = random.Random(5)
     frames = [{**frame_values(s, rng), "flags": 0} for s in range(10)]

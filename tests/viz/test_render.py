@@ -133,6 +133,18 @@ def test_the_committed_monitor_log_renders(tmp_path):
     assert _gif(out).n_frames == 31  # ticks 0, 10, ..., 290 and the last
 
 
+def test_a_log_renders_with_a_policy_fitted_to_a_robot(tmp_path):
+    """``--policy`` naming a gate over a robot's own BV (``gate-b<base>-g<goal>``) draws its log."""
+    from bvq.pipeline.policy import save
+    from bvq.verify.random_policy import make
+
+    save(make("wide-memory", "gate-b0.8-g0.2", seed=3), tmp_path / "fitted.json")
+    out = tmp_path / "log.gif"
+    _ok(CliRunner().invoke(main, ["render", "--csv", str(LOG), "--every", "100", "--policy",
+                                  str(tmp_path / "fitted.json"), "-o", str(out)]))
+    assert _gif(out).n_frames == 4
+
+
 def test_a_log_with_pose_columns_draws_the_track():
     from bvq.sim import World, load_config
     from bvq.telemetry.csvlog import read_log
