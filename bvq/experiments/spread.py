@@ -9,7 +9,8 @@ beside them. On ``trials`` unseen layouts each runs:
 * ``nominal s``: the memory gate over that BV trained on the nominal robot, seed ``s``;
 * ``randomized s``: the same trained with ``--randomize train_units`` (the R range);
 * ``sharps s``: ``nominal s`` on the unit with its Sharps calibrated (each curve fitted from the
-  unit's readings at the calibration's distances, through the board's ADC), and
+  unit's readings at the calibration's distances, through the board's ADC; on the nominal robot
+  too, whose typical Sharps so read through a fitted curve instead of the datasheet's table), and
   ``calibrated s``: also its odometry calibrated (UMBmark in the simulator, ±``error_mm``);
 * ``trim+floor s``: ``nominal s`` after ``online_episodes`` episodes of the board's wheel trim and
   Sharp floors (the table frozen), as docs/online.md's study; ``calibrated+trim+floor s``: the
@@ -42,7 +43,7 @@ from bvq.sim.config import apply_overrides, load_config
 from bvq.sim.realities import spread
 from bvq.sim.square import Plan as OdoPlan
 from bvq.sim.square import calibrate
-from bvq.sim.units import FACTORS, Side, draw
+from bvq.sim.units import FACTORS, Side, Unit, draw
 
 WHERE = "spread study"
 NOMINAL = "nominal"
@@ -196,18 +197,17 @@ def jobs(s: Study, g: dict) -> Jobs:
     for k, (name, over, unit) in enumerate(units(s)):
         sim = tr.sim_dict(s.scenario, over or None)
         out.arms[name, "BV"] = trials("classical_bv", sim, rd, gains=g)
-        sharps = sharps_calibrated(DEFAULT, unit) if unit is not None else rd
+        # the nominal robot calibrated too: what the fit itself costs a unit that needs none
+        sharps = sharps_calibrated(DEFAULT, unit if unit is not None else Unit())
         both = None
         if unit is not None and odometry_varies(s):
             both = out.calibrated[name] = to_dict(odometry_calibrated(s, from_dict(sharps), over, k))
-        if unit is not None:
-            out.arms[name, "BV sharps"] = trials("classical_bv", sim, sharps, gains=g)
+        out.arms[name, "BV sharps"] = trials("classical_bv", sim, sharps, gains=g)
         for seed in seeds_of(s):
             nom, ran = ids["nominal"][seed], ids["randomized"][seed]
             out.arms[name, f"nominal {seed}"] = trials("qbv_int8", sim, rd, nom)
             out.arms[name, f"randomized {seed}"] = trials("qbv_int8", sim, rd, ran)
-            if unit is not None:
-                out.arms[name, f"sharps {seed}"] = trials("qbv_int8", sim, sharps, nom)
+            out.arms[name, f"sharps {seed}"] = trials("qbv_int8", sim, sharps, nom)
             if both is not None:
                 out.arms[name, f"calibrated {seed}"] = trials("qbv_int8", sim, both, nom)
     for k, (name, over) in enumerate(odometry_units(s)):

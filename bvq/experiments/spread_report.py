@@ -73,7 +73,9 @@ def summary(s: Study, t: dict) -> dict:
     out["BV"] = {"nominal_robot": bv[NOMINAL]["success"][0],
                  "success": float(np.mean([bv[u]["success"][0] for u in units]))}
     if "BV sharps" in t:
-        out["BV sharps"] = {"success": float(np.mean([t["BV sharps"][u]["success"][0] for u in units]))}
+        cal = t["BV sharps"]
+        out["BV sharps"] = {"success": float(np.mean([cal[u]["success"][0] for u in units])),
+                            "nominal_robot": cal[NOMINAL]["success"][0] if NOMINAL in cal else None}
     out["targets"] = targets(out)
     return out
 
@@ -153,7 +155,9 @@ def markdown(s: Study, t: dict, summ: dict, command: str) -> str:
     b = summ["BV"]
     lines.append(f"| classical BV (tuned gains) | {100 * b['nominal_robot']:.1f} | {100 * b['success']:.1f} | | | |")
     if "BV sharps" in summ:
-        lines.append(f"| classical BV, Sharps calibrated | | {100 * summ['BV sharps']['success']:.1f} | | | |")
+        c = summ["BV sharps"]
+        nr = "" if c.get("nominal_robot") is None else f"{100 * c['nominal_robot']:.1f}"
+        lines.append(f"| classical BV, Sharps calibrated | {nr} | {100 * c['success']:.1f} | | | |")
     lines += ["", "Targets (issue 22 item 5):", ""] + [_target(k, v) for k, v in summ["targets"].items()]
     cols = [a for a in ("BV", "BV sharps", *LEARNED) if a in t]
     lines += ["", "Per unit (mean over seeds):", "", "| unit | " + " | ".join(cols) + " |", "|---|" + "---|" * len(cols)]

@@ -49,6 +49,10 @@ def test_a_sharps_only_spread_varies_and_trains_on_the_sharps_alone(tmp_path):
     j = jobs(s, {"base": 0.8, "k_inh": 1.8, "k_goal": 0.2, "range_mm": 600.0})
     arms = {a for _, a in j.arms}
     assert "calibrated 0" not in arms and {"sharps 0", "BV sharps", "randomized 0"} <= arms
+    # the nominal robot's typical Sharps calibrated too: the fit's own cost, the control for the units
+    typical = j.arms["nominal", "sharps 0"][0]["robot"]["sensors"]
+    assert "curve" in typical["left"] and typical["left"]["curve"] == typical["right"]["curve"]
+    assert j.arms["nominal", "nominal 0"][0]["robot"]["sensors"]["left"].get("curve") is None
     randomized = [x for x in j.trainings.values() if x.get("randomize")]
     assert [x["randomize_factors"] for x in randomized] == [["v80", "span"]]
     assert all("randomize_factors" not in x for x in j.trainings.values() if not x.get("randomize"))
