@@ -118,3 +118,23 @@ def test_a_randomized_fit_trains_over_the_parts_it_is_given(tmp_path, monkeypatc
                    parts=("v80", "span"))
     fit(DEFAULT, plan, 0, Cache(tmp_path), InlineExecutor())
     assert len(seen) == 2 and all(s["randomize"] == 2 and s["randomize_factors"] == ["v80", "span"] for s in seen)
+
+
+def test_the_packaged_policy_is_the_fit_bvq_train_makes_by_default():
+    """docs/training.md: ``bvq train --scenario static --seed 0`` (the README's main job) writes
+    ``bvq/data/default_policy.json`` byte for byte, checked when it is regenerated (training it here
+    takes minutes); this holds the claim's parts: its record is a fit at outer seed 0 on the shipped
+    robot, every size at the command's default, so a changed default fails until it is re-exported."""
+    from dataclasses import asdict
+
+    from bvq.pipeline.defaults import DEFAULT_POLICY
+    from bvq.settings import to_dict
+
+    rec = json.loads(DEFAULT_POLICY.read_text())
+    fit_rec = rec["training"]["fit"]
+    options = {p.name: p.default for p in main.commands["train"].params}
+    plan = asdict(FitPlan())
+    assert fit_rec["seed"] == 0 and fit_rec["plan"] == {**plan, "parts": None}
+    assert all(options[k] == plan[k] for k in ("scenario", "episodes", "seeds", "tune_trials", "select_trials",
+                                               "test_trials", "randomize"))
+    assert options["variant"] is None and rec["robot"] == to_dict(DEFAULT)

@@ -58,7 +58,7 @@ BVQ_INLINE int16_t bvq_less(int16_t duty, uint16_t cut)
  * + is left, 180 deg or more turns right. Two
  * 8 x 8 products: w, g, (w * g) >> 8 and k are
  * bytes (checked at export). */
-#define BVQ_GOAL_SHIFT 9
+#define BVQ_GOAL_SHIFT 8
 static const uint8_t bvq_goal_k[2] BVQ_FLASH = {
   174, 0
 };
