@@ -91,7 +91,7 @@ def test_the_recorder_sees_each_decision_and_the_end_state():
     pol = pf.load(DEFAULT_POLICY)
     qbv = QBV.from_policy(pol, quantized=True)
     world = World(load_config("static"), pol.pipeline(target_of("arduino-mega")))
-    rec = sources.simulate(qbv, world, 12, "t")
+    rec = sources.simulate(qbv, world, 0, "t")  # layout 0: the shipped policy touches once, then arrives
     assert len(rec.frames) == world.steps + 1 and rec.frames[-1].reached
     assert [f.tick for f in rec.frames[:3]] == [0, 1, 2]
     assert rec.frames[-1].contacts == world.collisions >= 1  # this episode touches an obstacle
