@@ -44,6 +44,8 @@ class Study:
     trials: int = setting(500, lo=2, hi=layouts.EVAL_STRIDE)
     target_success: float = setting(0.95, lo=0, hi=1)
     target_contacts: float = setting(0.6, lo=0, hi=100)
+    only: tuple[str, ...] = ()
+    """The profiles of the folder to run, by file name without ``.toml`` (empty: all of them)."""
     randomize: int = setting(0, lo=0, hi=200)
     """``bvq train --randomize``: train the gate over this many drawn units of each profile
     (0: the profile's robot alone)."""
@@ -78,6 +80,12 @@ def profiles(s: Study) -> list[RobotProfile]:
     files = sorted(folder.glob("*.toml"))
     if not files:
         raise BvqError(f"{WHERE}: robots = {s.robots!r} holds no *.toml profile")
+    names = {f.stem for f in files}
+    missing = [n for n in s.only if n not in names]
+    if missing:
+        raise BvqError(f"{WHERE}: only names {', '.join(map(repr, missing))}, not a profile of {s.robots!r}")
+    if s.only:
+        files = [f for f in files if f.stem in s.only]
     cfg = load_config(s.scenario)
     out = []
     for f in files:

@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from bvq.errors import BvqError
+from bvq.experiments import envelope as envelope_study
 from bvq.experiments.config import load_plan
 from bvq.experiments.experiment import run_experiment
 from bvq.robot import envelope, toml_text
@@ -86,5 +87,19 @@ def test_a_randomized_plan_refuses_an_unknown_part(tmp_path):
 def test_the_committed_sharps_plan_differs_from_the_envelope_plan_only_in_its_training():
     root = Path(__file__).resolve().parents[2] / "experiments"
     plain, sharps = load_plan(root / "envelope.toml"), load_plan(root / "envelope_sharps.toml")
-    assert dataclasses.replace(sharps, randomize=0, randomize_parts=plain.randomize_parts) == plain
+    assert dataclasses.replace(sharps, randomize=0, randomize_parts=plain.randomize_parts, only=()) == plain
+    assert len(envelope_study.profiles(sharps)) == len(sharps.only) == 7
     assert sharps.fit_plan().randomize == 25 and sharps.fit_plan().parts == ("v80", "span")
+
+
+def test_only_runs_the_profiles_it_names_and_refuses_a_name_the_folder_lacks(tmp_path):
+    (tmp_path / "robots").mkdir()
+    for p in envelope.design()[:3]:
+        (tmp_path / "robots" / f"{p.name}.toml").write_text(toml_text(p))
+    keep = envelope.design()[1].name
+    plan = load_plan(_plan(tmp_path, extra=SMALL + f'only = ["{keep}"]\n'))
+    assert [p.name for p in envelope_study.profiles(plan)] == [keep]
+    bad = load_plan(_plan(tmp_path, extra=SMALL + 'only = ["nosuch"]\n'))
+    with pytest.raises(BvqError, match="only names 'nosuch', not a profile of"):
+        run_experiment(bad, tmp_path / "out", executor=InlineExecutor(), command="test")
+    assert not (tmp_path / "out").exists()
