@@ -22,7 +22,7 @@ from bvq.learn import layouts
 from bvq.robot import RobotProfile, load as load_robot
 from bvq.settings import setting
 from bvq.sim.config import check_robot_fits, load_config
-from bvq.sim.units import FACTORS
+from bvq.sim.units import FACTORS, narrowed
 
 WHERE = "envelope study"
 #: the smoke run's overrides (``bvq experiment --quick``) when the file has no [quick] table
@@ -53,10 +53,9 @@ class Study:
     """``--randomize-parts``: the parts those units vary."""
 
     def fit_plan(self) -> FitPlan:
-        parts = None if tuple(self.randomize_parts) == FACTORS else tuple(self.randomize_parts)
         return FitPlan(scenario=self.scenario, seeds=self.seeds, episodes=self.episodes,
                        tune_trials=self.tune_trials, select_trials=self.select_trials, test_trials=self.trials,
-                       test_every_seed=True, randomize=self.randomize, parts=parts)
+                       test_every_seed=True, randomize=self.randomize, parts=narrowed(self.randomize_parts))
 
 
 def load(data: dict, quick: bool, base: Path) -> Study:

@@ -53,7 +53,7 @@ class FitPlan:
     test_trials: int = 200
     test_every_seed: bool = False  #: also run every trained table on the test block (the study's replicates)
     randomize: int = 0  #: train the gate over this many units of the spread's training range (0: the profile's robot)
-    parts: tuple[str, ...] | None = None  #: the parts those units vary (None: all, bvq.sim.units.RANGES)
+    parts: tuple[str, ...] | None = None  #: the parts those units vary (None: all, bvq.sim.units.FACTORS)
 
 
 @dataclass

@@ -43,7 +43,7 @@ from bvq.sim.config import apply_overrides, load_config
 from bvq.sim.realities import spread
 from bvq.sim.square import Plan as OdoPlan
 from bvq.sim.square import calibrate
-from bvq.sim.units import FACTORS, Side, Unit, draw
+from bvq.sim.units import FACTORS, Side, Unit, draw, narrowed
 
 WHERE = "spread study"
 NOMINAL = "nominal"
@@ -107,10 +107,6 @@ def units(s: Study) -> list[tuple[str, dict, object]]:
     return [(NOMINAL, {}, None), *((n, o, u) for (n, o), u in zip(named, drawn))]
 
 
-def _all_factors(s: Study) -> bool:
-    return tuple(s.factors) == FACTORS
-
-
 def odometry_varies(s: Study) -> bool:
     """Whether the units have wheel or track errors (else an odometry calibration has nothing to fix)."""
     return bool({"wheel", "track"} & set(s.factors))
@@ -170,7 +166,7 @@ def trainings(s: Study, rd: dict, g: dict) -> tuple[dict[str, dict[int, str]], d
     for seed in seeds_of(s):
         for gate, k in (("nominal", 0), ("randomized", s.train_units)):
             spec = tr.training_spec(VARIANT, s.scenario, s.episodes, seed, rd, gains=g, randomize=k,
-                                    factors=None if _all_factors(s) or not k else s.factors)
+                                    factors=narrowed(s.factors) if k else None)
             ids[gate][seed] = policy_id(tr.key_of(spec))
             specs[ids[gate][seed]] = spec
     return ids, specs

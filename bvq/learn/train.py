@@ -10,7 +10,7 @@ from bvq.robot import DEFAULT as DEFAULT_ROBOT
 from bvq.robot import RobotProfile
 from bvq.settings import to_dict
 from bvq.sim.config import apply_overrides, config_to_dict, load_config
-from bvq.sim.units import FACTORS, draw
+from bvq.sim.units import FACTORS, draw, narrowed
 from bvq.sim.world import World
 
 
@@ -57,7 +57,7 @@ def train_policy(scenario: str, episodes: int, seed: int, variant_name: str | Va
     }
     if randomize:
         training["randomize"] = {"units": randomize, "kind": "R", "seed": seed}
-        if tuple(factors) != FACTORS:  # absent when all vary: earlier policy records stay the same
+        if narrowed(factors) is not None:  # absent when all vary: earlier policy records stay the same
             training["randomize"]["factors"] = list(factors)
     policy = Policy(
         q=[[float(v) for v in row] for row in result.q],

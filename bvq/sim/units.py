@@ -115,6 +115,13 @@ def _value(rng: np.random.Generator, factor: str, kind: str) -> float:
     return float(rng.uniform(a, b))
 
 
+def narrowed(factors) -> tuple[str, ...] | None:
+    """``factors`` as a tuple, or None when it names every factor: what a record or a cache key
+    keeps, so that naming them all is the same as naming none."""
+    f = tuple(factors)
+    return None if f == FACTORS else f
+
+
 def draw(n: int, seed: int, kind: str = "E", factors: tuple[str, ...] = FACTORS) -> list[Unit]:
     """``n`` units of ``kind`` (D: nominal; R: training range; E: testing range) from ``seed``; the
     factors not in ``factors`` stay nominal. The first ``k`` of a longer list are the same units."""

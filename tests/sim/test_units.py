@@ -90,3 +90,10 @@ def test_the_board_believes_the_profiles_curves_and_the_sensor_follows_the_unit(
         s = w.place(w.robot.radius_m + 0.3, 2.0, math.pi)
         errs = [abs(mm - 300) / 300 for mm in (s.mm_left, s.mm_right)]
         assert (max(errs) < tol) if tol else (max(errs) > 0.15)
+
+
+def test_naming_every_factor_is_naming_none():
+    from bvq.sim.units import FACTORS, narrowed
+
+    assert narrowed(FACTORS) is None and narrowed(list(FACTORS)) is None
+    assert narrowed(["v80", "span"]) == ("v80", "span")
