@@ -7,7 +7,7 @@ import pytest
 from click.testing import CliRunner
 from toolchain import require, require_file
 
-from bvq.boards import get_board
+from bvq.boards import all_boards, get_board
 from bvq.cli import main
 from bvq.codegen import learn
 from bvq.errors import BvqError
@@ -95,6 +95,15 @@ def test_simavr_atmega2560_is_bit_exact(tmp_path):
     require_file("/usr/include/simavr/sim_avr.h", "libsimavr-dev")
     rows = _emulated(tmp_path, "arduino-mega")
     assert "cycles" in rows[0].note
+
+
+def test_the_learner_is_emulated_on_each_board_that_learns_and_no_other():
+    """The ATtiny85 cannot learn online (no store, 512 B of RAM): `bvq verify --online-learning`
+    ran the learner's harness on it and crashed there, until the boards were those with a store."""
+    boards = learncheck.emulated_boards()
+    assert boards and all(b.nv is not None for b in boards), [b.name for b in boards]
+    learners = {(b.core_cc.cc, b.mcu.name) for b in all_boards() if b.nv is not None and b.emulator is not None}
+    assert {(b.core_cc.cc, b.mcu.name) for b in boards} == learners
 
 
 @pytest.mark.toolchain
