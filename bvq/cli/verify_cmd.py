@@ -13,10 +13,12 @@ from bvq import atomic
 from bvq.boards import all_boards
 from bvq.cli.options import robot_option
 from bvq.codegen.export import ExportOptions, export, quantization_report
+from bvq.codegen.online import OnlineOptions
 from bvq.pipeline import policy as pf
 from bvq.pipeline.defaults import resolve_policy
 from bvq.pipeline.quantize import quantize
 from bvq.robot import robot_for
+from bvq.robot.curve import units
 from bvq.verify import bitexact, firmware, learncheck, sketch, tools
 from bvq.verify.rows import Row, skipped, table
 from bvq.verify.runners import runner_for
@@ -68,7 +70,9 @@ def online(policy: pf.Policy, robot, quick: bool, strict: bool, keep: str | None
     sizes = learncheck.LearnSizes(updates_host=n, decides_host=n // 5, rewards_host=n // 5, isqrt_host=n)
     work = Path(keep) if keep else None
     rows = learncheck.verify_learner(policy, sizes, work)
-    rows += bitexact.verify_online_ticks(policy, bitexact.Sizes(ticks_host=n), work and work / "ticks", robot)
+    # a calibrated robot's Sharps read right already: its board learns no floor (bvq export --no-floor)
+    opts = OnlineOptions(floor=not any(units(robot.sensors)))
+    rows += bitexact.verify_online_ticks(policy, bitexact.Sizes(ticks_host=n), work and work / "ticks", robot, opts)
     click.echo("")
     click.echo(table(rows))
     ci = os.environ.get("CI", "").lower() in ("1", "true", "yes")

@@ -25,7 +25,7 @@ from __future__ import annotations
 import struct
 import subprocess
 import tempfile
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Sequence
 
@@ -226,7 +226,7 @@ def verify_online_ticks(policy: pf.Policy, sizes: Sizes = Sizes(), work: Path | 
                 else:
                     rows.append(runchecks.check_sequences(ctx, r, b, r.program(b, core, work), work,
                                                           sizes.ticks_emulated, sizes.seed + k))
-        rows += _online_variants(policy, q8, robot, sizes, work)
+        rows += _online_variants(policy, q8, robot, sizes, work, online.floor)
     for r in rows:
         r.check = r.check.replace("tick sequences", "online tick sequences")
     return rows
@@ -240,17 +240,23 @@ VARIANTS = {"-trimvar": ("wheel trim constants varied", OnlineOptions(trim_param
             "-flooronly": ("only the Sharp floor learns", OnlineOptions(table=False, trim=False))}
 
 
-def _online_variants(policy: pf.Policy, q8, robot: RobotProfile, sizes: Sizes, work: Path) -> list[Row]:
+def _online_variants(policy: pf.Policy, q8, robot: RobotProfile, sizes: Sizes, work: Path,
+                     floor: bool = True) -> list[Row]:
+    """:data:`VARIANTS`; without ``floor`` (a calibrated robot's), each with the floor left out
+    and the floor-only one not at all."""
     target, boards = pipeline_groups()[0]
     rows = []
     for tag, (what, opts) in VARIANTS.items():
+        if not floor and not opts.trim:
+            continue
+        opts = opts if floor else replace(opts, floor=False)
         if m := host_runner().missing():
             rows.append(skipped(f"host gcc, tick sequences ({what})", target.name, m))
             continue
         ctx = seq_context(policy, q8, robot, target, opts)
         exe = host_runner().program(None, render_core(policy, boards[0].name, work, robot, opts, tag), work)
         r = runchecks.check_sequences(ctx, host_runner(), None, exe, work, max(1, sizes.ticks_host // 10), sizes.seed)
-        r.check = f"host gcc, tick sequences ({what})"
+        r.check = f"host gcc, tick sequences ({what if floor else what.replace('the trim and the floor learn', 'the trim learns')})"
         rows.append(r)
     return rows
 
