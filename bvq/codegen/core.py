@@ -22,8 +22,9 @@ from bvq.robot.profile import odo_params
 
 
 def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str,
-                 robot: RobotProfile = DEFAULT_ROBOT) -> dict[str, Any]:
-    """Everything the core's templates print, for one pipeline, table and robot."""
+                 robot: RobotProfile = DEFAULT_ROBOT, compact_lut: bool = False) -> dict[str, Any]:
+    """Everything the core's templates print, for one pipeline, table and robot; ``compact_lut``:
+    the LUTs as anchors and byte steps (:func:`lut_context`)."""
     t = p.target
     if p.n_states > 65535 or p.n_actions > 255:
         raise BvqError(f"{p.n_states} states x {p.n_actions} actions is too large for the C core")
@@ -37,7 +38,7 @@ def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str,
     # each row records how to read it back: q ~= q8 / scale + offset (per-state quantization)
     labels = [f"{state_label(p, s)}: /{sc:.4g} {off:+.4g}" for s, (sc, off) in enumerate(zip(qz.scales, qz.offsets))]
     rail = t.adc_max >> RAIL_SHIFT
-    return {**robot_context(robot, t.pwm_max), **stage_context(p), **lut_context(p), **reflex_context(p),
+    return {**robot_context(robot, t.pwm_max), **stage_context(p), **lut_context(p, compact_lut), **reflex_context(p),
         "target": t,
         "variant": variant,
         "policy_sha": policy_sha,
@@ -64,10 +65,18 @@ def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str,
     }
 
 
-def lut_context(p: Pipeline) -> dict[str, Any]:
+#: a compact LUT keeps every LUT_EVERY-th knot whole (an anchor) and every step as a byte
+LUT_EVERY = 8
+
+
+def lut_context(p: Pipeline, compact: bool = False) -> dict[str, Any]:
     """The LUT and how ``bvq_mm`` interpolates it: one 8 x 8 -> 16 bit product when every step
     fits a byte and the fraction has at most 8 bits, else a 16-bit product; the right sensor's
-    own LUT (``bvq_lut_r``, read by ``bvq_mm_r``) when its unit has one."""
+    own LUT (``bvq_lut_r``, read by ``bvq_mm_r``) when its unit has one. ``compact`` (where the
+    steps fit bytes): each table as its anchors (``bvq_lut``, every :data:`LUT_EVERY`-th knot)
+    and its steps (``bvq_lut_d``, bytes), a knot read as its anchor less the steps between:
+    about half the bytes for up to 7 subtractions a read (an online board's choice, where the
+    bytes are short and the time is not)."""
     steps = [a - b for lut in p.luts for a, b in zip(lut, lut[1:])]
     step = max(steps)
     if min(steps) < 0:
@@ -76,12 +85,23 @@ def lut_context(p: Pipeline) -> dict[str, Any]:
     step8 = step <= 0xFF and 1 <= p.lut_shift <= 8 and p.target.adc_max >> (p.lut_shift - 1) <= 0xFF
     if not step8 and step * ((1 << p.lut_shift) - 1) > 0xFFFF:
         raise BvqError("LUT steps too steep for 16-bit interpolation")
+    compact = compact and step8
     spans = [lut_span(p, False)] + ([lut_span(p, True)] if p.lut_right else [])
-    return {"lut_shift": p.lut_shift, "lut_step_max": step, "lut_step8": step8,
-            "lut_table": cemit.c_table("uint16_t", "bvq_lut", spans[0]["knots"], per_line=8),
-            "lut_right": bool(p.lut_right),
-            "lut_right_table": cemit.c_table("uint16_t", "bvq_lut_r", spans[1]["knots"], per_line=8) if p.lut_right else "",
+    names = ["bvq_lut", "bvq_lut_r"][:len(spans)]
+    tables = [lut_tables(name, span["knots"], compact) for name, span in zip(names, spans)]
+    return {"lut_shift": p.lut_shift, "lut_step_max": step, "lut_step8": step8, "lut_compact": compact,
+            "lut_every": LUT_EVERY, "lut_table": tables[0], "lut_right": bool(p.lut_right),
+            "lut_right_table": tables[1] if p.lut_right else "",
             "lut_sides": [("bvq_mm", "bvq_lut", spans[0])] + ([("bvq_mm_r", "bvq_lut_r", spans[1])] if p.lut_right else [])}
+
+
+def lut_tables(name: str, knots: Sequence[int], compact: bool) -> str:
+    """One sensor's LUT as C: its knots, or (``compact``) its anchors and byte steps."""
+    if not compact:
+        return cemit.c_table("uint16_t", name, knots, per_line=8)
+    steps = [a - b for a, b in zip(knots, knots[1:])]
+    return (cemit.c_table("uint16_t", name, knots[::LUT_EVERY], per_line=8) + "\n"
+            + cemit.c_table("uint8_t", name + "_d", steps, per_line=10))
 
 
 def lut_span(p: Pipeline, right: bool) -> dict[str, Any]:

@@ -22,7 +22,7 @@ from elftools.elf.elffile import ELFFile
 
 from bvq.boards import Board, get_board
 from bvq.errors import BvqError
-from bvq.codegen.core import ATAN_EVERY, lut_span
+from bvq.codegen.core import ATAN_EVERY, LUT_EVERY, lut_context, lut_span
 from bvq.codegen.export import ExportOptions, export
 from bvq.codegen.online import trim_for
 from bvq.pipeline import policy as pf
@@ -41,7 +41,8 @@ HEADROOM = 0.05
 #: interrupts that landed in it (issue 23's target with the ADC in the background), the timed
 #: decision (bvq_decide; on an online board bvq_decide + bvq_settle: state, update, choice, duty, trim)
 TICK_US, TICK_CPU_US, DECIDE_US, DECIDE_ONLINE_US = 300, 100, 20, 60
-TABLES = {"bvq_q": "Q-table", "bvq_lut": "LUT", "bvq_lut_r": "LUT", "bvq_duties": "other tables", "bvq_goal_k": "other tables",
+TABLES = {"bvq_q": "Q-table", "bvq_lut": "LUT", "bvq_lut_r": "LUT", "bvq_lut_d": "LUT", "bvq_lut_r_d": "LUT",
+          "bvq_duties": "other tables", "bvq_goal_k": "other tables",
           "bvq_sin_t": "odometry tables", "bvq_atan_a": "odometry tables",
           "bvq_atan_d": "odometry tables"}
 #: the core's functions, reported beside the budget (LTO may inline some into others)
@@ -167,6 +168,16 @@ def read_elf(elf: Path, target: str) -> Footprint:
     return fp
 
 
+def lut_items(p, right: bool, compact: bool) -> list[Item]:
+    """One sensor's LUT: its knots, or (``compact``: an online board's, where the steps fit
+    bytes) its anchors and byte steps (:func:`bvq.codegen.core.lut_context`)."""
+    name = "bvq_lut_r" if right else "bvq_lut"
+    knots = lut_span(p, right)["knots"]
+    if not (compact and lut_context(p)["lut_step8"]):
+        return [Item(name, "LUT", 2 * len(knots), "flash")]
+    return [Item(name, "LUT", 2 * len(knots[::LUT_EVERY]), "flash"), Item(name + "_d", "LUT", len(knots) - 1, "flash")]
+
+
 def computed(policy: pf.Policy, board: Board, online: bool = False, trim: bool = False,
              floor: bool = False, robot: RobotProfile | None = None) -> Footprint:
     """Sizes from the pipeline alone, when no compiler is at hand: the tables exactly, the
@@ -179,7 +190,7 @@ def computed(policy: pf.Policy, board: Board, online: bool = False, trim: bool =
     fp = Footprint(board.name, False)
     fp.items = [
         Item("bvq_q", "Q-table", p.n_states * p.n_actions, "flash"),
-        Item("bvq_lut", "LUT", 2 * len(lut_span(p, False)["knots"]), "flash"),
+        *lut_items(p, False, online),
         Item("bvq_sin_t", "odometry tables", 2 * len(trig.SIN_Q14), "flash"),
         Item("bvq_atan_a", "odometry tables", 2 * len(trig.ATAN_BAM[::ATAN_EVERY]), "flash"),
         Item("bvq_atan_d", "odometry tables", len(trig.ATAN_BAM) - 1, "flash"),
@@ -187,7 +198,7 @@ def computed(policy: pf.Policy, board: Board, online: bool = False, trim: bool =
     if len(set(p.duties)) > 1:  # one pair for every action is two constants in the C
         fp.items.append(Item("bvq_duties", "other tables", 4 * p.n_actions, "flash"))
     if p.lut_right:
-        fp.items.append(Item("bvq_lut_r", "LUT", 2 * len(lut_span(p, True)["knots"]), "flash"))
+        fp.items += lut_items(p, True, online)
     if p.goal_q:
         fp.items.append(Item("bvq_goal_k", "other tables", p.n_actions, "flash"))
     a = board.mcu.int_bytes

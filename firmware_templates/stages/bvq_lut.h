@@ -14,6 +14,13 @@
  *                  (core.lut_span): a code
  *                  clamped to them reads what it
  *                  would between two equal knots
+{% if lut_compact %}
+ *                  -- here every {{ lut_every }}th of
+ *                  them (the anchors), and
+ *   bvq_lut_d[]    every knot's step to the
+ *                  next, bytes: a knot is its
+ *                  anchor less the steps between
+{% endif %}
 {% if lut_right %}
  *   bvq_lut_r[]    the right sensor's own unit's
  *                  knots, read by bvq_mm_r (the
@@ -31,6 +38,11 @@
 {% endif %}
 BVQ_INLINE uint16_t {{ fn }}(uint16_t adc)
 {
+{% if lut_compact %}
+  const uint8_t *d;
+  uint16_t hi;
+  uint8_t i, j, step, frac8;
+{% else %}
   const uint16_t *k;
   uint16_t hi;
 #if BVQ_LUT_STEP8
@@ -38,6 +50,7 @@ BVQ_INLINE uint16_t {{ fn }}(uint16_t adc)
 #else
   uint16_t lo, frac;
 #endif
+{% endif %}
   /* the knots past {{ span.tail }} equal it, and no
    * real ADC reads above full scale */
   if (adc > {{ span.hi }}u) {
@@ -52,6 +65,22 @@ BVQ_INLINE uint16_t {{ fn }}(uint16_t adc)
   /* hidden from gcc's jump threading, which would
    * copy the rest of bvq_decide per clamp */
   BVQ_BYTE(adc);
+{% if lut_compact %}
+  /* the knot, from the span's first: its anchor
+   * less the steps since (under 65: a byte) */
+  i = (uint8_t)((uint8_t)(adc >> BVQ_LUT_SHIFT)
+      - {{ span.head }}u);
+  hi = BVQ_RD16(&{{ table }}[i / {{ lut_every }}u]);
+  d = {{ table }}_d + (i & (uint8_t)~{{ lut_every - 1 }}u);
+  for (j = i % {{ lut_every }}u; j; j--) {
+    hi = (uint16_t)(hi - BVQ_RD8(d));
+    d++;
+  }
+  step = BVQ_RD8(d);
+  frac8 = (uint8_t)(adc << (8 - BVQ_LUT_SHIFT));
+  BVQ_SUB_HI8(hi, step, frac8);
+  return hi;
+{% else %}
 #if BVQ_LUT_STEP8
   /* the knot's byte offset, 2 * (adc >> SHIFT):
    * under 256 (65 knots), so a byte sum */
@@ -86,6 +115,7 @@ BVQ_INLINE uint16_t {{ fn }}(uint16_t adc)
       (uint16_t)((uint16_t)(hi - lo) * frac)
       >> BVQ_LUT_SHIFT));
 #endif
+{% endif %}
 }
 {% endfor %}
 

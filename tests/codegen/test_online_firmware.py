@@ -24,7 +24,7 @@ from bvq.pipeline import tick as tk
 from bvq.pipeline.defaults import resolve_policy
 from bvq.pipeline.quantize import quantize
 from bvq.pipeline.trim import TrimParams
-from bvq.robot import DEFAULT, trained_for
+from bvq.robot import DEFAULT, load, trained_for
 from bvq.robot.profile import odo_params
 from bvq.sim.config import load_config
 from bvq.sim.world import World
@@ -184,6 +184,12 @@ def test_the_online_tick_is_bit_exact_everywhere_and_a_planted_bug_is_caught(tmp
     monkeypatch.setattr(render, "render", guard_on_codes)
     assert _planted_row(tmp_path / "guard-bug").mismatches > 0
 
+    def one_step_short(name, ctx):  # the compact LUT subtracts one step fewer than the knot needs
+        return real(name, ctx).replace("for (j = i % 8u; j; j--) {", "for (j = i % 8u; j > 1u; j--) {")
+
+    monkeypatch.setattr(render, "render", one_step_short)
+    assert _planted_row(tmp_path / "lut-bug").mismatches > 0
+
 
 def _planted_row(work: Path):
     ctx = bitexact.seq_context(POLICY, quantize(POLICY.q).q8, bitexact.trained_for(POLICY), MEGA.target,
@@ -217,12 +223,33 @@ def test_every_online_firmware_builds_within_the_budget(tmp_path):
             robot=replace(bitexact_robot(), board=replace(bitexact_robot().board, name=b, pins={})),
             online=OnlineOptions()))
         assert fp.measured and not fp.problems(), (b, fp.problems())
-        # the 582 B controller (AVR) + the 320 B table + state, with the 5 % headroom problems() holds
-        assert 900 <= fp.controller <= 1024 * (1 - footprint.HEADROOM), (b, fp.controller)
+        # the tables (the LUT compact: anchors and byte steps) + the 320 B table + state, with
+        # the 5 % headroom problems() holds
+        assert 850 <= fp.controller <= 1024 * (1 - footprint.HEADROOM), (b, fp.controller)
+        assert {"bvq_lut", "bvq_lut_d"} <= {i.symbol for i in fp.items}, (b, fp.items)
 
 
 def bitexact_robot():
     return trained_for(POLICY)
+
+
+@pytest.mark.toolchain
+def test_a_calibrated_robots_online_tick_is_bit_exact_and_fits_every_board(tmp_path):
+    """Two units' LUTs, compact, on a learning board (issue 23 item 3): the tick bit-exact on
+    host gcc, in simavr and QEMU, and every board's build with its 5 % headroom (before the
+    compact LUTs: 990 B on the Mega, 1,043 B on the Blue Pill, over the budget)."""
+    require("gcc", "avr-gcc", "arduino-builder", "arm-none-eabi-gcc", "make", "qemu-system-arm")
+    require_file("/usr/include/simavr/sim_avr.h", "libsimavr-dev")
+    path = tmp_path / "cal.toml"
+    path.write_text("[sensors.left.curve]\na = 31.0\nb = 1.2\nc = 0.02\n\n[sensors.right.curve]\na = 22.0\nb = 3.0\nc = 0.15\n")
+    cal, opts = load(path), OnlineOptions(floor=False)
+    rows = bitexact.verify_online_ticks(POLICY, bitexact.Sizes(ticks_host=5_000, ticks_emulated=500), tmp_path / "t", cal, opts)
+    assert len(rows) == 7 and all(r.status == "ok" and r.mismatches == 0 for r in rows), rows
+    for b in ("arduino-mega", "stm32f103"):
+        fp = footprint.measure(POLICY, b, tmp_path / b, ExportOptions(
+            robot=replace(cal, board=replace(cal.board, name=b, pins={})), online=opts))
+        assert {"bvq_lut_d", "bvq_lut_r_d"} <= {i.symbol for i in fp.items}, (b, fp.items)
+        assert fp.measured and not fp.problems(), (b, fp.controller, fp.problems())
 
 
 @pytest.mark.toolchain
