@@ -123,6 +123,9 @@ class Board:
     counts_in_timers: bool = False
     #: where an online-learning export keeps its table (None: nowhere, it cannot learn online)
     nv: NvStore | None = None
+    #: an online-learning export's LUTs keep every so many knots whole and the steps as bytes
+    #: (bvq.codegen.core.lut_context): 4 where a cycle is dear (an 8-bit AVR at 16 MHz)
+    online_lut_every: int = 4
     #: how ``bvq flash`` uploads to it (None: it cannot)
     upload: Upload | None = None
     #: its firmware receives host frames (HIL, GOAL); False: a TX-only link that only talks

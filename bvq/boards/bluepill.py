@@ -40,6 +40,7 @@ BOARD = BluePill(
     # encoder mode on TIM4 (PB6/PB7) and TIM2 remapped (PA15/PB3) counts a quadrature pair only
     encoder_kinds=("quadrature", "none"),
     counts_in_timers=True,
+    online_lut_every=8,  # a 72 MHz Cortex-M3 has the cycles, not the bytes, for a calibrated pair
     # the last two 1 KB pages of the 64 KB flash (10,000 erase cycles a page)
     nv=NvStore("flash", "stm32/bvq_nv.c.j2", size=2048, stride=1024, addr=0x0800F800, rewrites=False),
     # an ST-Link (st-flash or OpenOCD), else the ROM's serial bootloader (BOOT0 = 1) on USART1;

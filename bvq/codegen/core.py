@@ -22,9 +22,9 @@ from bvq.robot.profile import odo_params
 
 
 def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str,
-                 robot: RobotProfile = DEFAULT_ROBOT, compact_lut: bool = False) -> dict[str, Any]:
-    """Everything the core's templates print, for one pipeline, table and robot; ``compact_lut``:
-    the LUTs as anchors and byte steps (:func:`lut_context`)."""
+                 robot: RobotProfile = DEFAULT_ROBOT, lut_every: int = 0) -> dict[str, Any]:
+    """Everything the core's templates print, for one pipeline, table and robot; ``lut_every``:
+    the LUTs as anchors every so many knots and byte steps (:func:`lut_context`; 0: plain)."""
     t = p.target
     if p.n_states > 65535 or p.n_actions > 255:
         raise BvqError(f"{p.n_states} states x {p.n_actions} actions is too large for the C core")
@@ -38,7 +38,7 @@ def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str,
     # each row records how to read it back: q ~= q8 / scale + offset (per-state quantization)
     labels = [f"{state_label(p, s)}: /{sc:.4g} {off:+.4g}" for s, (sc, off) in enumerate(zip(qz.scales, qz.offsets))]
     rail = t.adc_max >> RAIL_SHIFT
-    return {**robot_context(robot, t.pwm_max), **stage_context(p), **lut_context(p, compact_lut), **reflex_context(p),
+    return {**robot_context(robot, t.pwm_max), **stage_context(p), **lut_context(p, lut_every), **reflex_context(p),
         "target": t,
         "variant": variant,
         "policy_sha": policy_sha,
@@ -65,18 +65,14 @@ def core_context(p: Pipeline, qz: Quantized, policy_sha: str, variant: str,
     }
 
 
-#: a compact LUT keeps every LUT_EVERY-th knot whole (an anchor) and every step as a byte
-LUT_EVERY = 8
-
-
-def lut_context(p: Pipeline, compact: bool = False) -> dict[str, Any]:
+def lut_context(p: Pipeline, every: int = 0) -> dict[str, Any]:
     """The LUT and how ``bvq_mm`` interpolates it: one 8 x 8 -> 16 bit product when every step
     fits a byte and the fraction has at most 8 bits, else a 16-bit product; the right sensor's
-    own LUT (``bvq_lut_r``, read by ``bvq_mm_r``) when its unit has one. ``compact`` (where the
-    steps fit bytes): each table as its anchors (``bvq_lut``, every :data:`LUT_EVERY`-th knot)
-    and its steps (``bvq_lut_d``, bytes), a knot read as its anchor less the steps between:
-    about half the bytes for up to 7 subtractions a read (an online board's choice, where the
-    bytes are short and the time is not)."""
+    own LUT (``bvq_lut_r``, read by ``bvq_mm_r``) when its unit has one. ``every`` > 0 (where the
+    steps fit bytes; a power of 2): each table as its anchors (``bvq_lut``, every ``every``-th
+    knot) and its steps (``bvq_lut_d``, bytes), a knot read as its anchor less the steps
+    between: 35-50 % fewer bytes for up to ``every`` - 1 subtractions a read (an online board's
+    choice, ``Board.online_lut_every``, where the bytes are short and the time is not)."""
     steps = [a - b for lut in p.luts for a, b in zip(lut, lut[1:])]
     step = max(steps)
     if min(steps) < 0:
@@ -85,22 +81,22 @@ def lut_context(p: Pipeline, compact: bool = False) -> dict[str, Any]:
     step8 = step <= 0xFF and 1 <= p.lut_shift <= 8 and p.target.adc_max >> (p.lut_shift - 1) <= 0xFF
     if not step8 and step * ((1 << p.lut_shift) - 1) > 0xFFFF:
         raise BvqError("LUT steps too steep for 16-bit interpolation")
-    compact = compact and step8
+    every = every if step8 else 0
     spans = [lut_span(p, False)] + ([lut_span(p, True)] if p.lut_right else [])
     names = ["bvq_lut", "bvq_lut_r"][:len(spans)]
-    tables = [lut_tables(name, span["knots"], compact) for name, span in zip(names, spans)]
-    return {"lut_shift": p.lut_shift, "lut_step_max": step, "lut_step8": step8, "lut_compact": compact,
-            "lut_every": LUT_EVERY, "lut_table": tables[0], "lut_right": bool(p.lut_right),
+    tables = [lut_tables(name, span["knots"], every) for name, span in zip(names, spans)]
+    return {"lut_shift": p.lut_shift, "lut_step_max": step, "lut_step8": step8, "lut_compact": bool(every),
+            "lut_every": every, "lut_table": tables[0], "lut_right": bool(p.lut_right),
             "lut_right_table": tables[1] if p.lut_right else "",
             "lut_sides": [("bvq_mm", "bvq_lut", spans[0])] + ([("bvq_mm_r", "bvq_lut_r", spans[1])] if p.lut_right else [])}
 
 
-def lut_tables(name: str, knots: Sequence[int], compact: bool) -> str:
-    """One sensor's LUT as C: its knots, or (``compact``) its anchors and byte steps."""
-    if not compact:
+def lut_tables(name: str, knots: Sequence[int], every: int) -> str:
+    """One sensor's LUT as C: its knots, or (``every`` > 0) its anchors and byte steps."""
+    if not every:
         return cemit.c_table("uint16_t", name, knots, per_line=8)
     steps = [a - b for a, b in zip(knots, knots[1:])]
-    return (cemit.c_table("uint16_t", name, knots[::LUT_EVERY], per_line=8) + "\n"
+    return (cemit.c_table("uint16_t", name, knots[::every], per_line=8) + "\n"
             + cemit.c_table("uint8_t", name + "_d", steps, per_line=10))
 
 

@@ -85,8 +85,9 @@ def render_files(p: pf.Policy, target: str, opts: ExportOptions | None = None) -
     board.check_fit(pipe, opts.online is not None, opts.telemetry if board.ticks else None)
     qz = quantize(p.q)
     trim = trim_for(p, opts.online, opts.robot, pipe.target.pwm_max) if opts.online is not None else None
-    # an online board is short of bytes, not of time: its LUTs compact (core.lut_context)
-    ctx = dict(core_context(pipe, qz, sha, p.variant, opts.robot, compact_lut=opts.online is not None),
+    # an online board is short of bytes more than of time: its LUTs compact (core.lut_context)
+    every = (board if board.target is not None else get_board(opts.header_target)).online_lut_every
+    ctx = dict(core_context(pipe, qz, sha, p.variant, opts.robot, every if opts.online is not None else 0),
                online=opts.online is not None, trim=trim,
                goal_w=keeps_goal_w(pipe, opts.online is not None))
     ctx["floor"] = floor_for(opts.online, pipe.target, ctx["rail"]) if opts.online is not None else None

@@ -22,7 +22,7 @@ from elftools.elf.elffile import ELFFile
 
 from bvq.boards import Board, get_board
 from bvq.errors import BvqError
-from bvq.codegen.core import ATAN_EVERY, LUT_EVERY, lut_context, lut_span
+from bvq.codegen.core import ATAN_EVERY, lut_context, lut_span
 from bvq.codegen.export import ExportOptions, export
 from bvq.codegen.online import trim_for
 from bvq.pipeline import policy as pf
@@ -168,14 +168,14 @@ def read_elf(elf: Path, target: str) -> Footprint:
     return fp
 
 
-def lut_items(p, right: bool, compact: bool) -> list[Item]:
-    """One sensor's LUT: its knots, or (``compact``: an online board's, where the steps fit
+def lut_items(p, right: bool, every: int) -> list[Item]:
+    """One sensor's LUT: its knots, or (``every`` > 0: an online board's, where the steps fit
     bytes) its anchors and byte steps (:func:`bvq.codegen.core.lut_context`)."""
     name = "bvq_lut_r" if right else "bvq_lut"
     knots = lut_span(p, right)["knots"]
-    if not (compact and lut_context(p)["lut_step8"]):
+    if not (every and lut_context(p)["lut_step8"]):
         return [Item(name, "LUT", 2 * len(knots), "flash")]
-    return [Item(name, "LUT", 2 * len(knots[::LUT_EVERY]), "flash"), Item(name + "_d", "LUT", len(knots) - 1, "flash")]
+    return [Item(name, "LUT", 2 * len(knots[::every]), "flash"), Item(name + "_d", "LUT", len(knots) - 1, "flash")]
 
 
 def computed(policy: pf.Policy, board: Board, online: bool = False, trim: bool = False,
@@ -187,10 +187,11 @@ def computed(policy: pf.Policy, board: Board, online: bool = False, trim: bool =
     robot = robot or trained_for(policy)  # its Sharps' curves: a second LUT when they differ
     p = unit_pipeline(policy.pipeline(board.target), robot)
     kind = on_board(robot, board.name).encoders.kind  # the ATtiny85 counts none
+    every = board.online_lut_every if online else 0
     fp = Footprint(board.name, False)
     fp.items = [
         Item("bvq_q", "Q-table", p.n_states * p.n_actions, "flash"),
-        *lut_items(p, False, online),
+        *lut_items(p, False, every),
         Item("bvq_sin_t", "odometry tables", 2 * len(trig.SIN_Q14), "flash"),
         Item("bvq_atan_a", "odometry tables", 2 * len(trig.ATAN_BAM[::ATAN_EVERY]), "flash"),
         Item("bvq_atan_d", "odometry tables", len(trig.ATAN_BAM) - 1, "flash"),
@@ -198,7 +199,7 @@ def computed(policy: pf.Policy, board: Board, online: bool = False, trim: bool =
     if len(set(p.duties)) > 1:  # one pair for every action is two constants in the C
         fp.items.append(Item("bvq_duties", "other tables", 4 * p.n_actions, "flash"))
     if p.lut_right:
-        fp.items += lut_items(p, True, online)
+        fp.items += lut_items(p, True, every)
     if p.goal_q:
         fp.items.append(Item("bvq_goal_k", "other tables", p.n_actions, "flash"))
     a = board.mcu.int_bytes

@@ -185,7 +185,7 @@ def test_the_online_tick_is_bit_exact_everywhere_and_a_planted_bug_is_caught(tmp
     assert _planted_row(tmp_path / "guard-bug").mismatches > 0
 
     def one_step_short(name, ctx):  # the compact LUT subtracts one step fewer than the knot needs
-        return real(name, ctx).replace("for (j = i % 8u; j; j--) {", "for (j = i % 8u; j > 1u; j--) {")
+        return real(name, ctx).replace("u; j; j--) {", "u; j > 1u; j--) {")
 
     monkeypatch.setattr(render, "render", one_step_short)
     assert _planted_row(tmp_path / "lut-bug").mismatches > 0
