@@ -81,6 +81,8 @@ def lut_context(p: Pipeline, every: int = 0) -> dict[str, Any]:
     step8 = step <= 0xFF and 1 <= p.lut_shift <= 8 and p.target.adc_max >> (p.lut_shift - 1) <= 0xFF
     if not step8 and step * ((1 << p.lut_shift) - 1) > 0xFFFF:
         raise BvqError("LUT steps too steep for 16-bit interpolation")
+    if every & (every - 1):
+        raise BvqError(f"a compact LUT keeps every 2^k-th knot, not every {every}th (Board.online_lut_every)")
     every = every if step8 else 0
     spans = [lut_span(p, False)] + ([lut_span(p, True)] if p.lut_right else [])
     names = ["bvq_lut", "bvq_lut_r"][:len(spans)]

@@ -17,10 +17,12 @@ import pytest
 from toolchain import require
 
 from bvq.boards import BARE_CORE, target_of
+from bvq.errors import BvqError
 from bvq.codegen import core, render
 from bvq.codegen import export as ex
 from bvq.codegen.online import OnlineOptions, floor_for, trim_for
 from bvq.pipeline import reference, spec, tick, trig
+from bvq.pipeline.quantize import quantize
 from bvq.pipeline.actions import Reflex
 from bvq.pipeline.encoders import ENCODERS
 from bvq.pipeline.odometry import Odometry
@@ -81,9 +83,13 @@ def lut_harness(ctx: dict) -> str:
             + main("unsigned a;", 'scanf("%u", &a) == 1', 'printf("%u\\n", bvq_adc_to_mm((uint16_t)a));'))
 
 
-def lut_check(tmp: Path, target: str, plant=None) -> int:
+def lut_check(tmp: Path, target: str, plant=None, every: int = 0) -> int:
+    """Mismatches of bvq_mm against the reference on every code; ``every``: the LUT compact."""
     d, ctx = stage_dir(tmp, random_policy(), target)
     p = random_policy().pipeline(target_of(target))
+    if every:
+        ctx = core.core_context(p, quantize(random_policy().q), "0" * 64, "x", DEFAULT, lut_every=every)
+        (d / "bvq_lut.h").write_text(render.render("stages/bvq_lut.h", ctx))
     top = p.target.adc_max
     codes = list(range(top + 64))  # and past full scale, which the guard clamps
     got = run_c(d, lut_harness(ctx), [str(c) for c in codes], plant)
@@ -93,6 +99,20 @@ def lut_check(tmp: Path, target: str, plant=None) -> int:
 @pytest.mark.parametrize("target", TARGETS)
 def test_lut_stage_is_its_twin_on_every_code(tmp_path, target):
     assert lut_check(tmp_path, target) == 0
+
+
+@pytest.mark.parametrize("target", TARGETS)
+@pytest.mark.parametrize("every", (2, 4, 8, 16))
+def test_compact_lut_stage_is_its_twin_on_every_code(tmp_path, target, every):
+    """An online export's LUT, anchors every ``every`` knots and byte steps: the same mm."""
+    assert lut_check(tmp_path, target, every=every) == 0
+
+
+def test_compact_lut_check_sees_a_planted_bug_and_refuses_a_spacing_not_a_power_of_2(tmp_path):
+    assert lut_check(tmp_path, "arduino-mega", ("bvq_lut.h", "u; j; j--) {", "u; j > 1u; j--) {"), every=4) > 0
+    assert lut_check(tmp_path / "a", "arduino-mega", ("bvq_lut.h", "[i / 4u]", "[i / 4u + 1u]"), every=4) > 0
+    with pytest.raises(BvqError, match="every 2\\^k-th knot, not every 6th"):
+        core.lut_context(random_policy().pipeline(target_of("arduino-mega")), 6)
 
 
 def test_lut_stage_16_bit_path_is_its_twin(tmp_path, monkeypatch):
