@@ -31,6 +31,22 @@ def recorded_command(args: list[str]) -> str:
     return "bvq experiment " + " ".join(shlex.quote(a) for a in kept)
 
 
+def parse_setting(text: str) -> tuple[str, object]:
+    """``KEY=VALUE`` of ``--set``, its value read as TOML (a bare word is a string)."""
+    import tomllib
+
+    key, eq, value = text.partition("=")
+    key = key.strip()
+    if not eq or not key or any(not part.strip() for part in key.split(".")):
+        raise BvqError(f"--set {text!r}: expected KEY=VALUE, e.g. --set seeds=3")
+    try:
+        return key, tomllib.loads(f"v = {value}")["v"]
+    except tomllib.TOMLDecodeError:
+        if value.strip() and all(c.isalnum() or c in "-_." for c in value.strip()):
+            return key, value.strip()
+        raise BvqError(f"--set {key}: {value!r} is not a TOML value (strings in quotes, lists in [ ])") from None
+
+
 @click.command("experiment")
 @click.option("--config", "config_path", type=click.Path(dir_okay=False), default=None,
               help="experiment plan (TOML) [default: the built-in paper plan, as experiments/paper.toml]")
@@ -43,8 +59,11 @@ def recorded_command(args: list[str]) -> str:
               help="run the jobs on this Dask cluster (`dask scheduler`, `dask worker`) instead of local processes")
 @click.option("--scheduler-timeout", type=click.FloatRange(0, min_open=True), default=10.0, show_default=True,
               help="seconds to wait for the scheduler to answer, then as long for its first worker")
+@click.option("--set", "settings", metavar="KEY=VALUE", multiple=True,
+              help="a plan setting over the file's, VALUE in TOML (seeds=3, trials=100, 'only=[\"inside-07\"]', "
+                   "quick.trials=2); repeatable")
 @click.option("--no-progress", is_flag=True, help="no progress bar")
-def command(config_path, output, quick, jobs, scheduler, scheduler_timeout, no_progress):
+def command(config_path, output, quick, jobs, scheduler, scheduler_timeout, settings, no_progress):
     """Run every controller in every scenario (resumable, in parallel) and write report.md, CSVs, figures."""
     from rich.console import Console  # deferred with the rest: rich, pymunk, scipy; `bvq --help` loads none
     from rich.progress import (
@@ -62,7 +81,7 @@ def command(config_path, output, quick, jobs, scheduler, scheduler_timeout, no_p
     if scheduler is not None and jobs is not None:
         raise BvqError("--scheduler runs the jobs on the cluster's workers; leave out --jobs (local processes)")
     atomic.check_folder_output("-o", output, {"--config": config_path})
-    plan = load_plan(config_path, quick=quick)
+    plan = load_plan(config_path, quick=quick, settings=dict(map(parse_setting, settings)))
     cmd = recorded_command(sys.argv[2:]) if len(sys.argv) > 1 else "bvq experiment"
     where = {"workers": jobs, "scheduler": scheduler, "scheduler_timeout": scheduler_timeout}
     console = Console(stderr=True)

@@ -128,8 +128,25 @@ def validate(plan: Plan) -> Plan:
     return plan
 
 
-def load_plan(path: str | Path | None, quick: bool = False):
-    """The plan from a TOML file (or the built-in defaults), with ``[quick]`` applied if asked.
+def overridden(data: dict, settings: dict[str, object]) -> dict:
+    """``data`` with each ``{"a.b": value}`` of ``settings`` set (a dotted key reaches into tables:
+    ``quick.trials``); the plan's own checks then judge the keys and values, as in a file."""
+    out = dict(data)
+    for key, value in settings.items():
+        *tables, name = key.split(".")
+        node = out
+        for t in tables:
+            inner = node.get(t, {})
+            if not isinstance(inner, dict):
+                _fail(f"--set {key}: {t} is not a [table]")
+            node[t] = node = dict(inner)
+        node[name] = value
+    return out
+
+
+def load_plan(path: str | Path | None, quick: bool = False, settings: dict[str, object] | None = None):
+    """The plan from a TOML file (or the built-in defaults), with ``settings`` (``--set``) over
+    the file's and ``[quick]`` applied if asked.
     A ``[quick]`` table is checked (keys and types) even when not used, so a typo shows at once.
     A file with ``study = "geometry"``, ``"online"``, ``"envelope"``, ``"multi"`` or ``"spread"`` is that
     study's plan instead (:mod:`bvq.experiments.geometry`, :mod:`bvq.experiments.adapt`,
@@ -137,6 +154,7 @@ def load_plan(path: str | Path | None, quick: bool = False):
     data: dict = {}
     if path is not None:
         data = tomlfile.read(path, WHERE)
+    data = overridden(data, settings or {})
     study = data.pop("study", "paper")
     if study == "geometry":
         return geometry.load(data, quick)

@@ -115,3 +115,36 @@ def test_rerun_into_the_same_folder_drops_the_figures_it_no_longer_makes(tmp_pat
     run_experiment(load_plan(_plan(tmp_path, controllers='["classical_bv"]')), out, executor=InlineExecutor())
     assert not (out / "fig2_dynamic.png").exists() and (out / "fig3_noise.png").is_file()
     assert (out / "notes.txt").read_text() == "mine"  # not the run's file: left alone
+
+
+def test_set_overrides_a_plan_setting_over_the_files(tmp_path):
+    """`bvq experiment --set KEY=VALUE` sets one plan value (TOML) over the file's, a dotted key
+    reaching into a table; the plan's checks judge it as if the file had said it."""
+    from bvq.cli.experiment_cmd import parse_setting
+
+    p = tmp_path / "plan.toml"
+    p.write_text("trials = 2\n[training]\nepisodes = 30\n[figures]\ndynamic_trials = [0]\ncorridor_trials = [0]\n"
+                 "[quick]\ntrials = 3\n")
+    settings = dict(map(parse_setting, ["trials=7", "training.episodes = 40", 'scenarios=["static"]']))
+    plan = load_plan(p, settings=settings)
+    assert (plan.trials, plan.training.episodes, tuple(plan.scenarios)) == (7, 40, ("static",))
+    assert load_plan(p).trials == 2  # the file itself is untouched
+    assert load_plan(p, quick=True, settings={"quick.trials": 5}).trials == 5
+    assert parse_setting("scenario=static") == ("scenario", "static")  # a bare word is a string
+    with pytest.raises(BvqError, match="--set trials.x: trials is not a \\[table\\]"):
+        load_plan(p, settings={"trials.x": 1})
+
+
+@pytest.mark.parametrize("setting, needle", [
+    ("trials", "--set 'trials': expected KEY=VALUE"),
+    ("=3", "expected KEY=VALUE"),
+    ("trials=[1,", "--set trials: '[1,' is not a TOML value"),
+    ("trials=-3", "trials"),
+    ("nosuch=1", "nosuch is not a known setting"),
+    ("trials.x=1", "trials is a value, not a [table]"),
+])
+def test_bad_set_is_one_line_and_leaves_no_folder(tmp_path, setting, needle):
+    out = tmp_path / "out"
+    res = CliRunner().invoke(main, ["experiment", "--set", setting, "-o", str(out), "--no-progress"])
+    assert needle in one_line_error(res)
+    assert not out.exists()
