@@ -10,11 +10,18 @@ right, the board's mean position error at the end against the episode's contacts
 repository root (14 robots x 200 layouts: about 2 minutes on 2 workers)::
 
     python experiments/envelope_limits.py --study envelope/ --trials 200 -o docs/envelope_limits.png
+
+``--odometry`` asks what better odometry would buy the same controllers (no figure, the table
+only): ``gyro`` replaces the board's heading by the true one after every step (an ideal gyro; the
+distance still from the encoders or the duties), ``true`` gives the controller the true bearing
+and arrival (perfect odometry: the simulator's ``bearing = "true"``).
 """
 
 from __future__ import annotations
 
 import argparse
+import math
+from dataclasses import replace
 from multiprocessing import Pool
 from pathlib import Path
 
@@ -24,6 +31,7 @@ from bvq import atomic
 from bvq.controllers.episode import run_episode
 from bvq.experiments.figures import new_figure, png_bytes
 from bvq.experiments.registry import controller_in_world
+from bvq.pipeline.odometry import TURN, Odometry
 from bvq.learn import layouts
 from bvq.pipeline import policy as pf
 from bvq.robot import from_dict
@@ -33,12 +41,31 @@ EVAL_SEED = 21  # the envelope study's test block (bvq.experiments.fit.TEST_SEED
 MAX_CONTACTS = 4  # the right panel's last point holds this many contacts or more
 
 
-def run_robot(job: tuple[str, int]) -> dict:
+class GyroOdometry(Odometry):
+    """The board's odometry with its heading, after each step, the true one since the start (an
+    ideal gyro); ``world`` is the simulated robot it rides on."""
+
+    def step(self, a: int, b: int) -> None:
+        super().step(a, b)
+        turned = (self.world._th - self.world._start[2]) / (2.0 * math.pi)
+        self.th = int(math.floor(turned * TURN + 0.5)) % TURN
+
+
+def with_gyro(world) -> None:
+    odo = GyroOdometry(world.board.odo.p)
+    odo.world = world
+    world.board.odo = odo
+
+
+def run_robot(job: tuple[str, int, str]) -> dict:
     """One robot's episodes: how each ended, its contacts and the board's error at the end (mm)."""
-    path, trials = job
+    path, trials, odometry = job
     pol = pf.load(path)
     robot = from_dict(pol.robot)
-    ctrl, world = controller_in_world("qbv_int8", pol, load_config("static"), robot)
+    cfg = load_config("static")
+    ctrl, world = controller_in_world("qbv_int8", pol, replace(cfg, bearing="true") if odometry == "true" else cfg, robot)
+    if odometry == "gyro":
+        with_gyro(world)
     ends, contacts, errors = [], [], []
     for i in range(trials):
         seed = layouts.eval_layout(EVAL_SEED, i)
@@ -84,12 +111,14 @@ def main() -> None:
     ap.add_argument("--trials", type=int, default=200)
     ap.add_argument("-j", "--jobs", type=int, default=2)
     ap.add_argument("-o", "--output", default="docs/envelope_limits.png")
+    ap.add_argument("--odometry", choices=("board", "gyro", "true"), default="board",
+                    help="the board's odometry (the figure), or an ideal gyro's heading, or the truth (a table only)")
     a = ap.parse_args()
     paths = sorted(Path(a.study, "policies").glob("*.json"))
     if not paths:
         raise SystemExit(f"envelope_limits: no policies in {Path(a.study, 'policies')}")
     with Pool(a.jobs) as pool:
-        rows = pool.map(run_robot, [(str(p), a.trials) for p in paths])
+        rows = pool.map(run_robot, [(str(p), a.trials, a.odometry) for p in paths])
     for r in rows:
         n = len(r["ends"])
         c = np.array(r["contacts"])
@@ -99,6 +128,8 @@ def main() -> None:
         print(f"{r['robot']:32s} goals {100 * r['ends'].count('goal') / n:5.1f} %  outside "
               f"{100 * r['ends'].count('outside') / n:5.1f} %  timeouts {100 * r['ends'].count('timeout') / n:5.1f} %  "
               f"contacts {c.mean():.2f}  error by contacts 0/1/2/3/4+ (mm): {by}")
+    if a.odometry != "board":
+        return
     title = f"python experiments/envelope_limits.py --study ... --trials {a.trials}: exported controllers, eval seed 21"
     atomic.write_all({Path(a.output): figure(rows, title)})
     print(f"wrote {a.output}")
