@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import shlex
 import sys
+import tomllib
 
 import click
 
@@ -33,8 +34,6 @@ def recorded_command(args: list[str]) -> str:
 
 def parse_setting(text: str) -> tuple[str, object]:
     """``KEY=VALUE`` of ``--set``, its value read as TOML (a bare word is a string)."""
-    import tomllib
-
     key, eq, value = text.partition("=")
     key = key.strip()
     if not eq or not key or any(not part.strip() for part in key.split(".")):
