@@ -191,8 +191,8 @@ def run_platform(check: str, target: str, run: Callable[[Path, bytes], Run],
 
 def emulated_boards() -> list[Board]:
     """One board per distinct (compiler, emulator) among those that can learn online (a store
-    for the table: not the ATtiny85, whose 512 B of RAM the learner's harness overruns): the Uno
-    and the Nano share the ATmega328P."""
+    for the table: not the ATtiny85, whose 512 B of RAM hold no learner, and in whose simavr
+    core the learner's harness crashed): the Uno and the Nano share the ATmega328P."""
     return distinct_boards([b for b in all_boards() if b.nv is not None])
 
 
