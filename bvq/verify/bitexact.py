@@ -256,7 +256,7 @@ def _online_variants(policy: pf.Policy, q8, robot: RobotProfile, sizes: Sizes, w
         ctx = seq_context(policy, q8, robot, target, opts)
         exe = host_runner().program(None, render_core(policy, boards[0].name, work, robot, opts, tag), work)
         r = runchecks.check_sequences(ctx, host_runner(), None, exe, work, max(1, sizes.ticks_host // 10), sizes.seed)
-        r.check = f"host gcc, tick sequences ({what if floor else what.replace('the trim and the floor learn', 'the trim learns')})"
+        r.check = f"host gcc, tick sequences ({what}{'' if floor else ', no floor'})"
         rows.append(r)
     return rows
 

@@ -173,7 +173,7 @@ def lut_items(p, right: bool, every: int) -> list[Item]:
     bytes) its anchors and byte steps (:func:`bvq.codegen.core.lut_context`)."""
     name = "bvq_lut_r" if right else "bvq_lut"
     knots = lut_span(p, right)["knots"]
-    if not (every and lut_context(p)["lut_step8"]):
+    if not lut_context(p, every)["lut_compact"]:
         return [Item(name, "LUT", 2 * len(knots), "flash")]
     return [Item(name, "LUT", 2 * len(knots[::every]), "flash"), Item(name + "_d", "LUT", len(knots) - 1, "flash")]
 
