@@ -236,7 +236,7 @@ def verify_online_ticks(policy: pf.Policy, sizes: Sizes = Sizes(), work: Path | 
 #: constants all changed (so that its clamp binds often), a table that does not learn, and only
 #: the Sharp floor learning
 VARIANTS = {"-trimvar": ("wheel trim constants varied", OnlineOptions(trim_params=TrimParams(1, 3, 2, 5, 40))),
-            "-frozen": ("frozen table, the trim and the floor learn", OnlineOptions(table=False)),
+            "-frozen": ("frozen table, the rest learns", OnlineOptions(table=False)),
             "-flooronly": ("only the Sharp floor learns", OnlineOptions(table=False, trim=False))}
 
 
