@@ -182,7 +182,9 @@ def robot_context(robot: RobotProfile, pwm_max: int) -> dict[str, Any]:
         "robot_sha": robot.geometry_sha,
         "encoders_doc": (f"{e.kind} encoders, {e.counts_per_rev:g} counts/rev" if robot.has_encoders
                          else "no encoders: open-loop odometry"),
-        "odo": odo_params(robot, pwm_max),
+        "odo": (odo := odo_params(robot, pwm_max)),
+        "wheel_dir": odo.wheel_k,  #: a single-channel encoder's direction lag (0: none)
+        "robot_tau_s": robot.drive.motor_tau_s,
         "odo_units": ("each wheel's encoder counts since the last tick" if robot.has_encoders
                       else "the duties driven in the last tick (no encoders)"),
         "goal_x": round_half_away(robot.goal.x_mm),

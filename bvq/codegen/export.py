@@ -37,7 +37,7 @@ DEFAULT_NAME = "bvq_robot"
 #: each with the context key that must be set for the export to have that stage ("" = always)
 STAGES = (("bvq_flash.h", ""), ("bvq_lut.h", ""), ("bvq_encoders.h.j2", ""), ("bvq_actions.h.j2", ""),
           ("bvq_trim.h", "trim"), ("bvq_sensor_floor.h", "floor"), ("bvq_online.h.j2", "online"),
-          ("bvq_trig.h", ""), ("bvq_odometry.h.j2", ""), ("bvq_tick.h.j2", ""))
+          ("bvq_trig.h", ""), ("bvq_odometry.h.j2", ""), ("bvq_wheel_dir.h", "wheel_dir"), ("bvq_tick.h.j2", ""))
 
 
 @dataclass(frozen=True)

@@ -57,6 +57,7 @@ class OdoParams:
     zone_mm: int  #: ... or, inside this, as soon as the goal gets no nearer (its closest approach)
     k_dr: int  #: the right wheel's k_d (k_d itself is the left's)
     k_tr: int  #: the right wheel's k_t
+    wheel_k: int = 0  #: a single-channel encoder's direction lag (bvq.pipeline.wheel_dir); 0: none
 
     @property
     def per_wheel(self) -> bool:

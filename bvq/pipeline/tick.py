@@ -8,7 +8,8 @@
     settle:  the decision period (:func:`hold`), then the duties driven: the decision's, or 0
              and 0 on a fault or after arrival (the motors stop), a negative one as 0 on a
              forward-only board (``Target.forward_only``: the ATtiny85); they are what the
-             open-loop odometry integrates next tick
+             open-loop odometry integrates next tick; with a single-channel encoder they step
+             the wheels' direction (:mod:`bvq.pipeline.wheel_dir`) the next tick's edges count by
 
 **Decision period.** With ``decision_ticks = N`` the table's choice of the tick after a reset,
 and of every N-th tick after it, is held for N ticks: on the N - 1 ticks between, the action is
@@ -45,6 +46,7 @@ from bvq.pipeline import learner as fx
 from bvq.pipeline import reference
 from bvq.pipeline import sensor_floor as sf
 from bvq.pipeline import trim as wt
+from bvq.pipeline import wheel_dir as wd
 from bvq.pipeline.odometry import Odometry, OdoParams
 from bvq.pipeline.spec import Pipeline
 
@@ -213,10 +215,11 @@ class BoardState:
     held: Hold = field(default_factory=Hold)
     memory: Memory = field(default_factory=Memory)
     online: Online | None = None  #: the learner, on an online-learning board
+    wheel: wd.WheelDir | None = None  #: a single-channel encoder's direction (OdoParams.wheel_k)
 
     @classmethod
     def start(cls, params: OdoParams, goal_mm: tuple[int, int], online: Online | None = None) -> "BoardState":
-        s = cls(Odometry(params), online=online)
+        s = cls(Odometry(params), online=online, wheel=wd.WheelDir(params.wheel_k) if params.wheel_k else None)
         s.odo.set_goal(*goal_mm)
         return s
 
@@ -227,6 +230,8 @@ class BoardState:
         self.guard = self.last_l = self.last_r = 0
         self.held = Hold()
         self.memory = Memory()
+        if self.wheel is not None:
+            self.wheel.reset()
         if self.online is not None:
             self.online.learning.begin()
             self.online.trim.start(enc_l, enc_r)
@@ -281,6 +286,8 @@ def settle(p: Pipeline, s: BoardState, d: reference.Decision, sensed: Sensed) ->
     if p.target.forward_only:  # no direction pins: a negative duty drives its motor off
         driven = (max(0, driven[0]), max(0, driven[1]))
     s.last_l, s.last_r = driven
+    if s.wheel is not None:
+        s.wheel.drive(*driven)
     return d, driven
 
 

@@ -16,12 +16,12 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Mapping
 
 from bvq.boards import DEFAULT_BOARD, BoardOptions, get_board
 from bvq.errors import BvqError
-from bvq.pipeline import trim
+from bvq.pipeline import trim, wheel_dir
 from bvq.robot import curve
 from bvq.pipeline.odometry import OdoParams, encoder_params, open_loop_params
 from bvq.pipeline.trim import TrimParams
@@ -307,6 +307,7 @@ def odo_params(robot: RobotProfile, pwm_max: int) -> OdoParams:
     d, e, g = robot.drive, robot.encoders, robot.goal
     left, right, track = robot.odometry_wheels()
     if robot.has_encoders:
-        return encoder_params(left, e.counts_per_rev, track, d.max_speed_mps, g.stop_mm, g.radius_mm, right)
+        odo = encoder_params(left, e.counts_per_rev, track, d.max_speed_mps, g.stop_mm, g.radius_mm, right)
+        return replace(odo, wheel_k=wheel_dir.lag_k(d.motor_tau_s)) if e.kind == "single" else odo
     return open_loop_params(pwm_max, track, d.max_speed_mps, g.stop_mm, g.radius_mm,
                             left / d.wheel_radius_mm, right / d.wheel_radius_mm)

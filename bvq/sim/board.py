@@ -6,8 +6,11 @@ to the goal and its belief that it has arrived.
 revolutions integrated from the motor model's rim speed over the *true* circumference
 (``1 + reality.wheel_scale_*`` times the profile's). The rim speed is the motor's, not the
 chassis's: when the drive pushes into an obstacle the wheels keep turning and slip on the floor,
-so the counts run on while the robot stands still, as on a real robot. Without encoders the
-board integrates the duties it drove instead (open loop).
+so the counts run on while the robot stands still, as on a real robot. A single-channel encoder
+counts each edge up or down as the firmware does, by the board's estimate of which way the wheel
+turns (:mod:`bvq.pipeline.wheel_dir`, from the PWM driven): the true rotation only where the
+estimate has it right. Without encoders the board integrates the duties it drove instead (open
+loop).
 
 **Goal.** The layout's goal, expressed in the start pose's frame (x ahead, y left), rounded to
 whole mm: what a user measuring from where they put the robot would give it.
@@ -20,6 +23,7 @@ import math
 from bvq.pipeline.actions import round_half_away
 from bvq.pipeline.odometry import Odometry
 from bvq.pipeline.tick import Memory, memory_count, memory_flag
+from bvq.pipeline.wheel_dir import WheelDir
 from bvq.robot.profile import odo_params
 
 
@@ -33,6 +37,8 @@ class BoardEstimate:
         self.memory = Memory()
         self.pwm_max = pwm_max
         self.encoders = robot.has_encoders
+        k = self.odo.p.wheel_k
+        self.wheel = WheelDir(k) if k else None  #: a single channel's direction, as the board's
         wheel = 2.0 * math.pi * robot.drive.wheel_radius_mm / 1000.0
         cpr = robot.encoders.counts_per_rev if self.encoders else 0.0
         #: counts per metre of rim travel, each wheel's own (its true circumference)
@@ -46,6 +52,9 @@ class BoardEstimate:
         self.odo.reset(0, 0)
         self.odo.set_goal(round_half_away((c * gx + s * gy) * 1000.0), round_half_away((-s * gx + c * gy) * 1000.0))
         self._m_l = self._m_r = 0.0  # rim travel so far, m
+        self._e_l = self._e_r = 0  # channel A's edges so far, signed by the true rotation
+        if self.wheel is not None:
+            self.wheel.reset()
         self.count_l = self.count_r = 0
         self.memory = Memory()
         self.odo.look()  # tick 0, as the board's first bvq_sense sees it
@@ -65,9 +74,17 @@ class BoardEstimate:
         m_r = self._m_r = self._m_r + v_r * dt
         if self.encoders:
             per_l, per_r = self._per_m
-            self.count_l = math.floor(m_l * per_l) & 0xFFFF
-            self.count_r = math.floor(m_r * per_r) & 0xFFFF
+            e_l, e_r = math.floor(m_l * per_l), math.floor(m_r * per_r)
+            if self.wheel is not None:  # this tick's edges by the direction its duties give
+                dir_l, dir_r = self.wheel.drive(round_half_away(duty_l * self.pwm_max),
+                                                round_half_away(duty_r * self.pwm_max))
+                self.count_l = (self.count_l + dir_l * abs(e_l - self._e_l)) & 0xFFFF
+                self.count_r = (self.count_r + dir_r * abs(e_r - self._e_r)) & 0xFFFF
+            else:
+                self.count_l, self.count_r = e_l & 0xFFFF, e_r & 0xFFFF
+            self._e_l, self._e_r = e_l, e_r
             self.odo.step(self.count_l, self.count_r)
         else:
             self.odo.step(round_half_away(duty_l * self.pwm_max), round_half_away(duty_r * self.pwm_max))
         self.odo.look()
+

@@ -186,7 +186,7 @@ def _check(policy, b, robot, pins, scenario, raw: bytes, fmt: str, addrs, online
     learner = online_twin(policy, online, q8, robot, p.target) if online is not None else None
     state = tk.BoardState.start(odo_params(robot, p.target.pwm_max), GOAL_MM, learner)
     edges = [e for s in scenario for e in [(s.edges_l, s.edges_r)] * s.ticks]
-    count, dirs = [0, 0], [1, 1]
+    count = [0, 0]
     now_size = struct.calcsize(fmt)
     rec = now_size + len(addrs) + struct.calcsize(RECORD_FMT)
     results = []
@@ -206,8 +206,7 @@ def _check(policy, b, robot, pins, scenario, raw: bytes, fmt: str, addrs, online
                                   (enc_l, enc_r) == tuple(c & 0xFFFF for c in count), twin == mine,
                                   _pins_drive(b, pins, regs, driven), tick_cyc, dec_cyc, regs[-2] | regs[-1] << 8,
                                   isr_max, isr_n, learn_cyc, *isr))
-        _count_edges(robot, count, dirs, driven if not (fault or arrived) else None,
-                     edges[k] if k < len(edges) else (0, 0))
+        _count_edges(robot, count, state, edges[k] if k < len(edges) else (0, 0))
     if not results:
         raise BvqError("the sketch ran no tick in simavr")
     return results
@@ -232,15 +231,13 @@ def _read(learner, raw: tuple[int, int]) -> tuple[int, int]:
     return learner.floor.fix(learner.fp, 0, raw[0]), learner.floor.fix(learner.fp, 1, raw[1])
 
 
-def _count_edges(robot: RobotProfile, count: list[int], dirs: list[int], driven, edges) -> None:
+def _count_edges(robot: RobotProfile, count: list[int], state: tk.BoardState, edges) -> None:
     """What the counters must read next tick: quadrature counts the edges' own direction, a
-    single channel the sign of the duty last driven (``driven`` None: the motors were stopped,
-    the sketch keeps the direction it had)."""
+    single channel the direction the tick's duties gave its wheel (``state.wheel``, the
+    reference tick's :mod:`bvq.pipeline.wheel_dir`)."""
     for w in (0, 1):
         if robot.encoders.kind == "quadrature":
             count[w] += edges[w]
         elif robot.encoders.kind == "single":
-            if driven is not None:
-                dirs[w] = -1 if driven[w] < 0 else 1
-            count[w] += abs(edges[w]) * dirs[w]
+            count[w] += abs(edges[w]) * state.wheel.dirs[w]
 

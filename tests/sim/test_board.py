@@ -47,6 +47,38 @@ def test_pushing_a_wall_slips_the_wheels_and_the_odometry_runs_on():
     assert abs(moved_mm) < 5 and counted_mm > 400  # ~0.3 m/s for 2 s of spinning wheels
 
 
+def _reversal(kind: str, k: int | None = None) -> tuple[int, int, int]:
+    """Full duty forward for 1 s, then full reverse for 1 s: the left counter after the forward
+    second, its peak, and where it ends (``k``: the single channel's lag instead of the profile's)."""
+    robot = replace(ROBOT, encoders=replace(ROBOT.encoders, kind=kind))
+    w = World(_empty(), robot=robot)
+    w.reset(0)
+    if k is not None:
+        w.board.wheel.k = k
+    for _ in range(50):
+        w.step(1.0, 1.0)
+    forward = peak = w.board.count_l
+    for _ in range(50):
+        w.step(-1.0, -1.0)
+        peak = max(peak, w.board.count_l)
+    return forward, peak, w.board.count_l - (1 << 16 if w.board.count_l >= 1 << 15 else 0)
+
+
+def test_a_single_channel_counts_by_the_boards_speed_estimate_not_the_duty_sign():
+    """The wheels roll on forward for the motor's lag after the reversal. A quadrature counter
+    follows the rim; a single channel counts as the firmware does, by the board's lag estimate
+    (bvq.pipeline.wheel_dir), and ends within a few counts of it. With the lag gone (K = 255:
+    the duty's sign, the firmware's rule until 2026-12-24) it counts the roll-on backwards and
+    ends twice the roll-on lower."""
+    q_fwd, q_peak, q_end = _reversal("quadrature")
+    s_fwd, _, s_end = _reversal("single")
+    _, _, sign_end = _reversal("single", k=255)
+    roll_on = q_peak - q_fwd
+    assert q_fwd == s_fwd > 0 and roll_on > 20  # the wheel's lag (motor_tau_s) carries it on
+    assert abs(s_end - q_end) <= 0.1 * roll_on
+    assert abs(sign_end - (q_end - 2 * roll_on)) <= 0.1 * roll_on
+
+
 def test_a_wheel_scale_error_bends_the_estimate():
     errs = []
     for scale in (0.0, 0.03):
