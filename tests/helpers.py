@@ -113,6 +113,8 @@ REFLEX_PATHS = [
     (("paper", "veer", Reflex(0.5, 600)), "u8", "u8"),  # 16-bit proximity on both
     (("paper", "paper", Reflex(0.5, 300)), "u8", "u8"),  # byte proximity on both
     (("wide", "veer", Reflex(4.0, 250)), "u16", "u32"),  # gain > 255 but gain * range fits
+    (("wide", "veer", Reflex(6.0, 300)), "u8x2", "u32"),  # gain > 255, gain * range over 16 bits
+    (("wide", "gate-b0.8-g0.35", Reflex(6.0, 300)), "u8x2", "u32"),  # ... and a goal bias past PWM_MAX: both clamps
     (("paper", "spin-reverse", Reflex(-1.0, 300)), "s32", "s32"),
 ]
 

@@ -31,7 +31,7 @@ BOARD = BluePill(
     name="stm32f103",
     title="STM32F103 Blue Pill",
     # 12-bit ADC on 3.3 V; TIM3 PWM with 1000 steps; 72 MHz.
-    target=Target("stm32f103", adc_bits=12, vref_mv=3300, pwm_max=1000, f_cpu_hz=72_000_000),
+    target=Target("stm32f103", adc_bits=12, vref_mv=3300, pwm_max=1000, f_cpu_hz=72_000_000, mul_bits=32),
     mcu=Mcu("stm32f103c8", flash_bytes=65_536, ram_bytes=20_480, ram_base=0x20000000, int_bytes=4),
     build=Build("make", tools=("arm-none-eabi-gcc", "make")),
     emulator=Emulator("qemu", machine="stm32vldiscovery", package="qemu-system-arm"),

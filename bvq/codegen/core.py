@@ -131,7 +131,8 @@ def reflex_context(p: Pipeline) -> dict[str, Any]:
         # uint8_t would promote to (16-bit, signed) int and gain * prox overflow
         "reflex_prox8": mul == "u8" and prox_max <= 0xFF,
         "cut_type": {"u32": "uint32_t", "s32": "int32_t"}.get(mul, "uint16_t"),
-        "reflex_clamp_free": mul == "u8" and clamp_free(p),
+        "reflex_clamp_free": mul in ("u8", "u8x2") and turned_within(p) and clamp_free(p),
+        "reflex_lower_only": mul in ("u8", "u8x2") and turned_within(p),
     }
 
 
@@ -220,28 +221,41 @@ def row_reads(n_actions: int, quads: bool = True) -> tuple[list[dict], list[dict
     return chunks, src
 
 
+def turned_within(p: Pipeline) -> bool:
+    """Every action's duty, turned by its largest goal bias, stays within +-pwm_max (and 2 *
+    pwm_max is a 16-bit int): then a cut (>= 0) can only reach the lower clamp."""
+    pwm = p.target.pwm_max
+    turn = [abs(reference.goal_turn(p, a, 0xFFFF, 0xFFFF, 16384)) for a in range(p.n_actions)]
+    return pwm <= 0x3FFF and all(abs(d) + turn[a] <= pwm for a, lr in enumerate(p.duties) for d in lr)
+
+
 def reflex_mul(p: Pipeline) -> str:
     """The cheapest C product that is exact for every proximity 0..range_mm.
 
-    ``u8``: gain < 256 takes 8 x 8 bit products, and with every duty, turned by its largest
-    goal bias, within +-pwm_max (and 2 * pwm_max a 16-bit int) only the lower clamp can bite
-    (``bvq_cut``, ``bvq_less``).
+    ``u8``: gain < 256 takes 8 x 8 bit products; ``u8x2``: the gain in two bytes, on a CPU whose
+    multiply is 8 x 8, where ``u16``'s 16-bit product does not fit and ``u32`` would take a
+    32-bit one. Both keep ``duty - cut`` in 16 bits: either only the lower clamp can bite
+    (:func:`turned_within`), or the largest cut plus the largest turned duty fits an int16 and
+    ``bvq_less`` clamps both ways.
 
     >>> from bvq.boards import target_of
     >>> from bvq.pipeline.actions import Reflex
     >>> from bvq.pipeline.spec import build_pipeline
     >>> [reflex_mul(build_pipeline("wide", "veer", Reflex(g, r), target=target_of(t)))
     ...  for g, r, t in [(3.0, 600, "arduino-mega"), (4.0, 250, "arduino-mega"),
-    ...                  (3.0, 600, "stm32f103"), (-1.0, 300, "arduino-mega")]]
-    ['u8', 'u16', 'u32', 's32']
+    ...                  (3.0, 600, "stm32f103"), (-1.0, 300, "arduino-mega"), (6.0, 300, "arduino-mega")]]
+    ['u8', 'u16', 'u32', 's32', 'u8x2']
     """
     g, top = p.reflex_gain_q8, p.reflex_range_mm
     pwm = p.target.pwm_max
-    turn = [abs(reference.goal_turn(p, a, 0xFFFF, 0xFFFF, 16384)) for a in range(p.n_actions)]
-    if 0 <= g <= 0xFF and pwm <= 0x3FFF and all(abs(d) + turn[a] <= pwm for a, lr in enumerate(p.duties) for d in lr):
+    turn = max(abs(reference.goal_turn(p, a, 0xFFFF, 0xFFFF, 16384)) for a in range(p.n_actions))
+    small = turned_within(p) or (max(g, 0) * top >> 8) + pwm + turn <= 0x7FFF  # duty - cut fits an int16
+    if 0 <= g <= 0xFF and small:
         return "u8"
     if 0 <= g and g * top <= 0xFFFF:
         return "u16"
+    if 0 <= g <= 0xFFFF and small and p.target.mul_bits == 8:
+        return "u8x2"
     if 0 <= g <= 0xFFFF:
         return "u32"
     if abs(g) * top <= 0x7FFFFFFF:  # the policy file's gain and range limits keep it so

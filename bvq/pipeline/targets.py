@@ -17,6 +17,9 @@ class Target:
     #: the motors run forward only (no direction pins: the ATtiny85): the tick drives a negative
     #: duty as 0, and the open-loop odometry integrates what it drove (:func:`bvq.pipeline.tick.settle`)
     forward_only: bool = False
+    #: the widest product one multiply instruction gives (8 x 8 on an AVR, 32 x 32 on a
+    #: Cortex-M3): which exact reflex product is cheapest (:func:`bvq.codegen.core.reflex_mul`)
+    mul_bits: int = 8
 
     @property
     def adc_max(self) -> int:

@@ -38,7 +38,10 @@ pytestmark = pytest.mark.toolchain
 TARGETS = ("arduino-mega", "stm32f103")
 #: every product of the reflex (core.reflex_mul), the goal bias's gate, and none
 ACTIONS = [("veer", None), ("veer", Reflex(3.0, 600)), ("paper", Reflex(0.5, 300)), ("veer", Reflex(4.0, 250)),
-           ("spin-reverse", Reflex(-1.0, 300)), ("gate", Reflex(2.0, 300))]
+           ("spin-reverse", Reflex(-1.0, 300)), ("gate", Reflex(2.0, 300)), ("veer", Reflex(6.0, 300)),
+           ("gate", Reflex(6.0, 300)),
+           # a tuned gate whose goal bias turns past PWM_MAX: byte products, both clamps (Mega)
+           ("gate-b0.8-g0.35", Reflex(1.2 * 1000 / 450, 450)), ("gate-b0.8-g0.35", Reflex(6.0, 300))]
 HEAD = '#include "bvq_policy.h"\n#include "bvq_flash.h"\n#include <stdio.h>\n'
 
 
