@@ -2,13 +2,18 @@
 
 Channel A's edges carry no direction, so the board counts each one up or down by its estimate of
 the wheel's speed: the motor's first-order lag (the profile's ``drive.motor_tau_s``, the
-simulator's motor model) driven by the PWM of every tick::
+simulator's motor model) driven by the PWM of every tick, in quarters of it::
 
-    w   += (pwm - w) * k >> 8        k = round(256 * (1 - exp(-tick / tau))), 1..255
+    e    = (pwm >> 2) - w
+    w   += (e * k + (255 if e > 0 else 0)) >> 8        k = round(256 * (1 - exp(-tick / tau))), 1..255
     edge counts -1 while w < 0, else +1
 
 ``pwm`` is the duty the tick drove (0 while the motors are off: a fault, the arrival), ``>>``
-floors, ``w`` starts at 0 on ``bvq_reset`` and stays within the duties (+-pwm_max). The sign of
+floors, so the step rounds away from zero: ``w`` moves at least one unit towards the duty and
+never past it, and settles on it exactly (a floor alone would leave it up to 5 units under a
+small forward duty, counting a slowly turning wheel backwards). ``w`` starts at 0 on
+``bvq_reset`` and stays within ``pwm >> 2``'s -64..63 (an 8-bit PWM), so the gap and its
+product are one signed 8 x 8 multiply on an AVR. The sign of
 the duty alone (what the board counted by until 2026-12-24) counts every edge of the wheel's
 roll-on after a reversal backwards: 2x the roll-on's distance wrong on every reversal the reflex
 makes. ``bvq_wheel_dir.h`` is the C twin (``bvq_settle`` steps it; the encoder interrupt reads it).
@@ -29,14 +34,20 @@ def lag_k(motor_tau_s: float, tick_s: float = TICK_US / 1e6) -> int:
     return max(1, min(255, round((1 << SHIFT) * (1.0 - math.exp(-tick_s / motor_tau_s)))))
 
 
+#: the duties' quarters: an 8-bit PWM's -255..255 as -64..63, so a gap fits an int8
+UNIT_SHIFT = 2
+PWM_MAX = 255  #: the widest duty the stage takes (the boards with single-channel encoders)
+
+
 def lag(k: int, w: int, pwm: int) -> int:
-    """One tick of a wheel's speed estimate (PWM units) towards the duty driven."""
-    return w + (((pwm - w) * k) >> SHIFT)
+    """One tick of a wheel's speed estimate (quarter PWM units) towards the duty driven."""
+    e = (pwm >> UNIT_SHIFT) - w
+    return w + ((e * k + ((1 << SHIFT) - 1 if e > 0 else 0)) >> SHIFT)
 
 
 @dataclass
 class WheelDir:
-    """Both wheels' speed estimates (PWM units) and the direction each edge counts."""
+    """Both wheels' speed estimates (quarter PWM units) and the direction each edge counts."""
 
     k: int
     w: list[int] = field(default_factory=lambda: [0, 0])

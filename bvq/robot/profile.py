@@ -308,6 +308,10 @@ def odo_params(robot: RobotProfile, pwm_max: int) -> OdoParams:
     left, right, track = robot.odometry_wheels()
     if robot.has_encoders:
         odo = encoder_params(left, e.counts_per_rev, track, d.max_speed_mps, g.stop_mm, g.radius_mm, right)
-        return replace(odo, wheel_k=wheel_dir.lag_k(d.motor_tau_s)) if e.kind == "single" else odo
+        if e.kind != "single":
+            return odo
+        if pwm_max > wheel_dir.PWM_MAX:
+            raise BvqError(f"single-channel encoders need a PWM of at most {wheel_dir.PWM_MAX}, not {pwm_max}")
+        return replace(odo, wheel_k=wheel_dir.lag_k(d.motor_tau_s))
     return open_loop_params(pwm_max, track, d.max_speed_mps, g.stop_mm, g.radius_mm,
                             left / d.wheel_radius_mm, right / d.wheel_radius_mm)

@@ -11,19 +11,20 @@
 #include "bvq_policy.h"
 #include "bvq_flash.h"
 
-/* w + floor((pwm - w) * K / 256), the speed
- * estimate a tick later. e = 256 h + l (h = e >> 8,
- * -2..1; l its low byte), so the floor is exactly
- * h * K + (l * K >> 8): two 8 x 8 products, no
- * 32-bit one (|e| <= 2 * PWM_MAX) */
-BVQ_INLINE int16_t bvq_wheel_lag(int16_t w,
-                                 int16_t pwm)
+/* w + e * K / 256 rounded away from zero, e =
+ * (pwm >> 2) - w: the speed estimate a tick later,
+ * in quarters of the duty, at least one unit
+ * nearer the duty and never past it. The gap fits
+ * an int8 (pwm is -255..255, w -64..63): one
+ * signed 8 x 8 multiply */
+BVQ_INLINE int8_t bvq_wheel_lag(int8_t w, int16_t pwm)
 {
-  int16_t e = (int16_t)(pwm - w);
-  int8_t h = (int8_t)(e >> 8);
-  uint8_t l = (uint8_t)e;
-  return (int16_t)(w + h * (int16_t)BVQ_WHEEL_K
-      + (uint8_t)(((uint16_t)l * BVQ_WHEEL_K) >> 8));
+  int8_t e = (int8_t)((int8_t)(pwm >> 2) - w);
+  int16_t x = (int16_t)e * (uint8_t)BVQ_WHEEL_K;
+  if (e > 0) {
+    x += 255;
+  }
+  return (int8_t)(w + (int8_t)(x >> 8));
 }
 
 #endif /* BVQ_WHEEL_DIR_H */

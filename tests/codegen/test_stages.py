@@ -502,18 +502,18 @@ def floor_check(tmp: Path, target: str, plant=None) -> int:
 # -- bvq_wheel_dir.h: pipeline/wheel_dir.py ----------------------------------------------------
 
 def wheel_dir_check(tmp: Path, plant=None) -> int:
-    """Every gap a duty can leave (|pwm - w| <= 2 PWM_MAX) at every K from the fastest motor to the
-    slowest, then random drives: the C's next estimate against ``wheel_dir.lag``."""
+    """Every duty against every estimate it can meet (-64..63) at five K from the fastest motor to
+    the slowest, then random ones: the C's next estimate against ``wheel_dir.lag``."""
     robot = replace(DEFAULT, encoders=replace(DEFAULT.encoders, kind="single"))
     d, ctx = stage_dir(tmp, random_policy(), "arduino-mega", robot=robot)
     assert ctx["wheel_dir"] == wheel_dir.lag_k(DEFAULT.drive.motor_tau_s)
     rng = random.Random(8)
-    cases = [(k, w, pwm) for k in (1, 2, 46, 128, 255) for w in range(-255, 256, 5) for pwm in range(-255, 256)]
-    cases += [(rng.randint(1, 255), rng.randint(-255, 255), rng.randint(-255, 255)) for _ in range(20000)]
+    cases = [(k, w, pwm) for k in (1, 2, 46, 128, 255) for w in range(-64, 64) for pwm in range(-255, 256)]
+    cases += [(rng.randint(1, 255), rng.randint(-64, 63), rng.randint(-255, 255)) for _ in range(20000)]
     harness = HEAD.replace('#include "bvq_policy.h"\n', '#include "bvq_policy.h"\n#undef BVQ_WHEEL_K\n'
                            'static int16_t bvq_k;\n#define BVQ_WHEEL_K bvq_k\n') + '#include "bvq_wheel_dir.h"\n' + main(
         "int k, w, pwm;", 'scanf("%d %d %d", &k, &w, &pwm) == 3',
-        'bvq_k = (int16_t)k;\n    printf("%d\\n", bvq_wheel_lag((int16_t)w, (int16_t)pwm));')
+        'bvq_k = (int16_t)k;\n    printf("%d\\n", bvq_wheel_lag((int8_t)w, (int16_t)pwm));')
     got = run_c(d, harness, [f"{k} {w} {pwm}" for k, w, pwm in cases], plant)
     return sum(g != [wheel_dir.lag(k, w, pwm)] for g, (k, w, pwm) in zip(got, cases)) + abs(len(got) - len(cases))
 
@@ -523,5 +523,5 @@ def test_wheel_dir_stage_is_its_twin(tmp_path):
 
 
 def test_wheel_dir_stage_check_sees_a_planted_bug(tmp_path):
-    assert wheel_dir_check(tmp_path, ("bvq_wheel_dir.h", "int8_t h = (int8_t)(e >> 8);",
-                                      "int8_t h = (int8_t)(e / 256);")) > 0
+    assert wheel_dir_check(tmp_path, ("bvq_wheel_dir.h", "if (e > 0) {", "if (e > 1) {")) > 0
+    assert wheel_dir_check(tmp_path / "f", ("bvq_wheel_dir.h", "(int8_t)(x >> 8)", "(int8_t)(x / 256)")) > 0

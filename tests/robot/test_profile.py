@@ -16,9 +16,10 @@ from bvq.cli import main
 from bvq.controllers.geometry import robot_params
 from bvq.errors import BvqError
 from bvq.pipeline import policy as pf
+from bvq.pipeline import wheel_dir
 from bvq.pipeline.defaults import resolve_policy
 from bvq.robot import DEFAULT, load, robot_for, toml_text
-from bvq.robot.profile import RobotProfile
+from bvq.robot.profile import RobotProfile, odo_params
 from bvq.sim.config import load_config
 from bvq.sim.world import World
 
@@ -141,3 +142,13 @@ def load_text(tmp_path, text: str):
     p = tmp_path / "again.toml"
     p.write_text(text)
     return load(p)
+
+
+def test_a_single_channels_direction_lag_takes_only_an_8_bit_pwm():
+    """The wheel-direction stage keeps quarter duties in an int8 (bvq.pipeline.wheel_dir): a
+    wider PWM is refused, not wrapped; an 8-bit one gets the lag of its motor's time constant."""
+    robot = replace(DEFAULT, encoders=replace(DEFAULT.encoders, kind="single"))
+    assert odo_params(robot, 255).wheel_k == wheel_dir.lag_k(DEFAULT.drive.motor_tau_s) == 46
+    assert odo_params(DEFAULT, 255).wheel_k == 0
+    with pytest.raises(BvqError, match="PWM of at most 255"):
+        odo_params(robot, 1000)
