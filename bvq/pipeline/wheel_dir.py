@@ -13,10 +13,10 @@ floors, so the step rounds away from zero: ``w`` moves at least one unit towards
 never past it, and settles on it exactly (a floor alone would leave it up to 5 units under a
 small forward duty, counting a slowly turning wheel backwards). ``w`` starts at 0 on
 ``bvq_reset`` and stays within ``pwm >> 2``'s -64..63 (an 8-bit PWM), so the gap and its
-product are one signed 8 x 8 multiply on an AVR. The sign of
-the duty alone (what the board counted by until 2026-12-24) counts every edge of the wheel's
-roll-on after a reversal backwards: 2x the roll-on's distance wrong on every reversal the reflex
-makes. ``bvq_wheel_dir.h`` is the C twin (``bvq_settle`` steps it; the encoder interrupt reads it).
+product are one signed 8 x 8 multiply on an AVR. The sign of the duty alone (what the board
+counted by until 2026-12-24) counts every edge of the wheel's roll-on after a reversal
+backwards: twice the roll-on's distance wrong on every reversal the reflex makes.
+``bvq_wheel_dir.h`` is the C twin (``bvq_settle`` steps it; the encoder interrupts count by it).
 """
 
 from __future__ import annotations
@@ -27,16 +27,14 @@ from dataclasses import dataclass, field
 from bvq.pipeline.targets import TICK_US
 
 SHIFT = 8  #: k is in 1/256
+#: the duties' quarters: an 8-bit PWM's -255..255 as -64..63, so a gap fits an int8
+UNIT_SHIFT = 2
+PWM_MAX = 255  #: the widest duty the stage takes (the boards with single-channel encoders)
 
 
 def lag_k(motor_tau_s: float, tick_s: float = TICK_US / 1e6) -> int:
     """The lag's step per tick, in 1/256: what one tick of a first-order motor closes of its gap."""
     return max(1, min(255, round((1 << SHIFT) * (1.0 - math.exp(-tick_s / motor_tau_s)))))
-
-
-#: the duties' quarters: an 8-bit PWM's -255..255 as -64..63, so a gap fits an int8
-UNIT_SHIFT = 2
-PWM_MAX = 255  #: the widest duty the stage takes (the boards with single-channel encoders)
 
 
 def lag(k: int, w: int, pwm: int) -> int:
