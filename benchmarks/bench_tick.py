@@ -57,12 +57,14 @@ def report(board, ticks) -> list[str]:
 
 
 def sketch_runs(argv=None, before=None):
-    """Parse ``--tree``/``--online``, import that checkout's bvq and yield (board, ticks, elf) for the
-    shipped policy's sketch on each simavr core; ``before(board, work)`` runs before each sketch
+    """Parse ``--tree``/``--online``/``--policy``, import that checkout's bvq and yield (board, ticks,
+    elf) for the policy's sketch (default: the shipped one, with the robot it was trained for) on
+    each simavr core; ``before(board, work)`` runs before each sketch
     (benchmarks/bench_tick_stages.py sets its profile file there)."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--tree", help="import bvq from this checkout (an older commit's worktree)")
     ap.add_argument("--online", action="store_true", help="the online-learning sketch")
+    ap.add_argument("--policy", help="a policy file (its own robot, e.g. an envelope study's policies/R.json)")
     a = ap.parse_args(argv)
     sys.path.insert(0, a.tree or os.path.join(os.path.dirname(__file__), ".."))
     # imported here: --tree decides which checkout's bvq they come from
@@ -74,7 +76,7 @@ def sketch_runs(argv=None, before=None):
 
     import bvq
     print(f"bvq from {Path(bvq.__file__).parent}")
-    pol = pf.load(resolve_policy(None))
+    pol = pf.load(resolve_policy(a.policy))
     seen = set()
     with tempfile.TemporaryDirectory() as d:
         for b in sketch.sketch_boards():
