@@ -120,6 +120,7 @@ def lut_span(p: Pipeline, right: bool) -> dict[str, Any]:
 def reflex_context(p: Pipeline) -> dict[str, Any]:
     """The reflex's gain, range and the width of its product."""
     mul = reflex_mul(p)
+    lower_only = mul in ("u8", "u8x2") and turned_within(p)  # the byte products' bvq_less
     prox_max = max(0, p.reflex_range_mm - min(p.lut))  # mm never reads below the LUT's least
     return {
         "reflex": bool(p.reflex_gain_q8),
@@ -131,8 +132,8 @@ def reflex_context(p: Pipeline) -> dict[str, Any]:
         # uint8_t would promote to (16-bit, signed) int and gain * prox overflow
         "reflex_prox8": mul == "u8" and prox_max <= 0xFF,
         "cut_type": {"u32": "uint32_t", "s32": "int32_t"}.get(mul, "uint16_t"),
-        "reflex_clamp_free": mul in ("u8", "u8x2") and turned_within(p) and clamp_free(p),
-        "reflex_lower_only": mul in ("u8", "u8x2") and turned_within(p),
+        "reflex_clamp_free": lower_only and clamp_free(p),
+        "reflex_lower_only": lower_only,
     }
 
 
@@ -140,7 +141,7 @@ def clamp_free(p: Pipeline) -> bool:
     """True when no duty can reach the lower clamp: every action's least duty, turned by its
     largest goal bias, less the largest cut (at the LUT's nearest mm) stays >= -pwm_max."""
     cut = reference.cut(p, min(min(lut) for lut in p.luts))
-    turn = [abs(reference.goal_turn(p, a, 0xFFFF, 0xFFFF, 16384)) for a in range(p.n_actions)]
+    turn = largest_turns(p)
     return all(min(lr) - turn[a] - cut >= -p.target.pwm_max for a, lr in enumerate(p.duties))
 
 
@@ -221,11 +222,17 @@ def row_reads(n_actions: int, quads: bool = True) -> tuple[list[dict], list[dict
     return chunks, src
 
 
+def largest_turns(p: Pipeline) -> list[int]:
+    """Each action's largest goal-bias turn, duty counts (both readings past the range, so the
+    weight at its most, and the goal 90 degrees off)."""
+    return [abs(reference.goal_turn(p, a, 0xFFFF, 0xFFFF, 16384)) for a in range(p.n_actions)]
+
+
 def turned_within(p: Pipeline) -> bool:
     """Every action's duty, turned by its largest goal bias, stays within +-pwm_max (and 2 *
     pwm_max is a 16-bit int): then a cut (>= 0) can only reach the lower clamp."""
     pwm = p.target.pwm_max
-    turn = [abs(reference.goal_turn(p, a, 0xFFFF, 0xFFFF, 16384)) for a in range(p.n_actions)]
+    turn = largest_turns(p)
     return pwm <= 0x3FFF and all(abs(d) + turn[a] <= pwm for a, lr in enumerate(p.duties) for d in lr)
 
 
@@ -248,7 +255,7 @@ def reflex_mul(p: Pipeline) -> str:
     """
     g, top = p.reflex_gain_q8, p.reflex_range_mm
     pwm = p.target.pwm_max
-    turn = max(abs(reference.goal_turn(p, a, 0xFFFF, 0xFFFF, 16384)) for a in range(p.n_actions))
+    turn = max(largest_turns(p))
     small = turned_within(p) or (max(g, 0) * top >> 8) + pwm + turn <= 0x7FFF  # duty - cut fits an int16
     if 0 <= g <= 0xFF and small:
         return "u8"

@@ -74,17 +74,21 @@ class BoardEstimate:
         m_r = self._m_r = self._m_r + v_r * dt
         if self.encoders:
             per_l, per_r = self._per_m
-            e_l, e_r = math.floor(m_l * per_l), math.floor(m_r * per_r)
-            if self.wheel is not None:  # this tick's edges by the direction its duties give
-                dir_l, dir_r = self.wheel.drive(round_half_away(duty_l * self.pwm_max),
-                                                round_half_away(duty_r * self.pwm_max))
-                self.count_l = (self.count_l + dir_l * abs(e_l - self._e_l)) & 0xFFFF
-                self.count_r = (self.count_r + dir_r * abs(e_r - self._e_r)) & 0xFFFF
+            if self.wheel is None:
+                self.count_l = math.floor(m_l * per_l) & 0xFFFF
+                self.count_r = math.floor(m_r * per_r) & 0xFFFF
             else:
-                self.count_l, self.count_r = e_l & 0xFFFF, e_r & 0xFFFF
-            self._e_l, self._e_r = e_l, e_r
+                self._count_single(math.floor(m_l * per_l), math.floor(m_r * per_r), duty_l, duty_r)
             self.odo.step(self.count_l, self.count_r)
         else:
             self.odo.step(round_half_away(duty_l * self.pwm_max), round_half_away(duty_r * self.pwm_max))
         self.odo.look()
 
+    def _count_single(self, e_l: int, e_r: int, duty_l: float, duty_r: float) -> None:
+        """A single channel's counters: this tick's edges (the rim's, signed by its true
+        rotation) counted by the direction the duties just driven give the board's estimate."""
+        pwm = self.pwm_max
+        dir_l, dir_r = self.wheel.drive(round_half_away(duty_l * pwm), round_half_away(duty_r * pwm))
+        self.count_l = (self.count_l + dir_l * abs(e_l - self._e_l)) & 0xFFFF
+        self.count_r = (self.count_r + dir_r * abs(e_r - self._e_r)) & 0xFFFF
+        self._e_l, self._e_r = e_l, e_r
