@@ -18,6 +18,7 @@ import pytest
 from toolchain import in_ci, require, require_file
 
 ROOT = Path(__file__).resolve().parent.parent
+pytestmark = pytest.mark.xdist_group("wheel")  # one worker builds the wheel once
 
 
 def _run(cmd, cwd, timeout=600):

@@ -32,6 +32,7 @@ from bvq.experiments.experiment import OUTPUTS, run_experiment
 ARGS = ["--config", "../tiny.toml", "-o", "results"]
 CMD = "bvq experiment " + " ".join(ARGS)
 HOST_TIMING = ("report.md", "timing.csv", "table2_timing.csv")  #: the outputs that hold host timing
+pytestmark = pytest.mark.xdist_group("cluster")  # one worker runs the local study once
 
 
 @pytest.fixture(autouse=True)
