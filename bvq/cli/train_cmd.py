@@ -50,7 +50,7 @@ PARTS = ("v80", "span", "motor", "wheel", "track", "mount")
 @click.option("--no-floor", is_flag=True, help="--learner fixed: learn no Sharp floors (docs/online.md)")
 @click.option("--frozen-table", is_flag=True,
               help="--learner fixed: keep the table as exported, learn the wheel trim and the Sharp floors only")
-@click.option("--seeds", type=click.IntRange(1, 64), default=4, show_default=True,
+@click.option("--seeds", type=click.IntRange(1, 64), default=8, show_default=True,
               help="without --variant: training seeds of the memory gate over the tuned BV (seed*1000+k)")
 @click.option("--tune-trials", type=click.IntRange(2, 10_000), default=60, show_default=True,
               help="without --variant: validation layouts the BV's gains are tuned on")

@@ -46,7 +46,7 @@ class FitPlan:
 
     scenario: str = "static"
     variant: str = "memory-gate"
-    seeds: int = 4  #: training seeds, ``seed * 1000 + k``
+    seeds: int = 8  #: training seeds, ``seed * 1000 + k`` (with 4, 3 outer seeds of 5 got no gate)
     episodes: int = 5000
     tune_trials: int = 60
     select_trials: int = 100
