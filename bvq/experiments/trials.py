@@ -29,7 +29,7 @@ from bvq.sim.config import apply_overrides, config_from_dict, config_to_dict, lo
 from bvq.sim.units import FACTORS
 from bvq.sim.world import World
 
-CODE_VERSION = 1  #: bump when a change alters trial outcomes, to invalidate old caches
+CODE_VERSION = 2  #: bump when a change alters trial outcomes, to invalidate old caches (2: single-channel counting)
 
 
 def canonical(obj: Any) -> str:
