@@ -54,7 +54,7 @@ PARTS = ("v80", "span", "motor", "wheel", "track", "mount")
               help="without --variant: training seeds of the memory gate over the tuned BV (seed*1000+k)")
 @click.option("--tune-trials", type=click.IntRange(2, 10_000), default=60, show_default=True,
               help="without --variant: validation layouts the BV's gains are tuned on")
-@click.option("--select-trials", type=click.IntRange(2, 10_000), default=100, show_default=True,
+@click.option("--select-trials", type=click.IntRange(2, 10_000), default=300, show_default=True,
               help="without --variant: further validation layouts the exported controller is chosen on")
 @click.option("--test-trials", type=click.IntRange(2, 10_000), default=200, show_default=True,
               help="without --variant: unseen layouts of the closing table")

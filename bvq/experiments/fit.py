@@ -49,7 +49,7 @@ class FitPlan:
     seeds: int = 8  #: training seeds, ``seed * 1000 + k`` (with 4, 3 outer seeds of 5 got no gate)
     episodes: int = 5000
     tune_trials: int = 60
-    select_trials: int = 100
+    select_trials: int = 300  #: 100 chose a worse gate on 1 outer seed of 5 (docs/robot.md)
     test_trials: int = 200
     test_every_seed: bool = False  #: also run every trained table on the test block (the study's replicates)
     randomize: int = 0  #: train the gate over this many units of the spread's training range (0: the profile's robot)
