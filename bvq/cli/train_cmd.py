@@ -51,7 +51,10 @@ PARTS = ("v80", "span", "motor", "wheel", "track", "mount")
 @click.option("--frozen-table", is_flag=True,
               help="--learner fixed: keep the table as exported, learn the wheel trim and the Sharp floors only")
 @click.option("--seeds", type=click.IntRange(1, 64), default=8, show_default=True,
-              help="without --variant: training seeds of the memory gate over the tuned BV (seed*1000+k)")
+              help="without --variant: training seeds of the memory gate over the tuned BV at most (seed*1000+k)")
+@click.option("--round-seeds", type=click.IntRange(0, 64), default=4, show_default=True,
+              help="without --variant: seeds trained a round; the fit stops after the first round whose choice is a "
+                   "trained table (0: all --seeds at once)")
 @click.option("--tune-trials", type=click.IntRange(2, 10_000), default=60, show_default=True,
               help="without --variant: validation layouts the BV's gains are tuned on")
 @click.option("--select-trials", type=click.IntRange(2, 10_000), default=300, show_default=True,
@@ -70,13 +73,13 @@ PARTS = ("v80", "span", "motor", "wheel", "track", "mount")
 @click.option("--list-variants", is_flag=True, is_eager=True, expose_value=False,
               callback=lambda ctx, _p, v: _list_variants(ctx) if v else None, help="list variants and exit")
 def command(scenario, episodes, seed, output, variant, toml, robot_path, log_path, plot_path, no_plot, stop_at_plateau,
-            learner, start_path, from_zeros, no_trim, no_floor, frozen_table, seeds, tune_trials, select_trials,
-            test_trials, jobs, scheduler, randomize, parts):
+            learner, start_path, from_zeros, no_trim, no_floor, frozen_table, seeds, round_seeds, tune_trials,
+            select_trials, test_trials, jobs, scheduler, randomize, parts):
     """Train a controller for the robot (--robot) and write a versioned policy file.
 
     Without --variant: tune the classical BV's gains for this robot, train the memory gate over
-    that BV from --seeds seeds, export whichever of the two does better on validation layouts,
-    and print both with the shipped BV on unseen layouts. With --variant: train that one variant
+    that BV from up to --seeds seeds in rounds of --round-seeds, export whichever of the two does
+    better on validation layouts, and print both with the shipped BV on unseen layouts. With --variant: train that one variant
     from --seed (the paper's Q-learning and the experiments' set-ups)."""
     learns = {"trim": not no_trim, "table": not frozen_table, "floor": not no_floor}
     if randomize and learner == "fixed":
@@ -89,8 +92,8 @@ def command(scenario, episodes, seed, output, variant, toml, robot_path, log_pat
                             learns)
     if variant is None:
         return _fit(scenario, episodes, seed, output, toml, robot_path, log_path, plot_path, no_plot, stop_at_plateau,
-                    dict(seeds=seeds, tune_trials=tune_trials, select_trials=select_trials, test_trials=test_trials,
-                         randomize=randomize, parts=parts),
+                    dict(seeds=seeds, round_seeds=round_seeds, tune_trials=tune_trials, select_trials=select_trials,
+                         test_trials=test_trials, randomize=randomize, parts=parts),
                     {"workers": jobs, "scheduler": scheduler, "scheduler_timeout": 10.0})
     _train_variant(scenario, episodes, seed, output, variant, toml, robot_path, log_path, plot_path, no_plot,
                    stop_at_plateau, randomize, parts)

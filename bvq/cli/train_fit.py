@@ -77,8 +77,10 @@ def report(result: Fit, plan: FitPlan) -> str:
              f"range {g.range_mm} mm (tuned on {plan.tune_trials} validation layouts)"]
     val = ", ".join(f"{r.name} {100 * r.rate:.0f}% / {sum(r.contacts) / r.trials:.2f}" for r in result.validation)
     lines.append(f"chosen on {plan.select_trials} more validation layouts (success / contacts): {val}")
-    lines.append("the learned gate is exported: it beat the tuned BV on validation" if result.learned else
-                 "the tuned BV is exported (a zero table): no trained gate beat it on validation")
+    trained = len(result.validation) - 1
+    lines.append(f"the learned gate is exported: it beat the tuned BV on validation ({trained} of {plan.seeds} seeds "
+                 "trained)" if result.learned else
+                 f"the tuned BV is exported (a zero table): none of {trained} trained gates beat it on validation")
     lines.append(f"on {plan.test_trials} unseen layouts (eval seed {TEST_SEED}), the board's odometry, 95% CIs:")
     lines.append(f"  {'controller':<12} {'success':>24} {'contacts/episode':>26} {'stops outside':>14}")
     for r in result.test:

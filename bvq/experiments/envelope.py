@@ -53,7 +53,8 @@ class Study:
     """``--randomize-parts``: the parts those units vary."""
 
     def fit_plan(self) -> FitPlan:
-        return FitPlan(scenario=self.scenario, seeds=self.seeds, episodes=self.episodes,
+        # every seed at once (round_seeds 0): the study's seeds are its replicates
+        return FitPlan(scenario=self.scenario, seeds=self.seeds, round_seeds=0, episodes=self.episodes,
                        tune_trials=self.tune_trials, select_trials=self.select_trials, test_trials=self.trials,
                        test_every_seed=True, randomize=self.randomize, parts=narrowed(self.randomize_parts))
 

@@ -21,8 +21,8 @@ from typing import Callable
 
 from bvq.controllers.classical_bv import BVGains
 from bvq.experiments import trials as tr
-from bvq.experiments.geometry import choose
-from bvq.experiments.runner import Cache, policy_id, run_all
+from bvq.experiments.geometry import Choice, choose
+from bvq.experiments.runner import Cache, Stats, policy_id, run_all
 from bvq.learn import layouts
 from bvq.learn.learners import zeros
 from bvq.learn.tune import GRID, points
@@ -46,7 +46,8 @@ class FitPlan:
 
     scenario: str = "static"
     variant: str = "memory-gate"
-    seeds: int = 8  #: training seeds, ``seed * 1000 + k`` (with 4, 3 outer seeds of 5 got no gate)
+    seeds: int = 8  #: training seeds at most, ``seed * 1000 + k`` (with 4, 3 outer seeds of 5 got no gate)
+    round_seeds: int = 4  #: seeds trained a round; stop after the first round whose choice is a table (0: all at once)
     episodes: int = 5000
     tune_trials: int = 60
     select_trials: int = 300  #: 100 chose a worse gate on 1 outer seed of 5 (docs/robot.md)
@@ -88,6 +89,19 @@ class Fit:
     log: str = ""  #: the chosen table's training log (the first seed's when the tuned BV is chosen)
     ran: int = 0  #: jobs run, the rest came from the cache
     cached: int = 0
+
+
+@dataclass
+class _Rounds:
+    """What the training rounds leave: the candidates (the tuned BV first), their rows on the
+    choosing block, the choice among them, and the jobs run."""
+
+    cands: list[str]
+    trainings: dict[str, dict]  #: policy id -> training spec
+    trained: dict[str, dict]  #: policy id -> training output
+    val: list[Row]
+    pick: Choice | None
+    stats: Stats
 
 
 def _layouts(seed: int, start: int, n: int) -> list[int]:
@@ -143,19 +157,9 @@ def fit(robot: RobotProfile, plan: FitPlan, seed: int, cache: Cache, executor,
     bv = _bv_policy(variant, robot, plan.scenario, cfg)
     bv_text = pf.dumps(bv)
     bv_id = "file:" + hashlib.sha256(bv_text.encode()).hexdigest()
-    trainings = {}
-    for k in range(plan.seeds):
-        spec = tr.training_spec(plan.variant, plan.scenario, plan.episodes, seed * 1000 + k, rd, gains=g,
-                                randomize=plan.randomize, factors=plan.parts if plan.randomize else None)
-        trainings[policy_id(tr.key_of(spec))] = spec
-    pick_seeds = _layouts(VALIDATION_SEED, plan.tune_trials, plan.select_trials)
-    cands = [bv_id, *trainings]
-    specs = {c: _trials("qbv_int8", sim, rd, pick_seeds, policy=c) for c in cands}
-    results, trained, st2 = run_all(trainings, [s for v in specs.values() for s in v], cache, executor,
-                                  progress("training and choosing"), {bv_id: bv_text})
-    val = [row_of("tuned BV" if c == bv_id else f"seed {trainings[c]['seed']}", specs[c], results) for c in cands]
-    pick = choose([(r.successes, sum(r.contacts) / r.trials, r.trials) for r in val], TOLERANCE_PCT)
-    chosen = cands[pick.index]
+    r = _rounds(plan, seed, sim, rd, g, (bv_id, bv_text), cache, executor, progress)
+    cands, trainings, trained, val = r.cands, r.trainings, r.trained, r.val
+    chosen = cands[r.pick.index]
     texts = {bv_id: bv_text, **{pid: out["policy"] for pid, out in trained.items()}}
     test_seeds = _layouts(TEST_SEED, 0, plan.test_trials)
     test_specs = {"exported": _trials("qbv_int8", sim, rd, test_seeds, policy=chosen),
@@ -170,4 +174,39 @@ def fit(robot: RobotProfile, plan: FitPlan, seed: int, cache: Cache, executor,
     seeds = [row_of(name, s, results, cap) for name, s in every.items()]
     log = trained[chosen if chosen in trained else cands[1]]["log"]
     return Fit(pf.loads(texts[chosen], where="chosen policy"), gains, chosen != bv_id, val, test, seeds, log,
-               st1.ran + st2.ran + st3.ran, st1.cached + st2.cached + st3.cached)
+               st1.ran + r.stats.ran + st3.ran, st1.cached + r.stats.cached + st3.cached)
+
+
+def _rounds(plan: FitPlan, seed: int, sim: dict, rd: dict, g: dict, bv: tuple[str, str], cache: Cache, executor,
+            progress):
+    """Train ``plan.round_seeds`` seeds at a time and put each round's tables on the choosing block
+    beside the tuned BV, until a round's choice is a trained table or ``plan.seeds`` are trained:
+    on the shipped robot's five outer seeds this chose what eight at once do, after one round on
+    three."""
+    bv_id, bv_text = bv
+    pick_seeds = _layouts(VALIDATION_SEED, plan.tune_trials, plan.select_trials)
+    step = plan.round_seeds or plan.seeds
+    r = _Rounds([bv_id], {}, {}, [], None, Stats())
+    results: dict = {}
+    for first in range(0, plan.seeds, step):
+        new = {}
+        for k in range(first, min(first + step, plan.seeds)):
+            spec = tr.training_spec(plan.variant, plan.scenario, plan.episodes, seed * 1000 + k, rd, gains=g,
+                                    randomize=plan.randomize, factors=plan.parts if plan.randomize else None)
+            new[policy_id(tr.key_of(spec))] = spec
+        todo = ([bv_id] if first == 0 else []) + list(new)
+        specs = [s for c in todo for s in _trials("qbv_int8", sim, rd, pick_seeds, policy=c)]
+        stage = "training and choosing" + (f" (round {first // step + 1})" if step < plan.seeds else "")
+        texts = {bv_id: bv_text, **{pid: out["policy"] for pid, out in r.trained.items()}}
+        got, out, st = run_all(new, specs, cache, executor, progress(stage), texts)
+        results.update(got)
+        r.trained.update(out)
+        r.trainings.update(new)
+        r.cands.extend(new)
+        r.stats.ran, r.stats.cached = r.stats.ran + st.ran, r.stats.cached + st.cached
+        r.val = [row_of("tuned BV" if c == bv_id else f"seed {r.trainings[c]['seed']}",
+                        _trials("qbv_int8", sim, rd, pick_seeds, policy=c), results) for c in r.cands]
+        r.pick = choose([(v.successes, sum(v.contacts) / v.trials, v.trials) for v in r.val], TOLERANCE_PCT)
+        if r.pick.index:
+            break
+    return r

@@ -49,6 +49,30 @@ def test_a_fit_exports_a_candidate_it_measured_and_resumes_from_its_cache(tmp_pa
     assert pf.dumps(second.policy) == pf.dumps(first.policy)
 
 
+@pytest.mark.parametrize("chosen,rounds", [(1, 1), (0, 2)])
+def test_a_fit_trains_in_rounds_until_a_table_is_chosen(tmp_path, monkeypatch, chosen, rounds):
+    """``round_seeds``: a round whose choice is a trained table ends the training (``choose`` is
+    fixed here, so the test does not hang on which of four 2-episode tables wins)."""
+    from bvq.experiments import fit as fit_mod
+    from bvq.experiments.geometry import Choice
+
+    seen = []
+    real = fit_mod.run_all
+
+    def spy(trainings, *a, **k):
+        if trainings:
+            seen.append(sorted(s["seed"] for s in trainings.values()))
+        return real(trainings, *a, **k)
+
+    monkeypatch.setattr(fit_mod, "run_all", spy)
+    monkeypatch.setattr(fit_mod, "choose", lambda rows, tol: Choice(chosen, rows[chosen][0] / rows[chosen][2], 0.0))
+    plan = FitPlan(episodes=2, seeds=4, round_seeds=2, tune_trials=2, select_trials=2, test_trials=2)
+    got = fit(DEFAULT, plan, 3, Cache(tmp_path), InlineExecutor())
+    assert seen == [[3000, 3001], [3002, 3003]][:rounds]
+    assert [r.name for r in got.validation] == ["tuned BV"] + [f"seed {s}" for r in seen for s in r]
+    assert got.learned == bool(chosen)
+
+
 def test_bvq_train_fits_writes_one_policy_with_its_record_and_the_same_bytes_twice(tmp_path):
     outs = []
     for d in ("a", "b"):
