@@ -25,6 +25,7 @@ tables), so a stopped run resumes.
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
@@ -32,10 +33,11 @@ from scipy.optimize import curve_fit
 
 from bvq.boards import target_of
 from bvq.experiments import trials as tr
-from bvq.experiments.fit import TEST_SEED, FitPlan, tune_gains
+from bvq.experiments.fit import TEST_SEED, FitPlan, fit, tune_gains
 from bvq.experiments.quick import load_study
-from bvq.experiments.runner import Cache, policy_id, run_all
+from bvq.experiments.runner import Cache, Stats, policy_id, run_all
 from bvq.learn import layouts
+from bvq.pipeline import policy as pf
 from bvq.pipeline import sharp
 from bvq.robot import DEFAULT, from_dict
 from bvq.settings import setting, to_dict
@@ -70,6 +72,10 @@ class Study:
     """``--randomize``: units of the training range (R) the randomized gate trains over."""
     seeds: int = setting(5, lo=1, hi=64)
     """Training seeds 0..seeds-1, each training both gates."""
+    fit_seeds: int = setting(0, lo=0, hi=64)
+    """0: each seed's gate is the one table trained from it. N: each seed is an outer seed of
+    ``bvq train``, whose gate is the controller the fit exports (up to N training seeds in rounds,
+    chosen on validation layouts of the nominal robot; perhaps the tuned BV itself)."""
     episodes: int = setting(5000, lo=1)
     trials: int = setting(200, lo=2, hi=layouts.EVAL_STRIDE)
     scenario: str = "static"
@@ -153,6 +159,7 @@ class Jobs:
     arms: dict[tuple[str, str], list[dict]]  #: (unit, arm) -> trials
     online: dict[str, dict]  #: the trim+floor learnings (stage 3), filled once the tables exist
     calibrated: dict[str, dict] = field(default_factory=dict)  #: unit -> its Sharps- and odometry-calibrated profile
+    ids: dict[str, dict[int, str]] = field(default_factory=dict)  #: gate -> seed -> its policy id
 
 
 def seeds_of(s: Study) -> list[int]:
@@ -164,12 +171,34 @@ def trainings(s: Study, rd: dict, g: dict) -> tuple[dict[str, dict[int, str]], d
     ids: dict[str, dict[int, str]] = {"nominal": {}, "randomized": {}}
     specs = {}
     for seed in seeds_of(s):
-        for gate, k in (("nominal", 0), ("randomized", s.train_units)):
+        for gate, k in gates(s):
             spec = tr.training_spec(VARIANT, s.scenario, s.episodes, seed, rd, gains=g, randomize=k,
                                     factors=narrowed(s.factors) if k else None)
             ids[gate][seed] = policy_id(tr.key_of(spec))
             specs[ids[gate][seed]] = spec
     return ids, specs
+
+
+def gates(s: Study) -> tuple[tuple[str, int], ...]:
+    """The two gates and the units each trains over (0: the nominal robot)."""
+    return ("nominal", 0), ("randomized", s.train_units)
+
+
+def fits(s: Study, cache: Cache, executor, on_progress):
+    """With ``fit_seeds``: each gate of each seed as ``bvq train --seed S [--randomize ...]`` exports
+    it; per gate, per seed, its policy id, the policies' texts by id, and the jobs run."""
+    ids: dict[str, dict[int, str]] = {"nominal": {}, "randomized": {}}
+    texts, stats = {}, Stats()
+    for seed in seeds_of(s):
+        for gate, k in gates(s):
+            plan = FitPlan(scenario=s.scenario, seeds=s.fit_seeds, episodes=s.episodes, tune_trials=s.tune_trials,
+                           test_trials=s.trials, randomize=k, parts=narrowed(s.factors) if k else None)
+            got = fit(DEFAULT, plan, seed, cache, executor, lambda _stage, d, t: on_progress and on_progress(d, t))
+            text = pf.dumps(got.policy)
+            ids[gate][seed] = "file:" + hashlib.sha256(text.encode()).hexdigest()
+            texts[ids[gate][seed]] = text
+            stats.ran, stats.cached = stats.ran + got.ran, stats.cached + got.cached
+    return ids, texts, stats
 
 
 def stage1(s: Study, cache: Cache, executor, on_progress):
@@ -180,12 +209,13 @@ def stage1(s: Study, cache: Cache, executor, on_progress):
     return asdict(gains), stats
 
 
-def jobs(s: Study, g: dict) -> Jobs:
-    """Stage 2: every training and every trial that needs no online learning."""
+def jobs(s: Study, g: dict, fitted: dict[str, dict[int, str]] | None = None) -> Jobs:
+    """Stage 2: every training and every trial that needs no online learning (``fitted``: the
+    gates' policy ids when :func:`fits` made them, which then need no training)."""
     rd = to_dict(DEFAULT)
-    ids, specs = trainings(s, rd, g)
+    ids, specs = (fitted, {}) if fitted else trainings(s, rd, g)
     seeds = [layouts.eval_layout(TEST_SEED, i) for i in range(s.trials)]
-    out = Jobs(g, specs, {}, {})
+    out = Jobs(g, specs, {}, {}, ids=ids)
 
     def trials(ctrl, sim, robot, pid=None, gains=None):
         return [tr.trial_spec(ctrl, sim, x, x, pid, robot, gains=gains) for x in seeds]
@@ -219,7 +249,7 @@ def online(s: Study, j: Jobs, texts: dict[str, str]) -> None:
     the same on the unit's calibrated profile, with and without the floors (:data:`ONLINE_ARMS`)."""
     rd = to_dict(DEFAULT)
     seeds = [layouts.eval_layout(TEST_SEED, i) for i in range(s.trials)]
-    nominal = trainings(s, rd, j.gains)[0]["nominal"]
+    nominal = j.ids["nominal"]
     for name, over, _ in units(s):
         sim = tr.sim_dict(s.scenario, over or None)
         arms = [(a, j.calibrated[name] if cal else rd, learn) for a, cal, learn in ONLINE_ARMS
@@ -237,12 +267,14 @@ def run(s: Study, out, executor, on_progress) -> tuple[Jobs, dict, dict]:
     jobs run and taken from the cache over the three stages."""
     cache = Cache(out / "cache")
     g, st1 = stage1(s, cache, executor, on_progress)
-    j = jobs(s, g)
-    results, trained, st2 = run_all(j.trainings, [x for v in j.arms.values() for x in v], cache, executor, on_progress)
-    texts = {pid: res["policy"] for pid, res in trained.items()}
+    fitted, texts, st0 = fits(s, cache, executor, on_progress) if s.fit_seeds else (None, {}, Stats())
+    j = jobs(s, g, fitted)
+    results, trained, st2 = run_all(j.trainings, [x for v in j.arms.values() for x in v], cache, executor, on_progress,
+                                    texts)
+    texts = {**texts, **{pid: res["policy"] for pid, res in trained.items()}}
     online(s, j, texts)
     staged = tuple(a for a, _, _ in ONLINE_ARMS)
     more, _, st3 = run_all(j.online, [x for k, v in j.arms.items() if k[1].startswith(staged) for x in v],
                            cache, executor, on_progress, texts)
-    ran, cached = st1.ran + st2.ran + st3.ran, st1.cached + st2.cached + st3.cached
+    ran, cached = st0.ran + st1.ran + st2.ran + st3.ran, st0.cached + st1.cached + st2.cached + st3.cached
     return j, {**results, **more}, {"ran": ran, "cached": cached, "jobs": ran + cached}

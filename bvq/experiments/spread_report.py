@@ -140,8 +140,9 @@ def _target(name: str, t: Target) -> str:
 def markdown(s: Study, t: dict, summ: dict, command: str) -> str:
     units = [u for u in t["BV"] if u != NOMINAL and not u.startswith("odo ")]
     intro = (f"{len(units)} units of the testing range (E), {s.trials} unseen layouts each (eval seed 21), "
-             f"{s.seeds} training seeds; learned figures are IQMs over units x seeds with 95 % stratified "
-             "bootstrap CIs (success in %).")
+             + (f"{s.seeds} outer seeds of `bvq train` (each gate its export from up to {s.fit_seeds} training seeds)"
+                if s.fit_seeds else f"{s.seeds} training seeds")
+             + "; learned figures are IQMs over units x seeds with 95 % stratified bootstrap CIs (success in %).")
     lines = [f"# Unit spread: `{command}`", "", intro, "",
              "| arm | nominal robot | units | loss from the nominal gate's nominal | its own loss (from its nominal) "
              "| recovered of the nominal gate's loss |",

@@ -148,3 +148,14 @@ def test_bad_set_is_one_line_and_leaves_no_folder(tmp_path, setting, needle):
     res = CliRunner().invoke(main, ["experiment", "--set", setting, "-o", str(out), "--no-progress"])
     assert needle in one_line_error(res)
     assert not out.exists()
+
+
+@pytest.mark.parametrize("quick", [False, True])
+def test_every_plan_in_experiments_loads(quick):
+    """The plans docs/ gives commands for: a key a study no longer knows fails here, not in a user's run."""
+    from scripts import EXPERIMENTS
+
+    plans = sorted(EXPERIMENTS.glob("*.toml"))
+    assert len(plans) >= 9
+    for f in plans:
+        load_plan(f, quick=quick)

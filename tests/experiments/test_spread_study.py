@@ -58,6 +58,35 @@ def test_a_sharps_only_spread_varies_and_trains_on_the_sharps_alone(tmp_path):
     assert all("randomize_factors" not in x for x in j.trainings.values() if not x.get("randomize"))
 
 
+def test_fit_seeds_judge_the_controllers_bvq_train_exports(tmp_path):
+    """``fit_seeds``: each seed's gates are ``bvq train --seed S``'s exports (and with
+    ``--randomize``), so the arms run those policies, and the study trains nothing else."""
+    from bvq.experiments.fit import FitPlan, fit
+    from bvq.experiments.runner import Cache
+    from bvq.experiments.spread import fits, jobs, load
+    from bvq.pipeline import policy as pf
+    from bvq.robot import DEFAULT
+
+    s = load({"factors": ["v80", "span"], "units": 1, "seeds": 1, "episodes": 2, "trials": 2, "tune_trials": 2,
+              "train_units": 2, "odometry_units": 0, "fit_seeds": 2}, quick=False)
+    ids, texts, _ = fits(s, Cache(tmp_path / "a"), InlineExecutor(), None)
+    again = InlineExecutor()  # the same fit as bvq train runs it: every job already in the cache
+    alone = fit(DEFAULT, FitPlan(seeds=2, episodes=2, tune_trials=2, test_trials=2, randomize=2, parts=("v80", "span")),
+                0, Cache(tmp_path / "a"), again)
+    assert again.submitted == 0 and texts[ids["randomized"][0]] == pf.dumps(alone.policy)
+    j = jobs(s, alone.gains.__dict__, ids)
+    assert j.trainings == {} and j.arms["nominal", "nominal 0"][0]["policy"] == ids["nominal"][0]
+    assert j.arms["nominal", "randomized 0"][0]["policy"] == ids["randomized"][0]
+    plan = SMALL.replace("seeds = 2", "seeds = 1").replace("units = 2", "units = 1")
+    (tmp_path / "plan.toml").write_text(plan.replace("odometry_units = 1", "odometry_units = 0")
+                                        + 'fit_seeds = 2\nfactors = ["v80", "span"]\n')
+    info = run_experiment(load_plan(tmp_path / "plan.toml"), tmp_path / "out", executor=InlineExecutor(),
+                          command="test")
+    t = json.loads((tmp_path / "out" / "results.json").read_text())["table"]
+    assert info["ran"] > 0 and len(t["trim+floor"]["nominal"]["success"]) == 1  # the online arm ran from the fit
+    assert "1 outer seeds of `bvq train`" in (tmp_path / "out" / "report.md").read_text()
+
+
 def test_the_randomized_training_draws_only_its_factors():
     from bvq.learn.train import prepare
 
