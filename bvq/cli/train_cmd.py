@@ -79,8 +79,9 @@ def command(scenario, episodes, seed, output, variant, toml, robot_path, log_pat
 
     Without --variant: tune the classical BV's gains for this robot, train the memory gate over
     that BV from up to --seeds seeds in rounds of --round-seeds, export whichever of the two does
-    better on validation layouts, and print both with the shipped BV on unseen layouts. With --variant: train that one variant
-    from --seed (the paper's Q-learning and the experiments' set-ups)."""
+    better on validation layouts, and print both with the shipped BV on unseen layouts. With
+    --variant: train that one variant from --seed (the paper's Q-learning and the experiments'
+    set-ups)."""
     learns = {"trim": not no_trim, "table": not frozen_table, "floor": not no_floor}
     if randomize and learner == "fixed":
         raise BvqError("--randomize trains a table over drawn units: the board's learner (--learner fixed) "

@@ -8,6 +8,7 @@ beside them. On ``trials`` unseen layouts each runs:
 * ``BV``: the classical BV with the gains :mod:`bvq.experiments.fit` tunes for the profile;
 * ``nominal s``: the memory gate over that BV trained on the nominal robot, seed ``s``;
 * ``randomized s``: the same trained with ``--randomize train_units`` (the R range);
+  with ``fit_seeds``, both are instead ``bvq train --seed s``'s exports (:func:`fits`);
 * ``sharps s``: ``nominal s`` on the unit with its Sharps calibrated (each curve fitted from the
   unit's readings at the calibration's distances, through the board's ADC; on the nominal robot
   too, whose typical Sharps so read through a fitted curve instead of the datasheet's table), and
