@@ -225,10 +225,12 @@ def test_sigterm_stops_the_monitor_like_ctrl_c(tmp_path):
     proc = subprocess.Popen([sys.executable, "-c", "from bvq.cli import main; main()", "monitor", "-p", str(tmp_path / "ttyBVQ"),
                              "--no-live", "--csv", str(csv_path)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
-    deadline = time.monotonic() + 20
-    while robot.sent < 300 and time.monotonic() < deadline:
+    # wait for the monitor's own log, not the robot's sends: a pty buffers frames while a slow
+    # machine is still importing bvq, and a SIGTERM before the handler is set kills it (-15)
+    part = tmp_path / ".t.csv.part"
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and (not part.exists() or part.read_text().count("\n") <= 200):
         time.sleep(0.05)
-    time.sleep(0.3)
     proc.send_signal(signal.SIGTERM)
     out, err = proc.communicate(timeout=20)
     assert proc.returncode == 0, err
