@@ -70,11 +70,14 @@ PARTS = ("v80", "span", "motor", "wheel", "track", "mount")
                    "mounts: docs/simulation.md, \"Unit spread\"), one each episode in turn; 0: the profile's robot")
 @click.option("--randomize-parts", "parts", metavar="PART,...", default=None, callback=lambda _c, _p, v: _parts(v),
               help="with --randomize: the parts the units vary, of " + ", ".join(PARTS) + " [default: all]")
+@click.option("--train-scenario", metavar="SCENARIO", default=None,
+              help="without --variant: the scenario the gates train in, e.g. noisy (5 % reading noise), while "
+                   "the gains are tuned and the export chosen and tested in --scenario [default: --scenario]")
 @click.option("--list-variants", is_flag=True, is_eager=True, expose_value=False,
               callback=lambda ctx, _p, v: _list_variants(ctx) if v else None, help="list variants and exit")
 def command(scenario, episodes, seed, output, variant, toml, robot_path, log_path, plot_path, no_plot, stop_at_plateau,
             learner, start_path, from_zeros, no_trim, no_floor, frozen_table, seeds, round_seeds, tune_trials,
-            select_trials, test_trials, jobs, scheduler, randomize, parts):
+            select_trials, test_trials, jobs, scheduler, randomize, parts, train_scenario):
     """Train a controller for the robot (--robot) and write a versioned policy file.
 
     Without --variant: tune the classical BV's gains for this robot, train the memory gate over
@@ -88,13 +91,15 @@ def command(scenario, episodes, seed, output, variant, toml, robot_path, log_pat
                        "learns on one robot, leave one of them out")
     if parts is not None and not randomize:
         raise BvqError("--randomize-parts names the parts --randomize N varies: give --randomize too")
+    if train_scenario is not None and (variant is not None or learner == "fixed"):
+        raise BvqError("--train-scenario is the fit's (no --variant, no --learner fixed): those train in --scenario")
     if _check_learner(learner, variant, stop_at_plateau, start_path, from_zeros or not all(learns.values()), learns):
         return _train_fixed(scenario, episodes, seed, output, toml, robot_path, log_path, start_path, from_zeros,
                             learns)
     if variant is None:
         return _fit(scenario, episodes, seed, output, toml, robot_path, log_path, plot_path, no_plot, stop_at_plateau,
                     dict(seeds=seeds, round_seeds=round_seeds, tune_trials=tune_trials, select_trials=select_trials,
-                         test_trials=test_trials, randomize=randomize, parts=parts),
+                         test_trials=test_trials, randomize=randomize, parts=parts, train_scenario=train_scenario),
                     {"workers": jobs, "scheduler": scheduler, "scheduler_timeout": 10.0})
     _train_variant(scenario, episodes, seed, output, variant, toml, robot_path, log_path, plot_path, no_plot,
                    stop_at_plateau, randomize, parts)
@@ -176,6 +181,8 @@ def _fit(scenario, episodes, seed, output, toml, robot_path, log_path, plot_path
     atomic.check_outputs({"-o": output, "--log": log_path, "--plot": plot_path}, {"--config": toml, "--robot": robot_path})
     atomic.check_suffix("--plot", plot_path, ".png")
     cfg = validate(load_config(scenario, toml))  # a bad file fails as it does for a --variant run
+    if sizes["train_scenario"] is not None:
+        load_config(sizes["train_scenario"])  # a bad name fails in one line, before any job
     robot = load_robot(robot_path)
     World(cfg, robot=robot).reset(0, layouts.train_layout(seed))  # an impossible maze fails now, in one line
     if toml is not None or stop_at_plateau:

@@ -65,9 +65,18 @@ def run_fit(robot, plan: FitPlan, seed: int, output: str, log_path, plot_path, w
 
 def record(result: Fit, plan: FitPlan, seed: int) -> dict:
     """What the policy file keeps of the fit: the gains, the plan, every candidate and the test."""
-    return {"seed": seed, "plan": asdict(plan), "gains": asdict(result.gains), "learned": result.learned,
+    return {"seed": seed, "plan": plan_record(plan), "gains": asdict(result.gains), "learned": result.learned,
             "validation_seed": VALIDATION_SEED, "test_seed": TEST_SEED,
             "validation": [r.summary() for r in result.validation], "test": [r.summary() for r in result.test]}
+
+
+def plan_record(plan: FitPlan) -> dict:
+    """The plan as the record keeps it: ``train_scenario`` only when given, so a fit from before it
+    existed records what the same fit records now."""
+    rec = asdict(plan)
+    if rec["train_scenario"] is None:
+        del rec["train_scenario"]
+    return rec
 
 
 def report(result: Fit, plan: FitPlan) -> str:
@@ -78,6 +87,9 @@ def report(result: Fit, plan: FitPlan) -> str:
     val = ", ".join(f"{r.name} {100 * r.rate:.0f}% / {sum(r.contacts) / r.trials:.2f}" for r in result.validation)
     lines.append(f"chosen on {plan.select_trials} more validation layouts (success / contacts): {val}")
     trained = len(result.validation) - 1
+    if plan.train_scenario:
+        lines.append(f"the gates trained in the {plan.train_scenario} scenario, the gains tuned and the export "
+                     f"chosen and tested in {plan.scenario}")
     lines.append(f"the learned gate is exported: it beat the tuned BV on validation ({trained} of {plan.seeds} seeds "
                  "trained)" if result.learned else
                  f"the tuned BV is exported (a zero table): none of {trained} trained gates beat it on validation")

@@ -55,6 +55,9 @@ class FitPlan:
     test_every_seed: bool = False  #: also run every trained table on the test block (the study's replicates)
     randomize: int = 0  #: train the gate over this many units of the spread's training range (0: the profile's robot)
     parts: tuple[str, ...] | None = None  #: the parts those units vary (None: all, bvq.sim.units.FACTORS)
+    #: the scenario the gates train in (None: ``scenario``, which tunes, chooses and tests): ``noisy``
+    #: trains on 5 % reading noise, so a table cannot key on exact readings (docs/simulation.md)
+    train_scenario: str | None = None
 
 
 @dataclass
@@ -191,7 +194,8 @@ def _rounds(plan: FitPlan, seed: int, sim: dict, rd: dict, g: dict, bv: tuple[st
     for first in range(0, plan.seeds, step):
         new = {}
         for k in range(first, min(first + step, plan.seeds)):
-            spec = tr.training_spec(plan.variant, plan.scenario, plan.episodes, seed * 1000 + k, rd, gains=g,
+            spec = tr.training_spec(plan.variant, plan.train_scenario or plan.scenario, plan.episodes,
+                                    seed * 1000 + k, rd, gains=g,
                                     randomize=plan.randomize, factors=plan.parts if plan.randomize else None)
             new[policy_id(tr.key_of(spec))] = spec
         todo = ([bv_id] if first == 0 else []) + list(new)

@@ -80,6 +80,9 @@ class Study:
     episodes: int = setting(5000, lo=1)
     trials: int = setting(200, lo=2, hi=layouts.EVAL_STRIDE)
     scenario: str = "static"
+    train_scenario: str = ""
+    """The scenario both gates train in ("": ``scenario``, which everything else runs in): e.g.
+    ``noisy``, so that a table cannot key on exact readings."""
     tune_trials: int = setting(60, lo=2, hi=layouts.EVAL_STRIDE // 2)
     online_episodes: int = setting(25, lo=1, hi=10_000)
     odometry_units: int = setting(10, lo=0, hi=200)
@@ -99,6 +102,7 @@ def load(data: dict, quick: bool) -> Study:
 
 def _validate(s: Study) -> Study:
     load_config(s.scenario)
+    load_config(s.train_scenario or s.scenario)
     return s
 
 
@@ -173,8 +177,8 @@ def trainings(s: Study, rd: dict, g: dict) -> tuple[dict[str, dict[int, str]], d
     specs = {}
     for seed in seeds_of(s):
         for gate, k in gates(s):
-            spec = tr.training_spec(VARIANT, s.scenario, s.episodes, seed, rd, gains=g, randomize=k,
-                                    factors=narrowed(s.factors) if k else None)
+            spec = tr.training_spec(VARIANT, s.train_scenario or s.scenario, s.episodes, seed, rd, gains=g,
+                                    randomize=k, factors=narrowed(s.factors) if k else None)
             ids[gate][seed] = policy_id(tr.key_of(spec))
             specs[ids[gate][seed]] = spec
     return ids, specs
@@ -193,7 +197,8 @@ def fits(s: Study, cache: Cache, executor, on_progress):
     for seed in seeds_of(s):
         for gate, k in gates(s):
             plan = FitPlan(scenario=s.scenario, seeds=s.fit_seeds, episodes=s.episodes, tune_trials=s.tune_trials,
-                           test_trials=s.trials, randomize=k, parts=narrowed(s.factors) if k else None)
+                           test_trials=s.trials, randomize=k, parts=narrowed(s.factors) if k else None,
+                           train_scenario=s.train_scenario or None)
             got = fit(DEFAULT, plan, seed, cache, executor, lambda _stage, d, t: on_progress and on_progress(d, t))
             text = pf.dumps(got.policy)
             ids[gate][seed] = "file:" + hashlib.sha256(text.encode()).hexdigest()

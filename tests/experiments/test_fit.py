@@ -73,6 +73,26 @@ def test_a_fit_trains_in_rounds_until_a_table_is_chosen(tmp_path, monkeypatch, c
     assert got.learned == bool(chosen)
 
 
+def test_a_fit_trains_its_gates_in_the_train_scenario_and_chooses_in_its_own(tmp_path, monkeypatch):
+    """``train_scenario``: the trainings run in it, the choosing trials in ``scenario`` (no noise)."""
+    from bvq.experiments import fit as fit_mod
+
+    seen = {"trainings": [], "noise": set()}
+    real = fit_mod.run_all
+
+    def spy(trainings, trials, *a, **k):
+        trials = list(trials)
+        seen["trainings"] += [s["scenario"] for s in trainings.values()]
+        seen["noise"] |= {s["sim"]["sensor"]["noise_pct"] for s in trials}
+        return real(trainings, trials, *a, **k)
+
+    monkeypatch.setattr(fit_mod, "run_all", spy)
+    plan = FitPlan(episodes=2, seeds=2, round_seeds=0, tune_trials=2, select_trials=2, test_trials=2,
+                   train_scenario="noisy")
+    fit(DEFAULT, plan, 0, Cache(tmp_path), InlineExecutor())
+    assert seen == {"trainings": ["noisy", "noisy"], "noise": {0.0}}
+
+
 def test_bvq_train_fits_writes_one_policy_with_its_record_and_the_same_bytes_twice(tmp_path):
     outs = []
     for d in ("a", "b"):
@@ -90,6 +110,16 @@ def test_bvq_train_fits_writes_one_policy_with_its_record_and_the_same_bytes_twi
     assert exp.exit_code == 0, exp.output + exp.stderr
 
 
+def test_the_record_keeps_the_train_scenario_only_when_given(tmp_path):
+    """A fit with ``--train-scenario`` says so in its report and its record; one without records
+    the plan as fits did before the option (the packaged policy's record, checked below)."""
+    res = CliRunner().invoke(main, ["train", "-o", str(tmp_path / "p.json"), "--no-plot", "--train-scenario", "noisy",
+                                    *SMALL])
+    assert res.exit_code == 0, res.output + res.stderr
+    assert "the gates trained in the noisy scenario, the gains tuned and the export chosen and tested in static" in res.output
+    assert json.loads((tmp_path / "p.json").read_text())["training"]["fit"]["plan"]["train_scenario"] == "noisy"
+
+
 def test_a_robot_outside_the_envelope_trains_with_a_warning(tmp_path):
     robot = tmp_path / "r.toml"
     robot.write_text("[sensors.left]\nmount_deg = 5.0\nlook_deg = 5.0\n[sensors.right]\nmount_deg = -5.0\n"
@@ -103,6 +133,8 @@ def test_a_robot_outside_the_envelope_trains_with_a_warning(tmp_path):
     (["--config", "CFG"], "train one --variant"),
     (["--scheduler", "tcp://127.0.0.1:1"], "leave out --jobs"),
     (["--robot", "BIG"], "must be at least the robot diameter"),
+    (["--train-scenario", "mars"], "unknown scenario 'mars'"),
+    (["--train-scenario", "noisy", "--variant", "memory-gate"], "--train-scenario is the fit's"),
 ])
 def test_bad_fit_input_is_one_line_and_writes_nothing(tmp_path, extra, needle):
     (tmp_path / "c.toml").write_text("[maze]\ndensity = 0.3\n")
@@ -151,6 +183,7 @@ def test_the_packaged_policy_is_the_fit_bvq_train_makes_by_default():
     robot, every size at the command's default, so a changed default fails until it is re-exported."""
     from dataclasses import asdict
 
+    from bvq.cli.train_fit import plan_record
     from bvq.pipeline.defaults import DEFAULT_POLICY
     from bvq.settings import to_dict
 
@@ -158,7 +191,7 @@ def test_the_packaged_policy_is_the_fit_bvq_train_makes_by_default():
     fit_rec = rec["training"]["fit"]
     options = {p.name: p.default for p in main.commands["train"].params}
     plan = asdict(FitPlan())
-    assert fit_rec["seed"] == 0 and fit_rec["plan"] == {**plan, "parts": None}
+    assert fit_rec["seed"] == 0 and fit_rec["plan"] == {**plan_record(FitPlan()), "parts": None}
     assert all(options[k] == plan[k] for k in ("scenario", "episodes", "seeds", "tune_trials", "select_trials",
-                                               "test_trials", "randomize"))
+                                               "test_trials", "randomize", "train_scenario"))
     assert options["variant"] is None and rec["robot"] == to_dict(DEFAULT)

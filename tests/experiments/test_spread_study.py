@@ -96,7 +96,29 @@ def test_the_randomized_training_draws_only_its_factors():
     assert len({r.sharp_gain_left for r in realities}) == 2
 
 
+def test_the_gates_train_in_the_train_scenario_and_everything_else_in_the_scenario():
+    """``train_scenario``: both gates' trainings run in it (their specs, so their cache keys), the
+    trials in the study's own scenario."""
+    from bvq.experiments.spread import jobs, load
+
+    s = load({"factors": ["v80", "span"], "units": 1, "seeds": 1, "trials": 2, "train_units": 2,
+              "odometry_units": 0, "train_scenario": "noisy"}, quick=False)
+    j = jobs(s, {"base": 0.8, "k_inh": 1.8, "k_goal": 0.2, "range_mm": 600.0})
+    assert sorted(x["scenario"] for x in j.trainings.values()) == ["noisy", "noisy"]
+    assert {x["sim"]["sensor"]["noise_pct"] for v in j.arms.values() for x in v} == {0.0}
+
+
+def test_the_committed_noisy_plan_differs_from_the_fit_plan_only_in_its_training():
+    import dataclasses
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2] / "experiments"
+    fit, noisy = load_plan(root / "spread_sharps_fit.toml"), load_plan(root / "spread_sharps_noisy.toml")
+    assert noisy.train_scenario == "noisy" and dataclasses.replace(noisy, train_scenario="") == fit
+
+
 @pytest.mark.parametrize("extra, key", [("units = 0\n", "units"), ('scenario = "moon"\n', "moon"),
+                                        ('train_scenario = "mars"\n', "mars"),
                                         ("bogus = 1\n", "bogus"), ('factors = ["tyre"]\n', "tyre")])
 def test_a_bad_plan_is_one_line(tmp_path, extra, key):
     f = tmp_path / "plan.toml"
