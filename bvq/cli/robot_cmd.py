@@ -51,6 +51,9 @@ def check(profile) -> None:
         left, right, track = p.odometry_wheels()
         click.echo(f"# calibrated odometry: wheels {left:g} / {right:g} mm, track {track:g} mm; the right wheel's "
                    f"k_d {odo.k_dr}, k_t {odo.k_tr}")
+    if odo.holds:
+        click.echo(f"# bumper: while bit 0 of bvq_hook_flags() is set the odometry keeps {odo.held_q8}/256 of each "
+                   "step's distance (all of its turn)")
     click.echo(f"# by its own estimate the board stops within {p.goal.stop_mm:g} mm of the goal, or at its closest "
                f"approach inside {p.goal.radius_mm:g} mm; a stop farther than {p.goal.radius_mm:g} mm is a failure")
     pins = {**board.pin_defaults(p.encoders.kind), **p.board.pins}

@@ -6,6 +6,7 @@ One step per 20 ms tick, at the tick's start, from the wheel motion since the la
 loop, the signed duties driven during the last tick; each is clamped to ``+-dmax``. Then::
 
     d    = (dl * k_d + dr * k_dr + 2**(s_d - 1)) >> s_d    distance, mm Q8: k_d = round(m_l / 2 * 256 * 2**s_d)
+    d    = (d * held_q8) >> 8                              only while the bumper is pressed (flags bit 0)
     dth  = (dr * k_tr - dl * k_t) * 2**s_t                 turn, 2**32 per revolution: k_t = round(m_l / wb * 2**(32 - s_t) / 2 pi)
     mid  = (th + (dth >> 1)) >> 16                     heading half way through, binary angle
     x   += (d * sin_q14(mid + 2**14) + 2**13) >> 14    mm Q8 (the cosine)
@@ -15,10 +16,11 @@ loop, the signed duties driven during the last tick; each is clamped to ``+-dmax
 with ``m_l`` the millimetres one count (or one duty count for one tick) moves the left wheel
 (``k_dr``, ``k_tr`` the same of the right wheel's ``m_r``: equal to ``k_d``, ``k_t`` unless the
 profile's ``[odometry]`` gives the wheels different radii, and then ``d`` and ``dth`` are the
-same integers as ``(dl + dr) * k_d`` and ``(dr - dl) * k_t``, which the C computes then) and ``wb``
-the track; ``>>`` floors, as gcc's shift of a negative int32 does. The constants are
-fitted to 15 bits (``s_d`` as large, ``s_t`` as small as the larger wheel's allows), and ``d``
-stays within int16, so every product is 16 x 16 -> 32 bits: one cheap multiply on an 8-bit AVR. The goal (gx, gy) is in
+same integers as ``(dl + dr) * k_d`` and ``(dr - dl) * k_t``, which the C computes then), ``wb``
+the track and ``held_q8`` the profile's ``bumper.odometry_share`` times 256 (256, no hold, without
+a fitted bumper: while it is pressed the body is held, the wheels roll on, and their turn is
+real); ``>>`` floors, as gcc's shift of a negative int32 does. The constants are fitted to 15
+bits (``s_d`` as large, ``s_t`` as small as the larger wheel's allows), and ``d`` stays within int16, so every product is 16 x 16 -> 32 bits: one cheap multiply on an 8-bit AVR. The goal (gx, gy) is in
 mm Q8 from the start pose; ``ex = (gx - x) >> 8``, ``ey = (gy - y) >> 8`` (whole mm, clamped to
 +-32767), the bearing is ``atan2_bam(ey, ex) - (th >> 16)``, and the board has arrived once
 ``d2 = ex*ex + ey*ey <= stop_mm**2``, or ``d2 <= zone_mm**2`` and ``d2`` no smaller than at
@@ -58,6 +60,12 @@ class OdoParams:
     k_dr: int  #: the right wheel's k_d (k_d itself is the left's)
     k_tr: int  #: the right wheel's k_t
     wheel_k: int = 0  #: a single-channel encoder's direction lag (bvq.pipeline.wheel_dir); 0: none
+    held_q8: int = 256  #: the distance kept, /256, while the bumper is pressed (256: no bumper fitted)
+
+    @property
+    def holds(self) -> bool:
+        """A pressed bumper changes the step (the C then reads the flag)."""
+        return self.held_q8 != 256
 
     @property
     def per_wheel(self) -> bool:
@@ -146,8 +154,9 @@ class Odometry:
         self.arrived = False
         self.last_d2 = NO_D2
 
-    def step(self, a: int, b: int) -> None:
-        """One tick: ``a, b`` are the counters now (encoders) or the last tick's duties (open loop)."""
+    def step(self, a: int, b: int, held: bool = False) -> None:
+        """One tick: ``a, b`` are the counters now (encoders) or the last tick's duties (open loop);
+        ``held``: the bumper was pressed (flags bit 0 this tick)."""
         p = self.p
         if p.open_loop:
             dl, dr = a, b
@@ -159,6 +168,8 @@ class Odometry:
         dl = -lim if dl < -lim else lim if dl > lim else dl
         dr = -lim if dr < -lim else lim if dr > lim else dr
         d = (dl * p.k_d + dr * p.k_dr + (1 << (p.s_d - 1))) >> p.s_d
+        if held:
+            d = (d * p.held_q8) >> 8
         dth = (dr * p.k_tr - dl * p.k_t) << p.s_t
         th = self.th
         mid = ((th + (dth >> 1)) & 0xFFFFFFFF) >> 16
@@ -180,9 +191,9 @@ class Odometry:
         b = self.bearing = (atan2_bam(ey, ex) - (self.th >> 16)) & 0xFFFF
         return b, self.arrived
 
-    def sense(self, a: int, b: int) -> tuple[int, bool]:
+    def sense(self, a: int, b: int, held: bool = False) -> tuple[int, bool]:
         """One tick's odometry, whole: :meth:`step`, then :meth:`look`."""
-        self.step(a, b)
+        self.step(a, b, held)
         return self.look()
 
     @property

@@ -258,10 +258,12 @@ class TickOut(NamedTuple):
 
 
 def sense(p: Pipeline, s: BoardState, adc_l: int, adc_r: int, enc_l: int, enc_r: int, flags: int = 0) -> Sensed:
-    """The first half of a tick: odometry, bearing, arrival, the learner's look at the contact
-    flag, guard (on the raw codes), the Sharp floor, memory."""
+    """The first half of a tick: odometry (held by a fitted bumper's flag), bearing, arrival, the
+    learner's look at the contact flag, guard (on the raw codes), the Sharp floor, memory."""
     was = s.odo.arrived
-    bearing, arrived = s.odo.sense(s.last_l, s.last_r) if s.odo.p.open_loop else s.odo.sense(enc_l, enc_r)
+    held = bool(flags & reference.FLAG_CONTACT)
+    bearing, arrived = (s.odo.sense(s.last_l, s.last_r, held) if s.odo.p.open_loop
+                        else s.odo.sense(enc_l, enc_r, held))
     if s.online is not None:
         s.online.learning.see(flags)
     s.guard = guard_update(p, s.guard, adc_l, adc_r)

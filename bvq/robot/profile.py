@@ -22,6 +22,7 @@ from typing import Mapping
 from bvq.boards import DEFAULT_BOARD, BoardOptions, get_board
 from bvq.errors import BvqError
 from bvq.pipeline import trim, wheel_dir
+from bvq.pipeline.actions import round_half_away
 from bvq.robot import curve
 from bvq.pipeline.odometry import OdoParams, encoder_params, open_loop_params
 from bvq.pipeline.trim import TrimParams
@@ -116,6 +117,26 @@ class OdometryCal:
 
 
 @dataclass(frozen=True)
+class Bumper:
+    """A bumper on bvq_hook_flags()'s bit 0, and what the odometry does while it is pressed."""
+
+    fitted: bool = setting(False)
+    """A switch (or a stall detector) wired to bit 0 of bvq_hook_flags(): the simulator presses it
+    whenever the body touches something. False: the odometry never reads it."""
+    odometry_share: float = setting(0.5, lo=0, hi=1)
+    """While it is pressed the body is held but the wheels roll on: the odometry keeps this share
+    of each step's distance (all of its turn). docs/robot.md, "A bumper for the odometry"."""
+
+    def __bool__(self) -> bool:
+        """None fitted is empty: records, hashes and written profiles leave it out, as before it existed."""
+        return self != Bumper()
+
+
+#: a share's resolution on the board (Q8: 256 keeps the whole step)
+SHARE_ONE = 256
+
+
+@dataclass(frozen=True)
 class Board:
     """Which board, and its pins by role (roles left out take the board's defaults)."""
 
@@ -154,6 +175,7 @@ class RobotProfile:
     board: Board = field(default_factory=Board)
     goal: Goal = field(default_factory=Goal)
     odometry: OdometryCal = field(default_factory=OdometryCal)
+    bumper: Bumper = setting(None, factory=Bumper, omit_empty=True)
 
     # ------------------------------------------------------------ derived numbers
 
@@ -187,6 +209,7 @@ class RobotProfile:
         for side in ("left", "right"):  # a unit's own curve: its LUT reads the same distances
             d["sensors"][side].pop("curve", None)
         del d["goal"], d["name"], d["board"], d["odometry"]  # the odometry's calibration: the board's belief
+        d.pop("bumper", None)  # what the odometry does with a bumper: the board's belief too
         return d
 
     @property
@@ -304,6 +327,14 @@ def trim_params(robot: RobotProfile, pwm_max: int, decision_ticks: int) -> TrimP
 
 def odo_params(robot: RobotProfile, pwm_max: int) -> OdoParams:
     """The board's odometry constants for a robot (from its encoders, or from its duties)."""
+    odo = _odo_params(robot, pwm_max)
+    if not robot.bumper.fitted:
+        return odo
+    return replace(odo, held_q8=round_half_away(robot.bumper.odometry_share * SHARE_ONE))
+
+
+def _odo_params(robot: RobotProfile, pwm_max: int) -> OdoParams:
+    """The constants from the wheels alone."""
     d, e, g = robot.drive, robot.encoders, robot.goal
     left, right, track = robot.odometry_wheels()
     if robot.has_encoders:

@@ -67,9 +67,10 @@ class BoardEstimate:
         """The memory stage's flag for the bearing this tick decides on."""
         return memory_flag(self.pipeline, self.memory, bearing)
 
-    def tick(self, v_l: float, v_r: float, duty_l: float, duty_r: float, dt: float) -> None:
+    def tick(self, v_l: float, v_r: float, duty_l: float, duty_r: float, dt: float, held: bool = False) -> None:
         """After a physics tick: the counters move, then the board's odometry steps (at the
-        next tick's start, from the motion since: the counts, or the duties it just drove)."""
+        next tick's start, from the motion since: the counts, or the duties it just drove);
+        ``held``: the body touched something in that tick (the bumper's flag the board reads)."""
         m_l = self._m_l = self._m_l + v_l * dt
         m_r = self._m_r = self._m_r + v_r * dt
         if self.encoders:
@@ -79,9 +80,9 @@ class BoardEstimate:
                 self.count_r = math.floor(m_r * per_r) & 0xFFFF
             else:
                 self._count_single(math.floor(m_l * per_l), math.floor(m_r * per_r), duty_l, duty_r)
-            self.odo.step(self.count_l, self.count_r)
+            self.odo.step(self.count_l, self.count_r, held)
         else:
-            self.odo.step(round_half_away(duty_l * self.pwm_max), round_half_away(duty_r * self.pwm_max))
+            self.odo.step(round_half_away(duty_l * self.pwm_max), round_half_away(duty_r * self.pwm_max), held)
         self.odo.look()
 
     def _count_single(self, e_l: int, e_r: int, duty_l: float, duty_r: float) -> None:

@@ -376,7 +376,7 @@ class World(WorldViews):
             self.trajectory.append((x, y, th))
         if self._movers.bodies:
             self._movers.move()
-        self.board.tick(self._vl, self._vr, self._duty_l, self._duty_r, self._dt)
+        self.board.tick(self._vl, self._vr, self._duty_l, self._duty_r, self._dt, self._active > 0)
         if t >= self._next_l:
             self._adc_l, self._rng_l = self._sample(0)
             self._next_l += self._period + (2.0 * self._uniform() - 1.0) * self._jitter

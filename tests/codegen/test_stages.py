@@ -29,7 +29,7 @@ from bvq.pipeline.odometry import Odometry
 from bvq.pipeline.sensor_floor import Floor
 from bvq.pipeline.trim import Trim
 from bvq.robot import DEFAULT
-from bvq.robot.profile import OdometryCal, odo_params
+from bvq.robot.profile import Bumper, OdometryCal, odo_params
 from bvq.verify.random_policy import make as random_policy
 
 pytestmark = pytest.mark.toolchain
@@ -279,11 +279,16 @@ def test_trig_stage_check_sees_a_planted_bug(tmp_path):
 
 # -- bvq_odometry.h: pipeline/odometry.py -----------------------------------------------------
 
-ODO = """#if BVQ_ODO_OPEN_LOOP
-    bvq_odo_advance(&o, (int16_t)l, (int16_t)r);
+ODO = """#ifndef BVQ_ODO_HELD_Q8
+#define HELD
+#else
+#define HELD , (uint8_t)h
+#endif
+#if BVQ_ODO_OPEN_LOOP
+    bvq_odo_advance(&o, (int16_t)l, (int16_t)r HELD);
 #else
     bvq_odo_advance(&o, (int16_t)(uint16_t)((uint16_t)l - o.prev_l),
-                    (int16_t)(uint16_t)((uint16_t)r - o.prev_r));
+                    (int16_t)(uint16_t)((uint16_t)r - o.prev_r) HELD);
     o.prev_l = (uint16_t)l;
     o.prev_r = (uint16_t)r;
 #endif
@@ -300,15 +305,15 @@ def odo_check(tmp: Path, robot, plant=None) -> int:
             a, b = rng.randint(-255, 255), rng.randint(-255, 255)
         else:  # counters that wrap, now and then by more than DMAX
             a, b = (a + rng.randint(-40, 90)) & 0xFFFF, (b + rng.choice((-900, 5, 30, 90, 900))) & 0xFFFF
-        seq.append((a, b))
+        seq.append((a, b, rng.random() < 0.3))  # the bumper pressed on 30 % of the ticks
     harness = (HEAD + ctx["sin_table"] + "\n" + ctx["atan_table"] + '\n#include "bvq_odometry.h"\n'
-               + main("bvq_odo_t o = {0}; int l, r;", 'scanf("%d %d", &l, &r) == 2', ODO))
-    got = run_c(d, harness, [f"{x} {y}" for x, y in seq], plant)
+               + main("bvq_odo_t o = {0}; int l, r, h;", 'scanf("%d %d %d", &l, &r, &h) == 3', ODO))
+    got = run_c(d, harness, [f"{x} {y} {int(h)}" for x, y, h in seq], plant)
     o = Odometry(op)
     o.reset(0, 0)
     want = []
-    for x, y in seq:
-        o.step(x, y)
+    for x, y, h in seq:
+        o.step(x, y, h)
         want.append([o.x, o.y, o.th, o.pose_mm[0]])
     return sum(g != w for g, w in zip(got, want)) + abs(len(got) - len(want))
 
@@ -328,6 +333,22 @@ def test_odometry_stage_is_its_twin(tmp_path, robot):
 def test_per_wheel_odometry_check_sees_a_planted_bug(tmp_path):
     """The right wheel moved by the left wheel's constant (replaces every use of KDR in the stage)."""
     assert odo_check(tmp_path, CALIBRATED, ("bvq_odometry.h", "BVQ_ODO_KDR", "BVQ_ODO_KD")) > 0
+
+
+#: a bumper the odometry reads (keeps 3/8 of a pressed step's distance), with encoders and open loop
+BUMPER = replace(DEFAULT, bumper=Bumper(fitted=True, odometry_share=0.375))
+
+
+@pytest.mark.parametrize("robot", [BUMPER, replace(BLIND, bumper=BUMPER.bumper)], ids=["encoders", "open-loop"])
+def test_a_bumper_odometry_stage_is_its_twin(tmp_path, robot):
+    assert odo_params(robot, 255).held_q8 == 96
+    assert odo_check(tmp_path, robot) == 0
+
+
+@pytest.mark.parametrize("plant", [("if (held) {", "if (!held) {"), (">> 8);\n  }", ">> 7);\n  }")],
+                         ids=["inverted", "wrong-shift"])
+def test_a_bumper_odometry_check_sees_a_planted_bug(tmp_path, plant):
+    assert odo_check(tmp_path, BUMPER, ("bvq_odometry.h", *plant)) > 0
 
 
 def test_odometry_stage_check_sees_a_planted_bug(tmp_path):

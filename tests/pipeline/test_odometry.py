@@ -13,7 +13,7 @@ import pytest
 from bvq.pipeline import odometry, trig
 from bvq.pipeline.odometry import NO_D2, Odometry, encoder_params, open_loop_params
 from bvq.robot import DEFAULT as ROBOT
-from bvq.robot.profile import OdometryCal, odo_params
+from bvq.robot.profile import Bumper, OdometryCal, odo_params
 
 BAM = 65536 / (2 * math.pi)
 
@@ -186,3 +186,48 @@ def test_open_loop_wheels_scale_with_their_calibrated_radius():
     blind = replace(robot, encoders=replace(robot.encoders, kind="none"))
     p, q = odo_params(blind, 255), open_loop_params(255, 150.0, 0.3, 50, 200)
     assert p.k_d == q.k_d and p.k_t == q.k_t and abs(p.k_dr / p.k_d - 1.05) < 1e-3
+
+
+def _bumped(share: float | None) -> Odometry:
+    robot = ROBOT if share is None else replace(ROBOT, bumper=Bumper(fitted=True, odometry_share=share))
+    o = Odometry(odo_params(robot, 255))
+    o.reset()
+    return o
+
+
+def _drive_held(odo: Odometry, left_mm: float, right_mm: float, ticks: int, held: bool) -> None:
+    for t in range(1, ticks + 1):
+        odo.step(_counts(left_mm * t / ticks) & 0xFFFF, _counts(right_mm * t / ticks) & 0xFFFF, held)
+
+
+def test_a_pressed_bumper_keeps_its_share_of_the_distance_and_all_of_the_turn():
+    """0.25 of a metre driven with the bumper pressed; a whole turn in place pressed is a whole turn."""
+    o = _bumped(0.25)
+    assert o.p.held_q8 == 64
+    _drive_held(o, 1000.0, 1000.0, 200, True)
+    assert abs(o.pose_mm[0] - 250) <= 2 and o.pose_mm[1] == 0
+    o = _bumped(0.25)
+    arc = math.pi * ROBOT.drive.wheelbase_mm
+    _drive_held(o, -arc, arc, 400, True)
+    th = o.pose_mm[2]
+    assert min(th, 65536 - th) <= 0.01 * 65536
+
+
+def test_a_pressed_bumper_changes_nothing_without_one_fitted_or_unpressed():
+    ref, unfitted, unpressed = _bumped(None), _bumped(None), _bumped(0.5)
+    _drive_held(ref, 700.0, 900.0, 150, False)
+    _drive_held(unfitted, 700.0, 900.0, 150, True)  # the flag set, but the profile has no bumper
+    _drive_held(unpressed, 700.0, 900.0, 150, False)
+    assert ref.p.held_q8 == 256 and not ref.p.holds
+    assert (ref.x, ref.y, ref.th) == (unfitted.x, unfitted.y, unfitted.th) == (unpressed.x, unpressed.y, unpressed.th)
+
+
+def test_a_held_step_floors_a_reverse_distance_as_the_c_shift_does():
+    p = _bumped(0.5).p
+    for n in range(1, 40):  # a reverse step straight back whose distance is odd: floor, not toward 0
+        d = (-2 * n * p.k_d + (1 << (p.s_d - 1))) >> p.s_d
+        if d % 2:
+            break
+    o = _bumped(0.5)
+    o.step(-n, -n, True)
+    assert d % 2 and o.th == 0 and o.x == ((d * 128 >> 8) * 16384 + 8192) >> 14 == (d - 1) // 2

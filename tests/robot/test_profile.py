@@ -21,6 +21,7 @@ from bvq.pipeline.defaults import resolve_policy
 from bvq.robot import DEFAULT, load, robot_for, toml_text
 from bvq.robot.profile import RobotProfile, odo_params
 from bvq.sim.config import load_config
+from bvq.settings import to_dict
 from bvq.sim.world import World
 
 
@@ -70,6 +71,8 @@ BAD = [
     ('[board]\nname = "stm32f103"\n[board.pins]\npwm_left = 1\n', "its pins are fixed"),
     ("[odometry]\ntrack_mm = 300\n", "odometry.track_mm"),  # a calibration 100 % off the drive's
     ("[odometry]\nwheel_radius_left_mm = -1\n", "odometry.wheel_radius_left_mm"),
+    ("[bumper]\nodometry_share = 1.5\n", "bumper.odometry_share"),
+    ('[bumper]\nfitted = "yes"\n', "bumper.fitted"),
 ]
 
 
@@ -136,6 +139,24 @@ def test_an_odometry_calibration_is_the_boards_belief_not_the_geometry(tmp_path)
     assert load_text(tmp_path, toml_text(cal)) == cal
     policy = pf.load(resolve_policy(None))
     assert robot_for(policy, path) == cal
+
+
+def test_a_bumper_is_the_boards_belief_and_no_bumper_reads_as_before(tmp_path):
+    """A fitted [bumper] changes the odometry's constant and the profile hash, not the geometry: a
+    policy trained without it exports with it; a profile without one records, hashes and prints
+    as before the table existed."""
+    path = tmp_path / "bumper.toml"
+    path.write_text("[bumper]\nfitted = true\nodometry_share = 0.3\n")
+    b = load(path)
+    assert b.geometry_sha == DEFAULT.geometry_sha and b.sha != DEFAULT.sha
+    assert odo_params(b, 255).held_q8 == 77 and odo_params(DEFAULT, 255).held_q8 == 256
+    assert "bumper" not in to_dict(DEFAULT) and "[bumper]" not in toml_text(DEFAULT)
+    assert load_text(tmp_path, toml_text(b)) == b
+    assert robot_for(pf.load(resolve_policy(None)), path) == b
+    r = CliRunner().invoke(main, ["robot", "check", str(path)])
+    assert r.exit_code == 0 and "the odometry keeps 77/256 of each step's distance" in r.output
+    unfitted = replace(DEFAULT, bumper=replace(b.bumper, fitted=False))  # a share alone holds nothing
+    assert not odo_params(unfitted, 255).holds
 
 
 def load_text(tmp_path, text: str):

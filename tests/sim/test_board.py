@@ -7,6 +7,7 @@ import math
 from dataclasses import replace
 
 from bvq.robot import DEFAULT as ROBOT
+from bvq.robot.profile import Bumper
 from bvq.sim import World, load_config
 
 
@@ -45,6 +46,26 @@ def test_pushing_a_wall_slips_the_wheels_and_the_odometry_runs_on():
     moved_mm = (w.pose[0] - x0) * 1000
     counted_mm = ((w.board.count_l - c0) & 0xFFFF) * _mm_per_count()
     assert abs(moved_mm) < 5 and counted_mm > 400  # ~0.3 m/s for 2 s of spinning wheels
+
+
+def _push_estimate_mm(robot) -> float:
+    """How far the board's estimate moves while the robot pushes the east wall for 2 s."""
+    w = World(_empty(), robot=robot)
+    w.reset(0)
+    width, height = w.layout.size
+    w.place(width - robot.radius_m - 0.002, height / 2, 0.0)
+    x0 = w.board.odo.x
+    for _ in range(100):
+        w.step(1.0, 1.0)
+    return (w.board.odo.x - x0) / 256
+
+
+def test_a_fitted_bumper_holds_the_estimate_while_the_body_is_held():
+    """The simulator presses the bumper on contact; the board then keeps the profile's share of
+    each step's distance: 0 stands still against the wall, a quarter runs on a quarter as far."""
+    free = _push_estimate_mm(ROBOT)
+    held = [_push_estimate_mm(replace(ROBOT, bumper=Bumper(fitted=True, odometry_share=s))) for s in (0.0, 0.25)]
+    assert free > 400 and abs(held[0]) < 15 and abs(held[1] - free / 4) < 15, (free, held)
 
 
 def _reversal(kind: str, k: int | None = None) -> tuple[int, int, int]:

@@ -209,3 +209,28 @@ def test_a_decision_period_is_bit_exact_and_a_broken_hold_is_caught(tmp_path, re
     ctx = sequences.SeqContext(sc.p, sc.q8, odo_params(ROBOT, 255), (3000, 0), ROBOT.name)
     row = runchecks.check_sequences(ctx, host_runner(), None, host_runner().program(None, core, tmp_path), tmp_path / "bug", 20_000, 0)
     assert row.status == "FAIL" and row.mismatches > 0
+
+
+@pytest.mark.toolchain
+@pytest.mark.parametrize("plant", [None, "0"], ids=["as-exported", "flag-not-passed"])
+def test_a_bumper_holds_the_whole_ticks_odometry_bit_exact(tmp_path, plant):
+    """The tick hands the bumper's flag (bit 0, read before the odometry steps) to the odometry:
+    host gcc's whole tick against pipeline/tick.py, and a tick that passes 0 instead is caught."""
+    from dataclasses import replace
+
+    from bvq.robot import DEFAULT
+    from bvq.robot.profile import Bumper
+
+    _need_host()
+    robot = replace(DEFAULT, bumper=Bumper(fitted=True))
+    pol = random_policy("wide-memory", "gate", Reflex(1.8, 600), seed=4)
+    ctx = bitexact.seq_context(pol, quantize(pol.q).q8, robot, MEGA)
+    assert ctx.odo.held_q8 == 128
+    core = bitexact.render_core(pol, DEFAULT_BOARD, tmp_path, robot)
+    if plant:
+        tick = (core / "bvq_tick.h").read_text()
+        assert tick.count("t->flags & BVQ_FLAG_CONTACT") == 2  # open loop and encoders
+        (core / "bvq_tick.h").write_text(tick.replace("t->flags & BVQ_FLAG_CONTACT", plant))
+    row = runchecks.check_sequences(ctx, host_runner(), None, host_runner().program(None, core, tmp_path), tmp_path,
+                                    20_000, 3)
+    assert (row.mismatches == 0) == (plant is None), row
