@@ -146,12 +146,16 @@ def test_a_backlog_delivered_after_the_open_is_not_counted_as_dropped(tmp_path):
     625 sequence numbers later. Only gaps after the first live frame count: before the fix
     this reported 625 dropped on a clean link."""
     rng = random.Random(3)
+    # encoded before the open, as a bridge's buffer is: encoding 40 frames after it took a slow
+    # machine longer than the 10 ms of quiet that end the monitor's discarding
+    backlog = b"".join(codec.encode(TELEMETRY, frame_values(s, rng)) for s in range(40))
+    live = [codec.encode(TELEMETRY, frame_values(seq, rng)) for seq in range(665, 665 + 200)]
 
     def board(master):
-        os.write(master, b"".join(codec.encode(TELEMETRY, frame_values(s, rng)) for s in range(40)))
+        os.write(master, backlog)
         time.sleep(0.2)
-        for seq in range(665, 665 + 200):
-            os.write(master, codec.encode(TELEMETRY, frame_values(seq, rng)))
+        for frame in live:
+            os.write(master, frame)
             time.sleep(0.002)
 
     line = _summary(_monitor_against(board, "--frames", "150", "--duration", "10", "--csv", str(tmp_path / "l.csv")))
