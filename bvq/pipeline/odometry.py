@@ -43,6 +43,7 @@ TURN = 1 << 32  #: heading units per revolution
 NO_D2 = 0xFFFFFFFF  #: "no distance yet" (the C's uint32 maximum): nothing is farther
 INT32_MAX = (1 << 31) - 1
 INT15 = (1 << 15) - 1
+HELD_ALL = 256  #: held_q8 that keeps the whole step: no bumper fitted (a share's Q8 unit)
 
 
 @dataclass(frozen=True, slots=True)
@@ -60,12 +61,12 @@ class OdoParams:
     k_dr: int  #: the right wheel's k_d (k_d itself is the left's)
     k_tr: int  #: the right wheel's k_t
     wheel_k: int = 0  #: a single-channel encoder's direction lag (bvq.pipeline.wheel_dir); 0: none
-    held_q8: int = 256  #: the distance kept, /256, while the bumper is pressed (256: no bumper fitted)
+    held_q8: int = HELD_ALL  #: the distance kept, /256, while the bumper is pressed
 
     @property
     def holds(self) -> bool:
         """A pressed bumper changes the step (the C then reads the flag)."""
-        return self.held_q8 != 256
+        return self.held_q8 != HELD_ALL
 
     @property
     def per_wheel(self) -> bool:

@@ -24,7 +24,7 @@ from bvq.errors import BvqError
 from bvq.pipeline import trim, wheel_dir
 from bvq.pipeline.actions import round_half_away
 from bvq.robot import curve
-from bvq.pipeline.odometry import OdoParams, encoder_params, open_loop_params
+from bvq.pipeline.odometry import HELD_ALL, OdoParams, encoder_params, open_loop_params
 from bvq.pipeline.trim import TrimParams
 from bvq.settings import check_ranges, setting, to_dict
 
@@ -130,10 +130,6 @@ class Bumper:
     def __bool__(self) -> bool:
         """None fitted is empty: records, hashes and written profiles leave it out, as before it existed."""
         return self != Bumper()
-
-
-#: a share's resolution on the board (Q8: 256 keeps the whole step)
-SHARE_ONE = 256
 
 
 @dataclass(frozen=True)
@@ -330,7 +326,7 @@ def odo_params(robot: RobotProfile, pwm_max: int) -> OdoParams:
     odo = _odo_params(robot, pwm_max)
     if not robot.bumper.fitted:
         return odo
-    return replace(odo, held_q8=round_half_away(robot.bumper.odometry_share * SHARE_ONE))
+    return replace(odo, held_q8=round_half_away(robot.bumper.odometry_share * HELD_ALL))
 
 
 def _odo_params(robot: RobotProfile, pwm_max: int) -> OdoParams:
